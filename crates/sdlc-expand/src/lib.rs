@@ -1,0 +1,1 @@
+//! Macro expansion (written by the expansion work).

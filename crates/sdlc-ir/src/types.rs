@@ -1,0 +1,315 @@
+//! The IR types. Field names are the JSON names (snake_case) and are fixed for version 1:
+//! fields may be added (with `#[serde(default)]`), never removed, renamed or given another
+//! meaning without bumping [`crate::VERSION`].
+
+use crate::Idx;
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+/// A point, vector or colour.
+pub type Vec3 = [f64; 3];
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[cfg_attr(feature = "arbitrary", derive(arbitrary::Arbitrary))]
+pub struct Scene {
+    /// Always `"sdlc-scene-ir"`.
+    pub format: String,
+    /// Major version; readers reject versions they do not know.
+    pub version: u32,
+    pub settings: Settings,
+    /// Point lights in world coordinates, in source order.
+    pub lights: Vec<Light>,
+    /// Interned: equal materials share one entry.
+    pub materials: Vec<Material>,
+    /// Interned object-to-world matrices.
+    pub transforms: Vec<Transform>,
+    /// Primitives and booleans; a boolean refers only to earlier nodes.
+    pub nodes: Vec<Node>,
+    /// The top-level objects in source order (operands of booleans are nodes, not objects).
+    pub objects: Vec<Idx<Node>>,
+    /// Meshes read from `.3vn` files, inlined so the IR renders on its own.
+    #[serde(default)]
+    pub meshes: Vec<Mesh>,
+    /// Pixmaps used by some object's `texture k`.
+    #[serde(default)]
+    pub pixmaps: Vec<Pixmap>,
+    /// Which renderer features the scene uses.
+    pub needs: Needs,
+    /// Source locations; empty (and omitted) with `--strip-spans`.
+    #[serde(default, skip_serializing_if = "Origins::is_empty")]
+    pub origins: Origins,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[cfg_attr(feature = "arbitrary", derive(arbitrary::Arbitrary))]
+pub struct Settings {
+    pub background: Vec3,
+    pub global_ambient: Vec3,
+    pub min_reflectivity: f64,
+    pub min_transparency: f64,
+    pub max_recursion_depth: u32,
+    pub camera: Camera,
+}
+
+impl Default for Settings {
+    /// The defaults of SDL.md §2.1.
+    fn default() -> Self {
+        Settings {
+            background: [0.0, 0.0, 0.6],
+            global_ambient: [0.1, 0.1, 0.1],
+            min_reflectivity: 0.5,
+            min_transparency: 0.5,
+            max_recursion_depth: 3,
+            camera: Camera::default(),
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[cfg_attr(feature = "arbitrary", derive(arbitrary::Arbitrary))]
+pub struct Camera {
+    pub eye: Vec3,
+    pub look: Vec3,
+    pub up: Vec3,
+    /// Full vertical view angle in degrees.
+    pub view_angle: f64,
+}
+
+impl Default for Camera {
+    /// Hill's default camera: eye (5, 5, 5) looking at the origin, up +y, 45°.
+    fn default() -> Self {
+        Camera {
+            eye: [5.0, 5.0, 5.0],
+            look: [0.0, 0.0, 0.0],
+            up: [0.0, 1.0, 0.0],
+            view_angle: 45.0,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[cfg_attr(feature = "arbitrary", derive(arbitrary::Arbitrary))]
+pub struct Light {
+    pub position: Vec3,
+    pub color: Vec3,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[cfg_attr(feature = "arbitrary", derive(arbitrary::Arbitrary))]
+pub struct Material {
+    pub ambient: Vec3,
+    pub diffuse: Vec3,
+    pub specular: Vec3,
+    pub emissive: Vec3,
+    pub specular_exponent: f64,
+    pub specular_fraction: f64,
+    pub surface_roughness: f64,
+    pub speed_of_light: f64,
+    pub transparency: f64,
+    pub reflectivity: f64,
+    /// 0 none; negative a solid texture (-1 checkerboard, -2 wood, -3 marble); k > 0 the
+    /// pixmap in slot k.
+    pub texture: i32,
+    pub parameters: Vec<f64>,
+}
+
+impl Default for Material {
+    /// The defaults of SDL.md §2.3.
+    fn default() -> Self {
+        Material {
+            ambient: [0.1, 0.1, 0.1],
+            diffuse: [0.8, 0.8, 0.8],
+            specular: [0.0; 3],
+            emissive: [0.0; 3],
+            specular_exponent: 1.0,
+            specular_fraction: 0.0,
+            surface_roughness: 1.0,
+            speed_of_light: 1.0,
+            transparency: 0.0,
+            reflectivity: 0.0,
+            texture: 0,
+            parameters: Vec::new(),
+        }
+    }
+}
+
+/// An object-to-world affine matrix: the top three rows of the 4×4 matrix, row by row
+/// (`[m00 m01 m02 m03  m10 m11 m12 m13  m20 m21 m22 m23]`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(transparent)]
+#[cfg_attr(feature = "arbitrary", derive(arbitrary::Arbitrary))]
+pub struct Transform(pub [f64; 12]);
+
+impl Transform {
+    pub const IDENTITY: Transform = Transform([
+        1.0, 0.0, 0.0, 0.0, //
+        0.0, 1.0, 0.0, 0.0, //
+        0.0, 0.0, 1.0, 0.0,
+    ]);
+
+    /// Element (row, column) of the 3×4 matrix.
+    pub fn at(&self, row: usize, col: usize) -> f64 {
+        self.0[row * 4 + col]
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+#[cfg_attr(feature = "arbitrary", derive(arbitrary::Arbitrary))]
+pub enum Node {
+    Primitive {
+        shape: Shape,
+        transform: Idx<Transform>,
+        material: Idx<Material>,
+    },
+    Boolean {
+        op: BoolOp,
+        left: Idx<Node>,
+        right: Idx<Node>,
+    },
+}
+
+/// Shape names are the SDL keywords in snake_case.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+#[cfg_attr(feature = "arbitrary", derive(arbitrary::Arbitrary))]
+pub enum Shape {
+    Sphere,
+    Cube,
+    Cylinder,
+    /// The small radius s (radius at z = 1).
+    TaperedCylinder(f64),
+    Cone,
+    Torus,
+    Plane,
+    Square,
+    Tetrahedron,
+    Octahedron,
+    Dodecahedron,
+    Icosahedron,
+    Buckyball,
+    Diamond,
+    Teapot,
+    Mesh(Idx<Mesh>),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+#[cfg_attr(feature = "arbitrary", derive(arbitrary::Arbitrary))]
+pub enum BoolOp {
+    Union,
+    Intersection,
+    /// Left with right removed.
+    Difference,
+}
+
+/// A polygon mesh from a `.3vn` file. Faces are convex polygons, counter-clockwise seen from
+/// outside; indices are 0-based.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[cfg_attr(feature = "arbitrary", derive(arbitrary::Arbitrary))]
+pub struct Mesh {
+    /// The path as written in the scene.
+    pub path: String,
+    pub vertices: Vec<Vec3>,
+    pub normals: Vec<Vec3>,
+    pub faces: Vec<Face>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[cfg_attr(feature = "arbitrary", derive(arbitrary::Arbitrary))]
+pub struct Face {
+    pub vertices: Vec<u32>,
+    /// One normal index per vertex (for a flat face they are all the same).
+    pub normals: Vec<u32>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[cfg_attr(feature = "arbitrary", derive(arbitrary::Arbitrary))]
+pub struct Pixmap {
+    pub slot: u32,
+    /// The path as written in the scene, relative to the scene file's directory.
+    pub path: String,
+}
+
+/// The renderer features a scene uses; a back end may skip everything marked `false`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[cfg_attr(feature = "arbitrary", derive(arbitrary::Arbitrary))]
+pub struct Needs {
+    /// There is at least one light (so shadow feelers are cast).
+    pub shadows: bool,
+    /// Some material's reflectivity can pass the reflection cut-off.
+    pub reflection: bool,
+    /// Some material's transparency can pass the refraction cut-off.
+    pub refraction: bool,
+    /// Some material has a texture.
+    pub textures: bool,
+    /// There is a boolean object.
+    pub csg: bool,
+    /// There is a mesh (from a file) among the objects.
+    pub meshes: bool,
+}
+
+/// Source locations for nodes, lights and materials (parallel to those arenas).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[cfg_attr(feature = "arbitrary", derive(arbitrary::Arbitrary))]
+pub struct Origins {
+    /// The scene file's name as given on the command line.
+    #[serde(default)]
+    pub file: String,
+    #[serde(default)]
+    pub nodes: Vec<Origin>,
+    #[serde(default)]
+    pub lights: Vec<Origin>,
+    #[serde(default)]
+    pub materials: Vec<Origin>,
+}
+
+impl Origins {
+    pub fn is_empty(&self) -> bool {
+        self.nodes.is_empty() && self.lights.is_empty() && self.materials.is_empty()
+    }
+}
+
+/// Where something was written: the byte span of the statement that made it, its 1-based
+/// line and column, and the chain of macro expansions that produced it (innermost first).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[cfg_attr(feature = "arbitrary", derive(arbitrary::Arbitrary))]
+pub struct Origin {
+    pub span: [u32; 2],
+    pub line: u32,
+    pub column: u32,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub expansion: Vec<ExpansionSite>,
+}
+
+/// One `use` that led to a statement.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[cfg_attr(feature = "arbitrary", derive(arbitrary::Arbitrary))]
+pub struct ExpansionSite {
+    /// The macro's name.
+    pub name: String,
+    /// The `use` statement's span, line and column.
+    pub span: [u32; 2],
+    pub line: u32,
+    pub column: u32,
+}
+
+impl Scene {
+    /// An empty scene with default settings.
+    pub fn empty() -> Self {
+        Scene {
+            format: crate::FORMAT.to_string(),
+            version: crate::VERSION,
+            settings: Settings::default(),
+            lights: Vec::new(),
+            materials: Vec::new(),
+            transforms: Vec::new(),
+            nodes: Vec::new(),
+            objects: Vec::new(),
+            meshes: Vec::new(),
+            pixmaps: Vec::new(),
+            needs: Needs::default(),
+            origins: Origins::default(),
+        }
+    }
+}

@@ -1,0 +1,1 @@
+//! The SDL lexer over bytes (written by the front-end work).

@@ -1,0 +1,90 @@
+//! The spanned syntax tree.
+//!
+//! A scene is a flat list of statements. `push`/`pop` are ordinary statements (the stack is the
+//! lowering's business) and booleans are statements without operands: their operands are the
+//! next two objects of the *expanded* statement stream, resolved by lowering. The only nesting
+//! is a `def` body, whose depth is bounded by the parser's brace-depth pre-pass, so every
+//! recursive walk over the tree is bounded.
+
+use crate::keywords::Keyword;
+use sdlc_span::Span;
+
+/// A parsed scene file.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Scene {
+    pub stmts: Vec<Stmt>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Stmt {
+    pub kind: StmtKind,
+    /// From the first token of the statement to the end of its last argument.
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum StmtKind {
+    /// Any keyword of the table other than `def` and `use`, with its arguments checked
+    /// against the keyword's signature (numbers are numbers, words are words).
+    Command(Command),
+    /// `def NAME { body }`.
+    Def(Def),
+    /// `use NAME`.
+    Use(Name),
+    /// What error recovery skipped; a diagnostic was reported for it.
+    Error,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Command {
+    pub keyword: Keyword,
+    pub keyword_span: Span,
+    pub args: Vec<Arg>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Arg {
+    pub value: ArgValue,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum ArgValue {
+    /// `F` and `N` arguments (an `N` is kept as written; lowering truncates toward zero).
+    Number(f64),
+    /// `W` arguments: file and macro names, as written (ASCII, checked by the lexer).
+    Word(Box<str>),
+}
+
+impl Arg {
+    pub fn number(&self) -> Option<f64> {
+        match self.value {
+            ArgValue::Number(n) => Some(n),
+            ArgValue::Word(_) => None,
+        }
+    }
+
+    pub fn word(&self) -> Option<&str> {
+        match &self.value {
+            ArgValue::Word(w) => Some(w),
+            ArgValue::Number(_) => None,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Name {
+    pub text: Box<str>,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Def {
+    pub def_span: Span,
+    pub name: Name,
+    /// The `{`.
+    pub open: Span,
+    pub body: Vec<Stmt>,
+    /// The `}`; `None` when the body is unterminated (an error was reported).
+    pub close: Option<Span>,
+}

@@ -1,0 +1,156 @@
+//! The keyword table: the one place an SDL keyword is defined.
+//!
+//! Each row gives the keyword's enum variant, its spelling, its argument signature, its group
+//! and a one-line description. The parser checks arguments against the signature, the
+//! did-you-mean suggestions search the spellings, and `grammar/sdl.ungram` and the language
+//! reference are tested against this table. Adding a keyword is one row here plus its
+//! meaning in lowering (the lowering's `match` on [`Keyword`] is exhaustive, so the compiler
+//! points at the place).
+
+/// One argument in a signature.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ArgKind {
+    /// `F`: a number.
+    F,
+    /// `N`: a number used as a whole number (truncated toward zero; warned when not integral).
+    N,
+    /// `W`: any word (a file or macro name).
+    W,
+    /// `N` then that many `F` (only `parameters`).
+    CountedF,
+}
+
+/// What a keyword does, for documentation and for grouping in the grammar.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Group {
+    Setting,
+    Transform,
+    Material,
+    Shape,
+    Boolean,
+    Macro,
+}
+
+/// A row of the table.
+#[derive(Debug)]
+pub struct KeywordInfo {
+    pub keyword: Keyword,
+    pub name: &'static str,
+    pub args: &'static [ArgKind],
+    pub group: Group,
+    pub doc: &'static str,
+}
+
+macro_rules! keywords {
+    ($( $variant:ident $name:literal [$($arg:ident),*] $group:ident $doc:literal; )*) => {
+        /// Every SDL keyword. The discriminant is the row in [`KEYWORDS`].
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+        pub enum Keyword { $( $variant, )* }
+
+        /// The table, in the order of SDL.md §2.
+        pub static KEYWORDS: &[KeywordInfo] = &[
+            $( KeywordInfo {
+                keyword: Keyword::$variant,
+                name: $name,
+                args: &[$(ArgKind::$arg),*],
+                group: Group::$group,
+                doc: $doc,
+            }, )*
+        ];
+    };
+}
+
+keywords! {
+    // 2.1 settings
+    Background        "background"        [F, F, F]   Setting   "colour of rays that hit nothing (default 0 0 0.6)";
+    GlobalAmbient     "globalAmbient"     [F, F, F]   Setting   "the scene's ambient light (default 0.1 0.1 0.1)";
+    MinReflectivity   "minReflectivity"   [F]         Setting   "reflection cut-off: reflect while weight x reflectivity exceeds it (default 0.5)";
+    MinTransparency   "minTransparency"   [F]         Setting   "refraction cut-off: refract while weight x transparency exceeds it (default 0.5)";
+    MaxRecursionDepth "maxRecursionDepth" [N]         Setting   "deepest secondary ray (default 3)";
+    Light             "light"             [F, F, F, F, F, F] Setting "point light at (x y z) with colour (r g b), in world coordinates";
+    Camera            "camera"            [F, F, F, F, F, F, F, F, F, F] Setting "sdlc extension: eye, look-at point, up vector, vertical view angle in degrees";
+    // 2.2 transformations
+    Translate         "translate"         [F, F, F]   Transform "CT <- CT . T(x, y, z)";
+    Scale             "scale"             [F, F, F]   Transform "CT <- CT . S(x, y, z)";
+    Rotate            "rotate"            [F, F, F, F] Transform "CT <- CT . R(angle in degrees, axis x y z)";
+    IdentityAffine    "identityAffine"    []          Transform "CT <- I (stack depth unchanged)";
+    Push              "push"              []          Transform "duplicate the top of the transform stack";
+    Pop               "pop"               []          Transform "drop the top of the transform stack";
+    // 2.3 materials
+    Ambient           "ambient"           [F, F, F]   Material  "ambient reflection colour (default 0.1 0.1 0.1)";
+    Diffuse           "diffuse"           [F, F, F]   Material  "diffuse reflection colour (default 0.8 0.8 0.8)";
+    Specular          "specular"          [F, F, F]   Material  "specular reflection colour (default 0 0 0)";
+    Emissive          "emissive"          [F, F, F]   Material  "emitted colour: the object glows but lights nothing (default 0 0 0)";
+    SpecularExponent  "specularExponent"  [F]         Material  "Phong exponent of the specular highlight (default 1)";
+    SpecularFraction  "specularFraction"  [F]         Material  "weight of the Cook-Torrance specular term (default 0: plain Blinn-Phong)";
+    SurfaceRoughness  "surfaceRoughness"  [F]         Material  "Beckmann slope of the Cook-Torrance term (default 1)";
+    SpeedOfLight      "speedOfLight"      [F]         Material  "speed of light in the material relative to air, for refraction (default 1)";
+    Transparency      "transparency"      [F]         Material  "fraction of light refracted through the surface (default 0)";
+    Reflectivity      "reflectivity"      [F]         Material  "fraction of light mirrored by the surface (default 0)";
+    Texture           "texture"           [N]         Material  "0 none; -1 checkerboard, -2 wood, -3 marble; k > 0 the pixmap in slot k";
+    TextureType       "textureType"       [N]         Material  "the appendix's spelling of `texture`";
+    Parameters        "parameters"        [CountedF]  Material  "a count n, then n numbers that tune the texture";
+    DefaultMaterials  "defaultMaterials"  []          Material  "reset the current material to the defaults";
+    MakePixmap        "makePixmap"        [N, W]      Material  "load the image file W (BMP, PNG, PPM) into pixmap slot N";
+    // 2.4 shapes
+    Sphere            "sphere"            []          Shape     "radius 1 at the origin";
+    Cube              "cube"              []          Shape     "the box [-1, 1]^3";
+    Cylinder          "cylinder"          []          Shape     "radius 1 about the z axis, z in [0, 1], capped";
+    TaperedCylinder   "taperedCylinder"   [F]         Shape     "radius 1 at z = 0, radius s at z = 1, capped";
+    Cone              "cone"              []          Shape     "base radius 1 at z = 0, apex (0 0 1)";
+    Torus             "torus"             []          Shape     "ring radius 1 in the xy plane, tube radius 0.2";
+    Plane             "plane"             []          Shape     "the plane z = 0 with normal +z; as a solid, the half-space z <= 0";
+    Square            "square"            []          Shape     "z = 0, |x| <= 1, |y| <= 1, normal +z";
+    Tetrahedron       "tetrahedron"       []          Shape     "built-in regular tetrahedron, bounding box [-1, 1]^3";
+    Octahedron        "octahedron"        []          Shape     "built-in regular octahedron, bounding box [-1, 1]^3";
+    Dodecahedron      "dodecahedron"      []          Shape     "built-in regular dodecahedron, bounding box [-1, 1]^3";
+    Icosahedron       "icosahedron"       []          Shape     "built-in regular icosahedron, bounding box [-1, 1]^3";
+    Buckyball         "buckyball"         []          Shape     "built-in truncated icosahedron, bounding box [-1, 1]^3";
+    Diamond           "diamond"           []          Shape     "built-in faceted gem (crown and pavilion), bounding box [-1, 1]^3";
+    Teapot            "teapot"            []          Shape     "the Newell teapot, placed and sized as glutSolidTeapot(1.0)";
+    Mesh              "mesh"              [W]         Shape     "a polygon mesh read from a .3vn file, relative to the scene file";
+    // 2.5 booleans
+    Union             "union"             []          Boolean   "the next two objects, joined";
+    Intersection      "intersection"      []          Boolean   "what the next two objects have in common";
+    Difference        "difference"        []          Boolean   "the next object with the one after it removed";
+    // 2.6 macros (parsed specially; listed for did-you-mean, the grammar and the docs)
+    Def               "def"               [W]         Macro     "def NAME { statements }: store a macro body";
+    Use               "use"               [W]         Macro     "insert the body of macro NAME here";
+}
+
+impl Keyword {
+    pub fn info(self) -> &'static KeywordInfo {
+        &KEYWORDS[self as usize]
+    }
+
+    pub fn name(self) -> &'static str {
+        self.info().name
+    }
+
+    /// Finds a keyword by its exact (case-sensitive) spelling.
+    pub fn from_name(name: &str) -> Option<Keyword> {
+        KEYWORDS.iter().find(|k| k.name == name).map(|k| k.keyword)
+    }
+
+    /// A shape word or a boolean: creates an object.
+    pub fn is_object(self) -> bool {
+        matches!(self.info().group, Group::Shape | Group::Boolean)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_rows_match_discriminants_and_names_are_unique() {
+        for (i, row) in KEYWORDS.iter().enumerate() {
+            assert_eq!(row.keyword as usize, i, "row {} out of order", row.name);
+            assert_eq!(Keyword::from_name(row.name), Some(row.keyword));
+        }
+        let mut names: Vec<_> = KEYWORDS.iter().map(|k| k.name).collect();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), KEYWORDS.len());
+    }
+}

@@ -1,0 +1,248 @@
+//! Source files, byte spans and line/column lookup.
+//!
+//! Every stage of sdlc points back into the source through a [`Span`]: a file and a half-open
+//! byte range. Spans are 12 bytes, `Copy`, and independent of any parser library, so they can
+//! travel through the IR unchanged.
+//!
+//! Invariants:
+//! - offsets are **byte** offsets into the file's original bytes (never characters);
+//! - `start <= end <= len` for every span produced by sdlc's stages;
+//! - line and column numbers are 1-based; a column counts characters (a valid UTF-8 sequence
+//!   is one character, every byte of an invalid sequence is one character), as rustc does.
+//!
+//! This crate has no dependencies.
+
+use std::fmt;
+
+/// Identifies a file in a [`SourceMap`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
+pub struct FileId(pub u32);
+
+/// A half-open byte range `[start, end)` in one file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
+pub struct Span {
+    pub file: FileId,
+    pub start: u32,
+    pub end: u32,
+}
+
+impl Span {
+    pub fn new(file: FileId, start: u32, end: u32) -> Self {
+        debug_assert!(start <= end);
+        Span { file, start, end }
+    }
+
+    /// Builds a span from a `usize` range, saturating offsets that do not fit in `u32`
+    /// (inputs that large are refused by the size limit long before this matters).
+    pub fn from_range(file: FileId, range: std::ops::Range<usize>) -> Self {
+        let start = u32::try_from(range.start).unwrap_or(u32::MAX);
+        let end = u32::try_from(range.end).unwrap_or(u32::MAX).max(start);
+        Span { file, start, end }
+    }
+
+    /// The smallest span covering both (they must be in the same file; `self`'s file wins).
+    pub fn to(self, other: Span) -> Span {
+        Span {
+            file: self.file,
+            start: self.start.min(other.start),
+            end: self.end.max(other.end),
+        }
+    }
+
+    pub fn len(self) -> u32 {
+        self.end - self.start
+    }
+
+    pub fn is_empty(self) -> bool {
+        self.start == self.end
+    }
+
+    pub fn range(self) -> std::ops::Range<usize> {
+        self.start as usize..self.end as usize
+    }
+}
+
+impl fmt::Display for Span {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}..{}", self.start, self.end)
+    }
+}
+
+/// A value with the span it came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Spanned<T> {
+    pub node: T,
+    pub span: Span,
+}
+
+impl<T> Spanned<T> {
+    pub fn new(node: T, span: Span) -> Self {
+        Spanned { node, span }
+    }
+}
+
+/// A 1-based line and column.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub struct LineCol {
+    pub line: u32,
+    pub column: u32,
+}
+
+/// One source file: its name, its bytes and a line index.
+#[derive(Clone, Debug)]
+pub struct SourceFile {
+    name: String,
+    bytes: Vec<u8>,
+    /// Byte offset of the start of every line; `line_starts[0] == 0`.
+    line_starts: Vec<u32>,
+}
+
+impl SourceFile {
+    pub fn new(name: impl Into<String>, bytes: Vec<u8>) -> Self {
+        let mut line_starts = vec![0u32];
+        for (i, &b) in bytes.iter().enumerate() {
+            if b == b'\n' {
+                line_starts.push(u32::try_from(i + 1).unwrap_or(u32::MAX));
+            }
+        }
+        SourceFile {
+            name: name.into(),
+            bytes,
+            line_starts,
+        }
+    }
+
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    pub fn bytes(&self) -> &[u8] {
+        &self.bytes
+    }
+
+    pub fn len(&self) -> usize {
+        self.bytes.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.bytes.is_empty()
+    }
+
+    /// The file as text with every byte of an invalid UTF-8 sequence replaced by `?`, so that
+    /// byte offsets into the text equal byte offsets into the original file. Renderers that need
+    /// `&str` (ariadne) use this.
+    pub fn display_text(&self) -> String {
+        let mut out = String::with_capacity(self.bytes.len());
+        for chunk in self.bytes.utf8_chunks() {
+            out.push_str(chunk.valid());
+            for _ in chunk.invalid() {
+                out.push('?');
+            }
+        }
+        out
+    }
+
+    /// The 0-based line index holding byte `offset` (offsets past the end map to the last line).
+    pub fn line_index(&self, offset: u32) -> usize {
+        match self.line_starts.binary_search(&offset) {
+            Ok(i) => i,
+            Err(i) => i.saturating_sub(1),
+        }
+    }
+
+    /// Byte range of 0-based line `index`, without its line terminator.
+    pub fn line_range(&self, index: usize) -> std::ops::Range<usize> {
+        let start = self.line_starts.get(index).copied().unwrap_or(0) as usize;
+        let mut end = self
+            .line_starts
+            .get(index + 1)
+            .map(|&s| s as usize)
+            .unwrap_or(self.bytes.len());
+        let bytes = &self.bytes[start.min(self.bytes.len())..end.min(self.bytes.len())];
+        if bytes.ends_with(b"\n") {
+            end -= 1;
+            if bytes.ends_with(b"\r\n") {
+                end -= 1;
+            }
+        }
+        start..end.max(start)
+    }
+
+    /// 1-based line and column of byte `offset` (clamped to the file).
+    pub fn line_col(&self, offset: u32) -> LineCol {
+        let offset = offset.min(u32::try_from(self.bytes.len()).unwrap_or(u32::MAX));
+        let line = self.line_index(offset);
+        let start = self.line_starts[line] as usize;
+        let prefix = &self.bytes[start..offset as usize];
+        let mut column = 1u32;
+        for chunk in prefix.utf8_chunks() {
+            column += chunk.valid().chars().count() as u32 + chunk.invalid().len() as u32;
+        }
+        LineCol {
+            line: line as u32 + 1,
+            column,
+        }
+    }
+
+    /// The source bytes of `span` (empty if the span does not fit this file).
+    pub fn slice(&self, span: Span) -> &[u8] {
+        self.bytes.get(span.range()).unwrap_or(&[])
+    }
+}
+
+/// All files of one compilation, indexed by [`FileId`].
+#[derive(Clone, Debug, Default)]
+pub struct SourceMap {
+    files: Vec<SourceFile>,
+}
+
+impl SourceMap {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    pub fn add(&mut self, name: impl Into<String>, bytes: Vec<u8>) -> FileId {
+        let id = FileId(self.files.len() as u32);
+        self.files.push(SourceFile::new(name, bytes));
+        id
+    }
+
+    pub fn get(&self, id: FileId) -> Option<&SourceFile> {
+        self.files.get(id.0 as usize)
+    }
+
+    pub fn files(&self) -> impl Iterator<Item = (FileId, &SourceFile)> {
+        self.files
+            .iter()
+            .enumerate()
+            .map(|(i, f)| (FileId(i as u32), f))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn line_col_counts_characters_and_invalid_bytes() {
+        let f = SourceFile::new("t", b"ab\r\n\xe2\x80\x93x \x96y\nz".to_vec());
+        assert_eq!(f.line_col(0), LineCol { line: 1, column: 1 });
+        assert_eq!(f.line_col(4), LineCol { line: 2, column: 1 });
+        // after the 3-byte en dash: column 2
+        assert_eq!(f.line_col(7), LineCol { line: 2, column: 2 });
+        // after "x " and the invalid byte 0x96: column 5
+        assert_eq!(f.line_col(10), LineCol { line: 2, column: 5 });
+        assert_eq!(f.line_col(12), LineCol { line: 3, column: 1 });
+        assert_eq!(f.line_range(0), 0..2);
+        assert_eq!(f.line_range(1), 4..11);
+        assert_eq!(f.display_text().len(), f.len());
+    }
+
+    #[test]
+    fn offsets_past_the_end_are_clamped() {
+        let f = SourceFile::new("t", b"a\nb".to_vec());
+        assert_eq!(f.line_col(99), LineCol { line: 2, column: 2 });
+        let empty = SourceFile::new("e", Vec::new());
+        assert_eq!(empty.line_col(0), LineCol { line: 1, column: 1 });
+    }
+}

@@ -1,0 +1,2 @@
+//! The `sdlc` command line (written by the CLI work).
+fn main() {}
