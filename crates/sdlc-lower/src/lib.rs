@@ -12,6 +12,11 @@ pub fn compile(
     file: FileId,
     base_dir: &Path,
 ) -> (sdlc_ir::Scene, Vec<Diagnostic>) {
-    let _ = (sources, file, base_dir);
-    (sdlc_ir::Scene::empty(), Vec::new())
+    let _ = base_dir;
+    let Some(src) = sources.get(file) else {
+        return (sdlc_ir::Scene::empty(), Vec::new());
+    };
+    // Until expansion and lowering land, only the parser's diagnostics are reported.
+    let (_ast, diags) = sdlc_parser::parse(file, src.bytes());
+    (sdlc_ir::Scene::empty(), diags)
 }
