@@ -2,6 +2,10 @@
 //!
 //! (Being written by the renderer work: this file fixes the public API the CLI codes against.)
 
+pub mod geometry;
+pub mod hit;
+pub mod texture;
+
 use sdlc_diag::Diagnostic;
 use std::path::Path;
 

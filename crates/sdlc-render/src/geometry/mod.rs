@@ -1,0 +1,1 @@
+//! Triangle meshes: `.3vn` meshes, the built-in polyhedra and the teapot (being written).

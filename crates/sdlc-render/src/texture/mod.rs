@@ -1,0 +1,1 @@
+//! Textures: solid (checkerboard, wood, marble) and image textures (being written).
