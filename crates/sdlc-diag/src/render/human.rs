@@ -1,0 +1,265 @@
+//! The `human` format: a rustc-like header and an ariadne snippet.
+//!
+//! ariadne draws the snippet; sdlc writes the header (`error[SDL0004]: message`, which
+//! ariadne cannot spell) and the `note:` / `help:` lines itself. Pitfalls handled here
+//! (CRATES.md §4): byte indexing is mandatory, colour is decided by the caller, ASCII glyphs
+//! are used without colour so snapshots are stable, trailing spaces are trimmed, and each
+//! file's `Source` is built once.
+
+use super::{describe_location, fix_help, one_line};
+use crate::model::{Diagnostic, Severity};
+use ariadne::{CharSet, Color, Config, IndexType, Label, Report, ReportKind, Source};
+use sdlc_span::{FileId, SourceMap, Span};
+use std::fmt;
+use std::ops::Range;
+
+const RESET: &str = "\x1b[0m";
+const BOLD: &str = "\x1b[1m";
+
+/// Renders diagnostics one by one, keeping the ariadne sources between them.
+pub(crate) struct Human<'a> {
+    sources: &'a SourceMap,
+    color: bool,
+    cache: SourceCache<'a>,
+}
+
+impl<'a> Human<'a> {
+    pub(crate) fn new(sources: &'a SourceMap, color: bool) -> Self {
+        Human {
+            sources,
+            color,
+            cache: SourceCache {
+                sources,
+                built: Vec::new(),
+            },
+        }
+    }
+
+    /// One diagnostic, every line ending in `\n`, no trailing whitespace on any line.
+    pub(crate) fn render(&mut self, d: &Diagnostic) -> String {
+        let mut out = self.header(d);
+        out.push('\n');
+
+        let mut extra: Vec<(&str, String)> = Vec::new();
+        for n in &d.notes {
+            extra.push(("note", n.clone()));
+        }
+        let primary = d.primary_span();
+        for step in &d.expansion {
+            extra.push((
+                "note",
+                format!(
+                    "in this expansion of `{}` (used at {})",
+                    step.name,
+                    describe_location(self.sources, step.use_span, primary)
+                ),
+            ));
+        }
+        for h in &d.help {
+            extra.push(("help", h.clone()));
+        }
+        for f in &d.fixes {
+            extra.push(("help", fix_help(f)));
+        }
+
+        match self.snippet(d) {
+            Some(body) => {
+                // ariadne ends the snippet with a closing line (`---'`); the notes go inside
+                // the box, just above it, indented like ariadne's own notes.
+                let mut lines: Vec<&str> = body.lines().collect();
+                let closing = lines.pop().unwrap_or("");
+                let hbar = if self.color { '─' } else { '-' };
+                let width = closing.chars().filter(|&c| c == hbar).count();
+                for l in &lines {
+                    out.push_str(l.trim_end());
+                    out.push('\n');
+                }
+                if !extra.is_empty() {
+                    let margin = self.paint_margin(if self.color { "│" } else { "|" });
+                    let pad = " ".repeat(width);
+                    out.push_str(&format!("{pad}{margin}\n"));
+                    for (kind, text) in &extra {
+                        let mut text_lines = text.lines();
+                        let first = text_lines.next().unwrap_or("");
+                        let line = format!("{pad}{margin} {}: {first}", self.paint_kind(kind));
+                        out.push_str(line.trim_end());
+                        out.push('\n');
+                        for cont in text_lines {
+                            let line = format!("{pad}{margin} {:w$}{cont}", "", w = kind.len() + 2);
+                            out.push_str(line.trim_end());
+                            out.push('\n');
+                        }
+                    }
+                }
+                out.push_str(closing.trim_end());
+                out.push('\n');
+            }
+            None => {
+                // No snippet (the file is not in the source map): rustc's `= note:` form.
+                for (kind, text) in &extra {
+                    let line = format!("  = {}: {}", self.paint_kind(kind), one_line(text));
+                    out.push_str(line.trim_end());
+                    out.push('\n');
+                }
+            }
+        }
+        out
+    }
+
+    fn header(&self, d: &Diagnostic) -> String {
+        let kind = format!("{}[{}]", d.severity.as_str(), d.code.as_str());
+        let message = one_line(&d.message);
+        if self.color {
+            let c = match d.severity {
+                Severity::Error => "\x1b[1;31m",
+                Severity::Warning => "\x1b[1;33m",
+            };
+            format!("{c}{kind}{RESET}{BOLD}: {message}{RESET}")
+        } else {
+            format!("{kind}: {message}").trim_end().to_string()
+        }
+    }
+
+    fn paint_kind(&self, kind: &str) -> String {
+        if self.color {
+            format!("{BOLD}{kind}{RESET}")
+        } else {
+            kind.to_string()
+        }
+    }
+
+    fn paint_margin(&self, s: &str) -> String {
+        if self.color {
+            format!("\x1b[38;5;246m{s}{RESET}")
+        } else {
+            s.to_string()
+        }
+    }
+
+    /// The ariadne snippet without its header line, or `None` when no label can be shown.
+    fn snippet(&mut self, d: &Diagnostic) -> Option<String> {
+        // Primary label first, so ariadne's box header names the primary location.
+        let mut ordered: Vec<&crate::model::Label> = d.labels.iter().filter(|l| l.primary).collect();
+        ordered.extend(d.labels.iter().filter(|l| !l.primary));
+
+        let mut labels = Vec::new();
+        let mut anchor = None;
+        for (order, l) in ordered.into_iter().enumerate() {
+            let Some(range) = self.cache.clamp(l.span) else {
+                continue;
+            };
+            anchor.get_or_insert((l.span.file, range.clone()));
+            let mut label = Label::new((l.span.file, range)).with_order(order as i32);
+            if !l.message.is_empty() {
+                label = label.with_message(one_line(&l.message));
+            }
+            if self.color {
+                label = label.with_color(match (l.primary, d.severity) {
+                    (false, _) => Color::Blue,
+                    (true, Severity::Error) => Color::Red,
+                    (true, Severity::Warning) => Color::Yellow,
+                });
+            }
+            labels.push(label);
+        }
+        let anchor = anchor?;
+
+        let kind = match d.severity {
+            Severity::Error => ReportKind::Error,
+            Severity::Warning => ReportKind::Warning,
+        };
+        let config = Config::default()
+            .with_index_type(IndexType::Byte)
+            .with_color(self.color)
+            .with_char_set(if self.color {
+                CharSet::Unicode
+            } else {
+                CharSet::Ascii
+            });
+        let report = Report::build(kind, anchor)
+            .with_config(config)
+            .with_labels(labels)
+            .finish();
+        let mut buf = Vec::new();
+        report.write(&mut self.cache, &mut buf).ok()?;
+        let text = String::from_utf8_lossy(&buf);
+        // Drop ariadne's own header line (`Error:`); ours replaces it.
+        let body = text.split_once('\n').map(|(_, rest)| rest)?;
+        if body.trim().is_empty() {
+            return None;
+        }
+        Some(body.to_string())
+    }
+}
+
+/// ariadne's view of the files: each [`Source`] is built on first use and kept.
+struct SourceCache<'a> {
+    sources: &'a SourceMap,
+    built: Vec<Option<Source<String>>>,
+}
+
+impl SourceCache<'_> {
+    fn source(&mut self, id: FileId) -> Option<&Source<String>> {
+        let file = self.sources.get(id)?;
+        let i = id.0 as usize;
+        if self.built.len() <= i {
+            self.built.resize_with(i + 1, || None);
+        }
+        let slot = self.built.get_mut(i)?;
+        if slot.is_none() {
+            *slot = Some(Source::from(ariadne_text(&file.display_text())));
+        }
+        slot.as_ref()
+    }
+
+    /// `span` as a byte range that ariadne can slice: inside the file and on character
+    /// boundaries (start rounded down, end rounded up). `None` for an unknown file.
+    fn clamp(&mut self, span: Span) -> Option<Range<usize>> {
+        let text = self.source(span.file)?.text();
+        let len = text.len();
+        let mut start = (span.start as usize).min(len);
+        while !text.is_char_boundary(start) {
+            start -= 1;
+        }
+        let mut end = (span.end as usize).clamp(start, len);
+        while !text.is_char_boundary(end) {
+            end += 1;
+        }
+        Some(start..end)
+    }
+}
+
+impl ariadne::Cache<FileId> for SourceCache<'_> {
+    type Storage = String;
+
+    fn fetch(&mut self, id: &FileId) -> Result<&Source<String>, impl fmt::Debug> {
+        self.source(*id).ok_or("file not in the source map")
+    }
+
+    fn display<'b>(&self, id: &'b FileId) -> Option<impl fmt::Display + 'b> {
+        Some(
+            self.sources
+                .get(*id)
+                .map_or("<unknown>", |f| f.name())
+                .to_string(),
+        )
+    }
+}
+
+/// The display text with the characters ariadne treats as line breaks but SDL does not
+/// (vertical tab, form feed, a lone CR, NEL, U+2028, U+2029) replaced by characters of the
+/// same UTF-8 length, so ariadne's line numbers and byte offsets agree with [`sdlc_span`]'s.
+fn ariadne_text(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut chars = text.chars().peekable();
+    while let Some(c) = chars.next() {
+        match c {
+            '\x0B' | '\x0C' => out.push(' '),
+            '\r' if chars.peek() != Some(&'\n') => out.push(' '),
+            '\u{85}' => out.push('\u{B7}'),                // 2 bytes -> `·`, 2 bytes
+            '\u{2028}' | '\u{2029}' => out.push('\u{FFFD}'), // 3 bytes -> U+FFFD, 3 bytes
+            c => out.push(c),
+        }
+    }
+    out
+}
