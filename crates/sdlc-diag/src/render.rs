@@ -60,7 +60,7 @@ pub fn render(diags: &[Diagnostic], sources: &SourceMap, config: &Config) -> Str
 
 /// One diagnostic as `file:line:col: error[SDL0003]: message` (no trailing newline).
 pub fn short(d: &Diagnostic, sources: &SourceMap) -> String {
-    let span = d.primary_span();
+    let span = clamp(sources, d.primary_span());
     let (name, lc) = locate(sources, span.file, span.start);
     format!(
         "{name}:{}:{}: {}[{}]: {}",
@@ -79,6 +79,64 @@ pub fn locate(sources: &SourceMap, file: sdlc_span::FileId, offset: u32) -> (&st
         Some(f) => (f.name(), f.line_col(offset)),
         None => ("<unknown>", LineCol { line: 1, column: 1 }),
     }
+}
+
+/// `span` limited to its file and widened to character boundaries (a start inside a UTF-8
+/// sequence moves back to its first byte, an end inside one moves past its last byte). Spans
+/// in files the map does not hold are returned unchanged (apart from `end >= start`).
+pub fn clamp(sources: &SourceMap, span: Span) -> Span {
+    let Some(file) = sources.get(span.file) else {
+        return Span {
+            end: span.end.max(span.start),
+            ..span
+        };
+    };
+    let bytes = file.bytes();
+    let len = bytes.len();
+    let start = char_floor(bytes, (span.start as usize).min(len));
+    let mut end = (span.end as usize).clamp(start, len);
+    let floor = char_floor(bytes, end);
+    if floor != end {
+        end = floor + utf8_width(bytes.get(floor).copied().unwrap_or(0));
+    }
+    Span::from_range(span.file, start..end.min(len))
+}
+
+/// Width of the UTF-8 sequence a lead byte announces (1 for anything else).
+fn utf8_width(lead: u8) -> usize {
+    match lead {
+        0xC2..=0xDF => 2,
+        0xE0..=0xEF => 3,
+        0xF0..=0xF4 => 4,
+        _ => 1,
+    }
+}
+
+/// The start of the valid UTF-8 sequence holding byte `p`, or `p` if it starts one (or is
+/// part of no valid sequence: invalid bytes count as characters of their own).
+fn char_floor(bytes: &[u8], p: usize) -> usize {
+    if !bytes.get(p).is_some_and(|b| (0x80..=0xBF).contains(b)) {
+        return p;
+    }
+    for back in 1..=3 {
+        let Some(lead) = p.checked_sub(back) else {
+            break;
+        };
+        let Some(&b) = bytes.get(lead) else {
+            break;
+        };
+        let width = utf8_width(b);
+        if width > back {
+            let valid = bytes
+                .get(lead..lead + width)
+                .is_some_and(|seq| std::str::from_utf8(seq).is_ok());
+            return if valid { lead } else { p };
+        }
+        if !(0x80..=0xBF).contains(&b) {
+            break;
+        }
+    }
+    p
 }
 
 /// `line:col` of a span's start, prefixed by the file name when it is not `home`'s file.
@@ -102,7 +160,14 @@ pub(crate) fn one_line(s: &str) -> std::borrow::Cow<'_, str> {
 
 /// The text shown as `help:` for a fix.
 pub(crate) fn fix_help(fix: &crate::model::Fix) -> String {
-    let shown = format!("`{}`", fix.replacement);
+    // A replacement is shown on one line, with line breaks and tabs escaped.
+    let escaped = fix
+        .replacement
+        .replace('\\', "\\\\")
+        .replace('\n', "\\n")
+        .replace('\r', "\\r")
+        .replace('\t', "\\t");
+    let shown = format!("`{escaped}`");
     if fix.message.is_empty() {
         if fix.replacement.is_empty() {
             "remove this".to_string()

@@ -138,18 +138,31 @@ impl<'a> Human<'a> {
 
     /// The ariadne snippet without its header line, or `None` when no label can be shown.
     fn snippet(&mut self, d: &Diagnostic) -> Option<String> {
-        // Primary label first, so ariadne's box header names the primary location.
-        let mut ordered: Vec<&crate::model::Label> = d.labels.iter().filter(|l| l.primary).collect();
-        ordered.extend(d.labels.iter().filter(|l| !l.primary));
+        // ariadne starts a new box whenever a label is on an earlier line than the one before
+        // it, so labels go in source order, the primary label's file first.
+        let primary_file = d.primary_span().file;
+        let mut ordered: Vec<&crate::model::Label> = d.labels.iter().collect();
+        ordered.sort_by_key(|l| {
+            (
+                l.span.file != primary_file,
+                l.span.file,
+                l.span.start,
+                l.span.end,
+            )
+        });
 
         let mut labels = Vec::new();
         let mut anchor = None;
-        for (order, l) in ordered.into_iter().enumerate() {
+        let mut first = None;
+        for l in ordered {
             let Some(range) = self.cache.clamp(l.span) else {
                 continue;
             };
-            anchor.get_or_insert((l.span.file, range.clone()));
-            let mut label = Label::new((l.span.file, range)).with_order(order as i32);
+            if l.primary {
+                anchor = Some((l.span.file, range.clone()));
+            }
+            first.get_or_insert((l.span.file, range.clone()));
+            let mut label = Label::new((l.span.file, range));
             if !l.message.is_empty() {
                 label = label.with_message(one_line(&l.message));
             }
@@ -162,7 +175,7 @@ impl<'a> Human<'a> {
             }
             labels.push(label);
         }
-        let anchor = anchor?;
+        let anchor = anchor.or_else(|| first.clone())?;
 
         let kind = match d.severity {
             Severity::Error => ReportKind::Error,
@@ -213,19 +226,24 @@ impl SourceCache<'_> {
     }
 
     /// `span` as a byte range that ariadne can slice: inside the file and on character
-    /// boundaries (start rounded down, end rounded up). `None` for an unknown file.
+    /// boundaries ([`super::clamp`]). `None` for an unknown file.
     fn clamp(&mut self, span: Span) -> Option<Range<usize>> {
+        let span = super::clamp(self.sources, span);
         let text = self.source(span.file)?.text();
-        let len = text.len();
-        let mut start = (span.start as usize).min(len);
-        while !text.is_char_boundary(start) {
-            start -= 1;
+        let mut range = span.range();
+        // ariadne mislays a zero-width span that ends a group of labels (it draws it on the
+        // previous line), so it is widened to the character after it, which always exists
+        // because of the space `ariadne_text` appends.
+        if range.is_empty() {
+            let width = text
+                .get(range.start..)
+                .and_then(|t| t.chars().next())
+                .map_or(0, char::len_utf8);
+            range.end += width;
         }
-        let mut end = (span.end as usize).clamp(start, len);
-        while !text.is_char_boundary(end) {
-            end += 1;
-        }
-        Some(start..end)
+        // `clamp` already guarantees this (the display text keeps the file's character
+        // boundaries); checked again because a wrong slice inside ariadne would panic.
+        (text.is_char_boundary(range.start) && text.is_char_boundary(range.end)).then_some(range)
     }
 }
 
@@ -249,17 +267,23 @@ impl ariadne::Cache<FileId> for SourceCache<'_> {
 /// The display text with the characters ariadne treats as line breaks but SDL does not
 /// (vertical tab, form feed, a lone CR, NEL, U+2028, U+2029) replaced by characters of the
 /// same UTF-8 length, so ariadne's line numbers and byte offsets agree with [`sdlc_span`]'s.
+///
+/// A space is appended: after a final line break ariadne has no line, while the end of such a
+/// file is line `n + 1`, column 1, for sdlc (and a zero-width span there is common: "the file
+/// ends here"); it also gives a zero-width span at the end a character to point at. Output
+/// lines are trimmed, so the space never shows.
 fn ariadne_text(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
+    let mut out = String::with_capacity(text.len() + 1);
     let mut chars = text.chars().peekable();
     while let Some(c) = chars.next() {
         match c {
             '\x0B' | '\x0C' => out.push(' '),
             '\r' if chars.peek() != Some(&'\n') => out.push(' '),
-            '\u{85}' => out.push('\u{B7}'),                // 2 bytes -> `·`, 2 bytes
+            '\u{85}' => out.push('\u{B7}'), // 2 bytes -> `·`, 2 bytes
             '\u{2028}' | '\u{2029}' => out.push('\u{FFFD}'), // 3 bytes -> U+FFFD, 3 bytes
             c => out.push(c),
         }
     }
+    out.push(' ');
     out
 }
