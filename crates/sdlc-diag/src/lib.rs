@@ -14,6 +14,7 @@
 mod model;
 pub mod registry;
 pub mod render;
+pub mod suggest;
 
 pub use model::*;
 pub use registry::{Code, CodeInfo};

@@ -1,1 +1,422 @@
-//! The SDL lexer over bytes (written by the front-end work).
+//! The SDL lexer: bytes in, tokens out, never failing.
+//!
+//! SDL.md §1 defines the lexical structure: `!` starts a comment that runs to the end of the
+//! line (any bytes inside); space, tab, CR, LF, VT and FF separate tokens; `{` and `}` are
+//! always tokens of their own, even glued to a word; every other maximal run of bytes is a
+//! **word**, and a word of C floating-literal form (with optional sign) is a **number**.
+//!
+//! [logos] does the splitting (whitespace, comments, braces, words); [`classify`] decides what a
+//! word is. This crate may not depend on the diagnostics crate, so a problem is data on the
+//! token: [`Token::Error`] for a word that cannot be used at all (a non-ASCII character, a
+//! non-finite number) and [`Token::Number::dash`] for a number written with a typographic
+//! minus (accepted, but the parser warns). The parser turns these into diagnostics.
+//!
+//! Invariants:
+//! - lexing never fails and never panics: every byte of the input is in exactly one token,
+//!   one comment or one run of whitespace;
+//! - tokens come in source order, with non-empty, non-overlapping byte spans inside the input;
+//! - a word token's bytes contain no whitespace, no brace and no `!`;
+//! - the last token counts even when the file does not end in whitespace.
+
+use logos::Logos;
+use std::ops::Range;
+
+/// What the splitter sees. Classification of words happens afterwards, in [`classify`], so
+/// that the number grammar (and its error cases) is ordinary, testable Rust.
+#[derive(Logos, Clone, Copy, Debug, PartialEq, Eq)]
+#[logos(utf8 = false)]
+#[logos(skip r"[ \t\r\n\x0B\x0C]+")]
+#[logos(skip(r"!(?-u:[^\n])*", allow_greedy = true))]
+enum Raw {
+    #[token("{")]
+    LBrace,
+    #[token("}")]
+    RBrace,
+    #[regex(r"(?-u:[^ \t\r\n\x0B\x0C{}!])+")]
+    Word,
+}
+
+/// A token. `Copy` and 16 bytes, so token vectors stay cheap.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Token {
+    /// A word that is not a number (a keyword, a name, a file name, or garbage).
+    Word,
+    /// A finite number. `dash` is the length in bytes (1 or 3) of a typographic minus that
+    /// starts the token and was read as `-` (0 when the token is plain ASCII).
+    Number {
+        value: f64,
+        dash: u8,
+    },
+    LBrace,
+    RBrace,
+    /// A word that cannot be used; the parser reports it once and skips it.
+    Error(LexError),
+}
+
+/// Why a word is a [`Token::Error`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LexError {
+    /// A non-ASCII character outside a comment: `offset` bytes into the token, `len` bytes
+    /// long (a whole UTF-8 sequence, or 1 for a byte that is not valid UTF-8).
+    NonAscii { offset: u32, len: u8 },
+    /// A word of number form whose value is not finite (`1e999`).
+    NotFinite,
+}
+
+/// Lexes `src` into tokens with their byte spans.
+///
+/// Spans are `u32`: sdlc refuses inputs above its size limit long before 4 GiB; offsets that
+/// would not fit are saturated rather than wrapped, so spans stay ordered.
+pub fn lex(src: &[u8]) -> Vec<(Token, Range<u32>)> {
+    let mut out = Vec::with_capacity(src.len() / 4 + 1);
+    lex_into(src, |tok, span| out.push((tok, span)));
+    out
+}
+
+/// Lexes `src`, calling `sink` with each token and its span in source order. The parser uses
+/// this to build its own token vector in one pass.
+pub fn lex_into(src: &[u8], mut sink: impl FnMut(Token, Range<u32>)) {
+    let mut lexer = Raw::lexer(src);
+    while let Some(raw) = lexer.next() {
+        let range = lexer.span();
+        let span = to_u32(range.start)..to_u32(range.end);
+        let tok = match raw {
+            Ok(Raw::LBrace) => Token::LBrace,
+            Ok(Raw::RBrace) => Token::RBrace,
+            Ok(Raw::Word) => classify(lexer.slice()),
+            // Every byte matches one of the patterns above, so logos has nothing to reject;
+            // should that ever change, the bytes still become a token, never a failure.
+            Err(()) => classify(lexer.slice()),
+        };
+        sink(tok, span);
+    }
+}
+
+fn to_u32(n: usize) -> u32 {
+    u32::try_from(n).unwrap_or(u32::MAX)
+}
+
+/// The typographic minus signs accepted in front of a number: U+2013 EN DASH and U+2212 MINUS
+/// SIGN in UTF-8, and the Windows-1252 en dash byte 0x96.
+const DASHES: [&[u8]; 3] = [b"\xe2\x80\x93", b"\xe2\x88\x92", b"\x96"];
+
+/// Classifies one word (a maximal run of non-separator bytes).
+pub fn classify(word: &[u8]) -> Token {
+    if word.is_ascii() {
+        return match number(word) {
+            Some(v) if v.is_finite() => Token::Number { value: v, dash: 0 },
+            Some(_) => Token::Error(LexError::NotFinite),
+            None => Token::Word,
+        };
+    }
+    // SDL.md §6: a typographic minus counts only directly before an unsigned number.
+    for dash in DASHES {
+        if let Some(rest) = word.strip_prefix(dash)
+            && rest.first().is_some_and(|b| *b != b'+' && *b != b'-')
+            && rest.is_ascii()
+            && let Some(v) = number(rest)
+        {
+            return if v.is_finite() {
+                Token::Number {
+                    value: -v,
+                    dash: dash.len() as u8,
+                }
+            } else {
+                Token::Error(LexError::NotFinite)
+            };
+        }
+    }
+    let offset = word.iter().position(|b| !b.is_ascii()).unwrap_or(0);
+    let len = word
+        .get(offset..)
+        .and_then(|rest| rest.utf8_chunks().next())
+        .and_then(|chunk| chunk.valid().chars().next().map(char::len_utf8))
+        .unwrap_or(1);
+    Token::Error(LexError::NonAscii {
+        offset: to_u32(offset),
+        len: len as u8,
+    })
+}
+
+/// Parses `s` if it has the form of a decimal C floating literal with an optional sign:
+/// `[+-]? (D+ (. D*)? | . D+) ([eE] [+-]? D+)?`. Returns the (possibly infinite) value.
+pub fn number(s: &[u8]) -> Option<f64> {
+    if !is_number_form(s) {
+        return None;
+    }
+    // The form checked above is a subset of what `f64::from_str` accepts (it is ASCII, and
+    // `inf`/`nan` are excluded), so the parse cannot fail; a huge exponent gives infinity.
+    std::str::from_utf8(s).ok()?.parse::<f64>().ok()
+}
+
+fn is_number_form(s: &[u8]) -> bool {
+    let mut i = 0;
+    let at = |i: usize| s.get(i).copied();
+    if matches!(at(i), Some(b'+' | b'-')) {
+        i += 1;
+    }
+    let int_start = i;
+    while at(i).is_some_and(|b| b.is_ascii_digit()) {
+        i += 1;
+    }
+    let int_digits = i - int_start;
+    let mut frac_digits = 0;
+    if at(i) == Some(b'.') {
+        i += 1;
+        let frac_start = i;
+        while at(i).is_some_and(|b| b.is_ascii_digit()) {
+            i += 1;
+        }
+        frac_digits = i - frac_start;
+    }
+    if int_digits == 0 && frac_digits == 0 {
+        return false;
+    }
+    if matches!(at(i), Some(b'e' | b'E')) {
+        i += 1;
+        if matches!(at(i), Some(b'+' | b'-')) {
+            i += 1;
+        }
+        let exp_start = i;
+        while at(i).is_some_and(|b| b.is_ascii_digit()) {
+            i += 1;
+        }
+        if i == exp_start {
+            return false;
+        }
+    }
+    i == s.len()
+}
+
+/// A readable one-line-per-token dump (`0..5 word "light"`), for snapshots and debugging.
+pub fn lex_for_display(src: &[u8]) -> String {
+    use std::fmt::Write;
+    let mut out = String::new();
+    for (tok, span) in lex(src) {
+        let text = src
+            .get(span.start as usize..span.end as usize)
+            .unwrap_or(&[])
+            .escape_ascii()
+            .to_string();
+        let _ = match tok {
+            Token::Word => writeln!(out, "{span:?} word \"{text}\""),
+            Token::Number { value, dash: 0 } => writeln!(out, "{span:?} number {value:?}"),
+            Token::Number { value, dash } => {
+                writeln!(
+                    out,
+                    "{span:?} number {value:?} (typographic minus, {dash} bytes)"
+                )
+            }
+            Token::LBrace => writeln!(out, "{span:?} {{"),
+            Token::RBrace => writeln!(out, "{span:?} }}"),
+            Token::Error(e) => writeln!(out, "{span:?} error {e:?} \"{text}\""),
+        };
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn kinds(src: &[u8]) -> Vec<Token> {
+        lex(src).into_iter().map(|(t, _)| t).collect()
+    }
+
+    fn spans(src: &[u8]) -> Vec<Range<u32>> {
+        lex(src).into_iter().map(|(_, s)| s).collect()
+    }
+
+    fn num(v: f64) -> Token {
+        Token::Number { value: v, dash: 0 }
+    }
+
+    #[test]
+    fn numbers_from_crates_md_and_the_spec() {
+        let cases: &[(&str, f64)] = &[
+            ("1", 1.0),
+            ("-2.", -2.0),
+            (".5", 0.5),
+            ("-.75", -0.75),
+            ("+3", 3.0),
+            ("1e-3", 0.001),
+            ("-4.75071e-009", -4.75071e-9),
+            (".312", 0.312),
+            ("-5.33", -5.33),
+            ("7.", 7.0),
+            ("+4", 4.0),
+            ("1E+2", 100.0),
+            ("0", 0.0),
+            ("-0", -0.0),
+            ("1e-999", 0.0),
+        ];
+        for (s, v) in cases {
+            assert_eq!(kinds(s.as_bytes()), vec![num(*v)], "{s}");
+        }
+    }
+
+    #[test]
+    fn number_lookalikes_are_words() {
+        for s in [
+            "1.2.3", "5x", "3x", "nan", "inf", "NaN", "infinity", "1,2", "1e", "e5", "-", "+", ".",
+            "-.", "1e+", "0x10", "1f", "++1", "--1", "1.5e-2.",
+        ] {
+            assert_eq!(kinds(s.as_bytes()), vec![Token::Word], "{s}");
+        }
+    }
+
+    #[test]
+    fn non_finite_number_is_an_error_token() {
+        assert_eq!(
+            kinds(b"1e999 -1e999 1e308"),
+            vec![
+                Token::Error(LexError::NotFinite),
+                Token::Error(LexError::NotFinite),
+                num(1e308)
+            ]
+        );
+    }
+
+    #[test]
+    fn typographic_minus_before_an_unsigned_number() {
+        // U+2013, U+2212 and the Windows-1252 byte 0x96
+        let src = "scale 2 1.3 \u{2013}5.33 \u{2212}1 ".as_bytes();
+        let mut src = src.to_vec();
+        src.extend_from_slice(b"\x96.5");
+        assert_eq!(
+            kinds(&src),
+            vec![
+                Token::Word,
+                num(2.0),
+                num(1.3),
+                Token::Number {
+                    value: -5.33,
+                    dash: 3
+                },
+                Token::Number {
+                    value: -1.0,
+                    dash: 3
+                },
+                Token::Number {
+                    value: -0.5,
+                    dash: 1
+                },
+            ]
+        );
+        // the span of `–5.33` is 7 bytes: the dash is 3
+        assert_eq!(spans(&src)[3], 12..19);
+    }
+
+    #[test]
+    fn typographic_minus_elsewhere_is_invalid() {
+        // before a signed number, inside an exponent, alone, and an em dash
+        for (s, offset, len) in [
+            ("\u{2013}-1", 0, 3),
+            ("1.5e\u{2013}2", 4, 3),
+            ("\u{2013}", 0, 3),
+            ("\u{2014}3", 0, 3),
+            ("x\u{e9}", 1, 2),
+        ] {
+            assert_eq!(
+                kinds(s.as_bytes()),
+                vec![Token::Error(LexError::NonAscii { offset, len })],
+                "{s}"
+            );
+        }
+        assert_eq!(
+            kinds(b"a\xffb \x96x"),
+            vec![
+                Token::Error(LexError::NonAscii { offset: 1, len: 1 }),
+                Token::Error(LexError::NonAscii { offset: 0, len: 1 })
+            ]
+        );
+    }
+
+    #[test]
+    fn comments_hold_any_bytes_and_end_words() {
+        let src = b"cube!note \x96 \xff\xfe\r\nsphere ! \xe2\x80\x93 x\n!last";
+        assert_eq!(kinds(src), vec![Token::Word, Token::Word]);
+        assert_eq!(spans(src), vec![0..4, 16..22]);
+    }
+
+    #[test]
+    fn braces_are_tokens_even_when_glued() {
+        let src = b"def L{pop}def x{}}{";
+        assert_eq!(
+            kinds(src),
+            vec![
+                Token::Word,
+                Token::Word,
+                Token::LBrace,
+                Token::Word,
+                Token::RBrace,
+                Token::Word,
+                Token::Word,
+                Token::LBrace,
+                Token::RBrace,
+                Token::RBrace,
+                Token::LBrace
+            ]
+        );
+        assert_eq!(spans(src)[3], 6..9);
+        assert_eq!(spans(src)[5], 10..13);
+    }
+
+    #[test]
+    fn all_six_whitespace_bytes_separate_and_crlf_is_normal() {
+        let src = b"a b\tc\rd\ne\x0bf\x0cg\r\nh";
+        assert_eq!(kinds(src).len(), 8);
+        assert_eq!(spans(src).last(), Some(&(15..16)));
+    }
+
+    #[test]
+    fn last_token_counts_without_trailing_newline() {
+        assert_eq!(spans(b"push pop"), vec![0..4, 5..8]);
+        assert_eq!(kinds(b"1.5"), vec![num(1.5)]);
+    }
+
+    #[test]
+    fn empty_and_blank_inputs() {
+        assert!(lex(b"").is_empty());
+        assert!(lex(b" \n\t! only a comment").is_empty());
+        assert!(lex(b"!").is_empty());
+    }
+
+    #[test]
+    fn display_dump() {
+        insta::assert_snapshot!(lex_for_display(b"light{ -2. 1e999 x\x96 \x96.5 }pop"), @r#"
+        0..5 word "light"
+        5..6 {
+        7..10 number -2.0
+        11..16 error NotFinite "1e999"
+        17..19 error NonAscii { offset: 1, len: 1 } "x\x96"
+        20..23 number -0.5 (typographic minus, 1 bytes)
+        24..25 }
+        25..28 word "pop"
+        "#);
+    }
+
+    const SEPARATORS: &[u8] = b" \t\r\n\x0b\x0c{}!";
+
+    proptest::proptest! {
+        #[test]
+        fn spans_cover_input_in_order(src in proptest::collection::vec(proptest::num::u8::ANY, 0..300)) {
+            let toks = lex(&src);
+            let mut last = 0u32;
+            for (tok, span) in &toks {
+                proptest::prop_assert!(span.start >= last && span.start < span.end);
+                proptest::prop_assert!(span.end as usize <= src.len());
+                let bytes = &src[span.start as usize..span.end as usize];
+                match tok {
+                    Token::LBrace => proptest::prop_assert_eq!(bytes, b"{"),
+                    Token::RBrace => proptest::prop_assert_eq!(bytes, b"}"),
+                    _ => {
+                        let separator = bytes.iter().any(|b| SEPARATORS.contains(b));
+                        proptest::prop_assert!(!separator, "word holds a separator");
+                    }
+                }
+                last = span.end;
+            }
+        }
+    }
+}

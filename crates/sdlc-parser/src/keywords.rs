@@ -57,6 +57,10 @@ macro_rules! keywords {
                 doc: $doc,
             }, )*
         ];
+
+        /// The spellings, in table order (a `const`, so the lookup table below can be built
+        /// at compile time).
+        const NAMES: &[&str] = &[$($name),*];
     };
 }
 
@@ -129,13 +133,66 @@ impl Keyword {
 
     /// Finds a keyword by its exact (case-sensitive) spelling.
     pub fn from_name(name: &str) -> Option<Keyword> {
-        KEYWORDS.iter().find(|k| k.name == name).map(|k| k.keyword)
+        Self::from_bytes(name.as_bytes())
+    }
+
+    /// Finds a keyword by its exact spelling, given as bytes (the lexer's words are bytes).
+    ///
+    /// Every word of a scene goes through this, so it is a hash lookup: a perfect-enough
+    /// hash of (length, first byte, last byte) into a 256-slot open-addressing table built
+    /// at compile time, then one byte comparison.
+    #[inline]
+    pub fn from_bytes(word: &[u8]) -> Option<Keyword> {
+        let mut slot = hash(word)?;
+        loop {
+            let row = LOOKUP[slot];
+            let name = NAMES.get(row as usize)?; // EMPTY is past the table: not a keyword
+            if name.as_bytes() == word {
+                return KEYWORDS.get(row as usize).map(|k| k.keyword);
+            }
+            slot = (slot + 1) % LOOKUP.len();
+        }
     }
 
     /// A shape word or a boolean: creates an object.
     pub fn is_object(self) -> bool {
         matches!(self.info().group, Group::Shape | Group::Boolean)
     }
+}
+
+const EMPTY: u8 = u8::MAX;
+
+/// Hash of a word for [`LOOKUP`]; `None` for the empty word (never a keyword).
+const fn hash(word: &[u8]) -> Option<usize> {
+    let len = word.len();
+    if len == 0 {
+        return None;
+    }
+    let h = len.wrapping_mul(31) ^ (word[0] as usize).wrapping_mul(7) ^ (word[len - 1] as usize);
+    Some(h.wrapping_mul(0x9E37) >> 3 & 0xFF)
+}
+
+/// Open-addressing table from [`hash`] to a row of [`KEYWORDS`] ([`EMPTY`] for no row).
+static LOOKUP: [u8; 256] = build_lookup();
+
+const fn build_lookup() -> [u8; 256] {
+    assert!(
+        NAMES.len() < 128,
+        "the lookup table must stay at most half full"
+    );
+    let mut table = [EMPTY; 256];
+    let mut row = 0;
+    while row < NAMES.len() {
+        let Some(mut slot) = hash(NAMES[row].as_bytes()) else {
+            panic!("empty keyword");
+        };
+        while table[slot] != EMPTY {
+            slot = (slot + 1) % 256;
+        }
+        table[slot] = row as u8;
+        row += 1;
+    }
+    table
 }
 
 #[cfg(test)]
@@ -152,5 +209,19 @@ mod tests {
         names.sort_unstable();
         names.dedup();
         assert_eq!(names.len(), KEYWORDS.len());
+    }
+
+    #[test]
+    fn lookup_rejects_near_misses() {
+        for w in [
+            "", "Sphere", "spher", "spheres", "pop}", "exponent", "d", "\u{e9}", "def ",
+        ] {
+            assert_eq!(Keyword::from_name(w), None, "{w}");
+        }
+        assert_eq!(
+            Keyword::from_bytes(b"textureType"),
+            Some(Keyword::TextureType)
+        );
+        assert_eq!(Keyword::from_bytes(b"\xff\x96"), None);
     }
 }

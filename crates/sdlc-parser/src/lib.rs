@@ -1,22 +1,45 @@
 //! The SDL parser: tokens to a spanned AST, with every syntax error reported.
 //!
+//! Pipeline: [`sdlc_lexer`] splits the bytes; `tokens` classifies words (keyword lookup is a
+//! compile-time hash table, [`Keyword::from_bytes`]), turns lexer problems into diagnostics,
+//! marks each `}` matched or stray and caps brace depth; `grammar` (chumsky) builds the
+//! statements, checking each command's arguments against its row in the keyword table.
+//!
 //! Invariants:
 //! - parsing never fails: [`parse`] returns a (possibly partial) AST and all diagnostics;
-//! - after an error the parser resynchronises at the next keyword, leaving an
-//!   [`ast::StmtKind::Error`] node;
-//! - brace depth is bounded by a pre-pass over the tokens, so neither parsing nor any later
-//!   recursive walk over the tree can overflow the stack.
+//! - after an error the parser resynchronises at the next keyword or brace, leaving an
+//!   [`ast::StmtKind::Error`] node; a lexer error is reported once, never again by the grammar;
+//! - brace depth is bounded by a pre-pass over the tokens ([`MAX_DEPTH`]), so neither parsing
+//!   nor any later recursive walk over the tree (including `Drop`) can overflow the stack;
+//!   a flat list of statements is parsed by iteration, whatever its length;
+//! - memory is linear in the input: no count read from the input sizes an allocation;
+//! - diagnostics are sorted by position (stable for ties), so the output is deterministic.
 
 pub mod ast;
+pub mod dump;
+mod grammar;
 pub mod keywords;
+mod tokens;
 
+pub use grammar::MAX_PARAMETER_COUNT;
 pub use keywords::{ArgKind, Group, KEYWORDS, Keyword, KeywordInfo};
+pub use sdlc_lexer::lex_for_display;
+pub use tokens::MAX_DEPTH;
 
+use chumsky::Parser;
 use sdlc_diag::Diagnostic;
 use sdlc_span::FileId;
 
 /// Lexes and parses one file.
 pub fn parse(file: FileId, src: &[u8]) -> (ast::Scene, Vec<Diagnostic>) {
-    let _ = (file, src);
-    (ast::Scene::default(), Vec::new()) // written by the front-end work
+    let mut diags = Vec::new();
+    let toks = tokens::tokens(file, src, &mut diags);
+    let mut state = grammar::State::new(file, src);
+    let result = grammar::scene().parse_with_state(toks.as_slice(), &mut state);
+    // The grammar is total (every token starts a statement that cannot fail after its first
+    // token), so there is always an output; `unwrap_or_default` only keeps this panic-free.
+    let stmts = result.into_output().unwrap_or_default();
+    diags.append(&mut state.diags);
+    sdlc_diag::sort(&mut diags);
+    (ast::Scene { stmts }, diags)
 }

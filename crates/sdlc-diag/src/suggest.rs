@@ -1,0 +1,144 @@
+//! "Did you mean" suggestions: the closest candidate to a misspelt word.
+//!
+//! The rules, in order (the first that finds something wins; ties go to the earlier
+//! candidate, so results are deterministic and follow the caller's table order):
+//! 1. a candidate equal to the word ignoring ASCII case (`Sphere` → `sphere`);
+//! 2. the candidate at the smallest edit distance (optimal string alignment: insertions,
+//!    deletions, substitutions and swaps of neighbours, comparing case-insensitively, with a
+//!    case-only difference costing nothing extra), if that distance is at most a third of the
+//!    word's length (at least 1), as rustc does;
+//! 3. the shortest candidate that contains the word (4 bytes or more) as a camel-case part,
+//!    ignoring case (`exponent` → `specularExponent`, `fraction` → `specularFraction`).
+//!
+//! Cost is bounded whatever the input: a word far longer than every candidate is rejected by
+//! the length check before any distance is computed, and the distance works on two rows.
+
+/// The closest candidate to `word`, if one is close enough to be worth suggesting.
+pub fn suggest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    let candidates: Vec<&'a str> = candidates.into_iter().collect();
+    if word.is_empty() {
+        return None;
+    }
+    if let Some(c) = candidates.iter().find(|c| c.eq_ignore_ascii_case(word)) {
+        return Some(c);
+    }
+    let limit = (word.chars().count() / 3).max(1);
+    let mut best: Option<(usize, &'a str)> = None;
+    for &c in &candidates {
+        if let Some(d) = distance(word, c, limit)
+            && best.is_none_or(|(bd, _)| d < bd)
+        {
+            best = Some((d, c));
+        }
+    }
+    if let Some((_, c)) = best {
+        return Some(c);
+    }
+    if word.len() >= 4 {
+        let lower = word.to_ascii_lowercase();
+        let mut found: Option<&'a str> = None;
+        for &c in &candidates {
+            if contains_part(c, &lower) && found.is_none_or(|f| c.len() < f.len()) {
+                found = Some(c);
+            }
+        }
+        return found;
+    }
+    None
+}
+
+/// Whether `candidate` contains `lower` (lowercase) starting at a camel-case boundary: the
+/// start of the candidate or an uppercase letter.
+fn contains_part(candidate: &str, lower: &str) -> bool {
+    let bytes = candidate.as_bytes();
+    (0..bytes.len()).any(|i| {
+        (i == 0 || bytes[i].is_ascii_uppercase())
+            && bytes
+                .get(i..i + lower.len())
+                .is_some_and(|s| s.eq_ignore_ascii_case(lower.as_bytes()))
+    })
+}
+
+/// Case-insensitive optimal-string-alignment distance, or `None` when it exceeds `limit`.
+fn distance(a: &str, b: &str, limit: usize) -> Option<usize> {
+    if a.chars().count().abs_diff(b.chars().count()) > limit {
+        return None;
+    }
+    let a: Vec<char> = a.chars().map(|c| c.to_ascii_lowercase()).collect();
+    let b: Vec<char> = b.chars().map(|c| c.to_ascii_lowercase()).collect();
+    // Three rows: the one before the previous is needed for the transposition.
+    let mut prev2: Vec<usize> = vec![0; b.len() + 1];
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    let mut cur: Vec<usize> = vec![0; b.len() + 1];
+    for i in 1..=a.len() {
+        cur[0] = i;
+        for j in 1..=b.len() {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            let mut d = (prev[j] + 1).min(cur[j - 1] + 1).min(prev[j - 1] + cost);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                d = d.min(prev2[j - 2] + 1);
+            }
+            cur[j] = d;
+        }
+        std::mem::swap(&mut prev2, &mut prev);
+        std::mem::swap(&mut prev, &mut cur);
+    }
+    let d = prev[b.len()];
+    (d <= limit).then_some(d)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const WORDS: &[&str] = &[
+        "sphere",
+        "specular",
+        "specularExponent",
+        "specularFraction",
+        "translate",
+        "transparency",
+        "reflectivity",
+        "minReflectivity",
+        "pop",
+        "push",
+        "cube",
+        "cone",
+    ];
+
+    fn s(word: &str) -> Option<&'static str> {
+        suggest(word, WORDS.iter().copied())
+    }
+
+    #[test]
+    fn suggestions() {
+        assert_eq!(s("Sphere"), Some("sphere"));
+        assert_eq!(s("sphre"), Some("sphere"));
+        assert_eq!(s("shpere"), Some("sphere"));
+        assert_eq!(s("translat"), Some("translate"));
+        assert_eq!(s("exponent"), Some("specularExponent"));
+        assert_eq!(s("fraction"), Some("specularFraction"));
+        assert_eq!(s("reflectivty"), Some("reflectivity"));
+        assert_eq!(s("pops"), Some("pop"));
+        // the first of equally close candidates wins
+        assert_eq!(s("cubo"), Some("cube"));
+    }
+
+    #[test]
+    fn no_suggestion_for_unrelated_words() {
+        assert_eq!(s("extrude"), None);
+        assert_eq!(s(""), None);
+        assert_eq!(s("x"), None);
+        assert_eq!(s("zz"), None);
+        assert_eq!(s(&"a".repeat(100_000)), None);
+        assert_eq!(suggest("sphere", []), None);
+    }
+
+    #[test]
+    fn distance_is_osa() {
+        assert_eq!(distance("ab", "ba", 5), Some(1));
+        assert_eq!(distance("kitten", "sitting", 5), Some(3));
+        assert_eq!(distance("kitten", "sitting", 2), None);
+        assert_eq!(distance("", "abc", 3), Some(3));
+    }
+}

@@ -1,0 +1,65 @@
+//! A compact, readable text form of the AST, one statement per line, for snapshots and for
+//! debugging (`Debug` of the tree is far too verbose to review).
+//!
+//! ```text
+//! 0..15 translate 1 2 3
+//! 16..40 def jack {
+//!   22..26 push
+//! }
+//! 41..49 use jack
+//! 50..57 error
+//! ```
+//!
+//! Words print as written, numbers with Rust's shortest round-trip form (`{:?}`), spans as
+//! byte ranges. Nesting is bounded by the parser's depth cap, so the recursion is bounded.
+
+use crate::ast::{ArgValue, Scene, Stmt, StmtKind};
+use std::fmt::Write;
+
+/// Dumps a scene.
+pub fn dump(scene: &Scene) -> String {
+    let mut out = String::new();
+    for s in &scene.stmts {
+        stmt(&mut out, s, 0);
+    }
+    out
+}
+
+fn stmt(out: &mut String, s: &Stmt, indent: usize) {
+    let pad = "  ".repeat(indent);
+    let _ = write!(out, "{pad}{} ", s.span);
+    match &s.kind {
+        StmtKind::Command(c) => {
+            out.push_str(c.keyword.name());
+            for a in &c.args {
+                match &a.value {
+                    ArgValue::Number(n) => {
+                        let _ = write!(out, " {n:?}");
+                    }
+                    ArgValue::Word(w) => {
+                        let _ = write!(out, " {w:?}");
+                    }
+                }
+            }
+            out.push('\n');
+        }
+        StmtKind::Use(n) => {
+            let _ = writeln!(out, "use {}", n.text);
+        }
+        StmtKind::Def(d) => {
+            let _ = writeln!(out, "def {} {{", d.name.text);
+            for b in &d.body {
+                stmt(out, b, indent + 1);
+            }
+            match d.close {
+                Some(_) => {
+                    let _ = writeln!(out, "{pad}}}");
+                }
+                None => {
+                    let _ = writeln!(out, "{pad}<unterminated>");
+                }
+            }
+        }
+        StmtKind::Error => out.push_str("error\n"),
+    }
+}

@@ -1,0 +1,186 @@
+//! From lexer tokens to parser tokens, in one pass: keywords are classified, lexer problems
+//! become diagnostics (once: the token itself becomes [`Kind::Bad`], which the grammar skips
+//! silently), `}` is marked matched or stray, and brace depth is capped.
+//!
+//! The depth cap exists because nesting is the only thing that makes the parser (and every
+//! later walk over the tree, including `Drop`) recurse: a `{` deeper than [`MAX_DEPTH`] is
+//! reported and everything up to its matching `}` (or the end of the file) becomes one
+//! [`Kind::Bad`] token, so no input can nest deeper than the cap.
+
+use crate::keywords::Keyword;
+use sdlc_diag::{Applicability, Diagnostic, registry};
+use sdlc_lexer::{LexError, Token};
+use sdlc_span::{FileId, Span};
+
+/// The deepest `{` nesting the parser accepts. Real scenes nest 1 deep (a `def` body); the
+/// cap only has to stop pathological inputs, and it keeps recursion shallow.
+pub const MAX_DEPTH: u32 = 64;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Kind {
+    Kw(Keyword),
+    /// A word that is not a keyword and not a number.
+    Word,
+    Num(f64),
+    LBrace,
+    /// A `}` that closes an earlier `{`.
+    RBrace,
+    /// A `}` with no `{` open: reported by the grammar as SDL0008.
+    StrayRBrace,
+    /// Already reported (a lexer error, or a region cut by the depth cap): skipped silently.
+    Bad,
+}
+
+/// A parser token with its byte span (carried in the token so that peeking gives the span).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Tok {
+    pub kind: Kind,
+    pub start: u32,
+    pub end: u32,
+}
+
+/// Lexes `src` and prepares the tokens for the grammar, pushing lexer diagnostics to `diags`.
+pub(crate) fn tokens(file: FileId, src: &[u8], diags: &mut Vec<Diagnostic>) -> Vec<Tok> {
+    let mut out = Vec::with_capacity(src.len() / 5 + 1);
+    let mut depth = 0u32;
+    // While cutting an over-deep region: (start of its `{`, depth inside the region).
+    let mut cut: Option<(u32, u32)> = None;
+    let mut last_end = 0u32;
+    sdlc_lexer::lex_into(src, |tok, range| {
+        let (start, end) = (range.start, range.end);
+        last_end = end;
+        if let Some((cut_start, inner)) = &mut cut {
+            match tok {
+                Token::LBrace => *inner += 1,
+                Token::RBrace => {
+                    *inner -= 1;
+                    if *inner == 0 {
+                        out.push(Tok {
+                            kind: Kind::Bad,
+                            start: *cut_start,
+                            end,
+                        });
+                        cut = None;
+                    }
+                }
+                _ => {}
+            }
+            return;
+        }
+        let kind = match tok {
+            Token::Word => match src.get(start as usize..end as usize) {
+                Some(word) => Keyword::from_bytes(word).map_or(Kind::Word, Kind::Kw),
+                None => Kind::Word,
+            },
+            Token::Number { value, dash } => {
+                if dash > 0 {
+                    diags.push(typographic_minus(file, src, start, dash));
+                }
+                Kind::Num(value)
+            }
+            Token::LBrace => {
+                if depth >= MAX_DEPTH {
+                    let span = Span::new(file, start, end);
+                    diags.push(
+                        Diagnostic::new(
+                            registry::NESTING_TOO_DEEP,
+                            span,
+                            format!("braces nested more than {MAX_DEPTH} deep"),
+                        )
+                        .with_primary_label("this `{` is too deep")
+                        .with_note(
+                            "everything up to the matching `}` is skipped; \
+                             a `def` body cannot contain braces anyway",
+                        ),
+                    );
+                    cut = Some((start, 1));
+                    return;
+                }
+                depth += 1;
+                Kind::LBrace
+            }
+            Token::RBrace => {
+                if depth > 0 {
+                    depth -= 1;
+                    Kind::RBrace
+                } else {
+                    Kind::StrayRBrace
+                }
+            }
+            Token::Error(e) => {
+                diags.push(lex_error(file, src, start, end, e));
+                Kind::Bad
+            }
+        };
+        out.push(Tok { kind, start, end });
+    });
+    if let Some((cut_start, _)) = cut {
+        out.push(Tok {
+            kind: Kind::Bad,
+            start: cut_start,
+            end: last_end,
+        });
+    }
+    out
+}
+
+fn typographic_minus(file: FileId, src: &[u8], start: u32, dash: u8) -> Diagnostic {
+    let span = Span::new(file, start, start + u32::from(dash));
+    let which = match src.get(span.range()) {
+        Some(b"\xe2\x80\x93") => "U+2013 EN DASH",
+        Some(b"\xe2\x88\x92") => "U+2212 MINUS SIGN",
+        _ => "the Windows-1252 en dash byte 0x96",
+    };
+    Diagnostic::new(
+        registry::TYPOGRAPHIC_MINUS,
+        span,
+        "typographic dash used as a minus sign",
+    )
+    .with_primary_label(format!("this is {which}, read as `-`"))
+    .with_help("write an ASCII `-`")
+    .with_fix(
+        "replace the dash with `-`",
+        span,
+        "-",
+        Applicability::MachineApplicable,
+    )
+}
+
+fn lex_error(file: FileId, src: &[u8], start: u32, end: u32, e: LexError) -> Diagnostic {
+    match e {
+        LexError::NonAscii { offset, len } => {
+            let at = start.saturating_add(offset).min(end);
+            let span = Span::new(file, at, at.saturating_add(u32::from(len)).min(end));
+            let bytes = src.get(span.range()).unwrap_or(&[]);
+            let what = match std::str::from_utf8(bytes)
+                .ok()
+                .and_then(|s| s.chars().next())
+            {
+                Some(c) => format!("non-ASCII character `{c}` (U+{:04X})", c as u32),
+                None => format!("byte 0x{:02X}", bytes.first().copied().unwrap_or(0)),
+            };
+            let mut d = Diagnostic::new(
+                registry::INVALID_CHARACTER,
+                span,
+                format!("invalid {what} outside a comment"),
+            )
+            .with_primary_label("SDL is ASCII outside comments");
+            if matches!(
+                bytes,
+                b"\xe2\x80\x93" | b"\xe2\x88\x92" | b"\x96" | b"\xe2\x80\x94"
+            ) {
+                d = d.with_help(
+                    "a typographic dash is read as a minus only directly before an unsigned number",
+                );
+            }
+            d
+        }
+        LexError::NotFinite => Diagnostic::new(
+            registry::NUMBER_NOT_FINITE,
+            Span::new(file, start, end),
+            "number too large to represent",
+        )
+        .with_primary_label("this overflows a 64-bit float")
+        .with_help("the largest finite number is about 1.8e308"),
+    }
+}
