@@ -59,6 +59,12 @@ impl<'a> Human<'a> {
             extra.push(("help", h.clone()));
         }
         for f in &d.fixes {
+            // A fix whose replacement a help line already quotes (`did you mean `cube`?`)
+            // would only repeat it.
+            let quoted = format!("`{}`", f.replacement);
+            if !f.replacement.is_empty() && d.help.iter().any(|h| h.contains(&quoted)) {
+                continue;
+            }
             extra.push(("help", fix_help(f)));
         }
 
@@ -162,10 +168,9 @@ impl<'a> Human<'a> {
                 anchor = Some((l.span.file, range.clone()));
             }
             first.get_or_insert((l.span.file, range.clone()));
-            let mut label = Label::new((l.span.file, range));
-            if !l.message.is_empty() {
-                label = label.with_message(one_line(&l.message));
-            }
+            // ariadne draws neither underline nor arrow for a label without a message, so an
+            // empty one is given an empty message (the arrow's trailing spaces are trimmed).
+            let mut label = Label::new((l.span.file, range)).with_message(one_line(&l.message));
             if self.color {
                 label = label.with_color(match (l.primary, d.severity) {
                     (false, _) => Color::Blue,

@@ -31,7 +31,15 @@ fn cases() -> (SourceMap, Vec<Diagnostic>) {
             "unknown keyword `sphre`",
         )
         .with_primary_label("not an SDL keyword")
-        .with_help("did you mean `sphere`?"),
+        .with_help("did you mean `sphere`?")
+        // Already quoted by the help line: not repeated in `human`, a span in `json`.
+        .with_fix("", sp(a, 0, 5), "sphere", Applicability::MaybeIncorrect),
+        // A primary label without text still gets its underline.
+        Diagnostic::new(
+            registry::UNMATCHED_CLOSE_BRACE,
+            sp(c, 39, 40),
+            "unmatched `}`",
+        ),
         // The dash is bytes 20..23 of line 2; `cube` after it is bytes 29..33.
         Diagnostic::new(
             registry::TYPOGRAPHIC_MINUS,
