@@ -13,12 +13,16 @@
 //! - serialisation is deterministic: the same scene gives the same bytes.
 
 mod idx;
+mod intern;
 mod types;
 
 pub use idx::Idx;
+pub use intern::Interner;
 pub use types::*;
 
 /// The value of the `format` field.
 pub const FORMAT: &str = "sdlc-scene-ir";
 /// The major version this crate writes and reads.
 pub const VERSION: u32 = 1;
+/// The largest `max_recursion_depth` the IR accepts (each level can double the rays).
+pub const MAX_RECURSION_DEPTH: u32 = 64;

@@ -1,9 +1,57 @@
-//! Lowering of expanded SDL statements to the scene IR (being written by the lowering work;
-//! this file fixes the entry point the CLI codes against).
+//! Lowering: expanded SDL statements to the scene IR (SDL.md §2, ARCHITECTURE.md §3).
+//!
+//! [`compile`] runs parse → expand → lower on one file. The lowering is a state machine over
+//! the expanded stream ([`Lowerer`]): the current transformation (CT) stack with
+//! post-multiplication, the current material copied into each object, the settings, the
+//! camera, lights in world coordinates, and booleans that take the next two objects of the
+//! stream. `.3vn` meshes are read (once each) relative to the base directory and inlined;
+//! `makePixmap` files are checked for existence.
+//!
+//! Invariants:
+//! - every stage returns its output and all its diagnostics; a scene is always produced;
+//! - the IR holds only what objects use: materials and transforms are interned when an object
+//!   is created, pixmaps only for textures some object has, and `needs` is computed from the
+//!   emitted arenas;
+//! - a boolean node refers only to earlier nodes (it is created when its right operand is
+//!   complete), so the node graph is acyclic;
+//! - no recursion on the input and no allocation beyond what the input holds: the CT stack
+//!   and the pending booleans are explicit stacks, and meshes grow as their numbers are read;
+//! - same input, same bytes: no hash-map order reaches the IR.
+
+mod affine;
+mod booleans;
+mod material;
+pub mod mesh3vn;
+mod shapes;
+mod state;
+
+pub use affine::{Affine, sin_cos_degrees};
+pub use mesh3vn::MeshLimits;
+pub use state::Lowerer;
 
 use sdlc_diag::Diagnostic;
-use sdlc_span::{FileId, SourceMap};
+use sdlc_expand::{Expander, Expansion, Limits};
+use sdlc_span::{FileId, SourceFile, SourceMap};
 use std::path::Path;
+
+/// Everything that bounds the front end.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Options {
+    pub expand: Limits,
+    pub mesh: MeshLimits,
+    /// Deepest nesting of booleans (pending booleans at once).
+    pub max_csg_depth: usize,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            expand: Limits::default(),
+            mesh: MeshLimits::default(),
+            max_csg_depth: 256,
+        }
+    }
+}
 
 /// Runs parse → expand → lower on `file` of `sources`. Mesh and pixmap paths are resolved
 /// against `base_dir`. Always returns a scene (possibly partial) and every diagnostic.
@@ -12,11 +60,255 @@ pub fn compile(
     file: FileId,
     base_dir: &Path,
 ) -> (sdlc_ir::Scene, Vec<Diagnostic>) {
-    let _ = base_dir;
+    compile_with(sources, file, base_dir, &Options::default())
+}
+
+/// [`compile`] with explicit limits.
+pub fn compile_with(
+    sources: &SourceMap,
+    file: FileId,
+    base_dir: &Path,
+    opts: &Options,
+) -> (sdlc_ir::Scene, Vec<Diagnostic>) {
     let Some(src) = sources.get(file) else {
         return (sdlc_ir::Scene::empty(), Vec::new());
     };
-    // Until expansion and lowering land, only the parser's diagnostics are reported.
-    let (_ast, diags) = sdlc_parser::parse(file, src.bytes());
-    (sdlc_ir::Scene::empty(), diags)
+    let (ast, mut diags) = sdlc_parser::parse(file, src.bytes());
+    let (scene, more) = lower_ast(&ast, src, base_dir, opts);
+    diags.extend(more);
+    sdlc_diag::sort(&mut diags);
+    (scene, diags)
+}
+
+/// Expands and lowers a parsed scene, streaming: the expanded statements are lowered as they
+/// are produced and never collected.
+pub fn lower_ast(
+    ast: &sdlc_parser::ast::Scene,
+    src: &SourceFile,
+    base_dir: &Path,
+    opts: &Options,
+) -> (sdlc_ir::Scene, Vec<Diagnostic>) {
+    let mut ex = Expander::new(ast, opts.expand);
+    let mut lowerer = Lowerer::new(src, base_dir, opts);
+    while let Some(s) = ex.next() {
+        lowerer.stmt(s, ex.frames());
+    }
+    let (frames, mut diags) = ex.finish();
+    let (scene, more) = lowerer.finish(&frames);
+    diags.extend(more);
+    (scene, diags)
+}
+
+/// Lowers an already collected expansion.
+pub fn lower(
+    expansion: &Expansion<'_>,
+    src: &SourceFile,
+    base_dir: &Path,
+    opts: &Options,
+) -> (sdlc_ir::Scene, Vec<Diagnostic>) {
+    let mut lowerer = Lowerer::new(src, base_dir, opts);
+    for s in &expansion.stmts {
+        lowerer.stmt(*s, &expansion.frames);
+    }
+    lowerer.finish(&expansion.frames)
+}
+
+#[cfg(test)]
+#[path = "../../sdlc-expand/src/testutil.rs"]
+mod testutil;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sdlc_ir::Node;
+
+    fn run(src: &str) -> (sdlc_ir::Scene, Vec<(String, String)>) {
+        let ast = testutil::parse(src);
+        let file = SourceFile::new("t.sdl", src.as_bytes().to_vec());
+        let (scene, diags) = lower_ast(&ast, &file, Path::new("/nonexistent"), &Options::default());
+        let diags = diags
+            .iter()
+            .map(|d| {
+                (
+                    d.code.as_str().to_string(),
+                    src.get(d.primary_span().range()).unwrap_or("").to_string(),
+                )
+            })
+            .collect();
+        (scene, diags)
+    }
+
+    fn transform_of(scene: &sdlc_ir::Scene, node: usize) -> [f64; 12] {
+        match &scene.nodes[node] {
+            Node::Primitive { transform, .. } => scene.transforms[transform.index()].0,
+            Node::Boolean { .. } => panic!("boolean"),
+        }
+    }
+
+    #[test]
+    fn glowing_scene() {
+        let src = include_str!("../../../scenes/seed-glowing.sdl");
+        let (s, d) = run(src);
+        assert!(d.is_empty(), "{d:?}");
+        assert_eq!(s.objects.len(), 3);
+        assert_eq!(s.lights.len(), 1);
+        assert_eq!(s.settings.background, [0.0, 0.0, 0.5]);
+        assert_eq!(transform_of(&s, 0), sdlc_ir::Transform::IDENTITY.0);
+        let (sn, cs) = sin_cos_degrees(45.0);
+        assert_eq!(
+            transform_of(&s, 1),
+            [
+                cs * 0.5,
+                -sn * 0.5,
+                0.0,
+                2.0, //
+                sn * 0.5,
+                cs * 0.5,
+                0.0,
+                0.0, //
+                0.0,
+                0.0,
+                2.0,
+                0.0
+            ]
+        );
+        assert_eq!(
+            transform_of(&s, 2),
+            [1.0, 0.0, 0.0, -2.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0]
+        );
+        // Two materials: red glow and green glow (the cone shares the sphere's).
+        assert_eq!(s.materials.len(), 2);
+        assert_eq!(s.materials[0].emissive, [0.8, 0.0, 0.0]);
+        assert_eq!(s.materials[1].emissive, [0.0, 1.0, 0.0]);
+        assert_eq!(s.transforms.len(), 3, "the last push/pop makes no object");
+        assert!(s.needs.shadows && !s.needs.csg && !s.needs.reflection);
+        assert_eq!(s.origins.nodes.len(), 3);
+        assert_eq!(s.origins.nodes[0].line, 9);
+    }
+
+    #[test]
+    fn boolean_tree() {
+        let src = include_str!("../../../scenes/seed-boolean.sdl");
+        let (s, d) = run(src);
+        assert!(d.is_empty(), "{d:?}");
+        assert_eq!(s.objects, [sdlc_ir::Idx::new(4), sdlc_ir::Idx::new(11)]);
+        let shape = |i: usize| match &s.nodes[i] {
+            Node::Primitive { shape, .. } => format!("{shape:?}"),
+            Node::Boolean { op, left, right } => {
+                format!("{op:?}({},{})", left.index(), right.index())
+            }
+        };
+        let all: Vec<String> = (0..s.nodes.len()).map(shape).collect();
+        // intersection(cube, union(tetrahedron, buckyball)), then
+        // difference(tetrahedron, intersection(plane, union(torus, dodecahedron))).
+        assert_eq!(
+            all,
+            [
+                "Cube",
+                "Tetrahedron",
+                "Buckyball",
+                "Union(1,2)",
+                "Intersection(0,3)",
+                "Tetrahedron",
+                "Plane",
+                "Torus",
+                "Dodecahedron",
+                "Union(7,8)",
+                "Intersection(6,9)",
+                "Difference(5,10)"
+            ]
+        );
+        assert!(s.needs.csg);
+    }
+
+    #[test]
+    fn lstack_has_twelve_cubes() {
+        let src = include_str!("../../../scenes/lstack.sdl");
+        let (s, d) = run(src);
+        assert!(d.iter().all(|(c, _)| c == "SDL0002"), "{d:?}");
+        assert_eq!(s.objects.len(), 12);
+        let t: Vec<[f64; 3]> = (0..12)
+            .map(|i| {
+                let m = transform_of(&s, i);
+                [m[3], m[7], m[11]]
+            })
+            .collect();
+        assert_eq!(
+            t[0..4],
+            [
+                [0.0, 0.0, 0.0],
+                [2.0, 0.0, 0.0],
+                [0.0, 2.0, 0.0],
+                [0.0, 4.0, 0.0]
+            ]
+        );
+        assert_eq!(
+            t[4..8],
+            [
+                [3.0, 2.0, 4.0],
+                [4.0, 2.0, 4.0],
+                [3.0, 3.0, 4.0],
+                [3.0, 4.0, 4.0]
+            ]
+        );
+        assert_eq!(
+            t[8..12],
+            [
+                [-3.0, -2.0, -4.0],
+                [-2.0, -2.0, -4.0],
+                [-3.0, -1.0, -4.0],
+                [-3.0, 0.0, -4.0]
+            ]
+        );
+        assert_eq!(s.materials.len(), 1);
+        assert_eq!(s.materials[0].diffuse, [0.9, 0.1, 0.1]);
+    }
+
+    #[test]
+    fn diagnostics_of_the_state_machine() {
+        let (s, d) = run(
+            "pop scale 1 0 1 rotate 5 0 0 0 push translate 1 0 0 light 0 0 0 1 1 1 \
+             diffuse -1 0 0 transparency 2 union sphere camera 1 1 1 0 0 0 0 1 0 40 \
+             camera 1 1 1 1 1 1 0 1 0 40",
+        );
+        let codes: Vec<&str> = d.iter().map(|(c, _)| c.as_str()).collect();
+        assert_eq!(
+            codes,
+            [
+                "SDL2001", "SDL2002", "SDL2003", "SDL3004", "SDL2006", "SDL3005", "SDL2004",
+                "SDL2005", "SDL3002"
+            ]
+        );
+        assert_eq!(d[1].1, "0");
+        assert_eq!(d[2].1, "0 0 0");
+        assert_eq!(s.objects.len(), 1, "the lone left operand is kept");
+        assert_eq!(s.materials[0].diffuse, [0.8, 0.8, 0.8]);
+        assert_eq!(s.materials[0].transparency, 2.0);
+    }
+
+    #[test]
+    fn pixmaps_and_textures() {
+        let (s, d) = run("makePixmap 1 a.bmp makePixmap 2 b.bmp texture 1 sphere texture 3 cube");
+        let codes: Vec<&str> = d.iter().map(|(c, _)| c.as_str()).collect();
+        assert_eq!(codes, ["SDL2009", "SDL2009", "SDL2010", "SDL3007"]);
+        assert_eq!(s.pixmaps.len(), 1);
+        assert_eq!(s.pixmaps[0].path, "a.bmp");
+        assert!(s.needs.textures);
+        assert_eq!(d[2].1, "3");
+    }
+
+    #[test]
+    fn near_singular_is_warned_once() {
+        let (_, d) = run("scale 1e-6 1e-6 1 scale 1e-6 1 1 sphere scale 1 1 0.5 cube");
+        assert_eq!(d, [("SDL3003".to_string(), "scale 1e-6 1 1".to_string())]);
+    }
+
+    #[test]
+    fn missing_mesh_still_makes_an_object_and_is_read_once() {
+        let (s, d) = run("mesh pawn.3vn mesh pawn.3vn");
+        assert_eq!(s.objects.len(), 2);
+        assert_eq!(s.meshes.len(), 1);
+        assert_eq!(d, [("SDL2007".to_string(), "mesh".to_string())]);
+        assert!(s.needs.meshes);
+    }
 }

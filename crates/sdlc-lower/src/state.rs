@@ -1,0 +1,805 @@
+//! The lowering state machine of SDL.md §2: the CT stack, the current material, the settings,
+//! and the objects, fed one expanded statement at a time.
+
+use crate::affine::Affine;
+use crate::booleans::{Booleans, Completion, op_of};
+use crate::material::{self, numbers, whole};
+use crate::mesh3vn::{self, MeshError};
+use crate::{Options, shapes};
+use sdlc_diag::{Diagnostic, registry};
+use sdlc_expand::{ExpandedStmt, FrameId, Frames};
+use sdlc_ir::{
+    Camera, ExpansionSite, Idx, Interner, Light, Material, Mesh, Node, Origin, Pixmap, Scene,
+    Shape, Transform,
+};
+use sdlc_parser::Keyword;
+use sdlc_parser::ast::Command;
+use sdlc_span::{SourceFile, Span};
+use std::collections::{BTreeMap, HashMap};
+use std::path::{Path, PathBuf};
+
+/// Where a statement came from: its span and its innermost expansion.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Site {
+    span: Span,
+    frame: Option<FrameId>,
+}
+
+#[derive(Clone, Debug)]
+struct PixmapDef {
+    path: String,
+    site: Site,
+}
+
+/// Singular-value ratio below which a transform is reported as nearly singular (SDL.md §6).
+const NEAR_SINGULAR: f64 = 1e-10;
+
+/// Lowers expanded statements into a [`Scene`]. Feed it with [`Lowerer::stmt`], then call
+/// [`Lowerer::finish`].
+#[derive(Debug)]
+pub struct Lowerer<'s> {
+    src: &'s SourceFile,
+    base_dir: PathBuf,
+    opts: Options,
+    scene: Scene,
+    interner: Interner,
+    diags: Vec<Diagnostic>,
+    /// The CT stack; never empty (the base matrix stays).
+    stack: Vec<Affine>,
+    /// The `push`es still open, innermost last.
+    pushes: Vec<Site>,
+    /// The interned index of the CT, while it is unchanged.
+    ct_idx: Option<Idx<Transform>>,
+    cm: Material,
+    cm_idx: Option<Idx<Material>>,
+    /// The last statement that changed the material.
+    cm_site: Option<Site>,
+    /// The `texture` statement that set the current texture.
+    texture_site: Option<Site>,
+    camera: Option<Span>,
+    booleans: Booleans,
+    meshes: HashMap<PathBuf, Idx<Mesh>>,
+    pixmaps: BTreeMap<i32, PixmapDef>,
+    /// For each pixmap slot an object uses, the first `texture` statement that asked for it.
+    texture_sites: BTreeMap<i32, Site>,
+    scratch: Vec<Diagnostic>,
+}
+
+impl<'s> Lowerer<'s> {
+    pub fn new(src: &'s SourceFile, base_dir: &Path, opts: &Options) -> Self {
+        let mut scene = Scene::empty();
+        scene.origins.file = src.name().to_string();
+        Lowerer {
+            src,
+            base_dir: base_dir.to_path_buf(),
+            opts: *opts,
+            scene,
+            interner: Interner::new(),
+            diags: Vec::new(),
+            stack: vec![Affine::IDENTITY],
+            pushes: Vec::new(),
+            ct_idx: None,
+            cm: Material::default(),
+            cm_idx: None,
+            cm_site: None,
+            texture_site: None,
+            camera: None,
+            booleans: Booleans::default(),
+            meshes: HashMap::new(),
+            pixmaps: BTreeMap::new(),
+            texture_sites: BTreeMap::new(),
+            scratch: Vec::new(),
+        }
+    }
+
+    fn ct(&self) -> Affine {
+        self.stack.last().copied().unwrap_or(Affine::IDENTITY)
+    }
+
+    fn set_ct(&mut self, m: Affine) {
+        if let Some(top) = self.stack.last_mut() {
+            *top = m;
+        }
+        self.ct_idx = None;
+    }
+
+    fn report(&mut self, d: Diagnostic, frame: Option<FrameId>, frames: &Frames<'_>) {
+        self.diags.push(d.with_expansion(frames.steps(frame)));
+    }
+
+    fn origin(&self, site: Site, frames: &Frames<'_>) -> Origin {
+        let lc = self.src.line_col(site.span.start);
+        Origin {
+            span: [site.span.start, site.span.end],
+            line: lc.line,
+            column: lc.column,
+            expansion: frames
+                .chain(site.frame)
+                .map(|f| {
+                    let lc = self.src.line_col(f.use_span.start);
+                    ExpansionSite {
+                        name: f.name.to_string(),
+                        span: [f.use_span.start, f.use_span.end],
+                        line: lc.line,
+                        column: lc.column,
+                    }
+                })
+                .collect(),
+        }
+    }
+
+    /// Lowers one statement. `frames` must hold the statement's frame.
+    pub fn stmt(&mut self, s: ExpandedStmt<'_>, frames: &Frames<'_>) {
+        let Some(cmd) = s.command() else {
+            return;
+        };
+        let site = Site {
+            span: s.stmt.span,
+            frame: s.frame,
+        };
+        let kw = cmd.keyword;
+        match kw {
+            Keyword::Background => {
+                if let Some(c) = numbers::<3>(cmd) {
+                    self.scene.settings.background = c;
+                }
+            }
+            Keyword::GlobalAmbient => {
+                if let Some(c) = numbers::<3>(cmd) {
+                    self.scene.settings.global_ambient = c;
+                }
+            }
+            Keyword::MinReflectivity | Keyword::MinTransparency => {
+                let Some([v]) = numbers::<1>(cmd) else {
+                    return;
+                };
+                if v < 0.0 {
+                    let d = invalid_setting(cmd, 0, format!("negative `{}`", kw.name()))
+                        .with_primary_label("must be 0 or more");
+                    self.report(d, s.frame, frames);
+                } else if kw == Keyword::MinReflectivity {
+                    self.scene.settings.min_reflectivity = v;
+                } else {
+                    self.scene.settings.min_transparency = v;
+                }
+            }
+            Keyword::MaxRecursionDepth => {
+                let Some([v]) = numbers::<1>(cmd) else {
+                    return;
+                };
+                let n = whole(v);
+                let max = sdlc_ir::MAX_RECURSION_DEPTH;
+                if n < 0 || n as u32 > max {
+                    let d = invalid_setting(
+                        cmd,
+                        0,
+                        format!("`maxRecursionDepth` {n} is outside 0 to {max}"),
+                    )
+                    .with_primary_label(format!("expected 0 to {max}"));
+                    self.report(d, s.frame, frames);
+                } else {
+                    self.scene.settings.max_recursion_depth = n as u32;
+                }
+            }
+            Keyword::Light => self.light(cmd, site, frames),
+            Keyword::Camera => self.camera(cmd, site, frames),
+            Keyword::Translate => {
+                if let Some([x, y, z]) = numbers::<3>(cmd) {
+                    self.transform(Affine::translation(x, y, z), cmd, site, frames);
+                }
+            }
+            Keyword::Scale => {
+                let Some([x, y, z]) = numbers::<3>(cmd) else {
+                    return;
+                };
+                if let Some(i) = [x, y, z].iter().position(|v| *v == 0.0) {
+                    let span = cmd.args.get(i).map_or(cmd.keyword_span, |a| a.span);
+                    let d =
+                        Diagnostic::new(registry::SINGULAR_TRANSFORM, span, "scale factor of zero")
+                            .with_primary_label("this flattens every object to nothing")
+                            .with_note("the statement is ignored")
+                            .with_help("to make something thin, use a small factor such as 0.01");
+                    self.report(d, s.frame, frames);
+                    return;
+                }
+                self.transform(Affine::scaling(x, y, z), cmd, site, frames);
+            }
+            Keyword::Rotate => {
+                let Some([a, x, y, z]) = numbers::<4>(cmd) else {
+                    return;
+                };
+                match Affine::rotation(a, [x, y, z]) {
+                    Some(m) => self.transform(m, cmd, site, frames),
+                    None => {
+                        let span = match (cmd.args.get(1), cmd.args.get(3)) {
+                            (Some(b), Some(e)) => b.span.to(e.span),
+                            _ => cmd.keyword_span,
+                        };
+                        let d = Diagnostic::new(
+                            registry::ZERO_ROTATION_AXIS,
+                            span,
+                            "rotation about the zero vector",
+                        )
+                        .with_primary_label("this axis has no direction")
+                        .with_note("the statement is ignored")
+                        .with_help("give the axis as a non-zero vector, such as `0 0 1` for z");
+                        self.report(d, s.frame, frames);
+                    }
+                }
+            }
+            Keyword::IdentityAffine => self.set_ct(Affine::IDENTITY),
+            Keyword::Push => {
+                self.stack.push(self.ct());
+                self.pushes.push(site);
+            }
+            Keyword::Pop => {
+                if self.stack.len() <= 1 {
+                    let d = Diagnostic::new(
+                        registry::POP_UNDERFLOW,
+                        s.stmt.span,
+                        "`pop` without a matching `push`",
+                    )
+                    .with_primary_label("nothing to pop")
+                    .with_note("the statement is ignored");
+                    self.report(d, s.frame, frames);
+                } else {
+                    self.stack.pop();
+                    self.pushes.pop();
+                    self.ct_idx = None;
+                }
+            }
+            Keyword::Ambient
+            | Keyword::Diffuse
+            | Keyword::Specular
+            | Keyword::Emissive
+            | Keyword::SpecularExponent
+            | Keyword::SpecularFraction
+            | Keyword::SurfaceRoughness
+            | Keyword::SpeedOfLight
+            | Keyword::Transparency
+            | Keyword::Reflectivity
+            | Keyword::Texture
+            | Keyword::TextureType
+            | Keyword::Parameters
+            | Keyword::DefaultMaterials => {
+                let mut scratch = std::mem::take(&mut self.scratch);
+                let before = scratch.len();
+                material::apply(&mut self.cm, cmd, &mut scratch);
+                let rejected = scratch.len() > before && scratch.iter().any(|d| d.is_error());
+                for d in scratch.drain(..) {
+                    self.report(d, s.frame, frames);
+                }
+                self.scratch = scratch;
+                if !rejected {
+                    self.cm_idx = None;
+                    self.cm_site = Some(site);
+                    if matches!(kw, Keyword::Texture | Keyword::TextureType) {
+                        let span = cmd.args.first().map_or(site.span, |a| a.span);
+                        self.texture_site = Some(Site { span, ..site });
+                    }
+                }
+            }
+            Keyword::MakePixmap => self.make_pixmap(cmd, site, frames),
+            Keyword::Mesh => {
+                let Some(arg) = cmd.args.first() else {
+                    return;
+                };
+                let Some(word) = arg.word() else {
+                    return;
+                };
+                let mesh = self.mesh(word, cmd.keyword_span, arg.span, s.frame, frames);
+                self.primitive(Shape::Mesh(mesh), site, frames);
+            }
+            Keyword::TaperedCylinder => {
+                if let Some([r]) = numbers::<1>(cmd) {
+                    self.primitive(Shape::TaperedCylinder(r), site, frames);
+                }
+            }
+            Keyword::Sphere
+            | Keyword::Cube
+            | Keyword::Cylinder
+            | Keyword::Cone
+            | Keyword::Torus
+            | Keyword::Plane
+            | Keyword::Square
+            | Keyword::Tetrahedron
+            | Keyword::Octahedron
+            | Keyword::Dodecahedron
+            | Keyword::Icosahedron
+            | Keyword::Buckyball
+            | Keyword::Diamond
+            | Keyword::Teapot => {
+                if let Some(shape) = shapes::builtin(kw) {
+                    self.primitive(shape, site, frames);
+                }
+            }
+            Keyword::Union | Keyword::Intersection | Keyword::Difference => {
+                let Some(op) = op_of(kw) else {
+                    return;
+                };
+                if self.booleans.depth() >= self.opts.max_csg_depth {
+                    let d = Diagnostic::new(
+                        registry::CSG_TOO_DEEP,
+                        cmd.keyword_span,
+                        format!("booleans nested more than {} deep", self.opts.max_csg_depth),
+                    )
+                    .with_primary_label("this boolean is ignored")
+                    .with_note("its operands become ordinary objects");
+                    self.report(d, s.frame, frames);
+                    return;
+                }
+                self.booleans.open(op, cmd.keyword_span, s.frame);
+            }
+            // Parsed into `def`/`use` nodes, which expansion removes.
+            Keyword::Def | Keyword::Use => {}
+        }
+    }
+
+    fn transform(&mut self, m: Affine, cmd: &Command, site: Site, frames: &Frames<'_>) {
+        let old = self.ct();
+        let new = old.then(&m);
+        if !new.is_finite() {
+            let d = Diagnostic::new(
+                registry::SINGULAR_TRANSFORM,
+                site.span,
+                "this transform makes the current transformation overflow",
+            )
+            .with_primary_label("the matrix would hold infinite numbers")
+            .with_note("the statement is ignored");
+            self.report(d, site.frame, frames);
+            return;
+        }
+        let bad = new.conditioning() < NEAR_SINGULAR;
+        if bad && old.conditioning() >= NEAR_SINGULAR {
+            let d = Diagnostic::new(
+                registry::NEAR_SINGULAR_TRANSFORM,
+                site.span,
+                "the current transformation is nearly singular",
+            )
+            .with_primary_label(format!(
+                "after this `{}` the transformation squashes space by a factor of more than 10^10",
+                cmd.keyword.name()
+            ))
+            .with_note("objects under a nearly singular transform render badly")
+            .with_help("use scale factors of similar size, or undo the squashing with `pop`");
+            self.report(d, site.frame, frames);
+        }
+        self.set_ct(new);
+    }
+
+    fn light(&mut self, cmd: &Command, site: Site, frames: &Frames<'_>) {
+        let Some([x, y, z, r, g, b]) = numbers::<6>(cmd) else {
+            return;
+        };
+        if !self.ct().is_identity() {
+            let d = Diagnostic::new(
+                registry::LIGHT_UNDER_TRANSFORM,
+                cmd.keyword_span,
+                "`light` under a transformation",
+            )
+            .with_primary_label("this light stays at the position written")
+            .with_note(
+                "lights are in world coordinates: the current transformation does not move them",
+            )
+            .with_help(
+                "write the light's world position, or move the `light` before the transforms",
+            );
+            self.report(d, site.frame, frames);
+        }
+        self.scene.lights.push(Light {
+            position: [x, y, z],
+            color: [r, g, b],
+        });
+        let o = self.origin(site, frames);
+        self.scene.origins.lights.push(o);
+    }
+
+    fn camera(&mut self, cmd: &Command, site: Site, frames: &Frames<'_>) {
+        let Some(v) = numbers::<10>(cmd) else {
+            return;
+        };
+        if let Some(first) = self.camera {
+            let d = Diagnostic::new(
+                registry::DUPLICATE_CAMERA,
+                cmd.keyword_span,
+                "a second `camera`",
+            )
+            .with_primary_label("this camera is ignored")
+            .with_label(first, "the first `camera` is here")
+            .with_help("remove one of the two `camera` statements");
+            self.report(d, site.frame, frames);
+            return;
+        }
+        self.camera = Some(cmd.keyword_span);
+        let eye = [v[0], v[1], v[2]];
+        let look = [v[3], v[4], v[5]];
+        let up = [v[6], v[7], v[8]];
+        let angle = v[9];
+        let n = [eye[0] - look[0], eye[1] - look[1], eye[2] - look[2]];
+        let cross = [
+            up[1] * n[2] - up[2] * n[1],
+            up[2] * n[0] - up[0] * n[2],
+            up[0] * n[1] - up[1] * n[0],
+        ];
+        let mut ok = true;
+        if !(angle > 0.0 && angle < 180.0) {
+            ok = false;
+            let d = invalid_setting(
+                cmd,
+                9,
+                format!("camera view angle {angle} is outside (0, 180)"),
+            )
+            .with_primary_label("expected an angle in degrees between 0 and 180");
+            self.report(d, site.frame, frames);
+        }
+        let problem = if n == [0.0; 3] {
+            Some("the eye and the look-at point are the same point")
+        } else if cross == [0.0; 3] {
+            Some("the up vector is zero or parallel to the viewing direction")
+        } else {
+            None
+        };
+        if let Some(p) = problem {
+            ok = false;
+            let d = Diagnostic::new(registry::DEGENERATE_CAMERA, site.span, "degenerate camera")
+                .with_primary_label(p)
+                .with_note("the default camera is used")
+                .with_help("the camera needs an eye, a different look-at point and an up vector that is not along the line between them");
+            self.report(d, site.frame, frames);
+        }
+        if ok {
+            self.scene.settings.camera = Camera {
+                eye,
+                look,
+                up,
+                view_angle: angle,
+            };
+        }
+    }
+
+    fn make_pixmap(&mut self, cmd: &Command, site: Site, frames: &Frames<'_>) {
+        let (Some(k), Some(arg)) = (cmd.args.first().and_then(|a| a.number()), cmd.args.get(1))
+        else {
+            return;
+        };
+        let Some(word) = arg.word() else {
+            return;
+        };
+        let path = self.base_dir.join(word);
+        match std::fs::metadata(&path) {
+            Ok(m) if m.is_file() => {}
+            res => {
+                let why = match res {
+                    Ok(_) => "it is a directory".to_string(),
+                    Err(e) => io_reason(&e),
+                };
+                let d = Diagnostic::new(
+                    registry::PIXMAP_FILE_UNREADABLE,
+                    arg.span,
+                    format!("cannot read pixmap file `{word}`: {why}"),
+                )
+                .with_primary_label("no such image file")
+                .with_note(format!(
+                    "paths are relative to the scene file's directory, here `{}`",
+                    self.base_dir.display()
+                ));
+                self.report(d, site.frame, frames);
+            }
+        }
+        self.pixmaps.insert(
+            whole(k),
+            PixmapDef {
+                path: word.to_string(),
+                site: Site {
+                    span: cmd.keyword_span,
+                    ..site
+                },
+            },
+        );
+    }
+
+    fn mesh(
+        &mut self,
+        word: &str,
+        kw_span: Span,
+        arg_span: Span,
+        frame: Option<FrameId>,
+        frames: &Frames<'_>,
+    ) -> Idx<Mesh> {
+        let path = self.base_dir.join(word);
+        if let Some(&idx) = self.meshes.get(&path) {
+            return idx;
+        }
+        let idx = Idx::next(&self.scene.meshes);
+        let empty = Mesh {
+            path: word.to_string(),
+            vertices: Vec::new(),
+            normals: Vec::new(),
+            faces: Vec::new(),
+        };
+        let limits = self.opts.mesh;
+        let bytes = match std::fs::metadata(&path) {
+            Ok(m) if m.is_dir() => Err("it is a directory".to_string()),
+            Ok(m) if m.len() > limits.max_bytes => {
+                let d = Diagnostic::new(
+                    registry::MESH_TOO_LARGE,
+                    arg_span,
+                    format!(
+                        "mesh file `{word}` is too large: {} bytes, the limit is {}",
+                        m.len(),
+                        limits.max_bytes
+                    ),
+                )
+                .with_primary_label("not read");
+                self.report(d, frame, frames);
+                self.scene.meshes.push(empty);
+                self.meshes.insert(path, idx);
+                return idx;
+            }
+            Ok(_) => std::fs::read(&path).map_err(|e| io_reason(&e)),
+            Err(e) => Err(io_reason(&e)),
+        };
+        let mesh = match bytes {
+            Err(why) => {
+                let d = Diagnostic::new(
+                    registry::MESH_FILE_UNREADABLE,
+                    kw_span,
+                    format!("cannot read mesh file `{word}`: {why}"),
+                )
+                .with_primary_label("this mesh is empty")
+                .with_label(arg_span, "this file")
+                .with_note(format!(
+                    "paths are relative to the scene file's directory, here `{}`",
+                    self.base_dir.display()
+                ));
+                self.report(d, frame, frames);
+                empty
+            }
+            Ok(bytes) => match mesh3vn::parse(word, &bytes, &limits) {
+                Ok(parsed) => {
+                    if let Some(&first) = parsed.degenerate.first() {
+                        let mut d = Diagnostic::new(
+                            registry::DEGENERATE_FACE,
+                            arg_span,
+                            format!("face {first} of mesh `{word}` has no area"),
+                        )
+                        .with_primary_label("in this mesh")
+                        .with_note("faces with no area are invisible and have no normal");
+                        let more = parsed.degenerate.len() - 1;
+                        if more > 0 {
+                            d = d.with_note(format!("{more} more faces of this mesh have no area"));
+                        }
+                        self.report(d, frame, frames);
+                    }
+                    parsed.mesh
+                }
+                Err(MeshError::Format { message, face }) => {
+                    let mut d = Diagnostic::new(
+                        registry::MESH_FORMAT,
+                        arg_span,
+                        format!("malformed mesh file `{word}`: {message}"),
+                    )
+                    .with_primary_label("in this file")
+                    .with_note("a .3vn file holds `numVerts numNorms numFaces`, the vertices, the normals, then per face `n`, n vertex indices and n normal indices (0-based)");
+                    if let Some(f) = face {
+                        d = d.with_note(format!("the problem is in face {f} (0-based)"));
+                    }
+                    self.report(d, frame, frames);
+                    empty
+                }
+                Err(MeshError::TooLarge { message }) => {
+                    let d = Diagnostic::new(
+                        registry::MESH_TOO_LARGE,
+                        arg_span,
+                        format!("mesh file `{word}` is too large: {message}"),
+                    )
+                    .with_primary_label("not read");
+                    self.report(d, frame, frames);
+                    empty
+                }
+            },
+        };
+        self.scene.meshes.push(mesh);
+        self.meshes.insert(path, idx);
+        idx
+    }
+
+    fn primitive(&mut self, shape: Shape, site: Site, frames: &Frames<'_>) {
+        let transform = match self.ct_idx {
+            Some(i) => i,
+            None => {
+                let t = self.ct().to_transform();
+                let (i, _) = self.interner.transform(&mut self.scene.transforms, &t);
+                self.ct_idx = Some(i);
+                i
+            }
+        };
+        let material = match self.cm_idx {
+            Some(i) => i,
+            None => {
+                let (i, new) = self.interner.material(&mut self.scene.materials, &self.cm);
+                if new {
+                    let o = self.origin(self.cm_site.unwrap_or(site), frames);
+                    self.scene.origins.materials.push(o);
+                }
+                self.cm_idx = Some(i);
+                i
+            }
+        };
+        if self.cm.texture > 0 && !self.texture_sites.contains_key(&self.cm.texture) {
+            self.texture_sites
+                .insert(self.cm.texture, self.texture_site.unwrap_or(site));
+        }
+        let node = self.push_node(
+            Node::Primitive {
+                shape,
+                transform,
+                material,
+            },
+            site,
+            frames,
+        );
+        self.complete(node, frames);
+    }
+
+    fn push_node(&mut self, node: Node, site: Site, frames: &Frames<'_>) -> Idx<Node> {
+        let idx = Idx::next(&self.scene.nodes);
+        self.scene.nodes.push(node);
+        let o = self.origin(site, frames);
+        self.scene.origins.nodes.push(o);
+        idx
+    }
+
+    fn complete(&mut self, mut node: Idx<Node>, frames: &Frames<'_>) {
+        loop {
+            match self.booleans.complete(node) {
+                Completion::Object(n) => {
+                    self.scene.objects.push(n);
+                    return;
+                }
+                Completion::Left => return,
+                Completion::Finish(p, right) => {
+                    let left = p.left.unwrap_or(right);
+                    node = self.push_node(
+                        Node::Boolean {
+                            op: p.op,
+                            left,
+                            right,
+                        },
+                        Site {
+                            span: p.span,
+                            frame: p.frame,
+                        },
+                        frames,
+                    );
+                }
+            }
+        }
+    }
+
+    /// The end of the stream: unfinished booleans and pushes, pixmaps, the `needs` summary.
+    pub fn finish(mut self, frames: &Frames<'_>) -> (Scene, Vec<Diagnostic>) {
+        let pending = std::mem::take(&mut self.booleans.pending);
+        for p in &pending {
+            let (msg, label) = match p.left {
+                Some(_) => (
+                    "is missing its right operand",
+                    "one object follows, two are needed",
+                ),
+                None => ("is missing both operands", "no object follows"),
+            };
+            let word = match p.op {
+                sdlc_ir::BoolOp::Union => "union",
+                sdlc_ir::BoolOp::Intersection => "intersection",
+                sdlc_ir::BoolOp::Difference => "difference",
+            };
+            let d = Diagnostic::new(registry::MISSING_OPERAND, p.span, format!("`{word}` {msg}"))
+                .with_primary_label(label)
+                .with_note("a boolean combines the next two objects of the scene");
+            self.report(d, p.frame, frames);
+            // Keep what was built, so the partial scene shows it.
+            if let Some(left) = p.left {
+                self.scene.objects.push(left);
+            }
+        }
+        for site in std::mem::take(&mut self.pushes) {
+            let d = Diagnostic::new(registry::UNCLOSED_PUSH, site.span, "`push` is never popped")
+                .with_primary_label("still open at the end of the file")
+                .with_help("add a matching `pop`");
+            self.report(d, site.frame, frames);
+        }
+        self.pixmaps_and_needs(frames);
+        (self.scene, self.diags)
+    }
+
+    fn pixmaps_and_needs(&mut self, frames: &Frames<'_>) {
+        let mut used: Vec<i32> = self
+            .scene
+            .materials
+            .iter()
+            .map(|m| m.texture)
+            .filter(|&t| t > 0)
+            .collect();
+        used.sort_unstable();
+        used.dedup();
+        for &slot in &used {
+            match self.pixmaps.get(&slot) {
+                Some(p) => self.scene.pixmaps.push(Pixmap {
+                    slot: slot as u32,
+                    path: p.path.clone(),
+                }),
+                None => {
+                    let site = self.texture_sites.get(&slot).copied().unwrap_or(Site {
+                        span: Span::default(),
+                        frame: None,
+                    });
+                    let d = Diagnostic::new(
+                        registry::UNDEFINED_PIXMAP,
+                        site.span,
+                        format!("`texture {slot}` names a pixmap slot no `makePixmap` fills"),
+                    )
+                    .with_primary_label("no pixmap in this slot")
+                    .with_help(format!("load an image with `makePixmap {slot} FILE`"));
+                    self.report(d, site.frame, frames);
+                }
+            }
+        }
+        let unused: Vec<(i32, Site)> = self
+            .pixmaps
+            .iter()
+            .filter(|(k, _)| used.binary_search(k).is_err())
+            .map(|(k, p)| (*k, p.site))
+            .collect();
+        for (slot, site) in unused {
+            let d = Diagnostic::new(
+                registry::UNUSED_PIXMAP,
+                site.span,
+                format!("pixmap {slot} is never used"),
+            )
+            .with_primary_label("no object has this texture")
+            .with_note("the pixmap is left out of the IR")
+            .with_help(format!(
+                "remove the `makePixmap`, or give an object `texture {slot}`"
+            ));
+            self.report(d, site.frame, frames);
+        }
+        let s = &self.scene;
+        let depth = s.settings.max_recursion_depth > 0;
+        let needs = sdlc_ir::Needs {
+            shadows: !s.lights.is_empty() && !s.objects.is_empty(),
+            reflection: depth
+                && s.materials
+                    .iter()
+                    .any(|m| m.reflectivity > s.settings.min_reflectivity),
+            refraction: depth
+                && s.materials
+                    .iter()
+                    .any(|m| m.transparency > s.settings.min_transparency),
+            textures: s.materials.iter().any(|m| m.texture != 0),
+            csg: s.nodes.iter().any(|n| matches!(n, Node::Boolean { .. })),
+            meshes: s.nodes.iter().any(|n| {
+                matches!(
+                    n,
+                    Node::Primitive {
+                        shape: Shape::Mesh(_),
+                        ..
+                    }
+                )
+            }),
+        };
+        self.scene.needs = needs;
+    }
+}
+
+fn invalid_setting(cmd: &Command, arg: usize, msg: String) -> Diagnostic {
+    let span = cmd.args.get(arg).map_or(cmd.keyword_span, |a| a.span);
+    Diagnostic::new(registry::INVALID_SETTING, span, msg).with_note("the statement is ignored")
+}
+
+fn io_reason(e: &std::io::Error) -> String {
+    match e.kind() {
+        std::io::ErrorKind::NotFound => "no such file".to_string(),
+        std::io::ErrorKind::PermissionDenied => "permission denied".to_string(),
+        _ => e.to_string(),
+    }
+}
