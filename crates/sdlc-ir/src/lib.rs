@@ -4,7 +4,10 @@
 //! form is arrays of records and integers. See `ARCHITECTURE.md` §3 for the fixed shape of
 //! version 1.
 //!
-//! Invariants (checked by [`validate`], after which back ends may index without checks):
+//! Modules: [`json`] (deterministic, exact writing; reading with version check and
+//! validation), [`validate`], [`schema`] (the committed JSON schema) and [`Interner`].
+//!
+//! Invariants (checked by [`validate()`], after which back ends may index without checks):
 //! - every index is in range, and a boolean node refers only to nodes before it, so the node
 //!   graph is acyclic;
 //! - every number is finite;
@@ -14,11 +17,17 @@
 
 mod idx;
 mod intern;
+pub mod json;
+pub mod schema;
 mod types;
+pub mod validate;
 
 pub use idx::Idx;
 pub use intern::Interner;
+pub use json::{from_json, to_json};
+pub use schema::schema_json;
 pub use types::*;
+pub use validate::validate;
 
 /// The value of the `format` field.
 pub const FORMAT: &str = "sdlc-scene-ir";

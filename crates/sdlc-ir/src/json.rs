@@ -1,0 +1,149 @@
+//! Reading and writing the IR as JSON.
+//!
+//! Writing is deterministic (struct fields in declaration order, arenas in index order) and
+//! exact: serde_json's `float_roundtrip` feature makes every finite `f64` read back bit for
+//! bit. Reading checks, in order: that the bytes are JSON (SDL4001, with the position), that
+//! `format` and `version` name a format and major version this crate reads (SDL4002, before
+//! the shape, so a version 2 file is refused as such rather than as a shape error), that the
+//! JSON has the IR's shape (SDL4001), and finally [`crate::validate`].
+
+use crate::{FORMAT, Scene, VERSION, validate};
+use sdlc_diag::{Diagnostic, registry};
+use sdlc_span::{FileId, Span};
+
+/// The scene as JSON; `pretty` indents it with two spaces (and ends it with a newline).
+pub fn to_json(scene: &Scene, pretty: bool) -> String {
+    let out = if pretty {
+        serde_json::to_string_pretty(scene)
+    } else {
+        serde_json::to_string(scene)
+    };
+    // Serialising these plain structs cannot fail (no maps with non-string keys).
+    let mut s = out.unwrap_or_default();
+    if pretty {
+        s.push('\n');
+    }
+    s
+}
+
+/// Reads a scene from JSON bytes and validates it. Diagnostics point into `file`.
+pub fn from_json(file: FileId, bytes: &[u8]) -> Result<Scene, Vec<Diagnostic>> {
+    let value: serde_json::Value = match serde_json::from_slice(bytes) {
+        Ok(v) => v,
+        Err(e) => return Err(vec![syntax(file, bytes, &e, "the input is not valid JSON")]),
+    };
+    let start = Span::new(file, 0, 0);
+    let format = value.get("format").and_then(|f| f.as_str());
+    if format != Some(FORMAT) {
+        let found = match value.get("format") {
+            Some(f) => format!("`format` is {f}"),
+            None => "there is no `format` field".to_string(),
+        };
+        return Err(vec![
+            Diagnostic::new(
+                registry::IR_VERSION,
+                start,
+                format!("not an sdlc scene IR file: {found}"),
+            )
+            .with_note(format!("an IR file has `\"format\": \"{FORMAT}\"`")),
+        ]);
+    }
+    match value.get("version").and_then(|v| v.as_u64()) {
+        Some(v) if v == u64::from(VERSION) => {}
+        other => {
+            let found = match other {
+                Some(v) => format!("version {v}"),
+                None => "a missing or malformed `version`".to_string(),
+            };
+            return Err(vec![
+                Diagnostic::new(
+                    registry::IR_VERSION,
+                    start,
+                    format!("unsupported IR {found}"),
+                )
+                .with_note(format!("this sdlc reads IR version {VERSION}"))
+                .with_help("regenerate the IR with this version of `sdlc lower`"),
+            ]);
+        }
+    }
+    drop(value);
+    // Deserialise from the bytes (not the `Value`) so shape errors have a position.
+    let scene: Scene = match serde_json::from_slice(bytes) {
+        Ok(s) => s,
+        Err(e) => {
+            return Err(vec![syntax(
+                file,
+                bytes,
+                &e,
+                "the JSON does not have the shape of the scene IR",
+            )]);
+        }
+    };
+    let diags = validate::validate_in(&scene, file);
+    if diags.iter().any(|d| d.is_error()) {
+        return Err(diags);
+    }
+    Ok(scene)
+}
+
+/// SDL4001 at serde_json's line and column (1-based; the column counts bytes).
+fn syntax(file: FileId, bytes: &[u8], e: &serde_json::Error, what: &str) -> Diagnostic {
+    let offset = offset_of(bytes, e.line(), e.column());
+    let end = (offset + 1).min(bytes.len());
+    let span = Span::from_range(file, offset.min(end)..end);
+    Diagnostic::new(registry::IR_SYNTAX, span, format!("{what}: {e}"))
+}
+
+fn offset_of(bytes: &[u8], line: usize, column: usize) -> usize {
+    let mut start = 0;
+    if line > 1 {
+        let mut seen = 1;
+        for (i, b) in bytes.iter().enumerate() {
+            if *b == b'\n' {
+                seen += 1;
+                if seen == line {
+                    start = i + 1;
+                    break;
+                }
+            }
+        }
+    }
+    // serde_json reports the column of the last byte it read (1-based), 0 at a line start.
+    (start + column.saturating_sub(1)).min(bytes.len())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn empty_scene_round_trips() {
+        let s = Scene::empty();
+        let j = to_json(&s, true);
+        assert!(j.starts_with("{\n  \"format\": \"sdlc-scene-ir\",\n  \"version\": 1,"));
+        assert_eq!(from_json(FileId(0), j.as_bytes()), Ok(s.clone()));
+        assert_eq!(from_json(FileId(0), to_json(&s, false).as_bytes()), Ok(s));
+    }
+
+    #[test]
+    fn errors_have_codes_and_positions() {
+        let e = from_json(FileId(3), b"{\n  \"format\": [1,\n").unwrap_err();
+        assert_eq!(e[0].code, registry::IR_SYNTAX);
+        assert_eq!(e[0].primary_span().file, FileId(3));
+        let v2 = to_json(&Scene::empty(), true).replace("\"version\": 1", "\"version\": 2");
+        let e = from_json(FileId(0), v2.as_bytes()).unwrap_err();
+        assert_eq!(e[0].code, registry::IR_VERSION);
+        assert!(e[0].message.contains("version 2"));
+        let e = from_json(FileId(0), br#"{"format": "x", "version": 1}"#).unwrap_err();
+        assert_eq!(e[0].code, registry::IR_VERSION);
+        let shape = to_json(&Scene::empty(), true).replace("\"lights\": []", "\"lights\": 7");
+        let e = from_json(FileId(0), shape.as_bytes()).unwrap_err();
+        assert_eq!(e[0].code, registry::IR_SYNTAX);
+        let line = shape
+            .lines()
+            .position(|l| l.contains("\"lights\""))
+            .unwrap_or(0);
+        let off = e[0].primary_span().start as usize;
+        assert_eq!(shape[..off].matches('\n').count(), line, "{}", e[0].message);
+    }
+}
