@@ -1,2 +1,66 @@
-//! The `sdlc` command line (written by the CLI work).
-fn main() {}
+//! `sdlc`: the command line of the SDL toolchain.
+//!
+//! This file only parses the arguments, installs the panic hook and maps each command's
+//! result to an exit status; the commands live in `commands/`, I/O helpers in `output.rs`.
+//!
+//! Invariants:
+//! - exit status 0: no errors (warnings allowed unless `-D warnings`); 1: the input has
+//!   errors; 2: sdlc itself failed (I/O, bad arguments, internal error). A panic is a bug: it
+//!   prints `internal error: …` and exits with 2;
+//! - stdout carries the product (diagnostics for `check`, IR for `lower`), stderr carries
+//!   logs and progress; a closed stdout pipe ends the command successfully;
+//! - output files are written whole or not at all.
+
+mod args;
+mod commands;
+mod output;
+
+use clap::Parser;
+use output::Failure;
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    install_panic_hook();
+    // clap exits by itself: 0 for --help and --version, 2 for a usage error.
+    let cli = args::Cli::parse();
+    let global = commands::Global {
+        color: cli.color,
+        quiet: cli.quiet,
+        verbose: cli.verbose,
+    };
+    let result = match &cli.command {
+        args::Command::Check(a) => commands::check::run(a, &global),
+        args::Command::Lower(a) => commands::lower::run(a, &global),
+        args::Command::Render(a) => commands::render::run(a, &global),
+        args::Command::Explain(a) => commands::explain::run(a, &global),
+    };
+    match result {
+        Ok(status) => ExitCode::from(status),
+        Err(Failure::BrokenPipe) => ExitCode::SUCCESS,
+        Err(Failure::Message(m)) => {
+            output::eprintln(&format!("error: {m}"));
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// A panic anywhere (any thread) prints one `internal error` line and exits with status 2,
+/// instead of Rust's default message and status 101.
+fn install_panic_hook() {
+    std::panic::set_hook(Box::new(|info| {
+        let payload = info.payload();
+        let message = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "panic".to_string());
+        let location = info
+            .location()
+            .map(|l| format!(" at {}:{}", l.file(), l.line()))
+            .unwrap_or_default();
+        output::eprint(&format!(
+            "internal error: {message}{location}\nnote: this is a bug in sdlc, please report it\n"
+        ));
+        std::process::exit(2);
+    }));
+}

@@ -1,0 +1,215 @@
+//! The command line, as clap derive types. Parsing only: no I/O happens here.
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+
+const EXAMPLES: &str = "\
+Examples:
+  sdlc check scene.sdl                    report every problem in a scene
+  sdlc check --format short a.sdl b.sdl   one line per diagnostic
+  sdlc check -D warnings -A unused-def -  read stdin; warnings fail, unused macros are fine
+  sdlc lower scene.sdl -o scene.json      the scene IR as JSON
+  sdlc render scene.sdl -o out.png --width 320 --height 240 --spp 4
+  sdlc render scene.json -o out.png       render IR written by `sdlc lower`
+  sdlc explain SDL0004                    what a diagnostic code means (or: explain unknown-keyword)
+
+Exit status: 0 no errors (warnings allowed unless -D warnings), 1 the input has errors,
+2 sdlc itself failed (unreadable file, bad arguments, internal error).";
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "sdlc",
+    version,
+    about = "Compiler toolchain and Whitted ray tracer for Hill's Scene Description Language",
+    after_long_help = EXAMPLES,
+    propagate_version = true
+)]
+pub struct Cli {
+    /// When to use colour: `auto` = when the output is a terminal and NO_COLOR is not set.
+    #[arg(long, value_enum, default_value_t = ColorChoice::Auto, global = true)]
+    pub color: ColorChoice,
+    /// Print less: no summary lines and no progress bar.
+    #[arg(short, long, global = true)]
+    pub quiet: bool,
+    /// Print more: a summary even when there is nothing to report.
+    #[arg(short, long, global = true)]
+    pub verbose: bool,
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Check scenes and print every diagnostic (to stdout).
+    Check(CheckArgs),
+    /// Compile a scene to the scene IR (JSON).
+    Lower(LowerArgs),
+    /// Render a scene (SDL or IR JSON) to a PNG image.
+    Render(RenderArgs),
+    /// Explain a diagnostic code (`SDL0004` or its name, `unknown-keyword`).
+    Explain(ExplainArgs),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ColorChoice {
+    Auto,
+    Always,
+    Never,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum FormatArg {
+    /// Source snippets with labels, notes and help.
+    Human,
+    /// `file:line:col: error[SDLnnnn]: message`, one line each.
+    Short,
+    /// JSON Lines in the shape of rustc's JSON diagnostics.
+    Json,
+}
+
+#[derive(Args, Debug)]
+pub struct CheckArgs {
+    /// Scene files; `-` reads standard input.
+    #[arg(required = true, value_name = "FILE")]
+    pub files: Vec<PathBuf>,
+    /// Output format of the diagnostics.
+    #[arg(long, value_enum, default_value_t = FormatArg::Human)]
+    pub format: FormatArg,
+    /// Deny: `warnings` makes every warning an error; a lint's code or name makes that one an
+    /// error.
+    #[arg(short = 'D', long = "deny", value_name = "LINT")]
+    pub deny: Vec<String>,
+    /// Allow: drop the diagnostics of this lint (`SDL3006` or `unused-def`).
+    #[arg(short = 'A', long = "allow", value_name = "LINT")]
+    pub allow: Vec<String>,
+}
+
+#[derive(Args, Debug)]
+pub struct LowerArgs {
+    /// Scene file; `-` reads standard input.
+    #[arg(value_name = "FILE")]
+    pub file: PathBuf,
+    /// Write the IR to this file (whole or not at all) instead of standard output.
+    #[arg(short, long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+    /// One line of JSON instead of indented JSON.
+    #[arg(long)]
+    pub compact: bool,
+    /// Leave out the source locations (`origins`).
+    #[arg(long)]
+    pub strip_spans: bool,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum IntegratorArg {
+    /// Shadows, reflection and refraction.
+    Whitted,
+    /// The surface normal of the first hit as a colour.
+    Normals,
+    /// The distance to the first hit as grey.
+    Depth,
+}
+
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// Scene: SDL, or IR JSON (a `.json` name or content starting with `{`); `-` reads
+    /// standard input.
+    #[arg(value_name = "FILE")]
+    pub file: PathBuf,
+    /// The PNG file to write (whole or not at all).
+    #[arg(short, long, value_name = "OUT.png")]
+    pub output: PathBuf,
+    /// Image width in pixels.
+    #[arg(long, default_value_t = 640, value_parser = clap::value_parser!(u32).range(1..))]
+    pub width: u32,
+    /// Image height in pixels.
+    #[arg(long, default_value_t = 480, value_parser = clap::value_parser!(u32).range(1..))]
+    pub height: u32,
+    /// Samples per pixel (1 = the pixel centre).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+    pub spp: u32,
+    /// Seed of the per-pixel samplers (the image does not depend on --threads).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Worker threads (0 = all cores).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Camera position, overriding the scene's.
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub eye: Option<[f64; 3]>,
+    /// Point the camera looks at.
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub look: Option<[f64; 3]>,
+    /// Camera up vector.
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub up: Option<[f64; 3]>,
+    /// Full vertical view angle in degrees.
+    #[arg(long, value_name = "DEG", value_parser = parse_fov)]
+    pub fov: Option<f64>,
+    /// What to compute per pixel.
+    #[arg(long, value_enum, default_value_t = IntegratorArg::Whitted)]
+    pub integrator: IntegratorArg,
+    /// Print a table of ray counts and times.
+    #[arg(long)]
+    pub stats: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct ExplainArgs {
+    /// `SDLnnnn` (any case, or just the digits) or the code's kebab-case name.
+    #[arg(value_name = "CODE")]
+    pub code: String,
+}
+
+fn parse_number(s: &str) -> Result<f64, String> {
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{}` is not a number", s.trim()))?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(format!("`{}` is not a finite number", s.trim()))
+    }
+}
+
+/// `X,Y,Z`: three finite numbers separated by commas.
+fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
+    let parts: Vec<&str> = s.split(',').collect();
+    let [x, y, z] = parts.as_slice() else {
+        return Err(format!("expected three numbers `X,Y,Z`, found `{s}`"));
+    };
+    Ok([parse_number(x)?, parse_number(y)?, parse_number(z)?])
+}
+
+fn parse_fov(s: &str) -> Result<f64, String> {
+    let v = parse_number(s)?;
+    if v > 0.0 && v < 180.0 {
+        Ok(v)
+    } else {
+        Err(format!(
+            "the view angle must be between 0 and 180 degrees, found `{s}`"
+        ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn cli_definition_is_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn vectors() {
+        assert_eq!(parse_vec3("1,-2.5, 3"), Ok([1.0, -2.5, 3.0]));
+        assert!(parse_vec3("1,2").is_err());
+        assert!(parse_vec3("1,2,x").is_err());
+        assert!(parse_vec3("1,2,inf").is_err());
+        assert!(parse_fov("0").is_err());
+        assert_eq!(parse_fov("45"), Ok(45.0));
+    }
+}

@@ -1,0 +1,33 @@
+//! `sdlc explain CODE`: print a diagnostic code's page.
+
+use super::{FAILED, Global};
+use crate::commands::check::{lookup_code, suggest_code};
+use crate::output::{self, Failure};
+
+pub fn run(args: &crate::args::ExplainArgs, g: &Global) -> Result<u8, Failure> {
+    let Some(code) = lookup_code(&args.code) else {
+        let mut message = format!(
+            "{}: no diagnostic code `{}`",
+            super::level(g, sdlc_diag::Severity::Error),
+            args.code
+        );
+        if let Some(s) = suggest_code(&args.code) {
+            let shown = match lookup_code(s) {
+                Some(c) if c.as_str() != s => format!("`{s}` ({c})"),
+                Some(c) => format!("`{s}` ({})", c.name()),
+                None => format!("`{s}`"),
+            };
+            message.push_str(&format!("\nhelp: did you mean {shown}?"));
+        }
+        message.push_str("\nnote: codes look like `SDL0004`; names like `unknown-keyword`");
+        output::eprintln(&message);
+        return Ok(FAILED);
+    };
+    let page = code.info().explanation;
+    if page.ends_with('\n') {
+        output::print(page)?;
+    } else {
+        output::print(&format!("{page}\n"))?;
+    }
+    Ok(0)
+}

@@ -1,0 +1,105 @@
+//! One module per subcommand; each `run` returns the exit status (0 or 1, or 2 for a
+//! failure it reported itself) or a [`crate::output::Failure`].
+
+pub mod check;
+pub mod explain;
+pub mod lower;
+pub mod render;
+
+use crate::args::ColorChoice;
+use crate::output;
+use sdlc_diag::render::{Config, Format};
+use sdlc_diag::{Diagnostic, Severity};
+use sdlc_span::SourceMap;
+
+/// The global options.
+#[derive(Debug)]
+pub struct Global {
+    pub color: ColorChoice,
+    pub quiet: bool,
+    pub verbose: bool,
+}
+
+/// Exit status: the input has errors.
+pub const INPUT_ERRORS: u8 = 1;
+/// Exit status: sdlc itself failed.
+pub const FAILED: u8 = 2;
+
+/// Error and warning counts.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Counts {
+    pub errors: usize,
+    pub warnings: usize,
+}
+
+impl Counts {
+    pub fn of(diags: &[Diagnostic]) -> Self {
+        let errors = diags
+            .iter()
+            .filter(|d| d.severity == Severity::Error)
+            .count();
+        Counts {
+            errors,
+            warnings: diags.len() - errors,
+        }
+    }
+}
+
+pub fn plural(n: usize, word: &str) -> String {
+    if n == 1 {
+        format!("{n} {word}")
+    } else {
+        format!("{n} {word}s")
+    }
+}
+
+/// `error` / `warning` for a stderr line, coloured like rustc when stderr gets colour.
+pub fn level(g: &Global, severity: Severity) -> String {
+    if output::use_color(g.color, output::stderr_is_terminal()) {
+        let c = match severity {
+            Severity::Error => "\x1b[1;31m",
+            Severity::Warning => "\x1b[1;33m",
+        };
+        format!("{c}{}\x1b[0m", severity.as_str())
+    } else {
+        severity.as_str().to_string()
+    }
+}
+
+/// Prints `diags` to stderr in the human format (for `lower` and `render`, whose stdout or
+/// output file is the product).
+pub fn eprint_diagnostics(g: &Global, diags: &[Diagnostic], sources: &SourceMap) {
+    if diags.is_empty() {
+        return;
+    }
+    let config = Config {
+        format: Format::Human,
+        color: output::use_color(g.color, output::stderr_is_terminal()),
+    };
+    output::eprint(&sdlc_diag::render::render(diags, sources, &config));
+}
+
+/// The rustc-style summary after diagnostics, e.g.
+/// ``error: could not lower `x.sdl` due to 2 previous errors; 1 warning emitted``; `None` when
+/// there is nothing to say.
+pub fn summary(g: &Global, verb: &str, name: &str, counts: Counts) -> Option<String> {
+    if counts.errors > 0 {
+        let mut s = format!(
+            "{}: could not {verb} `{name}` due to {}",
+            level(g, Severity::Error),
+            plural(counts.errors, "previous error")
+        );
+        if counts.warnings > 0 {
+            s.push_str(&format!("; {} emitted", plural(counts.warnings, "warning")));
+        }
+        Some(s)
+    } else if counts.warnings > 0 {
+        Some(format!(
+            "{}: `{name}` generated {}",
+            level(g, Severity::Warning),
+            plural(counts.warnings, "warning")
+        ))
+    } else {
+        None
+    }
+}

@@ -1,0 +1,277 @@
+//! `sdlc render FILE|- -o OUT.png …`: compile (or read IR JSON), ray trace, write a PNG.
+
+use super::{Counts, FAILED, Global, INPUT_ERRORS, eprint_diagnostics, summary};
+use crate::args::{IntegratorArg, RenderArgs};
+use crate::output::{self, Failure};
+use sdlc_diag::{Diagnostic, registry};
+use sdlc_render::{Integrator, RenderOptions, RenderOutput};
+use sdlc_span::{FileId, SourceMap, Span};
+use std::sync::atomic::{AtomicU32, Ordering};
+use std::time::Instant;
+
+pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
+    let started = Instant::now();
+    let input = output::read_input(&args.file)?;
+    let is_ir = input.json_name || looks_like_json(&input.bytes);
+    let mut sources = SourceMap::new();
+    let file = sources.add(input.name.clone(), input.bytes);
+
+    let (scene, mut diags) = if is_ir {
+        match load_ir(&sources, file) {
+            Ok(scene) => (Some(scene), Vec::new()),
+            Err(diags) => (None, diags),
+        }
+    } else {
+        let (scene, diags) = sdlc_lower::compile(&sources, file, &input.base_dir);
+        (Some(scene), diags)
+    };
+    sdlc_diag::sort(&mut diags);
+    eprint_diagnostics(g, &diags, &sources);
+    let counts = Counts::of(&diags);
+    if counts.errors > 0 || scene.is_none() {
+        if !g.quiet
+            && let Some(line) = summary(g, "render", &input.name, counts)
+        {
+            output::eprintln(&line);
+        }
+        return Ok(INPUT_ERRORS);
+    }
+    let Some(scene) = scene else {
+        return Ok(INPUT_ERRORS);
+    };
+
+    let options = RenderOptions {
+        width: args.width,
+        height: args.height,
+        spp: args.spp,
+        seed: args.seed,
+        threads: args.threads,
+        integrator: match args.integrator {
+            IntegratorArg::Whitted => Integrator::Whitted,
+            IntegratorArg::Normals => Integrator::Normals,
+            IntegratorArg::Depth => Integrator::Depth,
+        },
+        eye: args.eye,
+        look: args.look,
+        up: args.up,
+        fov: args.fov,
+    };
+
+    let bar = (!g.quiet && output::stderr_is_terminal()).then(|| progress_bar(args.height));
+    // Rows may be reported out of order by worker threads; the bar only moves forward.
+    let done = AtomicU32::new(0);
+    let progress = |rows: u32| {
+        let before = done.fetch_max(rows, Ordering::Relaxed);
+        if let Some(bar) = &bar
+            && rows > before
+        {
+            bar.set_position(u64::from(rows));
+        }
+    };
+    let result = sdlc_render::render(&scene, &options, &input.base_dir, &progress);
+    if let Some(bar) = &bar {
+        bar.finish_and_clear();
+    }
+
+    let out = match result {
+        Ok(out) => out,
+        Err(diags) if diags.is_empty() => {
+            output::eprintln("internal error: renderer returned no image");
+            return Ok(FAILED);
+        }
+        Err(mut diags) => {
+            sdlc_diag::sort(&mut diags);
+            let sources = if is_ir {
+                origin_sources(&scene, &input.base_dir)
+            } else {
+                sources
+            };
+            eprint_diagnostics(g, &diags, &sources);
+            let counts = Counts::of(&diags);
+            if counts.errors == 0 {
+                output::eprintln("internal error: renderer returned only warnings and no image");
+                return Ok(FAILED);
+            }
+            if !g.quiet
+                && let Some(line) = summary(g, "render", &input.name, counts)
+            {
+                output::eprintln(&line);
+            }
+            return Ok(INPUT_ERRORS);
+        }
+    };
+
+    let png = match encode_png(&out) {
+        Ok(png) => png,
+        Err(m) => {
+            output::eprintln(&format!("internal error: {m}"));
+            return Ok(FAILED);
+        }
+    };
+    output::write_atomic(&args.output, &png)?;
+
+    let total = started.elapsed().as_secs_f64();
+    if !g.quiet {
+        output::eprintln(&summary_line(args, &out, total));
+    }
+    if args.stats {
+        output::eprint(&stats_table(&out, total));
+    }
+    Ok(0)
+}
+
+/// IR JSON, as opposed to SDL: the first non-blank byte (after a UTF-8 BOM) is `{`. SDL
+/// has no braces outside a `def` body, and a `def` starts with a word.
+fn looks_like_json(bytes: &[u8]) -> bool {
+    let bytes = bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes);
+    bytes.iter().find(|b| !b.is_ascii_whitespace()) == Some(&b'{')
+}
+
+/// Reads IR JSON: the format and major version first (so a future version is reported as
+/// such, not as a shape mismatch), then the scene.
+// TODO(ir): switch to `sdlc_ir::from_json` once the IR crate provides it (it also validates).
+fn load_ir(sources: &SourceMap, file: FileId) -> Result<sdlc_ir::Scene, Vec<Diagnostic>> {
+    let Some(src) = sources.get(file) else {
+        return Err(Vec::new());
+    };
+    let whole = Span::from_range(file, 0..src.len().min(1));
+    let value: serde_json::Value =
+        serde_json::from_slice(src.bytes()).map_err(|e| vec![json_error(sources, file, &e)])?;
+    let format = value.get("format").and_then(|v| v.as_str());
+    let version = value.get("version").and_then(|v| v.as_u64());
+    if format != Some(sdlc_ir::FORMAT) || version != Some(u64::from(sdlc_ir::VERSION)) {
+        return Err(vec![
+            Diagnostic::new(
+                registry::IR_VERSION,
+                whole,
+                format!(
+                    "expected `{}` version {}, found {} version {}",
+                    sdlc_ir::FORMAT,
+                    sdlc_ir::VERSION,
+                    format.map_or("no format".to_string(), |f| format!("`{f}`")),
+                    version.map_or("none".to_string(), |v| v.to_string())
+                ),
+            )
+            .with_help("write the IR with `sdlc lower` of this version"),
+        ]);
+    }
+    serde_json::from_value(value).map_err(|e| {
+        vec![
+            Diagnostic::new(registry::IR_SYNTAX, whole, format!("invalid scene IR: {e}"))
+                .with_primary_label("in this file"),
+        ]
+    })
+}
+
+/// The files render-time diagnostics of an IR scene point into. Their spans come from the
+/// IR's `origins`, which are offsets into the SDL file it was lowered from, not into the JSON:
+/// that file is loaded (as file 0) when it can be found, otherwise the diagnostics are shown
+/// without a snippet rather than with a wrong one.
+fn origin_sources(scene: &sdlc_ir::Scene, base_dir: &std::path::Path) -> SourceMap {
+    let mut sources = SourceMap::new();
+    let name = &scene.origins.file;
+    if !name.is_empty()
+        && name != "<stdin>"
+        // The name is as given to `sdlc lower`: relative to where it ran, which is usually
+        // here or the IR file's directory.
+        && let Ok(bytes) = std::fs::read(name).or_else(|_| std::fs::read(base_dir.join(name)))
+    {
+        sources.add(name.clone(), bytes);
+    }
+    sources
+}
+
+/// A JSON syntax error at its line and column.
+fn json_error(sources: &SourceMap, file: FileId, e: &serde_json::Error) -> Diagnostic {
+    let offset = sources.get(file).map_or(0, |src| {
+        let line = src.line_range(e.line().saturating_sub(1));
+        (line.start + e.column().saturating_sub(1)).min(src.len())
+    });
+    let span = Span::from_range(file, offset..offset);
+    // serde_json's message ends with " at line L column C": the snippet shows that.
+    let text = e.to_string();
+    let text = text.split(" at line ").next().unwrap_or(&text).to_string();
+    Diagnostic::new(
+        registry::IR_SYNTAX,
+        span,
+        format!("invalid IR JSON: {text}"),
+    )
+}
+
+fn progress_bar(height: u32) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(u64::from(height));
+    let style = indicatif::ProgressStyle::with_template(
+        "rendering [{bar:40}] {pos}/{len} rows, {elapsed} elapsed, {eta} left",
+    )
+    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+    .progress_chars("=> ");
+    bar.set_style(style);
+    bar
+}
+
+fn encode_png(out: &RenderOutput) -> Result<Vec<u8>, String> {
+    use image::ImageEncoder;
+    let img = &out.image;
+    let expected = u64::from(img.width) * u64::from(img.height) * 3;
+    if img.rgb.len() as u64 != expected {
+        return Err(format!(
+            "renderer returned {} bytes for a {}x{} image",
+            img.rgb.len(),
+            img.width,
+            img.height
+        ));
+    }
+    let mut png = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut png)
+        .write_image(
+            &img.rgb,
+            img.width,
+            img.height,
+            image::ExtendedColorType::Rgb8,
+        )
+        .map_err(|e| format!("cannot encode the PNG: {e}"))?;
+    Ok(png)
+}
+
+fn summary_line(args: &RenderArgs, out: &RenderOutput, total: f64) -> String {
+    let s = out.stats;
+    format!(
+        "rendered {} {}x{} {} spp in {total:.2} s (prepare {:.2} s, trace {:.2} s): {} primary, {} shadow, {} reflected, {} refracted rays",
+        args.output.display(),
+        out.image.width,
+        out.image.height,
+        args.spp,
+        out.prepare_seconds,
+        out.trace_seconds,
+        s.primary,
+        s.shadow,
+        s.reflected,
+        s.refracted,
+    )
+}
+
+fn stats_table(out: &RenderOutput, total: f64) -> String {
+    let s = out.stats;
+    let pixels = (u64::from(out.image.width) * u64::from(out.image.height)).max(1) as f64;
+    let all = s.primary + s.shadow + s.reflected + s.refracted;
+    let mut t = format!("{:<10} {:>14} {:>10}\n", "rays", "count", "per pixel");
+    for (name, n) in [
+        ("primary", s.primary),
+        ("shadow", s.shadow),
+        ("reflected", s.reflected),
+        ("refracted", s.refracted),
+        ("total", all),
+    ] {
+        t.push_str(&format!("{name:<10} {n:>14} {:>10.2}\n", n as f64 / pixels));
+    }
+    let rate = if out.trace_seconds > 0.0 {
+        format!(", {:.0} rays/s", all as f64 / out.trace_seconds)
+    } else {
+        String::new()
+    };
+    t.push_str(&format!(
+        "time: prepare {:.2} s, trace {:.2} s, total {total:.2} s{rate}\n",
+        out.prepare_seconds, out.trace_seconds
+    ));
+    t
+}

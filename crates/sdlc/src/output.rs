@@ -1,0 +1,208 @@
+//! Input and output: reading inputs (files or stdin), writing to stdout without panicking on
+//! a closed pipe, logging to stderr, atomic file writes, and the colour decision.
+
+use crate::args::ColorChoice;
+use std::fmt;
+use std::io::{self, IsTerminal, Read, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU32, Ordering};
+
+/// Why a command stopped early. `BrokenPipe` is not a failure: the reader of stdout has gone
+/// (`sdlc check … | head`), so there is nobody left to tell anything.
+#[derive(Debug)]
+pub enum Failure {
+    BrokenPipe,
+    /// sdlc itself failed (I/O, bad argument): printed as `error: …`, exit status 2.
+    Message(String),
+}
+
+impl fmt::Display for Failure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Failure::BrokenPipe => f.write_str("broken pipe"),
+            Failure::Message(m) => f.write_str(m),
+        }
+    }
+}
+
+/// Writes `text` to stdout in one go. A closed pipe becomes [`Failure::BrokenPipe`].
+pub fn print(text: &str) -> Result<(), Failure> {
+    let mut out = io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == io::ErrorKind::BrokenPipe => Err(Failure::BrokenPipe),
+        Err(e) => Err(Failure::Message(format!(
+            "cannot write to standard output: {e}"
+        ))),
+    }
+}
+
+/// Writes `text` to stderr, ignoring failures (there is nowhere left to report them).
+pub fn eprint(text: &str) {
+    let mut err = io::stderr().lock();
+    let _ = err.write_all(text.as_bytes());
+    let _ = err.flush();
+}
+
+/// Writes one line to stderr, ignoring failures.
+pub fn eprintln(line: &str) {
+    eprint(&format!("{line}\n"));
+}
+
+/// Whether to colour output going to a stream that is (or is not) a terminal.
+pub fn use_color(choice: ColorChoice, is_terminal: bool) -> bool {
+    match choice {
+        ColorChoice::Always => true,
+        ColorChoice::Never => false,
+        ColorChoice::Auto => {
+            is_terminal && std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty())
+        }
+    }
+}
+
+pub fn stdout_is_terminal() -> bool {
+    io::stdout().is_terminal()
+}
+
+pub fn stderr_is_terminal() -> bool {
+    io::stderr().is_terminal()
+}
+
+/// An input named on the command line, read whole.
+#[derive(Debug)]
+pub struct Input {
+    /// The name diagnostics show: the path as given, or `<stdin>`.
+    pub name: String,
+    pub bytes: Vec<u8>,
+    /// Where relative mesh and pixmap paths are resolved: the file's directory, or the
+    /// current directory for stdin.
+    pub base_dir: PathBuf,
+    /// Whether the path ends in `.json` (case-insensitive); `false` for stdin.
+    pub json_name: bool,
+}
+
+/// Reads `path`, or stdin for `-`.
+pub fn read_input(path: &Path) -> Result<Input, Failure> {
+    if path.as_os_str() == "-" {
+        let mut bytes = Vec::new();
+        io::stdin()
+            .lock()
+            .read_to_end(&mut bytes)
+            .map_err(|e| Failure::Message(format!("cannot read standard input: {e}")))?;
+        return Ok(Input {
+            name: "<stdin>".to_string(),
+            bytes,
+            base_dir: PathBuf::from("."),
+            json_name: false,
+        });
+    }
+    let name = path.display().to_string();
+    let bytes = std::fs::read(path)
+        .map_err(|e| Failure::Message(format!("cannot read `{name}`: {}", io_reason(&e))))?;
+    let base_dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let json_name = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+    Ok(Input {
+        name,
+        bytes,
+        base_dir,
+        json_name,
+    })
+}
+
+/// An I/O error as a lowercase reason, without Rust's `(os error 2)` suffix.
+pub fn io_reason(e: &io::Error) -> String {
+    match e.kind() {
+        io::ErrorKind::NotFound => "no such file or directory".to_string(),
+        io::ErrorKind::PermissionDenied => "permission denied".to_string(),
+        io::ErrorKind::IsADirectory => "it is a directory".to_string(),
+        _ => {
+            let s = e.to_string();
+            let s = match s.find(" (os error") {
+                Some(i) => s[..i].to_string(),
+                None => s,
+            };
+            let mut chars = s.chars();
+            match chars.next() {
+                Some(c) => c.to_lowercase().chain(chars).collect(),
+                None => s,
+            }
+        }
+    }
+}
+
+/// Writes `bytes` to `path` whole or not at all: into a new temporary file in the same
+/// directory (so the rename cannot cross file systems), flushed to disk, then renamed over
+/// `path`. On any failure the temporary file is removed and `path` is left untouched.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
+    static COUNTER: AtomicU32 = AtomicU32::new(0);
+    let shown = path.display().to_string();
+    let fail =
+        |e: io::Error| Failure::Message(format!("cannot write `{shown}`: {}", io_reason(&e)));
+
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let file_name = path
+        .file_name()
+        .ok_or_else(|| Failure::Message(format!("cannot write `{shown}`: not a file name")))?;
+    let mut tmp_name = std::ffi::OsString::from(".");
+    tmp_name.push(file_name);
+    tmp_name.push(format!(
+        ".{}.{}.tmp",
+        std::process::id(),
+        COUNTER.fetch_add(1, Ordering::Relaxed)
+    ));
+    let tmp = dir.join(tmp_name);
+
+    let result = (|| -> io::Result<()> {
+        let mut f = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        drop(f);
+        std::fs::rename(&tmp, path)
+    })();
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(fail(e));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn atomic_write_replaces_whole_file_and_leaves_no_temporary() {
+        let dir = std::env::temp_dir().join(format!("sdlc-output-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("temp dir");
+        let path = dir.join("out.txt");
+        write_atomic(&path, b"first").expect("write");
+        write_atomic(&path, b"second").expect("overwrite");
+        assert_eq!(std::fs::read(&path).expect("read"), b"second");
+        let names: Vec<_> = std::fs::read_dir(&dir)
+            .expect("list")
+            .filter_map(|e| e.ok())
+            .map(|e| e.file_name())
+            .collect();
+        assert_eq!(names, vec![std::ffi::OsString::from("out.txt")]);
+        // A directory that does not exist: an error, and nothing is created.
+        assert!(write_atomic(&dir.join("missing/x.txt"), b"x").is_err());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn reasons_are_lowercase_without_os_error() {
+        let e = io::Error::from_raw_os_error(2);
+        assert_eq!(io_reason(&e), "no such file or directory");
+    }
+}

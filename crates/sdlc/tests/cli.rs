@@ -1,0 +1,399 @@
+//! End-to-end tests of the `sdlc` binary: each runs the built executable on a file from
+//! `tests/cli/` (the working directory, so names in the output are short and stable) with
+//! colour off, and snapshots the exit status, stdout and stderr together.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+fn cli_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/cli")
+}
+
+/// A fresh, empty scratch directory for one test.
+fn scratch(test: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("sdlc-cli-{}-{test}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("create scratch dir");
+    dir
+}
+
+struct Run {
+    status: i32,
+    stdout: String,
+    stderr: String,
+}
+
+impl Run {
+    /// The text snapshotted: status, then both streams.
+    fn transcript(&self) -> String {
+        format!(
+            "status: {}\n--- stdout\n{}--- stderr\n{}",
+            self.status, self.stdout, self.stderr
+        )
+    }
+}
+
+fn sdlc(args: &[&str], stdin: Option<&[u8]>) -> Run {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_sdlc"));
+    cmd.args(args)
+        .current_dir(cli_dir())
+        .env("NO_COLOR", "1")
+        .env_remove("CLICOLOR_FORCE")
+        .env_remove("CLICOLOR")
+        .stdin(if stdin.is_some() {
+            Stdio::piped()
+        } else {
+            Stdio::null()
+        })
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped());
+    let mut child = cmd.spawn().expect("spawn sdlc");
+    if let Some(bytes) = stdin {
+        let mut pipe = child.stdin.take().expect("stdin pipe");
+        pipe.write_all(bytes).expect("write stdin");
+    }
+    let out = child.wait_with_output().expect("wait for sdlc");
+    Run {
+        status: out.status.code().unwrap_or(-1),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
+
+/// `sdlc --color never ARGS…` in `tests/cli/`.
+fn run(args: &[&str]) -> Run {
+    let mut all = vec!["--color", "never"];
+    all.extend_from_slice(args);
+    sdlc(&all, None)
+}
+
+macro_rules! snap {
+    ($name:ident, [$($arg:expr),* $(,)?]) => {
+        #[test]
+        fn $name() {
+            insta::assert_snapshot!(run(&[$($arg),*]).transcript());
+        }
+    };
+}
+
+// check: the three formats, lints, policies
+snap!(check_clean, ["check", "clean.sdl"]);
+snap!(check_clean_verbose, ["check", "-v", "clean.sdl"]);
+snap!(check_unknown_keyword, ["check", "unknown-keyword.sdl"]);
+snap!(
+    check_unknown_keyword_short,
+    ["check", "--format", "short", "unknown-keyword.sdl"]
+);
+snap!(check_typographic_minus, ["check", "typographic-minus.sdl"]);
+snap!(check_mixed, ["check", "mixed.sdl"]);
+snap!(
+    check_mixed_short,
+    ["check", "--format", "short", "mixed.sdl"]
+);
+snap!(
+    check_mixed_quiet,
+    ["check", "-q", "--format", "short", "mixed.sdl"]
+);
+snap!(
+    check_deny_warnings,
+    ["check", "-D", "warnings", "typographic-minus.sdl"]
+);
+snap!(
+    check_deny_one_lint,
+    ["check", "-D", "typographic-minus", "typographic-minus.sdl"]
+);
+snap!(
+    check_allow_by_code,
+    ["check", "-A", "SDL0002", "typographic-minus.sdl"]
+);
+snap!(
+    check_allow_by_name,
+    [
+        "check",
+        "-A",
+        "typographic-minus",
+        "-D",
+        "warnings",
+        "typographic-minus.sdl"
+    ]
+);
+snap!(
+    check_allow_unused_def,
+    ["check", "-A", "unused-def", "unused-def.sdl"]
+);
+snap!(check_unused_def, ["check", "unused-def.sdl"]);
+snap!(
+    check_allow_error_is_refused,
+    ["check", "-A", "SDL0004", "unknown-keyword.sdl"]
+);
+snap!(
+    check_unknown_lint,
+    ["check", "-A", "unused-defs", "clean.sdl"]
+);
+snap!(
+    check_several_files,
+    [
+        "check",
+        "--format",
+        "short",
+        "clean.sdl",
+        "missing.sdl",
+        "unknown-keyword.sdl"
+    ]
+);
+snap!(check_missing_file, ["check", "missing.sdl"]);
+snap!(check_no_files_is_a_usage_error, ["check"]);
+
+#[test]
+fn check_stdin() {
+    let src = std::fs::read(cli_dir().join("unknown-keyword.sdl")).expect("read input");
+    let r = sdlc(
+        &["--color", "never", "check", "--format", "short", "-"],
+        Some(&src),
+    );
+    insta::assert_snapshot!(r.transcript());
+}
+
+/// The JSON format, one object per line; the code page and the human rendering are checked
+/// for presence and then shortened, so editing a page does not churn this snapshot.
+#[test]
+fn check_json() {
+    let r = run(&["check", "--format", "json", "mixed.sdl"]);
+    let mut shown = String::new();
+    for line in r.stdout.lines() {
+        let mut v: serde_json::Value = serde_json::from_str(line).expect("each line is JSON");
+        let code = v["code"]["code"].as_str().expect("a code").to_string();
+        let page = v["code"]["explanation"].as_str().expect("an explanation");
+        assert!(
+            page.starts_with(&format!("# {code}")),
+            "page of {code}: {page}"
+        );
+        assert!(v["rendered"].as_str().is_some_and(|s| s.contains(&code)));
+        v["code"]["explanation"] = "<code page>".into();
+        v["rendered"] = "<human rendering>".into();
+        shown.push_str(&serde_json::to_string(&v).expect("serialise"));
+        shown.push('\n');
+    }
+    let r = Run { stdout: shown, ..r };
+    insta::assert_snapshot!(r.transcript());
+}
+
+// explain, version, help
+snap!(explain_code, ["explain", "SDL0002"]);
+snap!(explain_name, ["explain", "typographic-minus"]);
+snap!(explain_unknown, ["explain", "SDL0044"]);
+snap!(version, ["--version"]);
+
+#[test]
+fn long_help_has_examples() {
+    let r = run(&["--help"]);
+    assert_eq!(r.status, 0);
+    assert!(r.stdout.contains("Examples:"), "{}", r.stdout);
+    assert!(r.stdout.contains("sdlc explain SDL0004"));
+}
+
+// lower
+snap!(lower_errors, ["lower", "unknown-keyword.sdl"]);
+snap!(
+    lower_compact_strip_spans,
+    ["lower", "--compact", "--strip-spans", "clean.sdl"]
+);
+
+#[test]
+fn lower_to_stdout_is_the_scene_ir() {
+    let r = run(&["lower", "clean.sdl"]);
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).expect("the output is JSON");
+    assert_eq!(v["format"], "sdlc-scene-ir");
+    assert_eq!(v["version"], 1);
+    insta::assert_snapshot!(r.transcript());
+}
+
+#[test]
+fn lower_to_file_matches_stdout() {
+    let dir = scratch("lower-to-file");
+    let out = dir.join("scene.json");
+    let out_s = out.to_str().expect("utf-8 temp path");
+    let to_file = run(&["lower", "clean.sdl", "-o", out_s]);
+    assert_eq!(
+        (to_file.status, to_file.stdout.as_str()),
+        (0, ""),
+        "{}",
+        to_file.stderr
+    );
+    let written = std::fs::read_to_string(&out).expect("the IR file exists");
+    let to_stdout = run(&["lower", "clean.sdl"]);
+    assert_eq!(written, to_stdout.stdout);
+    // With errors nothing is written (and an existing file is left alone).
+    let bad = run(&["lower", "unknown-keyword.sdl", "-o", out_s]);
+    if bad.status == 1 {
+        assert_eq!(std::fs::read_to_string(&out).expect("still there"), written);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn broken_stdout_pipe_is_success() {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_sdlc"))
+        .args(["--color", "never", "lower", "clean.sdl"])
+        .current_dir(cli_dir())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    // Close the reading end at once: the writes fail with EPIPE (or fit in the pipe buffer
+    // first); either way sdlc must exit 0 without a panic message.
+    drop(child.stdout.take());
+    let out = child.wait_with_output().expect("wait");
+    assert_eq!(out.status.code(), Some(0));
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("internal error"));
+}
+
+// render
+
+/// Replaces the timings in the render summary (`0.31 s`) by `<t> s`, and the ray rate
+/// (`1084744 rays/s`) by `<n> rays/s`.
+fn without_times(s: &str) -> String {
+    let mut out = String::new();
+    let words: Vec<&str> = s.split_inclusive(' ').collect();
+    for (i, word) in words.iter().enumerate() {
+        let w = word.trim_end();
+        let number = !w.is_empty() && w.chars().all(|c| c.is_ascii_digit() || c == '.');
+        let rate = words
+            .get(i + 1)
+            .is_some_and(|next| next.starts_with("rays/s"));
+        out.push_str(match (number, w.contains('.'), rate) {
+            (true, true, _) => "<t> ",
+            (true, false, true) => "<n> ",
+            _ => word,
+        });
+    }
+    out
+}
+
+fn render_to(test: &str, input: &str, extra: &[&str]) -> (Run, PathBuf, PathBuf) {
+    let dir = scratch(test);
+    let png = dir.join("out.png");
+    let png_s = png.to_str().expect("utf-8 temp path").to_string();
+    let mut args = vec![
+        "render", input, "-o", &png_s, "--width", "32", "--height", "24",
+    ];
+    args.extend_from_slice(extra);
+    let mut r = run(&args);
+    r.stderr = without_times(&r.stderr.replace(&png_s, "OUT.png"));
+    (r, png, dir)
+}
+
+/// A rendered image exists, decodes as a PNG of the requested size, and no temporary file
+/// is left beside it; a failed render leaves no image at all.
+fn check_png(r: &Run, png: &Path, dir: &Path) {
+    if r.status == 0 {
+        let img = image::open(png).expect("the PNG decodes");
+        assert_eq!((img.width(), img.height()), (32, 24));
+    } else {
+        assert!(!png.exists(), "no image after a failed render");
+    }
+    let names: Vec<_> = std::fs::read_dir(dir)
+        .expect("list")
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n != "out.png" && n != "scene.json")
+        .collect();
+    assert!(names.is_empty(), "temporary files left behind: {names:?}");
+}
+
+// NOTE: while the renderer is a stub (`sdlc_render::render` returns `Err(vec![])`) these
+// snapshots show `internal error: renderer returned no image` and status 2; once it renders,
+// they show status 0 and the summary line, and `check_png` decodes the image.
+#[test]
+fn render_sdl() {
+    let (r, png, dir) = render_to("render-sdl", "clean.sdl", &["--seed", "1"]);
+    check_png(&r, &png, &dir);
+    insta::assert_snapshot!(r.transcript());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn render_with_stats_and_camera() {
+    let (r, png, dir) = render_to(
+        "render-stats",
+        "clean.sdl",
+        &[
+            "--stats",
+            "-q",
+            "--eye",
+            "0,3,-6",
+            "--fov",
+            "60",
+            "--integrator",
+            "normals",
+        ],
+    );
+    check_png(&r, &png, &dir);
+    insta::assert_snapshot!(r.transcript());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn render_ir_json() {
+    let dir = scratch("render-ir");
+    let ir = dir.join("scene.json");
+    let lowered = run(&["lower", "clean.sdl", "-o", ir.to_str().expect("utf-8")]);
+    assert_eq!(lowered.status, 0, "{}", lowered.stderr);
+    let png = dir.join("out.png");
+    let r = run(&[
+        "render",
+        ir.to_str().expect("utf-8"),
+        "-o",
+        png.to_str().expect("utf-8"),
+        "--width",
+        "32",
+        "--height",
+        "24",
+    ]);
+    let from_sdl = render_to("render-ir-sdl", "clean.sdl", &[]);
+    assert_eq!(r.status, from_sdl.0.status, "{}", r.stderr);
+    check_png(&r, &png, &dir);
+    if r.status == 0 {
+        // The same scene through the IR gives the same pixels.
+        let a = image::open(&png).expect("decode").to_rgb8();
+        let b = image::open(&from_sdl.1).expect("decode").to_rgb8();
+        assert!(a.as_raw() == b.as_raw(), "IR and SDL renders differ");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&from_sdl.2);
+}
+
+#[test]
+fn render_errors_write_no_image() {
+    let (r, png, dir) = render_to("render-errors", "unknown-keyword.sdl", &[]);
+    check_png(&r, &png, &dir);
+    insta::assert_snapshot!(r.transcript());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn render_bad_ir_json() {
+    let r = sdlc(
+        &["--color", "never", "render", "-", "-o", "unused.png"],
+        Some(b"{\"format\": \"sdlc-scene-ir\",\n \"version\": 1,\n \"lights\": [}\n"),
+    );
+    assert!(!cli_dir().join("unused.png").exists());
+    insta::assert_snapshot!(r.transcript());
+}
+
+#[test]
+fn render_future_ir_version() {
+    let r = sdlc(
+        &["--color", "never", "render", "-", "-o", "unused.png"],
+        Some(b"{\"format\": \"sdlc-scene-ir\", \"version\": 99}\n"),
+    );
+    assert!(!cli_dir().join("unused.png").exists());
+    insta::assert_snapshot!(r.transcript());
+}
+
+snap!(
+    render_bad_vector,
+    ["render", "clean.sdl", "-o", "x.png", "--eye", "1,2"]
+);
