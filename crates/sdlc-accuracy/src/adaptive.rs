@@ -1,0 +1,554 @@
+//! Adaptive anti-aliasing in the style of POV-Ray's `+AM2` (recursive subdivision on a
+//! contrast threshold), written against a per-sample radiance closure so that it can be moved
+//! into the renderer unchanged (copy this file, call [`render_band`] from the render loop).
+//!
+//! # Sampling pattern
+//! * Level 0: every pixel corner on the `(W+1)×(H+1)` lattice is sampled once and shared by the
+//!   up to four pixels touching it ([`render_band`] keeps two lattice rows, so a band of `n` rows
+//!   costs `(n+1)(W+1)` corner samples), plus one sample at each pixel's (jittered) centre.
+//! * If the five samples differ by more than `threshold` in some channel (after clamping to
+//!   [0, 1], since differences above white cannot be seen), the pixel is cut into four squares;
+//!   each square whose four corners still differ by more than `threshold` is cut again, down to
+//!   `max_depth` levels (finest spacing `2^-max_depth` pixel, at most `(2^d+1)²` samples).
+//! * A square that is not cut contributes its area times the mean of its corners; a pixel that
+//!   is not cut at all is `(mean of corners + centre) / 2`.
+//!
+//! # Invariants
+//! * Deterministic: every sample position is a pure function of `(seed, px, py, level, index)`
+//!   (corner samples of `(cx, cy)` of the lattice, so all pixels sharing a corner see one
+//!   value); nothing depends on thread count or evaluation order.
+//! * Bounded: the subdivision uses an explicit stack of at most `3·MAX_DEPTH + 1` squares;
+//!   `max_depth` is clamped to [`MAX_DEPTH`]; a pixel takes at most `(2^d+1)²` samples.
+//! * Non-finite samples are replaced by black before they are used, so one NaN ray cannot
+//!   poison a pixel or force endless subdivision.
+
+/// Largest accepted subdivision depth (finest spacing 1/16 pixel, ≤ 289 samples a pixel).
+pub const MAX_DEPTH: u32 = 4;
+
+/// Settings of the adaptive sampler, named after POV-Ray's `+A` (threshold) and `+R` (depth).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AdaptiveOptions {
+    /// Largest per-channel difference (colours clamped to [0, 1]) that is left unrefined.
+    pub threshold: f64,
+    /// Subdivision levels below the pixel (clamped to [`MAX_DEPTH`]); 0 = corners + centre only.
+    pub max_depth: u32,
+    /// Jitter of the refinement samples, as a fraction of their spacing (0 = regular grid).
+    /// Corner samples of the pixel lattice are never jittered so that they can be shared.
+    pub jitter: f64,
+}
+
+impl Default for AdaptiveOptions {
+    /// POV-Ray's `+A0.1 +AM2 +R3`-like setting.
+    fn default() -> Self {
+        AdaptiveOptions {
+            threshold: 0.1,
+            max_depth: 3,
+            jitter: 0.5,
+        }
+    }
+}
+
+/// One finished pixel.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PixelResult {
+    /// The pixel's colour (unclamped, linear), the area-weighted mean of its samples.
+    pub color: [f64; 3],
+    /// Radiance evaluations made for this pixel alone (centre and refinement samples; the
+    /// shared corner samples are counted by [`BandResult::corner_samples`]).
+    pub samples: u32,
+}
+
+/// A band of finished rows from [`render_band`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct BandResult {
+    /// `width × (y1 − y0)` pixels, row-major, row `y0` first.
+    pub pixels: Vec<PixelResult>,
+    /// Lattice corner samples evaluated for the band: `(W+1)·(rows+1)`.
+    pub corner_samples: u64,
+}
+
+impl BandResult {
+    /// All radiance evaluations of the band.
+    pub fn total_samples(&self) -> u64 {
+        self.corner_samples
+            + self
+                .pixels
+                .iter()
+                .map(|p| u64::from(p.samples))
+                .sum::<u64>()
+    }
+}
+
+/// SplitMix64 finaliser: a good 64-bit mix used to derive every jitter value.
+fn mix(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// Two uniform numbers in [0, 1) that depend only on their arguments.
+fn hash2(seed: u64, px: u32, py: u32, level: u32, index: u32) -> (f64, f64) {
+    let a = mix(seed ^ mix((u64::from(px) << 32) | u64::from(py)));
+    let b = mix(a ^ ((u64::from(level) << 32) | u64::from(index)));
+    let c = mix(b);
+    // 53 high bits → [0, 1).
+    let to_unit = |v: u64| (v >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+    (to_unit(b), to_unit(c))
+}
+
+fn sanitize(c: [f64; 3]) -> [f64; 3] {
+    c.map(|v| if v.is_finite() { v } else { 0.0 })
+}
+
+fn clamp01(c: [f64; 3]) -> [f64; 3] {
+    c.map(|v| v.clamp(0.0, 1.0))
+}
+
+/// Largest per-channel spread (max − min) of `samples`, on colours clamped to [0, 1].
+fn contrast(samples: &[[f64; 3]]) -> f64 {
+    let mut worst = 0.0f64;
+    for ch in 0..3 {
+        let mut lo = f64::INFINITY;
+        let mut hi = f64::NEG_INFINITY;
+        for s in samples {
+            let v = clamp01(*s)[ch];
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+        if hi >= lo {
+            worst = worst.max(hi - lo);
+        }
+    }
+    worst
+}
+
+fn add_scaled(acc: &mut [f64; 3], c: [f64; 3], w: f64) {
+    for (a, v) in acc.iter_mut().zip(c) {
+        *a += v * w;
+    }
+}
+
+fn mean4(c: &[[f64; 3]; 4]) -> [f64; 3] {
+    let mut m = [0.0; 3];
+    for v in c {
+        add_scaled(&mut m, *v, 0.25);
+    }
+    m
+}
+
+/// Points of the finest lattice along a pixel side: `2^MAX_DEPTH + 1`.
+const LATTICE: usize = (1 << MAX_DEPTH) + 1;
+
+/// A square of the pixel awaiting a decision: top-left lattice point `(i, j)` (in units of
+/// `2^-MAX_DEPTH` pixel, `j` growing downwards like image rows), side `size` lattice units,
+/// subdivision `level` (1 = a quarter of the pixel), and its corner samples ordered top-left,
+/// top-right, bottom-left, bottom-right.
+#[derive(Clone, Copy)]
+struct Square {
+    i: usize,
+    j: usize,
+    size: usize,
+    level: u32,
+    corners: [[f64; 3]; 4],
+}
+
+/// Stack capacity: a depth-first walk holds at most 3 siblings per level plus the current one.
+const STACK: usize = 3 * MAX_DEPTH as usize + 4;
+
+/// Samples pixel `(px, py)` given its four lattice corner samples, ordered top-left `(px, py)`,
+/// top-right `(px+1, py)`, bottom-left `(px, py+1)`, bottom-right `(px+1, py+1)` (image rows grow
+/// downwards, as the closure's `py`).
+///
+/// `radiance(px, py, sx, sy)` returns the colour of the camera ray through image-plane point
+/// `(px + sx, py + sy)` in pixel units (pixel `(px, py)` covers `[px, px+1) × [py, py+1)`);
+/// here `sx, sy ∈ [0, 1)`. Refinement points shared by neighbouring squares of the pixel are
+/// evaluated once (a per-pixel cache on the finest lattice).
+pub fn sample_pixel<F>(
+    options: &AdaptiveOptions,
+    seed: u64,
+    px: u32,
+    py: u32,
+    corners: [[f64; 3]; 4],
+    radiance: &F,
+) -> PixelResult
+where
+    F: Fn(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
+{
+    let max_depth = options.max_depth.min(MAX_DEPTH);
+    let jitter = if options.jitter.is_finite() {
+        options.jitter.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let threshold = if options.threshold.is_nan() {
+        0.0
+    } else {
+        options.threshold.max(0.0)
+    };
+    let corners = corners.map(sanitize);
+    let n = LATTICE - 1;
+    let mut samples = 0u32;
+    // The sample at lattice point (i, j): its nominal position, jittered by up to
+    // ±jitter·h/2 where h is the spacing of the coarsest level the point belongs to, seeded by
+    // the point alone (so whichever square asks first, the value is the same), and kept inside
+    // the pixel.
+    let mut shoot = |i: usize, j: usize| -> [f64; 3] {
+        let tz = (i | j | (1 << MAX_DEPTH)).trailing_zeros();
+        let h = f64::from(1u32 << tz) / n as f64;
+        let index = (i * LATTICE + j) as u32;
+        let (u, v) = hash2(seed, px, py, MAX_DEPTH - tz.min(MAX_DEPTH), index);
+        let x = i as f64 / n as f64 + (u - 0.5) * jitter * h;
+        let y = j as f64 / n as f64 + (v - 0.5) * jitter * h;
+        samples += 1;
+        let lim = 1.0 - f64::EPSILON;
+        sanitize(radiance(px, py, x.clamp(0.0, lim), y.clamp(0.0, lim)))
+    };
+
+    let half = n / 2;
+    let centre = shoot(half, half);
+    let [tl, tr, bl, br] = corners;
+    if max_depth == 0 || contrast(&[tl, tr, bl, br, centre]) <= threshold {
+        let mut color = mean4(&corners);
+        for c in &mut color {
+            *c *= 0.5;
+        }
+        add_scaled(&mut color, centre, 0.5);
+        return PixelResult { color, samples };
+    }
+
+    let mut cache = [[None::<[f64; 3]>; LATTICE]; LATTICE];
+    let mut put = |i: usize, j: usize, c: [f64; 3]| {
+        if let Some(slot) = cache.get_mut(i).and_then(|col| col.get_mut(j)) {
+            *slot = Some(c);
+        }
+    };
+    put(0, 0, tl);
+    put(n, 0, tr);
+    put(0, n, bl);
+    put(n, n, br);
+    put(half, half, centre);
+    let mut get = |i: usize, j: usize| -> [f64; 3] {
+        match cache.get(i).and_then(|col| col.get(j)).copied().flatten() {
+            Some(c) => c,
+            None => {
+                let c = shoot(i, j);
+                if let Some(slot) = cache.get_mut(i).and_then(|col| col.get_mut(j)) {
+                    *slot = Some(c);
+                }
+                c
+            }
+        }
+    };
+
+    let mut stack = [Square {
+        i: 0,
+        j: 0,
+        size: 0,
+        level: 0,
+        corners: [[0.0; 3]; 4],
+    }; STACK];
+    stack[0] = Square {
+        i: 0,
+        j: 0,
+        size: n,
+        level: 0,
+        corners,
+    };
+    let mut len = 1usize;
+    let mut color = [0.0; 3];
+    let pixel_area = (n * n) as f64;
+    while len > 0 {
+        len -= 1;
+        let Some(sq) = stack.get(len).copied() else {
+            break;
+        };
+        let area = (sq.size * sq.size) as f64 / pixel_area;
+        // The pixel itself (level 0) was found contrasty above; deeper squares test their own
+        // corners.
+        let refine = sq.level == 0 || (sq.level < max_depth && contrast(&sq.corners) > threshold);
+        if !refine || sq.size < 2 {
+            add_scaled(&mut color, mean4(&sq.corners), area);
+            continue;
+        }
+        let h = sq.size / 2;
+        let (i0, j0) = (sq.i, sq.j);
+        let [a, b, c, d] = sq.corners;
+        let m = get(i0 + h, j0 + h);
+        let t = get(i0 + h, j0);
+        let l = get(i0, j0 + h);
+        let r = get(i0 + sq.size, j0 + h);
+        let bo = get(i0 + h, j0 + sq.size);
+        let lvl = sq.level + 1;
+        let child = |i, j, corners| Square {
+            i,
+            j,
+            size: h,
+            level: lvl,
+            corners,
+        };
+        for ch in [
+            child(i0, j0, [a, t, l, m]),
+            child(i0 + h, j0, [t, b, m, r]),
+            child(i0, j0 + h, [l, m, c, bo]),
+            child(i0 + h, j0 + h, [m, r, bo, d]),
+        ] {
+            match stack.get_mut(len) {
+                Some(slot) => {
+                    *slot = ch;
+                    len += 1;
+                }
+                // Cannot happen with STACK = 3·MAX_DEPTH + 4; if it did, the square is kept
+                // unrefined rather than lost.
+                None => add_scaled(&mut color, mean4(&ch.corners), (h * h) as f64 / pixel_area),
+            }
+        }
+    }
+    PixelResult { color, samples }
+}
+
+/// Renders rows `y0..y1` of a `width`-pixel-wide image adaptively. Lattice corners are
+/// evaluated as `radiance(cx, cy, 0, 0)` for `cx ∈ 0..=width`, `cy ∈ y0..=y1` (so the closure
+/// must accept `px == width` and `py == height` for the right and bottom image edges). Memory
+/// is two lattice rows plus the output. Splitting an image into bands changes only how many
+/// corner samples are evaluated twice, never a pixel's value.
+pub fn render_band<F>(
+    options: &AdaptiveOptions,
+    seed: u64,
+    width: u32,
+    y0: u32,
+    y1: u32,
+    radiance: &F,
+) -> BandResult
+where
+    F: Fn(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
+{
+    let w = width as usize;
+    let rows = y1.saturating_sub(y0);
+    let mut pixels = Vec::with_capacity(w.saturating_mul(rows as usize));
+    let mut corner_samples = 0u64;
+    if width == 0 || rows == 0 {
+        return BandResult {
+            pixels,
+            corner_samples,
+        };
+    }
+    let mut lattice_row = |cy: u32| -> Vec<[f64; 3]> {
+        corner_samples += u64::from(width) + 1;
+        (0..=width)
+            .map(|cx| sanitize(radiance(cx, cy, 0.0, 0.0)))
+            .collect()
+    };
+    let mut upper = lattice_row(y0);
+    for py in y0..y1 {
+        let lower = lattice_row(py + 1);
+        for (px, (top, bottom)) in (0..width).zip(upper.windows(2).zip(lower.windows(2))) {
+            let (Some(&tl), Some(&tr), Some(&bl), Some(&br)) =
+                (top.first(), top.get(1), bottom.first(), bottom.get(1))
+            else {
+                continue;
+            };
+            pixels.push(sample_pixel(
+                options,
+                seed,
+                px,
+                py,
+                [tl, tr, bl, br],
+                radiance,
+            ));
+        }
+        upper = lower;
+    }
+    BandResult {
+        pixels,
+        corner_samples,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::cell::Cell;
+
+    /// A white disc of radius 0.37·W on black, centred off the pixel grid.
+    fn disc(w: f64) -> impl Fn(u32, u32, f64, f64) -> [f64; 3] {
+        move |px, py, sx, sy| {
+            let x = f64::from(px) + sx - 0.513 * w;
+            let y = f64::from(py) + sy - 0.487 * w;
+            if x * x + y * y < (0.37 * w) * (0.37 * w) {
+                [1.0, 1.0, 1.0]
+            } else {
+                [0.0; 3]
+            }
+        }
+    }
+
+    /// Exact-ish pixel coverage of the disc by 64×64 supersampling.
+    fn disc_reference(w: u32) -> Vec<f64> {
+        let f = disc(f64::from(w));
+        let n = 64;
+        let mut out = Vec::new();
+        for py in 0..w {
+            for px in 0..w {
+                let mut s = 0.0;
+                for j in 0..n {
+                    for i in 0..n {
+                        let sx = (f64::from(i) + 0.5) / f64::from(n);
+                        let sy = (f64::from(j) + 0.5) / f64::from(n);
+                        s += f(px, py, sx, sy)[0];
+                    }
+                }
+                out.push(s / f64::from(n * n));
+            }
+        }
+        out
+    }
+
+    fn rmse(a: &[f64], b: &[f64]) -> f64 {
+        let s: f64 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
+        (s / a.len() as f64).sqrt()
+    }
+
+    #[test]
+    fn flat_image_costs_corners_plus_centre() {
+        let calls = Cell::new(0u64);
+        let f = |_: u32, _: u32, _: f64, _: f64| {
+            calls.set(calls.get() + 1);
+            [0.25, 0.5, 0.75]
+        };
+        let band = render_band(&AdaptiveOptions::default(), 7, 10, 0, 4, &f);
+        assert_eq!(band.pixels.len(), 40);
+        assert_eq!(band.corner_samples, 11 * 5);
+        assert_eq!(band.total_samples(), 11 * 5 + 40);
+        assert_eq!(calls.get(), band.total_samples());
+        for p in &band.pixels {
+            assert_eq!(p.samples, 1);
+            for (c, want) in p.color.iter().zip([0.25, 0.5, 0.75]) {
+                assert!((c - want).abs() < 1e-15);
+            }
+        }
+    }
+
+    #[test]
+    fn refines_edges_and_beats_uniform_sampling_at_equal_cost() {
+        let w = 24u32;
+        let f = disc(f64::from(w));
+        let reference = disc_reference(w);
+        let opts = AdaptiveOptions {
+            threshold: 0.1,
+            max_depth: 3,
+            jitter: 0.5,
+        };
+        let band = render_band(&opts, 1, w, 0, w, &f);
+        let adaptive: Vec<f64> = band.pixels.iter().map(|p| p.color[0]).collect();
+        let spp = band.total_samples() as f64 / f64::from(w * w);
+        // Flat pixels take only their centre; edge pixels are refined.
+        let max_samples = band.pixels.iter().map(|p| p.samples).max().unwrap_or(0);
+        assert!(max_samples > 20, "edge pixels refined: max {max_samples}");
+        assert!(band.pixels.iter().filter(|p| p.samples == 1).count() > (w * w / 2) as usize);
+        // Uniform stratified sampling with at least as many samples per pixel.
+        let n = (spp.sqrt().ceil() as u32).max(1);
+        let mut uniform = Vec::new();
+        for py in 0..w {
+            for px in 0..w {
+                let mut s = 0.0;
+                for j in 0..n {
+                    for i in 0..n {
+                        let (u, v) = hash2(3, px, py, j, i);
+                        s += f(
+                            px,
+                            py,
+                            (f64::from(i) + u) / f64::from(n),
+                            (f64::from(j) + v) / f64::from(n),
+                        )[0];
+                    }
+                }
+                uniform.push(s / f64::from(n * n));
+            }
+        }
+        let e_adaptive = rmse(&adaptive, &reference);
+        let e_uniform = rmse(&uniform, &reference);
+        assert!(
+            e_adaptive < e_uniform,
+            "adaptive {e_adaptive} ({spp:.2} spp) vs uniform {e_uniform} ({} spp)",
+            n * n
+        );
+    }
+
+    #[test]
+    fn deterministic_and_independent_of_banding() {
+        let w = 16u32;
+        let f = disc(f64::from(w));
+        let opts = AdaptiveOptions::default();
+        let whole = render_band(&opts, 42, w, 0, w, &f);
+        let mut banded = Vec::new();
+        for y in (0..w).step_by(3) {
+            banded.extend(render_band(&opts, 42, w, y, (y + 3).min(w), &f).pixels);
+        }
+        assert_eq!(whole.pixels, banded);
+        let other_seed = render_band(&opts, 43, w, 0, w, &f);
+        assert_ne!(whole.pixels, other_seed.pixels, "seed reaches the jitter");
+    }
+
+    #[test]
+    fn sample_count_is_bounded_and_positions_stay_in_the_pixel() {
+        // Noise everywhere forces refinement to the maximum depth.
+        let f = |px: u32, py: u32, sx: f64, sy: f64| {
+            assert!(
+                (0.0..1.0).contains(&sx) && (0.0..1.0).contains(&sy) || (sx == 0.0 && sy == 0.0)
+            );
+            let (u, _) = hash2(9, px, py, (sx * 1e6) as u32, (sy * 1e6) as u32);
+            [u, 1.0 - u, u]
+        };
+        for depth in 0..=MAX_DEPTH + 2 {
+            let opts = AdaptiveOptions {
+                threshold: 0.0,
+                max_depth: depth,
+                jitter: 1.0,
+            };
+            let band = render_band(&opts, 5, 3, 0, 2, &f);
+            let d = depth.min(MAX_DEPTH);
+            let side = (1u32 << d) + 1;
+            for p in &band.pixels {
+                // All lattice points of the finest grid except the 4 shared corners (at depth
+                // 0 the centre, which is not a lattice point).
+                let bound = if d == 0 { 1 } else { side * side - 4 };
+                assert!(p.samples <= bound, "depth {depth}: {}", p.samples);
+                // Noise with threshold 0 refines everything: the bound is reached.
+                assert_eq!(p.samples, bound, "depth {depth}");
+                assert!(p.color.iter().all(|c| c.is_finite()));
+            }
+        }
+    }
+
+    #[test]
+    fn nan_samples_do_not_poison_pixels() {
+        let f = |px: u32, _: u32, sx: f64, _: f64| {
+            if px == 1 && sx > 0.3 {
+                [f64::NAN, f64::INFINITY, -f64::INFINITY]
+            } else {
+                [0.5; 3]
+            }
+        };
+        let opts = AdaptiveOptions {
+            threshold: 0.05,
+            max_depth: 3,
+            jitter: 0.0,
+        };
+        let band = render_band(&opts, 0, 3, 0, 1, &f);
+        for p in &band.pixels {
+            assert!(p.color.iter().all(|c| c.is_finite()), "{p:?}");
+        }
+        let odd = AdaptiveOptions {
+            threshold: f64::NAN,
+            max_depth: u32::MAX,
+            jitter: f64::NAN,
+        };
+        let band = render_band(&odd, 0, 3, 0, 1, &f);
+        assert!(
+            band.pixels
+                .iter()
+                .all(|p| p.color.iter().all(|c| c.is_finite()))
+        );
+    }
+}

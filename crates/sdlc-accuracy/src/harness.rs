@@ -1,0 +1,733 @@
+//! The time-against-error harness: renders each scene's reference and every setting under
+//! test with sdlc (and POV-Ray's twin scene when `povray` is installed), measures time and
+//! error, and writes the markdown report and the plots.
+
+use crate::metrics::{self, Encoding, Errors, Frame};
+use crate::plot::{self, Marker, Series};
+use sdlc_render::{RenderOptions, RenderOutput};
+use sdlc_span::SourceMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+/// What to measure.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Config {
+    pub scenes: Vec<PathBuf>,
+    /// Where `accuracy.md` and the plots go.
+    pub out_dir: PathBuf,
+    pub width: u32,
+    pub height: u32,
+    /// Samples per pixel of sdlc's reference (stratified jitter, box filter, like the tests).
+    pub ref_spp: u32,
+    /// Uniform sample counts under test.
+    pub spps: Vec<u32>,
+    /// Adaptive settings under test (threshold, depth), when the renderer supports them.
+    pub adaptive: Vec<(f64, u32)>,
+    pub threads: usize,
+    /// Run POV-Ray on each scene's `.pov` twin (same path, other extension) when installed.
+    pub pov: bool,
+    /// POV-Ray's reference: rendered at `k×` the size without anti-aliasing, then box-filtered
+    /// in linear light (`k²` samples per pixel).
+    pub pov_ref_k: u32,
+    /// Each timed point is the fastest of this many runs.
+    pub runs: u32,
+    pub seed: u64,
+    /// The command line that regenerates the report (printed in it).
+    pub command: String,
+}
+
+/// POV-Ray's anti-aliasing settings of the issue, with a short name for tables and plots.
+pub const POV_SETTINGS: [(&str, &str); 4] = [
+    ("-A", "-A"),
+    ("A0.3 AM1 R3", "+A0.3 +AM1 +R3"),
+    ("A0.1 AM2 R3", "+A0.1 +AM2 +R3"),
+    ("A0.05 AM2 R4", "+A0.05 +AM2 +R4"),
+];
+
+/// One measured point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Row {
+    pub engine: &'static str,
+    pub setting: String,
+    /// Kind of setting, for the plot's series: "uniform", "adaptive" or "pov".
+    pub kind: &'static str,
+    /// Tracing time reported by the renderer (sdlc: `trace_seconds`; POV-Ray: "Trace Time").
+    pub trace_s: f64,
+    /// Wall time of the whole render (sdlc: the `render()` call; POV-Ray: the process).
+    pub wall_s: f64,
+    /// CPU time (user + system) of the render, all threads.
+    pub cpu_s: f64,
+    pub primary: u64,
+    pub shadow: u64,
+    pub reflected: u64,
+    pub refracted: u64,
+    /// Camera rays per pixel.
+    pub spp: f64,
+    pub errors: Errors,
+}
+
+/// Everything measured on one scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneReport {
+    pub scene: String,
+    pub rows: Vec<Row>,
+    /// Notes on how references were made and what was skipped.
+    pub notes: Vec<String>,
+    /// File name of the plot in the output directory.
+    pub plot: Option<String>,
+}
+
+/// CPU time of this process (all threads, user + system) from `/proc/self/stat`, in seconds,
+/// assuming the kernel's usual 100 ticks a second; `None` where /proc is missing.
+pub fn process_cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the command name, which is in parentheses and may contain spaces.
+    let rest = stat.rsplit_once(')')?.1;
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let utime: f64 = f.get(11)?.parse().ok()?;
+    let stime: f64 = f.get(12)?.parse().ok()?;
+    Some((utime + stime) / 100.0)
+}
+
+fn base_options(cfg: &Config) -> RenderOptions {
+    RenderOptions {
+        width: cfg.width,
+        height: cfg.height,
+        seed: cfg.seed,
+        threads: cfg.threads,
+        ..RenderOptions::default()
+    }
+}
+
+struct Timed {
+    out: RenderOutput,
+    wall: f64,
+    cpu: f64,
+}
+
+fn timed_render(
+    scene: &sdlc_ir::Scene,
+    opts: &RenderOptions,
+    base: &Path,
+    runs: u32,
+) -> Result<Timed, String> {
+    let mut best: Option<Timed> = None;
+    for _ in 0..runs.max(1) {
+        let cpu0 = process_cpu_seconds().unwrap_or(f64::NAN);
+        let t0 = Instant::now();
+        let out = sdlc_render::render(scene, opts, base, &|_| {}).map_err(|d| {
+            let msgs: Vec<String> = d.iter().map(|d| d.message.clone()).collect();
+            format!(
+                "render failed: {}",
+                if msgs.is_empty() {
+                    "no diagnostics".into()
+                } else {
+                    msgs.join("; ")
+                }
+            )
+        })?;
+        let wall = t0.elapsed().as_secs_f64();
+        let cpu = process_cpu_seconds().unwrap_or(f64::NAN) - cpu0;
+        let t = Timed { out, wall, cpu };
+        if best
+            .as_ref()
+            .is_none_or(|b| t.out.trace_seconds < b.out.trace_seconds)
+        {
+            best = Some(t);
+        }
+    }
+    best.ok_or_else(|| "no run".to_string())
+}
+
+fn frame_of(out: &RenderOutput) -> Result<Frame, String> {
+    let img = &out.image;
+    Frame::from_bytes(img.width, img.height, &img.rgb, Encoding::Linear)
+        .ok_or_else(|| format!("image buffer does not match {}x{}", img.width, img.height))
+}
+
+/// Compiles an SDL file; errors come back as one line of text.
+pub fn compile_file(path: &Path) -> Result<(sdlc_ir::Scene, PathBuf), String> {
+    let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let mut sources = SourceMap::new();
+    let id = sources.add(path.display().to_string(), bytes);
+    let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let (scene, diags) = sdlc_lower::compile(&sources, id, &base);
+    let errors: Vec<String> = diags
+        .iter()
+        .filter(|d| d.is_error())
+        .map(|d| d.message.clone())
+        .collect();
+    if !errors.is_empty() {
+        return Err(format!(
+            "{} does not compile: {}",
+            path.display(),
+            errors.join("; ")
+        ));
+    }
+    Ok((scene, base))
+}
+
+fn sdlc_rows(cfg: &Config, path: &Path, report: &mut SceneReport) -> Result<(), String> {
+    let (scene, base) = compile_file(path)?;
+    let mut opts = base_options(cfg);
+    opts.spp = cfg.ref_spp;
+    eprintln!("  sdlc reference, {} spp", cfg.ref_spp);
+    let reference = timed_render(&scene, &opts, &base, 1)?;
+    let ref_frame = frame_of(&reference.out)?;
+    report.notes.push(format!(
+        "sdlc reference: sdlc itself at {} spp (stratified jitter over the pixel square, the same box \
+         filter as every sdlc setting), {:.2} s trace time",
+        cfg.ref_spp, reference.out.trace_seconds
+    ));
+    let mut settings: Vec<(String, &'static str, RenderOptions)> = Vec::new();
+    for &spp in &cfg.spps {
+        let mut o = base_options(cfg);
+        o.spp = spp;
+        settings.push((format!("{spp} spp"), "uniform", o));
+    }
+    for &(threshold, depth) in &cfg.adaptive {
+        if let Some(o) = crate::adaptive_options(&base_options(cfg), threshold, depth) {
+            settings.push((format!("adaptive A{threshold} R{depth}"), "adaptive", o));
+        } else {
+            report.notes.push(format!(
+                "adaptive A{threshold} R{depth}: skipped, the renderer has no adaptive mode in this build"
+            ));
+        }
+    }
+    for (name, kind, o) in settings {
+        eprintln!("  sdlc {name}");
+        let t = timed_render(&scene, &o, &base, cfg.runs)?;
+        let frame = frame_of(&t.out)?;
+        let errors =
+            metrics::compare(&ref_frame, &frame).ok_or("reference and test sizes differ")?;
+        let s = t.out.stats;
+        let pixels = f64::from(cfg.width) * f64::from(cfg.height);
+        report.rows.push(Row {
+            engine: "sdlc",
+            setting: name,
+            kind,
+            trace_s: t.out.trace_seconds,
+            wall_s: t.wall,
+            cpu_s: t.cpu,
+            primary: s.primary,
+            shadow: s.shadow,
+            reflected: s.reflected,
+            refracted: s.refracted,
+            spp: if pixels > 0.0 {
+                s.primary as f64 / pixels
+            } else {
+                0.0
+            },
+            errors,
+        });
+    }
+    Ok(())
+}
+
+/// POV-Ray's log numbers for one run.
+#[derive(Clone, Debug, Default, PartialEq)]
+struct PovRun {
+    trace: f64,
+    cpu: f64,
+    wall: f64,
+    rays: u64,
+    shadow: u64,
+    reflected: u64,
+    refracted: u64,
+    samples_per_pixel: f64,
+}
+
+/// The number after `key` in POV-Ray's log (first occurrence).
+fn after(log: &str, key: &str) -> Option<f64> {
+    let i = log.find(key)? + key.len();
+    let rest = log.get(i..)?.trim_start();
+    let num: String = rest
+        .chars()
+        .take_while(|c| c.is_ascii_digit() || *c == '.')
+        .collect();
+    num.parse().ok()
+}
+
+fn parse_pov_log(log: &str) -> PovRun {
+    // "Trace Time:       0 hours  0 minutes  0 seconds (0.105 seconds)"
+    let trace = log
+        .find("Trace Time:")
+        .and_then(|i| log.get(i..))
+        .and_then(|s| after(s, "("))
+        .unwrap_or(f64::NAN);
+    let cpu = log
+        .find("Trace Time:")
+        .and_then(|i| log.get(i..))
+        .and_then(|s| s.find("with ").and_then(|j| after(s.get(j..)?, "with ")))
+        .unwrap_or(f64::NAN);
+    let n = |k: &str| after(log, k).map_or(0, |v| v as u64);
+    PovRun {
+        trace,
+        cpu,
+        wall: f64::NAN,
+        rays: n("Rays:"),
+        shadow: n("Shadow Ray Tests:"),
+        reflected: n("Reflected Rays:"),
+        refracted: n("Refracted Rays:"),
+        samples_per_pixel: after(log, "Smpls/Pxl:").unwrap_or(0.0),
+    }
+}
+
+fn pov_render(
+    pov: &Path,
+    out: &Path,
+    w: u32,
+    h: u32,
+    opts: &str,
+    threads: usize,
+) -> Result<PovRun, String> {
+    let mut cmd = Command::new("povray");
+    cmd.arg("-D")
+        .arg(format!("+I{}", pov.display()))
+        .arg(format!("+O{}", out.display()))
+        .arg(format!("+W{w}"))
+        .arg(format!("+H{h}"))
+        .args(opts.split_whitespace())
+        .arg(format!("+WT{}", if threads == 0 { 2 } else { threads }));
+    let t0 = Instant::now();
+    let o = cmd
+        .output()
+        .map_err(|e| format!("cannot run povray: {e}"))?;
+    let wall = t0.elapsed().as_secs_f64();
+    if !o.status.success() {
+        return Err(format!("povray failed ({})", o.status));
+    }
+    let log = format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+    .replace('\r', "\n");
+    let mut run = parse_pov_log(&log);
+    run.wall = wall;
+    Ok(run)
+}
+
+fn load_png(path: &Path) -> Result<Frame, String> {
+    let img = image::open(path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?
+        .to_rgb8();
+    let (w, h) = img.dimensions();
+    Frame::from_bytes(w, h, img.as_raw(), Encoding::Srgb).ok_or_else(|| "bad PNG size".to_string())
+}
+
+fn pov_available() -> bool {
+    Command::new("povray").arg("--version").output().is_ok()
+}
+
+fn pov_rows(cfg: &Config, pov: &Path, report: &mut SceneReport) -> Result<(), String> {
+    let dir = std::env::temp_dir().join(format!("sdlc-accuracy-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
+    let k = cfg.pov_ref_k.max(1);
+    let big = dir.join("ref_big.png");
+    eprintln!(
+        "  POV-Ray reference, {}x{} -A",
+        cfg.width * k,
+        cfg.height * k
+    );
+    let r = pov_render(pov, &big, cfg.width * k, cfg.height * k, "-A", cfg.threads)?;
+    let reference =
+        Frame::downsample(&load_png(&big)?, k, Encoding::Srgb).ok_or("cannot downsample")?;
+    let _ = std::fs::remove_file(&big);
+    report.notes.push(format!(
+        "POV-Ray reference: {}x{} without AA, box-filtered in linear light to {}x{} ({} samples a \
+         pixel), {:.2} s trace time; POV-Ray's PNG is sRGB-encoded, so RMSE uses linearised values",
+        cfg.width * k,
+        cfg.height * k,
+        cfg.width,
+        cfg.height,
+        k * k,
+        r.trace
+    ));
+    for (name, opts) in POV_SETTINGS {
+        eprintln!("  POV-Ray {opts}");
+        let png = dir.join("test.png");
+        let mut best: Option<PovRun> = None;
+        for _ in 0..cfg.runs.max(1) {
+            let run = pov_render(pov, &png, cfg.width, cfg.height, opts, cfg.threads)?;
+            if best.as_ref().is_none_or(|b| run.trace < b.trace) {
+                best = Some(run);
+            }
+        }
+        let best = best.ok_or("no run")?;
+        let frame = load_png(&png)?;
+        let errors = metrics::compare(&reference, &frame).ok_or("POV-Ray image size differs")?;
+        // POV-Ray's "Rays" counts every ray but shadow tests; its camera rays are the rest.
+        let secondary = best.reflected + best.refracted;
+        report.rows.push(Row {
+            engine: "POV-Ray",
+            setting: name.to_string(),
+            kind: "pov",
+            trace_s: best.trace,
+            wall_s: best.wall,
+            cpu_s: best.cpu,
+            primary: best.rays.saturating_sub(secondary),
+            shadow: best.shadow,
+            reflected: best.reflected,
+            refracted: best.refracted,
+            spp: if best.samples_per_pixel > 0.0 {
+                best.samples_per_pixel
+            } else {
+                1.0
+            },
+            errors,
+        });
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok(())
+}
+
+fn series(
+    rows: &[Row],
+    kind: &str,
+    name: &str,
+    color: [u8; 3],
+    marker: Marker,
+    line: bool,
+    y: fn(&Errors) -> f64,
+) -> Series {
+    Series {
+        name: name.to_string(),
+        color,
+        marker,
+        line,
+        points: rows
+            .iter()
+            .filter(|r| r.kind == kind)
+            .map(|r| {
+                let label = r.setting.trim_end_matches(" spp").replace("adaptive ", "");
+                (r.trace_s, y(&r.errors), label)
+            })
+            .collect(),
+    }
+}
+
+fn write_plot(cfg: &Config, stem: &str, report: &SceneReport) -> Result<String, String> {
+    let flip: fn(&Errors) -> f64 = |e| e.flip;
+    let rmse: fn(&Errors) -> f64 = |e| e.rmse;
+    let panel = |title: &str, label: &str, y: fn(&Errors) -> f64| {
+        let s = [
+            series(
+                &report.rows,
+                "uniform",
+                "sdlc uniform (spp)",
+                [200, 30, 30],
+                Marker::Circle,
+                true,
+                y,
+            ),
+            series(
+                &report.rows,
+                "adaptive",
+                "sdlc adaptive",
+                [230, 120, 0],
+                Marker::Square,
+                true,
+                y,
+            ),
+            series(
+                &report.rows,
+                "pov",
+                "POV-Ray",
+                [30, 60, 200],
+                Marker::Triangle,
+                false,
+                y,
+            ),
+        ];
+        let s: Vec<Series> = s.into_iter().filter(|s| !s.points.is_empty()).collect();
+        plot::loglog(title, "trace time (s)", label, &s, 560, 420)
+    };
+    let canvas = plot::side_by_side(&[
+        panel(&format!("{stem}: mean FLIP"), "mean FLIP", flip),
+        panel(&format!("{stem}: RMSE"), "RMSE (linear)", rmse),
+    ]);
+    let name = format!("accuracy-{stem}.png");
+    let png = canvas.to_png()?;
+    std::fs::write(cfg.out_dir.join(&name), png).map_err(|e| format!("cannot write plot: {e}"))?;
+    Ok(name)
+}
+
+/// Runs every scene of `cfg`. Problems become notes, never a panic.
+pub fn run(cfg: &Config) -> Vec<SceneReport> {
+    let mut reports = Vec::new();
+    let have_pov = cfg.pov && pov_available();
+    for path in &cfg.scenes {
+        let stem = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let mut report = SceneReport {
+            scene: path.display().to_string(),
+            rows: Vec::new(),
+            notes: Vec::new(),
+            plot: None,
+        };
+        if !path.exists() {
+            eprintln!("skipping {}: not found", path.display());
+            report
+                .notes
+                .push("skipped: the file does not exist here".into());
+            reports.push(report);
+            continue;
+        }
+        eprintln!("{}", path.display());
+        if let Err(e) = sdlc_rows(cfg, path, &mut report) {
+            eprintln!("  {e}");
+            report.notes.push(format!("sdlc: {e}"));
+        }
+        let pov = path.with_extension("pov");
+        if !cfg.pov {
+            report.notes.push("POV-Ray: not run (--no-pov)".into());
+        } else if !pov.exists() {
+            report
+                .notes
+                .push("POV-Ray: no `.pov` twin next to the scene".into());
+        } else if !have_pov {
+            report
+                .notes
+                .push("POV-Ray: `povray` is not installed".into());
+        } else if let Err(e) = pov_rows(cfg, &pov, &mut report) {
+            report.notes.push(format!("POV-Ray: {e}"));
+        }
+        if !report.rows.is_empty() {
+            match write_plot(cfg, &stem, &report) {
+                Ok(name) => report.plot = Some(name),
+                Err(e) => report.notes.push(e),
+            }
+        }
+        reports.push(report);
+    }
+    reports
+}
+
+/// Whether an sdlc row beats a POV-Ray row by the issue's bar: mean FLIP no higher, in at most
+/// half the trace time.
+pub fn dominates(sdlc: &Row, pov: &Row) -> bool {
+    sdlc.errors.flip <= pov.errors.flip && sdlc.trace_s <= 0.5 * pov.trace_s
+}
+
+fn fmt_s(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:.3}")
+    } else {
+        "–".into()
+    }
+}
+
+/// The report in markdown.
+pub fn markdown(cfg: &Config, reports: &[SceneReport], machine: &str) -> String {
+    let mut md = String::new();
+    let _ = writeln!(md, "# Accuracy: run time against error\n");
+    let _ = writeln!(
+        md,
+        "Generated by `{}` (do not edit by hand; rerun it). {}×{} pixels for every point and \
+         reference, {} thread(s), each timed point the fastest of {} run(s). {}\n",
+        cfg.command,
+        cfg.width,
+        cfg.height,
+        if cfg.threads == 0 {
+            "all".to_string()
+        } else {
+            cfg.threads.to_string()
+        },
+        cfg.runs.max(1),
+        machine
+    );
+    let _ = writeln!(
+        md,
+        "Errors are against each renderer's own high-sample reference (sdlc against sdlc, POV-Ray \
+         against POV-Ray: the two images differ by design, POV-Ray being left-handed). RMSE is on \
+         linear colours in [0, 1]; PSNR on the displayed 8-bit values; mean FLIP is NVIDIA's FLIP \
+         (LDR, 67 pixels per degree) from the `nv-flip` crate on the displayed 8-bit images. Times: \
+         *trace* is the renderer's own tracing time (sdlc `trace_seconds`, POV-Ray \"Trace Time\"), \
+         *wall* the whole render (sdlc: `render()` including preparation; POV-Ray: the process, \
+         including its start-up), *CPU* user + system time of all threads (sdlc: this process's \
+         /proc/self/stat around `render()`; POV-Ray: its own \"CPU-seconds\"). Ray counts: sdlc's \
+         `Stats`; POV-Ray's camera rays are its \"Rays\" less reflected and refracted ones. The plots \
+         use trace time.\n"
+    );
+    for r in reports {
+        let _ = writeln!(md, "## `{}`\n", r.scene);
+        for n in &r.notes {
+            let _ = writeln!(md, "- {n}");
+        }
+        if !r.notes.is_empty() {
+            let _ = writeln!(md);
+        }
+        if r.rows.is_empty() {
+            continue;
+        }
+        let _ = writeln!(
+            md,
+            "| renderer | setting | trace s | wall s | CPU s | camera rays/px | primary | shadow | reflected | refracted | RMSE | PSNR dB | mean FLIP |"
+        );
+        let _ = writeln!(md, "|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|");
+        for row in &r.rows {
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} | {} | {} | {:.2} | {} | {} | {} | {} | {:.5} | {:.2} | {:.5} |",
+                row.engine,
+                row.setting,
+                fmt_s(row.trace_s),
+                fmt_s(row.wall_s),
+                fmt_s(row.cpu_s),
+                row.spp,
+                row.primary,
+                row.shadow,
+                row.reflected,
+                row.refracted,
+                row.errors.rmse,
+                row.errors.psnr,
+                row.errors.flip
+            );
+        }
+        if let Some(p) = &r.plot {
+            let _ = writeln!(md, "\n![error against trace time, log–log]({p})\n");
+            let _ = writeln!(
+                md,
+                "Legend: red circles joined = sdlc uniform sampling (label = spp); orange squares = \
+                 sdlc adaptive (label = threshold, depth); blue triangles = POV-Ray (label = its AA \
+                 flags). Left panel mean FLIP, right panel RMSE; both axes logarithmic.\n"
+            );
+        }
+        let povs: Vec<&Row> = r.rows.iter().filter(|x| x.kind == "pov").collect();
+        if !povs.is_empty() {
+            let _ = writeln!(
+                md,
+                "Dominance (bar: mean FLIP ≤ POV-Ray's in ≤ half its trace time):\n"
+            );
+            for p in povs {
+                let by_adaptive: Vec<&str> = r
+                    .rows
+                    .iter()
+                    .filter(|s| s.kind == "adaptive" && dominates(s, p))
+                    .map(|s| s.setting.as_str())
+                    .collect();
+                let by_any: Vec<&str> = r
+                    .rows
+                    .iter()
+                    .filter(|s| s.engine == "sdlc" && dominates(s, p))
+                    .map(|s| s.setting.as_str())
+                    .collect();
+                let verdict = if !by_adaptive.is_empty() {
+                    format!("beaten by sdlc adaptive ({})", by_adaptive.join(", "))
+                } else if !by_any.is_empty() {
+                    format!(
+                        "not by an adaptive setting, but by sdlc {}",
+                        by_any.join(", ")
+                    )
+                } else {
+                    "**not beaten**: no sdlc setting reaches its FLIP in half its time".to_string()
+                };
+                let _ = writeln!(
+                    md,
+                    "- POV-Ray `{}` (FLIP {:.5}, {:.3} s): {verdict}",
+                    p.setting, p.errors.flip, p.trace_s
+                );
+            }
+            let _ = writeln!(md);
+        }
+    }
+    md
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_povray_statistics() {
+        let log = "Pixels:            19200   Samples:           27000   Smpls/Pxl: 1.41\n\
+                   Rays:              29304   Saved:              1143   Max Level: 5/5\n\
+                   Shadow Ray Tests:             43458   Succeeded:                  8136\n\
+                   Reflected Rays:                5532\nRefracted Rays:                4572\n\
+                   Render Time:\n  Trace Time:       0 hours  0 minutes  0 seconds (0.105 seconds)\n\
+                   \x20             using 1 thread(s) with 0.102 CPU-seconds total\n";
+        let r = parse_pov_log(log);
+        assert_eq!(
+            (r.rays, r.shadow, r.reflected, r.refracted),
+            (29304, 43458, 5532, 4572)
+        );
+        assert!((r.trace - 0.105).abs() < 1e-12);
+        assert!((r.cpu - 0.102).abs() < 1e-12);
+        assert!((r.samples_per_pixel - 1.41).abs() < 1e-12);
+        assert!(parse_pov_log("garbage").trace.is_nan());
+    }
+
+    #[test]
+    fn cpu_time_is_readable_and_grows() {
+        let a = process_cpu_seconds();
+        let mut x = 0u64;
+        for i in 0..30_000_000u64 {
+            x = x.wrapping_mul(31).wrapping_add(i);
+        }
+        std::hint::black_box(x);
+        let b = process_cpu_seconds();
+        if let (Some(a), Some(b)) = (a, b) {
+            assert!(b >= a);
+        }
+    }
+
+    fn row(kind: &'static str, trace: f64, flip: f64) -> Row {
+        Row {
+            engine: if kind == "pov" { "POV-Ray" } else { "sdlc" },
+            setting: "s".into(),
+            kind,
+            trace_s: trace,
+            wall_s: trace,
+            cpu_s: trace,
+            primary: 0,
+            shadow: 0,
+            reflected: 0,
+            refracted: 0,
+            spp: 1.0,
+            errors: Errors {
+                rmse: flip,
+                psnr: 30.0,
+                flip,
+            },
+        }
+    }
+
+    #[test]
+    fn dominance_needs_both_error_and_half_time() {
+        let pov = row("pov", 1.0, 0.004);
+        assert!(dominates(&row("adaptive", 0.5, 0.004), &pov));
+        assert!(!dominates(&row("adaptive", 0.51, 0.001), &pov));
+        assert!(!dominates(&row("adaptive", 0.1, 0.0041), &pov));
+        let cfg = Config {
+            scenes: vec![],
+            out_dir: PathBuf::new(),
+            width: 8,
+            height: 6,
+            ref_spp: 256,
+            spps: vec![1],
+            adaptive: vec![],
+            threads: 1,
+            pov: true,
+            pov_ref_k: 16,
+            runs: 1,
+            seed: 0,
+            command: "x".into(),
+        };
+        let rep = SceneReport {
+            scene: "a.sdl".into(),
+            rows: vec![row("uniform", 0.2, 0.003), pov],
+            notes: vec![],
+            plot: None,
+        };
+        let md = markdown(&cfg, &[rep], "");
+        assert!(
+            md.contains("not by an adaptive setting, but by sdlc s"),
+            "{md}"
+        );
+    }
+}

@@ -1,0 +1,145 @@
+//! `sdlc-accuracy time-vs-error [options]`: measures run time against error and writes
+//! `docs/accuracy.md` with its plots. Run from anywhere; default paths are relative to the
+//! repository this binary was built from.
+
+use sdlc_accuracy::harness::{self, Config};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+const USAGE: &str = "usage: sdlc-accuracy time-vs-error [--scenes A.sdl,B.sdl] [--out DIR] \
+[--size WxH] [--ref-spp N] [--spp 1,4,16,64] [--adaptive A:R,...] [--threads N] [--runs N] \
+[--pov-ref-k K] [--no-pov]";
+
+fn repo_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// The default scenes: the shared benchmark (if `../shared` exists) and a textured/CSG scene.
+fn default_scenes(root: &Path) -> Vec<PathBuf> {
+    let mut v = vec![root.join("../shared/bench/whitted.sdl")];
+    let showcase = ["scenes/whitted-showcase.sdl", "scenes/seed-boolean.sdl"]
+        .iter()
+        .map(|p| root.join(p))
+        .find(|p| p.exists());
+    v.extend(showcase);
+    v
+}
+
+fn parse_list<T: std::str::FromStr>(s: &str) -> Result<Vec<T>, String> {
+    s.split(',')
+        .filter(|x| !x.is_empty())
+        .map(|x| x.trim().parse().map_err(|_| format!("bad value `{x}`")))
+        .collect()
+}
+
+fn parse(args: &[String]) -> Result<Config, String> {
+    let root = repo_root();
+    let mut cfg = Config {
+        scenes: default_scenes(&root),
+        out_dir: root.join("docs"),
+        width: 320,
+        height: 240,
+        ref_spp: 256,
+        spps: vec![1, 4, 16, 64],
+        adaptive: vec![(0.3, 1), (0.1, 2), (0.1, 3), (0.05, 3)],
+        threads: 2,
+        pov: true,
+        pov_ref_k: 16,
+        runs: 3,
+        seed: 1,
+        command: String::new(),
+    };
+    let mut it = args.iter();
+    match it.next().map(String::as_str) {
+        Some("time-vs-error") => {}
+        _ => return Err(USAGE.into()),
+    }
+    while let Some(a) = it.next() {
+        let mut val = || {
+            it.next()
+                .cloned()
+                .ok_or_else(|| format!("`{a}` needs a value\n{USAGE}"))
+        };
+        match a.as_str() {
+            "--scenes" => cfg.scenes = val()?.split(',').map(PathBuf::from).collect(),
+            "--out" => cfg.out_dir = PathBuf::from(val()?),
+            "--size" => {
+                let v = val()?;
+                let (w, h) = v.split_once('x').ok_or("--size wants WxH")?;
+                cfg.width = w.parse().map_err(|_| "bad width")?;
+                cfg.height = h.parse().map_err(|_| "bad height")?;
+            }
+            "--ref-spp" => cfg.ref_spp = val()?.parse().map_err(|_| "bad --ref-spp")?,
+            "--spp" => cfg.spps = parse_list(&val()?)?,
+            "--adaptive" => {
+                cfg.adaptive = val()?
+                    .split(',')
+                    .filter(|x| !x.is_empty())
+                    .map(|x| {
+                        let (a, r) = x
+                            .split_once(':')
+                            .ok_or("--adaptive wants THRESHOLD:DEPTH,...")?;
+                        Ok((
+                            a.parse().map_err(|_| "bad threshold")?,
+                            r.parse().map_err(|_| "bad depth")?,
+                        ))
+                    })
+                    .collect::<Result<_, &str>>()?
+            }
+            "--threads" => cfg.threads = val()?.parse().map_err(|_| "bad --threads")?,
+            "--runs" => cfg.runs = val()?.parse().map_err(|_| "bad --runs")?,
+            "--pov-ref-k" => cfg.pov_ref_k = val()?.parse().map_err(|_| "bad --pov-ref-k")?,
+            "--no-pov" => cfg.pov = false,
+            "--help" | "-h" => return Err(USAGE.into()),
+            other => return Err(format!("unknown option `{other}`\n{USAGE}")),
+        }
+    }
+    // The command as given (values included) is what the report tells readers to rerun.
+    cfg.command =
+        std::iter::once("cargo run --release -p sdlc-accuracy -- time-vs-error".to_string())
+            .chain(args.iter().skip(1).cloned())
+            .collect::<Vec<_>>()
+            .join(" ");
+    if cfg.width == 0 || cfg.height == 0 || cfg.width > 4096 || cfg.height > 4096 {
+        return Err("--size must be between 1x1 and 4096x4096".into());
+    }
+    if cfg.pov_ref_k == 0 || cfg.pov_ref_k > 32 {
+        return Err("--pov-ref-k must be 1..=32".into());
+    }
+    Ok(cfg)
+}
+
+fn machine() -> String {
+    let cores = std::thread::available_parallelism().map_or(0, |n| n.get());
+    let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
+    let load = load
+        .split_whitespace()
+        .take(3)
+        .collect::<Vec<_>>()
+        .join(" ");
+    format!("Machine: {cores} cores, load average {load} when the run ended.")
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let cfg = match parse(&args) {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("{e}");
+            return ExitCode::from(2);
+        }
+    };
+    if let Err(e) = std::fs::create_dir_all(&cfg.out_dir) {
+        eprintln!("cannot create {}: {e}", cfg.out_dir.display());
+        return ExitCode::FAILURE;
+    }
+    let reports = harness::run(&cfg);
+    let md = harness::markdown(&cfg, &reports, &machine());
+    let path = cfg.out_dir.join("accuracy.md");
+    if let Err(e) = std::fs::write(&path, md) {
+        eprintln!("cannot write {}: {e}", path.display());
+        return ExitCode::FAILURE;
+    }
+    eprintln!("wrote {}", path.display());
+    ExitCode::SUCCESS
+}
