@@ -153,10 +153,7 @@ pub(crate) fn scene<'t, 's: 't>() -> impl Parser<'t, &'t [Tok], Vec<Stmt>, Extra
             .map_with(|((kw, name), next), e| build_use(e.state(), kw, name, next));
         let block =
             body.map_with(|((open, body), close), e| build_block(e.state(), open, body, close));
-        let run = select! { Tok { kind: Kind::Word | Kind::Num(_) | Kind::Bad, end, .. } => end }
-            .repeated()
-            .collect::<LastOf<u32>>()
-            .map(|l| l.last);
+        let run = custom(|inp: &mut InputRef<'t, '_, &'t [Tok], Extra<'s>>| Ok(skip_run(inp)));
         let stray_numbers = select! { t @ Tok { kind: Kind::Num(_), .. } => t }
             .then(
                 select! { t @ Tok { kind: Kind::Num(_), .. } => t }
@@ -421,10 +418,11 @@ fn command<'t, 's: 't>() -> impl Parser<'t, &'t [Tok], Stmt, Extra<'s>> + Clone 
                     }
                 }
                 (_, Some(Kind::Bad)) => {
-                    // Reported by the lexer; it fills the slot, the statement is unusable.
-                    inp.skip();
+                    // Reported already; the statement is unusable, and the rest of its run
+                    // is skipped like after any other error.
                     ok = false;
-                    end = next.map_or(end, |t| t.end);
+                    end = skip_run(inp).unwrap_or(end);
+                    break;
                 }
                 (_, found_kind) => {
                     ok = false;
@@ -458,17 +456,44 @@ fn command<'t, 's: 't>() -> impl Parser<'t, &'t [Tok], Stmt, Extra<'s>> + Clone 
     })
 }
 
-/// Skips a run of words, numbers and bad tokens; returns the end of the last one skipped.
+/// Skips a run of words, numbers and bad tokens (resynchronising after an error); returns
+/// the end of the last one skipped.
+///
+/// The run also stops at a word close enough to a keyword to get a "did you mean"
+/// (`Sphere`, `translat`): it most likely starts the next statement, and reporting it beats
+/// swallowing it. File names and other arguments of an unknown keyword (`extrude
+/// hlArch.dat 3`) are still skipped, unless the word starts a line: statements usually do,
+/// arguments rarely.
 fn skip_run<'t, 's: 't>(inp: &mut InputRef<'t, '_, &'t [Tok], Extra<'s>>) -> Option<u32> {
     let mut end = None;
     while let Some(t) = inp.peek() {
-        if !matches!(t.kind, Kind::Word | Kind::Num(_) | Kind::Bad) {
-            break;
+        match t.kind {
+            Kind::Num(_) | Kind::Bad => {}
+            Kind::Word if !looks_like_keyword(inp.state(), &t) && !starts_line(inp.state(), &t) => {
+            }
+            _ => break,
         }
         inp.skip();
         end = Some(t.end);
     }
     end
+}
+
+/// Whether only blanks (or a comment) separate `t` from the start of its line.
+fn starts_line(st: &State, t: &Tok) -> bool {
+    let before = st.src.get(..t.start as usize).unwrap_or(&[]);
+    let line_start = before
+        .iter()
+        .rposition(|&b| b == b'\n')
+        .map_or(0, |i| i + 1);
+    before.get(line_start..).is_some_and(|l| {
+        l.iter()
+            .all(|b| matches!(b, b' ' | b'\t' | b'\r' | b'\x0b' | b'\x0c'))
+    })
+}
+
+fn looks_like_keyword(st: &State, t: &Tok) -> bool {
+    sdlc_diag::suggest::suggest(st.text(t), KEYWORDS.iter().map(|k| k.name)).is_some()
 }
 
 /// Checks an `N` argument (or the count of `parameters`, when `count`): warns when it is not
@@ -625,9 +650,12 @@ fn build_def(
             None
         }
     };
-    let Some(((open, mut stmts), close)) = body else {
+    let Some(((open, stmts), close)) = body else {
         let end = name.map_or(def.end, |n| n.end);
-        if name.is_some() {
+        // A bad token where the `{` should be was reported already (a lexer error, or a
+        // region cut by the depth cap).
+        let next_is_bad = matches!(next.map(|t| t.kind), Some(Kind::Bad));
+        if name.is_some() && !next_is_bad {
             let found = next.as_ref();
             let mut d = Diagnostic::new(
                 registry::EXPECTED_OPEN_BRACE,
@@ -647,22 +675,8 @@ fn build_def(
         return error_stmt(st.file, def.start, end);
     };
     let name_span = checked.as_ref().map_or(def_span, |n| n.span);
-    for s in &mut stmts {
-        if let StmtKind::Def(inner) = &s.kind {
-            let mut d = Diagnostic::new(
-                registry::NESTED_DEF,
-                inner.def_span,
-                "`def` inside a macro body",
-            )
-            .with_primary_label("macros cannot be defined inside macros")
-            .with_help("move this `def` out of the body, before its first use");
-            if let Some(n) = checked.as_ref() {
-                d = d.with_label(n.span, format!("inside the body of `{}`", n.text));
-            }
-            st.push(d);
-            s.kind = StmtKind::Error;
-        }
-    }
+    // A `def` in this body is reported by `report_nested_defs` once the whole tree is
+    // built, so that only the outermost misplaced `def` of a nest is reported.
     let open_span = st.span(&open);
     if close.is_none() {
         st.push(
@@ -697,6 +711,35 @@ fn build_def(
             kind: StmtKind::Error,
             span,
         },
+    }
+}
+
+/// Reports every `def` directly inside the body of a top-level `def` (SDL1004) and replaces
+/// it by an error node; anything nested deeper inside it goes with it, unreported (it is
+/// inside a statement that is already an error). Bodies are only one level deep after this.
+pub(crate) fn report_nested_defs(file: FileId, stmts: &mut [Stmt], diags: &mut Vec<Diagnostic>) {
+    for s in stmts {
+        let StmtKind::Def(outer) = &mut s.kind else {
+            continue;
+        };
+        for b in &mut outer.body {
+            if let StmtKind::Def(inner) = &b.kind {
+                diags.push(
+                    Diagnostic::new(
+                        registry::NESTED_DEF,
+                        inner.def_span,
+                        "`def` inside a macro body",
+                    )
+                    .with_primary_label("macros cannot be defined inside macros")
+                    .with_label(
+                        outer.name.span,
+                        format!("inside the body of `{}`", outer.name.text),
+                    )
+                    .with_help("move this `def` out of the body, before its first use"),
+                );
+                *b = error_stmt(file, b.span.start, b.span.end);
+            }
+        }
     }
 }
 

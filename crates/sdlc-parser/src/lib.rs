@@ -38,8 +38,9 @@ pub fn parse(file: FileId, src: &[u8]) -> (ast::Scene, Vec<Diagnostic>) {
     let result = grammar::scene().parse_with_state(toks.as_slice(), &mut state);
     // The grammar is total (every token starts a statement that cannot fail after its first
     // token), so there is always an output; `unwrap_or_default` only keeps this panic-free.
-    let stmts = result.into_output().unwrap_or_default();
+    let mut stmts = result.into_output().unwrap_or_default();
     diags.append(&mut state.diags);
+    grammar::report_nested_defs(file, &mut stmts, &mut diags);
     sdlc_diag::sort(&mut diags);
     (ast::Scene { stmts }, diags)
 }

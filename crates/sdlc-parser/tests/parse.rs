@@ -1,90 +1,156 @@
-//! Parser behaviour on small inputs: AST dump plus diagnostics in a plain text form.
+//! Parser properties that snapshots do not show well: size and depth limits, timing, and the
+//! keyword table driving argument checks. (Behaviour on real inputs is snapshotted in the
+//! tests crate: `tests/corpus/`, `tests/ui/syntax/`.)
 
-use sdlc_diag::Diagnostic;
-use sdlc_parser::{dump::dump, parse};
-use sdlc_span::{FileId, SourceFile};
+use sdlc_diag::registry;
+use sdlc_parser::ast::{ArgValue, StmtKind};
+use sdlc_parser::{ArgKind, KEYWORDS, Keyword, MAX_DEPTH, parse};
+use sdlc_span::FileId;
+use std::time::{Duration, Instant};
 
-fn show(src: &str) -> String {
-    show_bytes(src.as_bytes())
+fn codes(src: &[u8]) -> Vec<&'static str> {
+    parse(FileId(0), src)
+        .1
+        .iter()
+        .map(|d| d.code.as_str())
+        .collect()
 }
 
-fn show_bytes(src: &[u8]) -> String {
-    let (scene, diags) = parse(FileId(0), src);
-    let file = SourceFile::new("t.sdl", src.to_vec());
-    let mut out = dump(&scene);
-    for d in &diags {
-        out.push_str(&render(&file, d));
-    }
-    out
-}
-
-fn render(file: &SourceFile, d: &Diagnostic) -> String {
-    let mut out = String::new();
-    let pos = |o| {
-        let lc = file.line_col(o);
-        format!("{}:{}", lc.line, lc.column)
-    };
-    let p = d.primary_span();
-    out.push_str(&format!(
-        "{} {} {}-{} {}\n",
-        d.code,
-        d.severity.as_str(),
-        pos(p.start),
-        pos(p.end),
-        d.message
-    ));
-    for l in &d.labels {
-        out.push_str(&format!(
-            "  {} {}-{}: {}\n",
-            if l.primary { "primary" } else { "label" },
-            pos(l.span.start),
-            pos(l.span.end),
-            l.message
-        ));
-    }
-    for n in &d.notes {
-        out.push_str(&format!("  note: {n}\n"));
-    }
-    for h in &d.help {
-        out.push_str(&format!("  help: {h}\n"));
-    }
-    for f in &d.fixes {
-        out.push_str(&format!(
-            "  fix ({:?}) {}-{}: {} -> {:?}\n",
-            f.applicability,
-            pos(f.span.start),
-            pos(f.span.end),
-            f.message,
-            f.replacement
-        ));
-    }
-    out
+/// Runs `f` on a thread with a small stack, so that recursion proportional to the input
+/// would overflow here long before it would on a main thread.
+fn on_small_stack<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> T {
+    std::thread::Builder::new()
+        .stack_size(256 * 1024)
+        .spawn(f)
+        .expect("spawn")
+        .join()
+        .expect("no stack overflow")
 }
 
 #[test]
-fn scratch() {
-    for src in [
-        "translate 1 2 3 sphere",
-        "translate 1 2 pop",
-        "translate 1 2",
-        "translate 1 5x 3 sphere",
-        "def t { translate 1 2 } use t",
-        "def a { def b { cube } sphere }",
-        "def sphere { cube }",
-        "def 3d { cube } def x",
-        "def x cube",
-        "def x { cube",
-        "} { cube } sphere 1 2",
-        "exponent 50 cube",
-        "parameters 3 1 2 sphere",
-        "parameters 2 1 2 3 4 cube",
-        "parameters -2 1 2",
-        "parameters 1e12 1",
-        "maxRecursionDepth 2.5 texture -1 texture 1e20",
-        "use use x use",
-        "mesh a.3vn makePixmap 1 f.bmp mesh",
-        "translate 1e999 2 3 \u{2013}5 \u{2013}x",
-    ] {
-        println!("=== {src}\n{}", show(src));
+fn long_flat_inputs_do_not_recurse() {
+    let start = Instant::now();
+    let (n_stmts, n_unions, n_braces) = on_small_stack(|| {
+        let stmts = "translate 1 2 3 sphere\n".repeat(50_000); // 100,000 statements
+        let (scene, diags) = parse(FileId(0), stmts.as_bytes());
+        assert!(diags.is_empty());
+        let unions = "union ".repeat(100_000);
+        let (u, udiags) = parse(FileId(0), unions.as_bytes());
+        assert!(udiags.is_empty());
+        // 100,000 unclosed braces and 100,000 stray ones: cut by the depth cap.
+        let braces = format!("{}{}", "def a { ".repeat(100_000), "}".repeat(200_000));
+        let (b, _) = parse(FileId(0), braces.as_bytes());
+        (scene.stmts.len(), u.stmts.len(), b.stmts.len())
+    });
+    assert_eq!(n_stmts, 100_000);
+    assert_eq!(n_unions, 100_000);
+    assert!(n_braces > 0);
+    assert!(
+        start.elapsed() < Duration::from_secs(2),
+        "took {:?}",
+        start.elapsed()
+    );
+}
+
+#[test]
+fn depth_cap_reports_once_and_bounds_the_tree() {
+    let deep = "{ ".repeat(MAX_DEPTH as usize + 10);
+    let d = codes(deep.as_bytes());
+    assert_eq!(d.iter().filter(|c| **c == "SDL0010").count(), 1);
+    // exactly at the cap: no SDL0010
+    let ok = format!(
+        "{}{}",
+        "{ ".repeat(MAX_DEPTH as usize),
+        "} ".repeat(MAX_DEPTH as usize)
+    );
+    assert!(!codes(ok.as_bytes()).contains(&"SDL0010"));
+}
+
+#[test]
+fn huge_counts_allocate_nothing() {
+    // A count of a million with no numbers after it: an error, instantly.
+    let start = Instant::now();
+    let d = codes(b"parameters 1000000 sphere");
+    assert_eq!(d, vec!["SDL0011"]);
+    assert_eq!(codes(b"parameters 1e300"), vec!["SDL0012"]);
+    assert!(start.elapsed() < Duration::from_millis(500));
+}
+
+/// Every keyword with arguments of its signature parses to a command (or def/use) with the
+/// arguments in order; with one argument short it reports the right code.
+#[test]
+fn every_keyword_checks_its_signature() {
+    for info in KEYWORDS {
+        let mut good = String::from(info.name);
+        let mut short = String::from(info.name);
+        for (i, a) in info.args.iter().enumerate() {
+            let arg = match a {
+                ArgKind::F | ArgKind::N => "2",
+                ArgKind::W => "name.x",
+                ArgKind::CountedF => "2 7 8",
+            };
+            good.push(' ');
+            good.push_str(arg);
+            if i + 1 < info.args.len() {
+                short.push(' ');
+                short.push_str(arg);
+            }
+        }
+        if info.keyword == Keyword::Def {
+            good = "def name { sphere }".into();
+        }
+        let (scene, diags) = parse(FileId(0), good.as_bytes());
+        assert!(diags.is_empty(), "{good}: {diags:?}");
+        assert_eq!(scene.stmts.len(), 1, "{good}");
+        match &scene.stmts[0].kind {
+            StmtKind::Command(c) => {
+                assert_eq!(c.keyword, info.keyword);
+                let want = match info.args {
+                    [ArgKind::CountedF] => 3,
+                    args => args.len(),
+                };
+                assert_eq!(c.args.len(), want, "{good}");
+                for (a, k) in c.args.iter().zip(info.args) {
+                    match k {
+                        ArgKind::W => assert!(matches!(a.value, ArgValue::Word(_))),
+                        _ => assert!(matches!(a.value, ArgValue::Number(2.0))),
+                    }
+                }
+            }
+            StmtKind::Def(d) => assert_eq!(&*d.name.text, "name"),
+            StmtKind::Use(n) => assert_eq!(&*n.text, "name.x"),
+            StmtKind::Error => panic!("{good}: error node"),
+        }
+        if !info.args.is_empty() && info.keyword != Keyword::Def {
+            let want = match info.args.last() {
+                Some(ArgKind::W) => registry::EXPECTED_WORD,
+                _ => registry::EXPECTED_NUMBER,
+            };
+            let (_, diags) = parse(FileId(0), short.as_bytes());
+            let got: Vec<_> = diags.iter().map(|d| d.code).collect();
+            assert_eq!(got, vec![want], "{short}");
+        }
+    }
+}
+
+#[test]
+fn lexer_errors_are_reported_once() {
+    // a bad token in an argument slot, at statement start, and in a name
+    assert_eq!(codes(b"translate 1e999 2 3 sphere"), vec!["SDL0003"]);
+    assert_eq!(codes("\u{e9}t\u{e9} 1 2 cube".as_bytes()), vec!["SDL0001"]);
+    assert_eq!(codes("use caf\u{e9}".as_bytes()), vec!["SDL0001"]);
+    assert_eq!(codes("def caf\u{e9} { cube }".as_bytes()), vec!["SDL0001"]);
+}
+
+#[test]
+fn spans_are_sorted_and_inside_the_file() {
+    let src = b"} exponent 3 def 3x { translate 1 } use parameters 4 1 2 { cube";
+    let (_, diags) = parse(FileId(0), src);
+    assert!(diags.len() >= 5, "{diags:?}");
+    let mut last = 0;
+    for d in &diags {
+        let s = d.primary_span();
+        assert!(s.start >= last && s.end as usize <= src.len());
+        last = s.start;
     }
 }
