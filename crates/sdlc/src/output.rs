@@ -79,26 +79,45 @@ pub struct Input {
     pub base_dir: PathBuf,
     /// Whether the path ends in `.json` (case-insensitive); `false` for stdin.
     pub json_name: bool,
+    /// The input is larger than [`MAX_INPUT_BYTES`]; `bytes` is then empty.
+    pub too_large: bool,
+}
+
+/// The largest input sdlc reads (64 MiB: real scenes are kilobytes, IR with inlined meshes a
+/// few megabytes). A larger input is reported as `SDL0013` without being read, so the memory
+/// used never depends on the input's size beyond this.
+pub const MAX_INPUT_BYTES: u64 = 64 << 20;
+
+/// Reads at most [`MAX_INPUT_BYTES`]; `None` when there is more.
+fn read_capped(reader: impl Read) -> io::Result<Option<Vec<u8>>> {
+    let mut bytes = Vec::new();
+    reader.take(MAX_INPUT_BYTES + 1).read_to_end(&mut bytes)?;
+    Ok((bytes.len() as u64 <= MAX_INPUT_BYTES).then_some(bytes))
 }
 
 /// Reads `path`, or stdin for `-`.
 pub fn read_input(path: &Path) -> Result<Input, Failure> {
     if path.as_os_str() == "-" {
-        let mut bytes = Vec::new();
-        io::stdin()
-            .lock()
-            .read_to_end(&mut bytes)
-            .map_err(|e| Failure::Message(format!("cannot read standard input: {e}")))?;
+        let bytes = read_capped(io::stdin().lock()).map_err(|e| {
+            Failure::Message(format!("cannot read standard input: {}", io_reason(&e)))
+        })?;
         return Ok(Input {
             name: "<stdin>".to_string(),
-            bytes,
+            too_large: bytes.is_none(),
+            bytes: bytes.unwrap_or_default(),
             base_dir: PathBuf::from("."),
             json_name: false,
         });
     }
     let name = path.display().to_string();
-    let bytes = std::fs::read(path)
-        .map_err(|e| Failure::Message(format!("cannot read `{name}`: {}", io_reason(&e))))?;
+    let fail = |e: io::Error| Failure::Message(format!("cannot read `{name}`: {}", io_reason(&e)));
+    let file = std::fs::File::open(path).map_err(fail)?;
+    if file.metadata().map_err(fail)?.is_dir() {
+        return Err(Failure::Message(format!(
+            "cannot read `{name}`: it is a directory"
+        )));
+    }
+    let bytes = read_capped(file).map_err(fail)?;
     let base_dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
@@ -108,7 +127,8 @@ pub fn read_input(path: &Path) -> Result<Input, Failure> {
         .is_some_and(|e| e.eq_ignore_ascii_case("json"));
     Ok(Input {
         name,
-        bytes,
+        too_large: bytes.is_none(),
+        bytes: bytes.unwrap_or_default(),
         base_dir,
         json_name,
     })
@@ -132,6 +152,24 @@ pub fn io_reason(e: &io::Error) -> String {
                 None => s,
             }
         }
+    }
+}
+
+/// Fails unless `path`'s directory exists (checked early, before work whose result would be
+/// lost; [`write_atomic`] reports any other problem).
+pub fn check_output_dir(path: &Path) -> Result<(), Failure> {
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    if dir.is_dir() {
+        Ok(())
+    } else {
+        Err(Failure::Message(format!(
+            "cannot write `{}`: no such directory `{}`",
+            path.display(),
+            dir.display()
+        )))
     }
 }
 

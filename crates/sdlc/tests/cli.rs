@@ -397,3 +397,49 @@ snap!(
     render_bad_vector,
     ["render", "clean.sdl", "-o", "x.png", "--eye", "1,2"]
 );
+
+#[test]
+fn render_to_missing_directory_fails_cleanly() {
+    let dir = scratch("render-missing-dir");
+    let png = dir.join("no/such/dir/out.png");
+    let mut r = run(&[
+        "render",
+        "clean.sdl",
+        "-o",
+        png.to_str().expect("utf-8"),
+        "--width",
+        "8",
+        "--height",
+        "6",
+    ]);
+    r.stderr = r.stderr.replace(dir.to_str().expect("utf-8"), "DIR");
+    insta::assert_snapshot!(r.transcript());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn input_over_the_size_limit_is_not_read() {
+    let dir = scratch("too-large");
+    let big = dir.join("big.sdl");
+    // Sparse: 64 MiB + 1 byte of zeros without writing them.
+    let f = std::fs::File::create(&big).expect("create");
+    f.set_len((64 << 20) + 1).expect("set_len");
+    drop(f);
+    let mut r = run(&["check", "--format", "short", big.to_str().expect("utf-8")]);
+    r.stdout = r.stdout.replace(dir.to_str().expect("utf-8"), "DIR");
+    r.stderr = r.stderr.replace(dir.to_str().expect("utf-8"), "DIR");
+    insta::assert_snapshot!(r.transcript());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn colour_always_and_never() {
+    let always = run(&["check", "--color", "always", "unknown-keyword.sdl"]);
+    assert!(always.stdout.contains("\x1b["), "{}", always.stdout);
+    let never = run(&["check", "unknown-keyword.sdl"]);
+    assert!(!never.stdout.contains('\x1b') && !never.stderr.contains('\x1b'));
+    // `auto` with stdout a pipe: no colour.
+    let auto = sdlc(&["check", "unknown-keyword.sdl"], None);
+    assert!(!auto.stdout.contains('\x1b'));
+    assert_eq!(auto.stdout, never.stdout);
+}

@@ -32,8 +32,8 @@ pub fn run(args: &CheckArgs, g: &Global) -> Result<u8, Failure> {
             }
             Err(e) => return Err(e),
         };
-        let file = sources.add(input.name.clone(), input.bytes);
-        let (_scene, mut diags) = sdlc_lower::compile(&sources, file, &input.base_dir);
+        let name = input.name.clone();
+        let (_file, _scene, mut diags) = super::compile(&mut sources, input);
         policy.apply(&mut diags);
         sdlc_diag::sort(&mut diags);
         output::print(&sdlc_diag::render::render(&diags, &sources, &config))?;
@@ -43,11 +43,9 @@ pub fn run(args: &CheckArgs, g: &Global) -> Result<u8, Failure> {
             status = status.max(INPUT_ERRORS);
         }
         if !g.quiet {
-            match summary(g, "check", &input.name, counts) {
+            match summary(g, "check", &name, counts) {
                 Some(line) => output::eprintln(&line),
-                None if g.verbose => {
-                    output::eprintln(&format!("checked `{}`: no problems", input.name))
-                }
+                None if g.verbose => output::eprintln(&format!("checked `{name}`: no problems")),
                 None => {}
             }
         }

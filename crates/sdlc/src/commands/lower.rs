@@ -7,15 +7,15 @@ use sdlc_span::SourceMap;
 
 pub fn run(args: &LowerArgs, g: &Global) -> Result<u8, Failure> {
     let input = output::read_input(&args.file)?;
+    let name = input.name.clone();
     let mut sources = SourceMap::new();
-    let file = sources.add(input.name.clone(), input.bytes);
-    let (mut scene, mut diags) = sdlc_lower::compile(&sources, file, &input.base_dir);
+    let (_file, mut scene, mut diags) = super::compile(&mut sources, input);
     sdlc_diag::sort(&mut diags);
     eprint_diagnostics(g, &diags, &sources);
 
     let counts = Counts::of(&diags);
     if !g.quiet
-        && let Some(line) = summary(g, "lower", &input.name, counts)
+        && let Some(line) = summary(g, "lower", &name, counts)
     {
         output::eprintln(&line);
     }

@@ -9,8 +9,8 @@ pub mod render;
 use crate::args::ColorChoice;
 use crate::output;
 use sdlc_diag::render::{Config, Format};
-use sdlc_diag::{Diagnostic, Severity};
-use sdlc_span::SourceMap;
+use sdlc_diag::{Diagnostic, Severity, registry};
+use sdlc_span::{FileId, SourceMap, Span};
 
 /// The global options.
 #[derive(Debug)]
@@ -102,4 +102,32 @@ pub fn summary(g: &Global, verb: &str, name: &str, counts: Counts) -> Option<Str
     } else {
         None
     }
+}
+
+/// Loads `input` into `sources` and runs the front end on it: `sdlc_lower::compile`, or for an
+/// input over the size limit, the one diagnostic saying so.
+pub fn compile(
+    sources: &mut SourceMap,
+    input: output::Input,
+) -> (FileId, sdlc_ir::Scene, Vec<Diagnostic>) {
+    let file = sources.add(input.name.clone(), input.bytes);
+    if input.too_large {
+        return (file, sdlc_ir::Scene::empty(), vec![too_large(file)]);
+    }
+    let (scene, diags) = sdlc_lower::compile(sources, file, &input.base_dir);
+    (file, scene, diags)
+}
+
+/// `SDL0013` for an input over [`output::MAX_INPUT_BYTES`] (reported at its start; the
+/// input itself was not read).
+pub fn too_large(file: FileId) -> Diagnostic {
+    Diagnostic::new(
+        registry::INPUT_TOO_LARGE,
+        Span::new(file, 0, 0),
+        format!(
+            "the input is larger than {} MiB",
+            output::MAX_INPUT_BYTES >> 20
+        ),
+    )
+    .with_note("sdlc reads scene files and IR of at most this size")
 }

@@ -11,18 +11,21 @@ use std::time::Instant;
 
 pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
     let started = Instant::now();
+    // Fail before a long render, not after it, when the image could not be written anyway.
+    output::check_output_dir(&args.output)?;
     let input = output::read_input(&args.file)?;
     let is_ir = input.json_name || looks_like_json(&input.bytes);
+    let name = input.name.clone();
+    let base_dir = input.base_dir.clone();
     let mut sources = SourceMap::new();
-    let file = sources.add(input.name.clone(), input.bytes);
-
-    let (scene, mut diags) = if is_ir {
+    let (scene, mut diags) = if is_ir && !input.too_large {
+        let file = sources.add(input.name, input.bytes);
         match load_ir(&sources, file) {
             Ok(scene) => (Some(scene), Vec::new()),
             Err(diags) => (None, diags),
         }
     } else {
-        let (scene, diags) = sdlc_lower::compile(&sources, file, &input.base_dir);
+        let (_file, scene, diags) = super::compile(&mut sources, input);
         (Some(scene), diags)
     };
     sdlc_diag::sort(&mut diags);
@@ -30,7 +33,7 @@ pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
     let counts = Counts::of(&diags);
     if counts.errors > 0 || scene.is_none() {
         if !g.quiet
-            && let Some(line) = summary(g, "render", &input.name, counts)
+            && let Some(line) = summary(g, "render", &name, counts)
         {
             output::eprintln(&line);
         }
@@ -68,7 +71,7 @@ pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
             bar.set_position(u64::from(rows));
         }
     };
-    let result = sdlc_render::render(&scene, &options, &input.base_dir, &progress);
+    let result = sdlc_render::render(&scene, &options, &base_dir, &progress);
     if let Some(bar) = &bar {
         bar.finish_and_clear();
     }
@@ -82,7 +85,7 @@ pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
         Err(mut diags) => {
             sdlc_diag::sort(&mut diags);
             let sources = if is_ir {
-                origin_sources(&scene, &input.base_dir)
+                origin_sources(&scene, &base_dir)
             } else {
                 sources
             };
@@ -93,7 +96,7 @@ pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
                 return Ok(FAILED);
             }
             if !g.quiet
-                && let Some(line) = summary(g, "render", &input.name, counts)
+                && let Some(line) = summary(g, "render", &name, counts)
             {
                 output::eprintln(&line);
             }
