@@ -1,10 +1,34 @@
 //! The Whitted ray tracer: renders a validated scene IR to an RGB image.
 //!
-//! (Being written by the renderer work: this file fixes the public API the CLI codes against.)
+//! Pipeline: [`prepare`] (check the IR, invert transforms in f64, bounds, CSG plans, BVH) →
+//! per pixel, samples from [`sampler`] → camera rays (SDL.md §5.1) → the integrator in
+//! [`trace`] (scene queries in [`accel`], per-object tests in [`intersect`], shapes in
+//! [`shapes`] / [`torus`] / `geometry`) → linear f64 colours → bytes round(255·clamp(c)).
+//!
+//! Invariants:
+//! - no input IR panics the renderer: indices are checked before use, a singular transform
+//!   skips its object with a diagnostic, and non-finite values never reach a pixel (a
+//!   non-finite sample is counted in [`RenderOutput::nonfinite_samples`] and written as 0);
+//! - the image is a function of (scene, options) only: thread count and scheduling never
+//!   change a byte; ray counts are integer sums, so they do not either;
+//! - no recursion grows with the input: the ray tree and CSG nesting use explicit stacks.
 
+// `!(a > b)` is how the tracer says "not greater, or NaN": it is deliberate throughout.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+pub(crate) mod accel;
 pub mod geometry;
 pub mod hit;
+pub(crate) mod intersect;
+pub(crate) mod mesh_adapter;
+pub(crate) mod prepare;
+pub(crate) mod sampler;
+pub mod shapes;
+pub mod testkit;
 pub mod texture;
+pub(crate) mod texture_adapter;
+pub mod torus;
+pub(crate) mod trace;
 
 use sdlc_diag::Diagnostic;
 use std::path::Path;
@@ -78,7 +102,19 @@ pub struct RenderOutput {
     /// Time to prepare the scene (inverses, BVH, textures) and to trace, in seconds.
     pub prepare_seconds: f64,
     pub trace_seconds: f64,
+    /// Warnings found while preparing (e.g. an object skipped for a singular transform).
+    pub diagnostics: Vec<Diagnostic>,
+    /// Samples whose colour came out non-finite (written as black); 0 unless there is a bug.
+    pub nonfinite_samples: u64,
+    /// The pixel colours before clamping and quantisation: `width * height` RGB triples,
+    /// row 0 at the top (the average of the pixel's samples).
+    pub linear: Vec<f64>,
 }
+
+/// The largest `width × height × spp` rendered (SDL5002 above).
+pub const MAX_SAMPLES: u64 = 1 << 32;
+/// The largest number of samples per pixel.
+pub const MAX_SPP: u32 = 1 << 16;
 
 /// Renders `scene`. Relative pixmap paths are resolved against `base_dir`. `progress` is
 /// called with the number of rows finished (from any thread). Errors (an invalid IR, an
@@ -89,6 +125,242 @@ pub fn render(
     base_dir: &Path,
     progress: &(dyn Fn(u32) + Sync),
 ) -> Result<RenderOutput, Vec<Diagnostic>> {
-    let _ = (scene, options, base_dir, progress);
-    Err(Vec::new())
+    use rayon::prelude::*;
+    use std::sync::atomic::{AtomicU32, Ordering};
+
+    let (w, h) = (options.width, options.height);
+    let spp = options.spp.max(1);
+    let total = w as u64 * h as u64 * spp as u64;
+    if total > MAX_SAMPLES || spp > MAX_SPP {
+        return Err(vec![
+            Diagnostic::new(
+                sdlc_diag::registry::IMAGE_TOO_LARGE,
+                sdlc_span::Span::default(),
+                format!("an image of {w}x{h} pixels with {spp} samples each is too large"),
+            )
+            .with_note(format!(
+                "the limit is {MAX_SAMPLES} samples in all and {MAX_SPP} per pixel"
+            ))
+            .with_help("lower `--width`, `--height` or `--spp`"),
+        ]);
+    }
+
+    let start = std::time::Instant::now();
+    let errors = prepare::check(scene);
+    if !errors.is_empty() {
+        return Err(errors);
+    }
+    let mut diagnostics = Vec::new();
+    let mut prepared = prepare::prepare(scene, &mut diagnostics);
+    if options.eye.is_some()
+        || options.look.is_some()
+        || options.up.is_some()
+        || options.fov.is_some()
+    {
+        let c = &scene.settings.camera;
+        prepared.camera = prepare::Camera::new(
+            glam::DVec3::from_array(options.eye.unwrap_or(c.eye)),
+            glam::DVec3::from_array(options.look.unwrap_or(c.look)),
+            glam::DVec3::from_array(options.up.unwrap_or(c.up)),
+            options.fov.unwrap_or(c.view_angle),
+        );
+    }
+    let needs = effective_needs(scene, &prepared);
+    let tex = if needs.textures {
+        Some(texture_adapter::Tex::load(scene, base_dir)?)
+    } else {
+        None
+    };
+    let ctx = trace::Ctx {
+        scene: &prepared,
+        ir: scene,
+        tex: tex.as_ref(),
+    };
+    let prepare_seconds = start.elapsed().as_secs_f64();
+
+    let start = std::time::Instant::now();
+    let done = AtomicU32::new(0);
+    let row_fn = |scratch: &mut trace::TraceScratch, j: u32| -> (Vec<f64>, trace::Counts, u64) {
+        let r = render_row(&ctx, options, needs, spp, j, scratch);
+        let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+        progress(n);
+        r
+    };
+    let run = || -> Vec<(Vec<f64>, trace::Counts, u64)> {
+        (0..h)
+            .into_par_iter()
+            .map_init(trace::TraceScratch::default, row_fn)
+            .collect()
+    };
+    let rows = match rayon::ThreadPoolBuilder::new()
+        .num_threads(options.threads)
+        .build()
+    {
+        Ok(pool) => pool.install(run),
+        // No pool (resources exhausted): the same work on this thread gives the same image.
+        Err(_) => {
+            let mut scratch = trace::TraceScratch::default();
+            (0..h).map(|j| row_fn(&mut scratch, j)).collect()
+        }
+    };
+    let trace_seconds = start.elapsed().as_secs_f64();
+
+    let mut counts = trace::Counts::default();
+    let mut nonfinite_samples = 0;
+    let mut linear = Vec::with_capacity(w as usize * h as usize * 3);
+    for (row, c, bad) in rows {
+        counts.add(&c);
+        nonfinite_samples += bad;
+        linear.extend_from_slice(&row);
+    }
+    let rgb = linear.iter().map(|&c| to_byte(c)).collect();
+    Ok(RenderOutput {
+        image: Image {
+            width: w,
+            height: h,
+            rgb,
+        },
+        stats: Stats {
+            primary: counts.primary,
+            shadow: counts.shadow,
+            reflected: counts.reflected,
+            refracted: counts.refracted,
+        },
+        prepare_seconds,
+        trace_seconds,
+        diagnostics,
+        nonfinite_samples,
+        linear,
+    })
+}
+
+/// A linear colour component to a byte: round(255·c) after clamping to [0, 1], halves away
+/// from zero (SDL.md §6); NaN gives 0.
+pub fn to_byte(c: f64) -> u8 {
+    if c.is_nan() {
+        return 0;
+    }
+    (255.0 * c.clamp(0.0, 1.0)).round() as u8
+}
+
+/// The features the render loop must handle: the IR's `needs`, widened by what the prepared
+/// scene shows, so a hand-written IR with a wrong summary still renders correctly.
+fn effective_needs(scene: &sdlc_ir::Scene, p: &prepare::Prepared) -> sdlc_ir::Needs {
+    let mut n = scene.needs;
+    let secondary = p.max_depth > 0;
+    n.shadows |= !p.lights.is_empty();
+    n.reflection = secondary
+        && (n.reflection
+            || p.materials
+                .iter()
+                .any(|m| m.reflectivity > p.min_reflectivity));
+    n.refraction = secondary
+        && (n.refraction
+            || p.materials
+                .iter()
+                .any(|m| m.transparency > p.min_transparency));
+    n.textures |= p.materials.iter().any(|m| m.texture != 0);
+    n
+}
+
+fn render_row(
+    ctx: &trace::Ctx,
+    options: &RenderOptions,
+    needs: sdlc_ir::Needs,
+    spp: u32,
+    j: u32,
+    scratch: &mut trace::TraceScratch,
+) -> (Vec<f64>, trace::Counts, u64) {
+    macro_rules! whitted {
+        ($($r:literal $t:literal $s:literal $x:literal),*) => {
+            match (needs.reflection, needs.refraction, needs.shadows, needs.textures) {
+                $(($r, $t, $s, $x) => row_loop(ctx, options, spp, j, scratch, |ctx, o, d, scratch, counts| {
+                    trace::radiance::<$r, $t, $s, $x>(ctx, o, d, scratch, counts)
+                }),)*
+            }
+        };
+    }
+    match options.integrator {
+        Integrator::Whitted => whitted!(
+            false false false false, false false false true, false false true false, false false true true,
+            false true false false, false true false true, false true true false, false true true true,
+            true false false false, true false false true, true false true false, true false true true,
+            true true false false, true true false true, true true true false, true true true true
+        ),
+        Integrator::Normals => row_loop(
+            ctx,
+            options,
+            spp,
+            j,
+            scratch,
+            |ctx, o, d, scratch, counts| {
+                let _ = counts;
+                match trace::first_hit(ctx, o, d, scratch) {
+                    Some((n, _)) => (n + glam::DVec3::ONE) * 0.5,
+                    None => glam::DVec3::ZERO,
+                }
+            },
+        ),
+        Integrator::Depth => row_loop(
+            ctx,
+            options,
+            spp,
+            j,
+            scratch,
+            |ctx, o, d, scratch, counts| {
+                let _ = counts;
+                match trace::first_hit(ctx, o, d, scratch) {
+                    Some((_, t)) => {
+                        let f = ctx.scene.camera.focus;
+                        glam::DVec3::splat(f / (f + t))
+                    }
+                    None => glam::DVec3::ZERO,
+                }
+            },
+        ),
+    }
+}
+
+#[inline]
+fn row_loop<F>(
+    ctx: &trace::Ctx,
+    options: &RenderOptions,
+    spp: u32,
+    j: u32,
+    scratch: &mut trace::TraceScratch,
+    mut shade: F,
+) -> (Vec<f64>, trace::Counts, u64)
+where
+    F: FnMut(
+        &trace::Ctx,
+        glam::DVec3,
+        glam::DVec3,
+        &mut trace::TraceScratch,
+        &mut trace::Counts,
+    ) -> glam::DVec3,
+{
+    let (w, h) = (options.width, options.height);
+    let cam = ctx.scene.camera;
+    let mut counts = trace::Counts::default();
+    let mut bad = 0u64;
+    let mut row = Vec::with_capacity(w as usize * 3);
+    let mut samples = Vec::with_capacity(spp as usize);
+    let inv = 1.0 / spp as f64;
+    for i in 0..w {
+        sampler::pixel_samples(spp, options.seed, i, j, &mut samples);
+        let mut sum = glam::DVec3::ZERO;
+        for &(sx, sy) in &samples {
+            let d = cam.direction(i as f64 + sx, j as f64 + sy, w as f64, h as f64);
+            counts.primary += 1;
+            let c = shade(ctx, cam.eye, d, scratch, &mut counts);
+            if c.is_finite() {
+                sum += c;
+            } else {
+                bad += 1;
+            }
+        }
+        let c = sum * inv;
+        row.extend_from_slice(&[c.x, c.y, c.z]);
+    }
+    (row, counts, bad)
 }

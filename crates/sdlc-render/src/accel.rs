@@ -1,0 +1,234 @@
+//! Scene queries: closest hit and shadow feelers, over a BVH (obvhs CWBVH) of the finite
+//! top-level objects plus the unbounded ones (planes) tested one by one.
+//!
+//! obvhs works in f32. To keep it conservative:
+//! - each object's f64 world box is widened, relative to the size of the whole scene box,
+//!   before it is rounded outwards to f32;
+//! - the ray handed to obvhs starts where the f64 ray enters the scene box, so its f32 origin
+//!   is never far from the boxes it is tested against (a camera 1e5 away would otherwise lose
+//!   ~1e-2 in the rounding of the origin);
+//! - the `t` returned to obvhs (only used to cull nodes) is rounded up.
+//!
+//! Every primitive test is f64 on the original ray; obvhs's callback index goes through
+//! `primitive_indices`, and `tmin` is checked here, not by obvhs.
+
+use crate::intersect::{Hit, Scratch, object_closest};
+use crate::prepare::{Aabb64, Prepared};
+use glam::{DVec3, Vec3A};
+use obvhs::BvhBuildParams;
+use obvhs::aabb::Aabb;
+use obvhs::cwbvh::CwBvh;
+use obvhs::ray::{Ray, RayHit};
+
+/// Below this many finite objects, brute force beats the BVH.
+const MIN_BVH_OBJECTS: usize = 8;
+
+#[derive(Debug)]
+pub(crate) struct Accel {
+    bvh: CwBvh,
+    /// BVH primitive number → object id.
+    objects: Vec<u32>,
+    /// The union of the objects' boxes, f64.
+    root: Aabb64,
+}
+
+fn down(x: f64) -> f32 {
+    let f = x as f32;
+    if f as f64 > x { f.next_down() } else { f }
+}
+
+fn up(x: f64) -> f32 {
+    let f = x as f32;
+    if (f as f64) < x { f.next_up() } else { f }
+}
+
+impl Accel {
+    pub(crate) fn build(scene: &Prepared) -> Option<Accel> {
+        if scene.finite.len() < MIN_BVH_OBJECTS {
+            return None;
+        }
+        let mut root = Aabb64::EMPTY;
+        for &o in &scene.finite {
+            root = root.union(&scene.objects[o as usize].bounds);
+        }
+        let scale = root.min.abs().max(root.max.abs()).max_element();
+        if !(scale < f32::MAX as f64 * 0.25) {
+            return None;
+        }
+        // Rounding of f32 origin, direction and slab arithmetic over a ray crossing the
+        // scene box is a few ulps of `scale`; pad well beyond that.
+        let pad = DVec3::splat(scale * 1e-5 + 1e-30);
+        let boxes: Vec<Aabb> = scene
+            .finite
+            .iter()
+            .map(|&o| {
+                let b = scene.objects[o as usize].bounds;
+                let (lo, hi) = (b.min - pad, b.max + pad);
+                Aabb::new(
+                    Vec3A::new(down(lo.x), down(lo.y), down(lo.z)),
+                    Vec3A::new(up(hi.x), up(hi.y), up(hi.z)),
+                )
+            })
+            .collect();
+        let bvh = obvhs::cwbvh::builder::build_cwbvh(
+            &boxes,
+            BvhBuildParams::medium_build(),
+            &mut std::time::Duration::default(),
+        );
+        Some(Accel {
+            bvh,
+            objects: scene.finite.clone(),
+            root: Aabb64 {
+                min: root.min - pad * 2.0,
+                max: root.max + pad * 2.0,
+            },
+        })
+    }
+
+    /// The f32 ray for obvhs, starting where the f64 ray enters the scene box, and the `t`
+    /// of that start on the f64 ray. `None` when the ray misses the scene box in range.
+    fn ray32(&self, o: DVec3, d: DVec3, inv_d: DVec3, tmin: f64, tmax: f64) -> Option<(Ray, f64)> {
+        let (t0, t1) = self.root.clip(o, inv_d, tmin, tmax)?;
+        let shift = t0.max(0.0);
+        let os = o + d * shift;
+        let (o32, d32) = (os.as_vec3a(), d.as_vec3a());
+        if !o32.is_finite() || !d32.is_finite() {
+            return None;
+        }
+        let far = t1 - shift;
+        let far32 = if far.is_finite() {
+            up(far * (1.0 + 1e-6) + 1e-6)
+        } else {
+            f32::INFINITY
+        };
+        Some((Ray::new(o32, d32, 0.0, far32), shift))
+    }
+}
+
+/// The closest hit in `(tmin, tmax)` and the object it belongs to.
+pub(crate) fn closest(
+    scene: &Prepared,
+    o: DVec3,
+    d: DVec3,
+    tmin: f64,
+    tmax: f64,
+    scratch: &mut Scratch,
+) -> Option<(Hit, u32)> {
+    let inv_d = d.recip();
+    let mut best: Option<(Hit, u32)> = None;
+    let mut tbest = tmax;
+    for &obj in &scene.unbounded {
+        if let Some(h) = object_closest(scene, obj, o, d, inv_d, tmin, tbest, scratch) {
+            tbest = h.t;
+            best = Some((h, obj));
+        }
+    }
+    match &scene.accel {
+        Some(acc) => {
+            if let Some((ray, shift)) = acc.ray32(o, d, inv_d, tmin, tbest) {
+                let mut rh = RayHit::none();
+                acc.bvh.ray_traverse(ray, &mut rh, |_, i| {
+                    let Some(&prim) = acc.bvh.primitive_indices.get(i) else {
+                        return f32::INFINITY;
+                    };
+                    let Some(&obj) = acc.objects.get(prim as usize) else {
+                        return f32::INFINITY;
+                    };
+                    match object_closest(scene, obj, o, d, inv_d, tmin, tbest, scratch) {
+                        Some(h) => {
+                            tbest = h.t;
+                            best = Some((h, obj));
+                            up((h.t - shift) * (1.0 + 1e-6) + 1e-6)
+                        }
+                        None => f32::INFINITY,
+                    }
+                });
+            }
+        }
+        None => {
+            for &obj in &scene.finite {
+                let Some(object) = scene.objects.get(obj as usize) else {
+                    continue;
+                };
+                if object.bounds.clip(o, inv_d, tmin, tbest).is_none() {
+                    continue;
+                }
+                if let Some(h) = object_closest(scene, obj, o, d, inv_d, tmin, tbest, scratch) {
+                    tbest = h.t;
+                    best = Some((h, obj));
+                }
+            }
+        }
+    }
+    best
+}
+
+/// How much light gets through from `o` to `o + d` (`t` in `(tmin, 1)`): 0 at the first
+/// opaque blocker; each transparent object multiplies by its `transparency`, once per object,
+/// with the material of its first surface along the feeler (SDL.md §6).
+pub(crate) fn transmission(
+    scene: &Prepared,
+    o: DVec3,
+    d: DVec3,
+    tmin: f64,
+    scratch: &mut Scratch,
+) -> f64 {
+    let inv_d = d.recip();
+    let tmax = 1.0;
+    let mut light = 1.0f64;
+    // Returns false when the light is fully blocked.
+    let test = |obj: u32, scratch: &mut Scratch, light: &mut f64| -> bool {
+        if let Some(h) = object_closest(scene, obj, o, d, inv_d, tmin, tmax, scratch) {
+            let tr = scene
+                .nodes
+                .get(h.prim as usize)
+                .and_then(|n| match n {
+                    crate::prepare::PNode::Prim(p) => scene.materials.get(p.material as usize),
+                    _ => None,
+                })
+                .map_or(0.0, |m| m.transparency.clamp(0.0, 1.0));
+            *light *= tr;
+            return *light > 0.0;
+        }
+        true
+    };
+    for &obj in &scene.unbounded {
+        if !test(obj, scratch, &mut light) {
+            return 0.0;
+        }
+    }
+    match &scene.accel {
+        Some(acc) => {
+            if let Some((ray, _)) = acc.ray32(o, d, inv_d, tmin, tmax) {
+                acc.bvh.ray_traverse_miss(ray, |r, i| {
+                    let Some(&prim) = acc.bvh.primitive_indices.get(i) else {
+                        return f32::INFINITY;
+                    };
+                    let Some(&obj) = acc.objects.get(prim as usize) else {
+                        return f32::INFINITY;
+                    };
+                    if test(obj, scratch, &mut light) {
+                        f32::INFINITY
+                    } else {
+                        // Any t below tmax stops the traversal.
+                        r.tmin.max(0.0)
+                    }
+                });
+            }
+        }
+        None => {
+            for &obj in &scene.finite {
+                let Some(object) = scene.objects.get(obj as usize) else {
+                    continue;
+                };
+                if object.bounds.clip(o, inv_d, tmin, tmax).is_none() {
+                    continue;
+                }
+                if !test(obj, scratch, &mut light) {
+                    return 0.0;
+                }
+            }
+        }
+    }
+    light
+}

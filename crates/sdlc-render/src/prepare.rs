@@ -1,0 +1,610 @@
+//! Scene preparation: from the IR to what the tracer reads per ray.
+//!
+//! - Every transform is inverted here, in f64, with a determinant check; a singular one skips
+//!   its object with a diagnostic (SDL4005) instead of producing NaN.
+//! - Every node gets conservative world bounds (booleans from their operands: union the hull,
+//!   intersection the overlap, difference the left operand's).
+//! - Each top-level boolean gets a [`CsgPlan`]: the nodes it reaches in ascending order, so it
+//!   is evaluated bottom-up with no recursion (the IR's booleans point backwards).
+//! - The IR is checked before anything is indexed: no IR can make this module panic.
+
+use crate::mesh_adapter::{self, MeshRef};
+use crate::shapes::Analytic;
+use glam::{DAffine3, DMat3, DVec3};
+use sdlc_diag::{Diagnostic, registry};
+use sdlc_ir as ir;
+use sdlc_span::{FileId, Span};
+
+/// An axis-aligned box in world space; coordinates may be infinite (planes).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Aabb64 {
+    pub min: DVec3,
+    pub max: DVec3,
+}
+
+impl Aabb64 {
+    pub const EMPTY: Aabb64 = Aabb64 {
+        min: DVec3::splat(f64::INFINITY),
+        max: DVec3::splat(f64::NEG_INFINITY),
+    };
+    pub const ALL: Aabb64 = Aabb64 {
+        min: DVec3::splat(f64::NEG_INFINITY),
+        max: DVec3::splat(f64::INFINITY),
+    };
+
+    pub fn is_empty(&self) -> bool {
+        !(self.min.x <= self.max.x && self.min.y <= self.max.y && self.min.z <= self.max.z)
+    }
+
+    pub fn is_finite(&self) -> bool {
+        self.min.is_finite() && self.max.is_finite()
+    }
+
+    pub fn union(&self, o: &Aabb64) -> Aabb64 {
+        Aabb64 {
+            min: self.min.min(o.min),
+            max: self.max.max(o.max),
+        }
+    }
+
+    pub fn overlap(&self, o: &Aabb64) -> Aabb64 {
+        let b = Aabb64 {
+            min: self.min.max(o.min),
+            max: self.max.min(o.max),
+        };
+        if b.is_empty() { Aabb64::EMPTY } else { b }
+    }
+
+    /// Grown by a relative margin, so rounding in the shape tests and in f32 never cuts a
+    /// surface off.
+    pub fn widened(&self, rel: f64) -> Aabb64 {
+        if self.is_empty() || !self.is_finite() {
+            return *self;
+        }
+        let m = self.min.abs().max(self.max.abs()).max_element();
+        let pad = DVec3::splat(rel * m + f64::MIN_POSITIVE);
+        Aabb64 {
+            min: self.min - pad,
+            max: self.max + pad,
+        }
+    }
+
+    /// The parameter range `[t0, t1]` of `o + t·d` inside the box, clipped to `[tmin, tmax]`.
+    #[inline]
+    pub fn clip(&self, o: DVec3, inv_d: DVec3, tmin: f64, tmax: f64) -> Option<(f64, f64)> {
+        let mut t0 = tmin;
+        let mut t1 = tmax;
+        for a in 0..3 {
+            let (lo, hi) = (self.min[a], self.max[a]);
+            if lo == f64::NEG_INFINITY && hi == f64::INFINITY {
+                continue;
+            }
+            let ta = (lo - o[a]) * inv_d[a];
+            let tb = (hi - o[a]) * inv_d[a];
+            // NaN (0·∞ for a ray in a face plane) keeps the old bound: conservative.
+            let (near, far) = if ta <= tb { (ta, tb) } else { (tb, ta) };
+            if near > t0 {
+                t0 = near;
+            }
+            if far < t1 {
+                t1 = far;
+            }
+            if t0 > t1 {
+                return None;
+            }
+        }
+        Some((t0, t1))
+    }
+}
+
+#[derive(Clone, Debug)]
+pub(crate) enum PShape {
+    Analytic(Analytic),
+    Mesh(MeshRef),
+}
+
+#[derive(Clone, Debug)]
+pub(crate) struct Prim {
+    pub shape: PShape,
+    /// World to object.
+    pub inv: DAffine3,
+    /// Object-space normals to world space: the inverse transpose of `fwd`'s 3×3 part.
+    pub nmat: DMat3,
+    pub material: u32,
+}
+
+#[derive(Clone, Debug)]
+pub(crate) enum PNode {
+    Prim(Box<Prim>),
+    /// A boolean; its operands are found through the owning object's [`CsgPlan`].
+    Bool {
+        op: ir::BoolOp,
+    },
+    /// Skipped (singular transform, missing mesh): an empty solid.
+    Empty,
+}
+
+/// Bottom-up evaluation order of one top-level boolean.
+#[derive(Clone, Debug)]
+pub(crate) struct CsgPlan {
+    /// Node indices (into [`Prepared::nodes`]), ascending; the object's own node last.
+    pub order: Vec<u32>,
+    /// Per entry of `order`: for a boolean, the positions of its operands in `order`.
+    pub operands: Vec<(u32, u32)>,
+}
+
+#[derive(Clone, Debug)]
+pub(crate) struct Object {
+    pub node: u32,
+    pub bounds: Aabb64,
+    pub plan: Option<CsgPlan>,
+}
+
+#[derive(Clone, Debug)]
+pub(crate) struct Material {
+    pub ambient: DVec3,
+    pub diffuse: DVec3,
+    pub specular: DVec3,
+    pub emissive: DVec3,
+    pub exponent: f64,
+    pub fraction: f64,
+    pub roughness: f64,
+    pub speed: f64,
+    pub transparency: f64,
+    pub reflectivity: f64,
+    pub texture: i32,
+    /// Index into the IR's materials (for the texture evaluator).
+    pub ir: u32,
+}
+
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Light {
+    pub position: DVec3,
+    pub color: DVec3,
+}
+
+/// Hill's camera (SDL.md §5.1).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Camera {
+    pub eye: DVec3,
+    pub u: DVec3,
+    pub v: DVec3,
+    pub n: DVec3,
+    pub tan_half: f64,
+    /// Distance from the eye to the look-at point (scales the depth integrator).
+    pub focus: f64,
+}
+
+impl Camera {
+    pub fn new(eye: DVec3, look: DVec3, up: DVec3, view_angle_deg: f64) -> Camera {
+        let fin = |v: DVec3, d: DVec3| if v.is_finite() { v } else { d };
+        let eye = fin(eye, DVec3::splat(5.0));
+        let look = fin(look, DVec3::ZERO);
+        let up = fin(up, DVec3::Y);
+        let mut n = (eye - look).normalize_or_zero();
+        if n == DVec3::ZERO {
+            n = DVec3::Z;
+        }
+        let mut u = up.cross(n).normalize_or_zero();
+        if u == DVec3::ZERO {
+            // `up` parallel to the view direction: any perpendicular will do.
+            u = n.any_orthonormal_vector();
+        }
+        let v = n.cross(u);
+        let angle = if view_angle_deg.is_finite() {
+            view_angle_deg.clamp(1e-6, 179.999)
+        } else {
+            45.0
+        };
+        Camera {
+            eye,
+            u,
+            v,
+            n,
+            tan_half: (angle.to_radians() * 0.5).tan(),
+            focus: (eye - look).length().max(1e-300),
+        }
+    }
+
+    /// The unit direction through film point (x, y) of a `w × h` image, where pixel (i, j)'s
+    /// square is [i, i + 1] × [j, j + 1] and row 0 is at the top.
+    #[inline]
+    pub fn direction(&self, x: f64, y: f64, w: f64, h: f64) -> DVec3 {
+        let aspect = w / h;
+        let sx = (2.0 * x / w - 1.0) * aspect * self.tan_half;
+        let sy = (1.0 - 2.0 * y / h) * self.tan_half;
+        (-self.n + self.u * sx + self.v * sy).normalize()
+    }
+}
+
+#[derive(Debug)]
+pub(crate) struct Prepared {
+    pub nodes: Vec<PNode>,
+    pub node_bounds: Vec<Aabb64>,
+    pub objects: Vec<Object>,
+    /// Objects with finite bounds (in the BVH, or tested one by one in small scenes).
+    pub finite: Vec<u32>,
+    /// Objects with infinite bounds (planes and booleans that keep one), always tested.
+    pub unbounded: Vec<u32>,
+    pub accel: Option<crate::accel::Accel>,
+    pub materials: Vec<Material>,
+    pub lights: Vec<Light>,
+    pub background: DVec3,
+    pub global_ambient: DVec3,
+    pub min_reflectivity: f64,
+    pub min_transparency: f64,
+    pub max_depth: u32,
+    pub camera: Camera,
+}
+
+fn v3(a: ir::Vec3) -> DVec3 {
+    DVec3::from_array(a)
+}
+
+fn node_span(scene: &ir::Scene, node: usize) -> Span {
+    scene
+        .origins
+        .nodes
+        .get(node)
+        .map(|o| Span::new(FileId(0), o.span[0], o.span[1]))
+        .unwrap_or_default()
+}
+
+/// Checks every index and number the renderer reads. Returns the errors; an IR with errors is
+/// not rendered.
+pub(crate) fn check(scene: &ir::Scene) -> Vec<Diagnostic> {
+    let mut out = Vec::new();
+    let bad = |what: String| Diagnostic::new(registry::IR_BAD_REFERENCE, Span::default(), what);
+    let nonfinite = |what: String| Diagnostic::new(registry::IR_NON_FINITE, Span::default(), what);
+    for (i, node) in scene.nodes.iter().enumerate() {
+        match node {
+            ir::Node::Primitive {
+                shape,
+                transform,
+                material,
+            } => {
+                if transform.index() >= scene.transforms.len() {
+                    out.push(bad(format!(
+                        "node {i} refers to transform {}, which does not exist",
+                        transform.raw()
+                    )));
+                }
+                if material.index() >= scene.materials.len() {
+                    out.push(bad(format!(
+                        "node {i} refers to material {}, which does not exist",
+                        material.raw()
+                    )));
+                }
+                match shape {
+                    ir::Shape::Mesh(m) if m.index() >= scene.meshes.len() => {
+                        out.push(bad(format!(
+                            "node {i} refers to mesh {}, which does not exist",
+                            m.raw()
+                        )));
+                    }
+                    ir::Shape::TaperedCylinder(s) if !s.is_finite() => {
+                        out.push(nonfinite(format!(
+                            "node {i} has a non-finite tapered cylinder radius"
+                        )));
+                    }
+                    _ => {}
+                }
+            }
+            ir::Node::Boolean { left, right, .. } => {
+                if left.index() >= i || right.index() >= i {
+                    out.push(bad(format!(
+                        "boolean node {i} must refer to earlier nodes only"
+                    )));
+                }
+            }
+        }
+    }
+    for (i, o) in scene.objects.iter().enumerate() {
+        if o.index() >= scene.nodes.len() {
+            out.push(bad(format!(
+                "object {i} refers to node {}, which does not exist",
+                o.raw()
+            )));
+        }
+    }
+    for (i, t) in scene.transforms.iter().enumerate() {
+        if t.0.iter().any(|x| !x.is_finite()) {
+            out.push(nonfinite(format!("transform {i} has a non-finite entry")));
+        }
+    }
+    for (i, m) in scene.materials.iter().enumerate() {
+        let colours = [m.ambient, m.diffuse, m.specular, m.emissive];
+        let scalars = [
+            m.specular_exponent,
+            m.specular_fraction,
+            m.surface_roughness,
+            m.speed_of_light,
+            m.transparency,
+            m.reflectivity,
+        ];
+        if colours
+            .iter()
+            .flatten()
+            .chain(scalars.iter())
+            .any(|x| !x.is_finite())
+        {
+            out.push(nonfinite(format!("material {i} has a non-finite value")));
+        }
+    }
+    for (i, l) in scene.lights.iter().enumerate() {
+        if l.position
+            .iter()
+            .chain(l.color.iter())
+            .any(|x| !x.is_finite())
+        {
+            out.push(nonfinite(format!("light {i} has a non-finite value")));
+        }
+    }
+    let s = &scene.settings;
+    let c = &s.camera;
+    if s.background
+        .iter()
+        .chain(s.global_ambient.iter())
+        .chain(c.eye.iter())
+        .chain(c.look.iter())
+        .chain(c.up.iter())
+        .chain([s.min_reflectivity, s.min_transparency, c.view_angle].iter())
+        .any(|x| !x.is_finite())
+    {
+        out.push(nonfinite(
+            "the scene settings hold a non-finite value".to_string(),
+        ));
+    }
+    out
+}
+
+/// The affine map of an IR transform and its inverse, or `None` when it is singular.
+pub(crate) fn affine_pair(t: &ir::Transform) -> Option<(DAffine3, DAffine3)> {
+    let m = DMat3::from_cols(
+        DVec3::new(t.at(0, 0), t.at(1, 0), t.at(2, 0)),
+        DVec3::new(t.at(0, 1), t.at(1, 1), t.at(2, 1)),
+        DVec3::new(t.at(0, 2), t.at(1, 2), t.at(2, 2)),
+    );
+    let tr = DVec3::new(t.at(0, 3), t.at(1, 3), t.at(2, 3));
+    let det = m.determinant();
+    if det == 0.0 || !det.is_finite() {
+        return None;
+    }
+    // The inverse through the adjugate, written out so a tiny determinant is seen, not hidden.
+    let inv_m = m.inverse();
+    if !inv_m.is_finite() {
+        return None;
+    }
+    let fwd = DAffine3::from_mat3_translation(m, tr);
+    let inv = DAffine3::from_mat3_translation(inv_m, -(inv_m * tr));
+    if !inv.translation.is_finite() {
+        return None;
+    }
+    Some((fwd, inv))
+}
+
+fn transform_box(fwd: &DAffine3, b: [DVec3; 2]) -> Aabb64 {
+    let mut out = Aabb64::EMPTY;
+    for i in 0..8 {
+        let p = DVec3::new(
+            if i & 1 == 0 { b[0].x } else { b[1].x },
+            if i & 2 == 0 { b[0].y } else { b[1].y },
+            if i & 4 == 0 { b[0].z } else { b[1].z },
+        );
+        let q = fwd.transform_point3(p);
+        out.min = out.min.min(q);
+        out.max = out.max.max(q);
+    }
+    out
+}
+
+/// Builds the prepared scene. `scene` must have passed [`check`]. Diagnostics for skipped
+/// objects go to `diags` (as warnings: the rest of the scene still renders).
+pub(crate) fn prepare(scene: &ir::Scene, diags: &mut Vec<Diagnostic>) -> Prepared {
+    let mut nodes = Vec::with_capacity(scene.nodes.len());
+    let mut node_bounds = Vec::with_capacity(scene.nodes.len());
+    let mut meshes = mesh_adapter::MeshCache::new(scene);
+    for (i, node) in scene.nodes.iter().enumerate() {
+        match node {
+            ir::Node::Primitive {
+                shape,
+                transform,
+                material,
+            } => {
+                let Some(t) = scene.transforms.get(transform.index()) else {
+                    nodes.push(PNode::Empty);
+                    node_bounds.push(Aabb64::EMPTY);
+                    continue;
+                };
+                let Some((fwd, inv)) = affine_pair(t) else {
+                    diags.push(
+                        Diagnostic::new(
+                            registry::IR_INVALID_VALUE,
+                            node_span(scene, i),
+                            "this object's transformation is singular",
+                        )
+                        .with_severity(sdlc_diag::Severity::Warning)
+                        .with_note("the object is not rendered"),
+                    );
+                    nodes.push(PNode::Empty);
+                    node_bounds.push(Aabb64::EMPTY);
+                    continue;
+                };
+                let pshape = match *shape {
+                    ir::Shape::Sphere => PShape::Analytic(Analytic::Sphere),
+                    ir::Shape::Cube => PShape::Analytic(Analytic::Cube),
+                    ir::Shape::Cylinder => PShape::Analytic(Analytic::Tapered(1.0)),
+                    ir::Shape::TaperedCylinder(s) => PShape::Analytic(Analytic::Tapered(s)),
+                    ir::Shape::Cone => PShape::Analytic(Analytic::Tapered(0.0)),
+                    ir::Shape::Torus => PShape::Analytic(Analytic::Torus),
+                    ir::Shape::Plane => PShape::Analytic(Analytic::Plane),
+                    ir::Shape::Square => PShape::Analytic(Analytic::Square),
+                    other => match meshes.get(&other) {
+                        Some(m) => PShape::Mesh(m),
+                        None => {
+                            nodes.push(PNode::Empty);
+                            node_bounds.push(Aabb64::EMPTY);
+                            continue;
+                        }
+                    },
+                };
+                let bounds = match &pshape {
+                    PShape::Analytic(a) => match a.bounds() {
+                        Some(b) => transform_box(&fwd, b),
+                        None => Aabb64::ALL,
+                    },
+                    PShape::Mesh(m) => match m.bounds() {
+                        Some(b) => transform_box(&fwd, b),
+                        None => Aabb64::EMPTY,
+                    },
+                };
+                let nmat = inv.matrix3.transpose();
+                nodes.push(PNode::Prim(Box::new(Prim {
+                    shape: pshape,
+                    inv,
+                    nmat,
+                    material: material.raw(),
+                })));
+                node_bounds.push(bounds.widened(1e-9));
+            }
+            ir::Node::Boolean { op, left, right } => {
+                let lb = node_bounds
+                    .get(left.index())
+                    .copied()
+                    .unwrap_or(Aabb64::EMPTY);
+                let rb = node_bounds
+                    .get(right.index())
+                    .copied()
+                    .unwrap_or(Aabb64::EMPTY);
+                let b = match op {
+                    ir::BoolOp::Union => {
+                        if lb.is_empty() {
+                            rb
+                        } else if rb.is_empty() {
+                            lb
+                        } else {
+                            lb.union(&rb)
+                        }
+                    }
+                    ir::BoolOp::Intersection => lb.overlap(&rb),
+                    ir::BoolOp::Difference => lb,
+                };
+                nodes.push(PNode::Bool { op: *op });
+                node_bounds.push(b);
+            }
+        }
+    }
+
+    let mut objects = Vec::new();
+    let mut finite = Vec::new();
+    let mut unbounded = Vec::new();
+    let mut seen = vec![false; nodes.len()];
+    for o in &scene.objects {
+        let n = o.index();
+        let Some(bounds) = node_bounds.get(n).copied() else {
+            continue;
+        };
+        if bounds.is_empty() || matches!(nodes.get(n), Some(PNode::Empty) | None) {
+            continue;
+        }
+        let plan = if matches!(nodes[n], PNode::Bool { .. }) {
+            Some(csg_plan(scene, n, &mut seen))
+        } else {
+            None
+        };
+        let id = objects.len() as u32;
+        if bounds.is_finite() {
+            finite.push(id);
+        } else {
+            unbounded.push(id);
+        }
+        objects.push(Object {
+            node: n as u32,
+            bounds,
+            plan,
+        });
+    }
+
+    let materials = scene
+        .materials
+        .iter()
+        .enumerate()
+        .map(|(i, m)| Material {
+            ambient: v3(m.ambient),
+            diffuse: v3(m.diffuse),
+            specular: v3(m.specular),
+            emissive: v3(m.emissive),
+            exponent: m.specular_exponent,
+            fraction: m.specular_fraction.clamp(0.0, 1.0),
+            roughness: m.surface_roughness,
+            speed: m.speed_of_light,
+            transparency: m.transparency,
+            reflectivity: m.reflectivity,
+            texture: m.texture,
+            ir: i as u32,
+        })
+        .collect();
+    let lights = scene
+        .lights
+        .iter()
+        .map(|l| Light {
+            position: v3(l.position),
+            color: v3(l.color),
+        })
+        .collect();
+    let s = &scene.settings;
+    let c = &s.camera;
+    let mut prepared = Prepared {
+        nodes,
+        node_bounds,
+        objects,
+        finite,
+        unbounded,
+        accel: None,
+        materials,
+        lights,
+        background: v3(s.background),
+        global_ambient: v3(s.global_ambient),
+        min_reflectivity: s.min_reflectivity,
+        min_transparency: s.min_transparency,
+        max_depth: s.max_recursion_depth,
+        camera: Camera::new(v3(c.eye), v3(c.look), v3(c.up), c.view_angle),
+    };
+    prepared.accel = crate::accel::Accel::build(&prepared);
+    prepared
+}
+
+/// The nodes a boolean reaches, ascending, with operand positions. Iterative (an explicit
+/// stack), so a deep chain of booleans cannot overflow the call stack; `seen` is scratch of
+/// the nodes' length, left all `false` on return.
+fn csg_plan(scene: &ir::Scene, root: usize, seen: &mut [bool]) -> CsgPlan {
+    let mut stack = vec![root];
+    let mut reached = Vec::new();
+    while let Some(n) = stack.pop() {
+        if n >= seen.len() || seen[n] {
+            continue;
+        }
+        seen[n] = true;
+        reached.push(n as u32);
+        if let Some(ir::Node::Boolean { left, right, .. }) = scene.nodes.get(n) {
+            stack.push(left.index());
+            stack.push(right.index());
+        }
+    }
+    reached.sort_unstable();
+    for &n in &reached {
+        seen[n as usize] = false;
+    }
+    let pos = |n: usize| reached.binary_search(&(n as u32)).unwrap_or(0) as u32;
+    let operands = reached
+        .iter()
+        .map(|&n| match scene.nodes.get(n as usize) {
+            Some(ir::Node::Boolean { left, right, .. }) => (pos(left.index()), pos(right.index())),
+            _ => (0, 0),
+        })
+        .collect();
+    CsgPlan {
+        order: reached,
+        operands,
+    }
+}

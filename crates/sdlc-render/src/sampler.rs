@@ -1,0 +1,95 @@
+//! Per-pixel sample positions: the centre for one sample, stratified jitter for more.
+//!
+//! Every pixel seeds its own generator from (seed, i, j), so the image is the same for any
+//! thread count and any tile order.
+
+/// SplitMix64 (Steele, Lea, Flood 2014): tiny, fast, and good enough to jitter samples.
+#[derive(Clone, Debug)]
+pub(crate) struct SplitMix64(u64);
+
+impl SplitMix64 {
+    pub fn for_pixel(seed: u64, i: u32, j: u32) -> Self {
+        let mut s = SplitMix64(seed ^ 0x9E37_79B9_7F4A_7C15);
+        let a = s.next_u64();
+        let mut s = SplitMix64(a ^ ((i as u64) << 32 | j as u64));
+        s.next_u64();
+        s
+    }
+
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [0, 1).
+    pub fn next_f64(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+}
+
+/// Fills `out` with `spp` sample offsets inside the unit pixel square: the centre for one
+/// sample; a jittered √spp × √spp grid when spp is a square; otherwise n-rooks (one sample in
+/// each row and each column of an spp × spp grid, columns shuffled).
+pub(crate) fn pixel_samples(spp: u32, seed: u64, i: u32, j: u32, out: &mut Vec<(f64, f64)>) {
+    out.clear();
+    if spp <= 1 {
+        out.push((0.5, 0.5));
+        return;
+    }
+    let mut rng = SplitMix64::for_pixel(seed, i, j);
+    let root = (spp as f64).sqrt().round() as u32;
+    if root * root == spp {
+        let inv = 1.0 / root as f64;
+        for y in 0..root {
+            for x in 0..root {
+                let jx = rng.next_f64();
+                let jy = rng.next_f64();
+                out.push(((x as f64 + jx) * inv, (y as f64 + jy) * inv));
+            }
+        }
+        return;
+    }
+    let n = spp as usize;
+    let inv = 1.0 / n as f64;
+    let mut cols: Vec<u32> = (0..spp).collect();
+    for k in (1..n).rev() {
+        let r = (rng.next_u64() % (k as u64 + 1)) as usize;
+        cols.swap(k, r);
+    }
+    for (k, &c) in cols.iter().enumerate() {
+        let jx = rng.next_f64();
+        let jy = rng.next_f64();
+        out.push(((c as f64 + jx) * inv, (k as f64 + jy) * inv));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn samples_stay_in_the_pixel_and_are_stratified() {
+        let mut v = Vec::new();
+        pixel_samples(1, 7, 3, 4, &mut v);
+        assert_eq!(v, [(0.5, 0.5)]);
+        pixel_samples(4, 7, 3, 4, &mut v);
+        assert_eq!(v.len(), 4);
+        for (k, &(x, y)) in v.iter().enumerate() {
+            let (cx, cy) = ((k % 2) as f64 * 0.5, (k / 2) as f64 * 0.5);
+            assert!(x >= cx && x < cx + 0.5 && y >= cy && y < cy + 0.5);
+        }
+        pixel_samples(5, 7, 3, 4, &mut v);
+        let mut rows: Vec<usize> = v.iter().map(|&(_, y)| (y * 5.0) as usize).collect();
+        let mut cols: Vec<usize> = v.iter().map(|&(x, _)| (x * 5.0) as usize).collect();
+        rows.sort();
+        cols.sort();
+        assert_eq!(rows, [0, 1, 2, 3, 4]);
+        assert_eq!(cols, [0, 1, 2, 3, 4]);
+        let mut w = Vec::new();
+        pixel_samples(5, 7, 3, 4, &mut w);
+        assert_eq!(v, w, "the same pixel gets the same samples");
+    }
+}

@@ -1,0 +1,158 @@
+//! A small builder of scene IR for tests, examples and benches (not part of the rendering
+//! contract): scenes written directly as IR values, without the front end.
+
+use sdlc_ir as ir;
+use sdlc_ir::Idx;
+
+/// Builds an [`ir::Scene`] statement by statement, like an SDL file with a current
+/// transformation and a current material.
+#[derive(Debug)]
+pub struct SceneBuilder {
+    pub scene: ir::Scene,
+    /// The current material (copied into each object).
+    pub material: ir::Material,
+    /// The current transformation, as the IR stores it.
+    pub transform: ir::Transform,
+}
+
+impl Default for SceneBuilder {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// Row-major 3×4 product `a · b` of two affine matrices.
+pub fn mul(a: &ir::Transform, b: &ir::Transform) -> ir::Transform {
+    let mut out = [0.0; 12];
+    for r in 0..3 {
+        for c in 0..4 {
+            let mut v = if c == 3 { a.at(r, 3) } else { 0.0 };
+            for k in 0..3 {
+                v += a.at(r, k) * b.at(k, c);
+            }
+            out[r * 4 + c] = v;
+        }
+    }
+    ir::Transform(out)
+}
+
+pub fn translate(x: f64, y: f64, z: f64) -> ir::Transform {
+    ir::Transform([1.0, 0.0, 0.0, x, 0.0, 1.0, 0.0, y, 0.0, 0.0, 1.0, z])
+}
+
+pub fn scale(x: f64, y: f64, z: f64) -> ir::Transform {
+    ir::Transform([x, 0.0, 0.0, 0.0, 0.0, y, 0.0, 0.0, 0.0, 0.0, z, 0.0])
+}
+
+/// Right-handed rotation by `deg` degrees about the axis (x, y, z) (SDL's `rotate`).
+pub fn rotate(deg: f64, x: f64, y: f64, z: f64) -> ir::Transform {
+    let l = (x * x + y * y + z * z).sqrt();
+    let (x, y, z) = (x / l, y / l, z / l);
+    let (s, c) = deg.to_radians().sin_cos();
+    let t = 1.0 - c;
+    ir::Transform([
+        t * x * x + c,
+        t * x * y - s * z,
+        t * x * z + s * y,
+        0.0,
+        t * x * y + s * z,
+        t * y * y + c,
+        t * y * z - s * x,
+        0.0,
+        t * x * z - s * y,
+        t * y * z + s * x,
+        t * z * z + c,
+        0.0,
+    ])
+}
+
+impl SceneBuilder {
+    pub fn new() -> Self {
+        SceneBuilder {
+            scene: ir::Scene::empty(),
+            material: ir::Material::default(),
+            transform: ir::Transform::IDENTITY,
+        }
+    }
+
+    pub fn camera(&mut self, eye: [f64; 3], look: [f64; 3], up: [f64; 3], angle: f64) -> &mut Self {
+        self.scene.settings.camera = ir::Camera {
+            eye,
+            look,
+            up,
+            view_angle: angle,
+        };
+        self
+    }
+
+    pub fn light(&mut self, position: [f64; 3], color: [f64; 3]) -> &mut Self {
+        self.scene.lights.push(ir::Light { position, color });
+        self.scene.needs.shadows = true;
+        self
+    }
+
+    /// CT ← CT · m.
+    pub fn apply(&mut self, m: ir::Transform) -> &mut Self {
+        self.transform = mul(&self.transform, &m);
+        self
+    }
+
+    pub fn identity(&mut self) -> &mut Self {
+        self.transform = ir::Transform::IDENTITY;
+        self
+    }
+
+    /// A primitive node with the current transform and material (not yet an object).
+    pub fn node(&mut self, shape: ir::Shape) -> Idx<ir::Node> {
+        let t = Idx::next(&self.scene.transforms);
+        self.scene.transforms.push(self.transform);
+        let m = Idx::next(&self.scene.materials);
+        self.scene.materials.push(self.material.clone());
+        let n = Idx::next(&self.scene.nodes);
+        self.scene.nodes.push(ir::Node::Primitive {
+            shape,
+            transform: t,
+            material: m,
+        });
+        n
+    }
+
+    pub fn boolean(
+        &mut self,
+        op: ir::BoolOp,
+        left: Idx<ir::Node>,
+        right: Idx<ir::Node>,
+    ) -> Idx<ir::Node> {
+        let n = Idx::next(&self.scene.nodes);
+        self.scene.nodes.push(ir::Node::Boolean { op, left, right });
+        self.scene.needs.csg = true;
+        n
+    }
+
+    /// Puts a node on the object list.
+    pub fn object(&mut self, node: Idx<ir::Node>) -> &mut Self {
+        self.scene.objects.push(node);
+        self
+    }
+
+    /// A primitive object with the current transform and material.
+    pub fn shape(&mut self, shape: ir::Shape) -> &mut Self {
+        let n = self.node(shape);
+        self.object(n)
+    }
+
+    pub fn build(&self) -> ir::Scene {
+        let mut s = self.scene.clone();
+        let set = &s.settings;
+        s.needs.reflection |= s
+            .materials
+            .iter()
+            .any(|m| m.reflectivity > set.min_reflectivity);
+        s.needs.refraction |= s
+            .materials
+            .iter()
+            .any(|m| m.transparency > set.min_transparency);
+        s.needs.textures |= s.materials.iter().any(|m| m.texture != 0);
+        s
+    }
+}

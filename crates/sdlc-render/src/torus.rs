@@ -1,0 +1,257 @@
+//! The generic torus (ring radius 1 about the z axis, tube radius 0.2) and a robust real-root
+//! finder for its quartic.
+//!
+//! Why not Ferrari's closed form: `../shared/bench/torus_quartic_error.py` measured that the
+//! closed form fails in f32 at distance 1e3 and in f64 at 1e5, because the quartic's
+//! coefficients grow like |o|⁴ and cancel. So:
+//! 1. the line is clipped to the torus's bounding sphere (radius 1.2) with the stable sphere
+//!    test, and the origin is moved to the entry point, so every coefficient is O(1);
+//! 2. the direction is normalised, so the parameter range is at most the sphere's diameter;
+//! 3. the real roots in that range are isolated by splitting it at the roots of the derivative
+//!    (which are in turn isolated by the roots of the second derivative, a quadratic), so each
+//!    piece is monotone and holds at most one root, found by a bracketed Newton iteration that
+//!    falls back to bisection (it can neither miss a sign change nor jump to another root).
+//!
+//! A tangent (the polynomial touches zero without changing sign) is a miss.
+
+use crate::shapes::{Bound, Interval, Spans, TORUS_TUBE};
+use glam::DVec3;
+
+const RING: f64 = 1.0;
+/// Root pairs closer than this (object units) are a tangent; see [`torus`].
+const TANGENT_WIDTH: f64 = 1e-7;
+
+pub(crate) fn torus(o: DVec3, d: DVec3) -> Spans {
+    let len = d.length();
+    if len == 0.0 || !len.is_finite() || !o.is_finite() {
+        return Spans::EMPTY;
+    }
+    let dn = d / len;
+    // Bounding sphere, robust form (Ray Tracing Gems ch. 7) with a unit direction.
+    let rb = RING + TORUS_TUBE;
+    let b = o.dot(dn);
+    let f = o - dn * b;
+    let disc = rb * rb - f.length_squared();
+    if disc <= 0.0 {
+        return Spans::EMPTY;
+    }
+    let c = o.length_squared() - rb * rb;
+    let q = -(b + disc.sqrt().copysign(b));
+    let (mut s0, mut s1) = if q == 0.0 { (0.0, 0.0) } else { (c / q, q) };
+    if s0 > s1 {
+        std::mem::swap(&mut s0, &mut s1);
+    }
+    let span = s1 - s0;
+    if !(span > 0.0) {
+        return Spans::EMPTY;
+    }
+    let os = o + dn * s0;
+    let coeffs = quartic_coeffs(os, dn);
+    // A little past both ends, so a root right at the sphere (the outer equator) is kept.
+    let slack = 1e-9 * (1.0 + span);
+    let mut roots = [0.0f64; 4];
+    let n = real_roots_quartic(&coeffs, -slack, span + slack, &mut roots);
+    // The line starts and ends outside the torus, so crossings pair up; an odd count can
+    // only come from a root at an end of the range that rounding split: drop the last.
+    let n = n - n % 2;
+    let mut out = Spans::EMPTY;
+    for pair in roots[..n].chunks_exact(2) {
+        let (u0, u1) = (pair[0], pair[1]);
+        // Two roots closer than f64 can resolve come from a tangent whose minimum rounded
+        // below zero (a penetration depth under ~1e-15): a graze, so a miss.
+        if !(u1 - u0 > TANGENT_WIDTH) {
+            continue;
+        }
+        let bound = |u: f64| {
+            let p = os + dn * u;
+            Bound {
+                t: (s0 + u) / len,
+                normal: torus_normal(p),
+            }
+        };
+        let iv = Interval {
+            lo: bound(u0),
+            hi: bound(u1),
+        };
+        if out.len < 2 {
+            out.iv[out.len] = iv;
+            out.len += 1;
+        }
+    }
+    out
+}
+
+/// Outward normal: from the nearest point of the ring circle to `p`.
+fn torus_normal(p: DVec3) -> DVec3 {
+    let rho = (p.x * p.x + p.y * p.y).sqrt();
+    if rho == 0.0 {
+        return DVec3::Z;
+    }
+    let n = DVec3::new(p.x - RING * p.x / rho, p.y - RING * p.y / rho, p.z);
+    if n == DVec3::ZERO { DVec3::Z } else { n }
+}
+
+/// The torus's implicit function `(|p|² + R² − r²)² − 4R²(x² + y²)` along `o + u·d` with a
+/// unit `d`, as ascending coefficients `c0..c4` (`c4` = 1).
+pub(crate) fn quartic_coeffs(o: DVec3, d: DVec3) -> [f64; 5] {
+    let r2 = RING * RING;
+    let g = d.length_squared();
+    let h = 2.0 * o.dot(d);
+    let k = o.length_squared() + r2 - TORUS_TUBE * TORUS_TUBE;
+    let r4 = 4.0 * r2;
+    [
+        k * k - r4 * (o.x * o.x + o.y * o.y),
+        2.0 * h * k - 2.0 * r4 * (o.x * d.x + o.y * d.y),
+        h * h + 2.0 * g * k - r4 * (d.x * d.x + d.y * d.y),
+        2.0 * g * h,
+        g * g,
+    ]
+}
+
+/// The torus's implicit function at `p` (negative inside the tube).
+pub fn torus_implicit(p: DVec3) -> f64 {
+    let k = p.length_squared() + RING * RING - TORUS_TUBE * TORUS_TUBE;
+    k * k - 4.0 * RING * RING * (p.x * p.x + p.y * p.y)
+}
+
+fn horner(c: &[f64], x: f64) -> f64 {
+    c.iter().rev().fold(0.0, |acc, &ci| acc * x + ci)
+}
+
+fn derivative<const N: usize, const M: usize>(c: &[f64; N]) -> [f64; M] {
+    let mut out = [0.0; M];
+    for (i, o) in out.iter_mut().enumerate() {
+        *o = c[i + 1] * (i + 1) as f64;
+    }
+    out
+}
+
+/// The real roots of the polynomial `c` (ascending) in `[lo, hi]`, sorted, where `c` is
+/// monotone between consecutive entries of `splits` (sorted, inside `(lo, hi)`).
+fn roots_between(c: &[f64], lo: f64, hi: f64, splits: &[f64], out: &mut [f64]) -> usize {
+    let mut n = 0;
+    let mut a = lo;
+    let mut fa = horner(c, a);
+    for &b in splits.iter().chain(std::iter::once(&hi)) {
+        if !(b > a) {
+            continue;
+        }
+        let fb = horner(c, b);
+        if n < out.len() {
+            if fa == 0.0 && n == 0 && a == lo {
+                // A root exactly at the start of the range; a tangent there has fb of the
+                // same sign as the other side, so only a sign change is taken as a root.
+            } else if (fa < 0.0 && fb > 0.0) || (fa > 0.0 && fb < 0.0) {
+                out[n] = bracketed_root(c, a, b, fa);
+                n += 1;
+            }
+        }
+        a = b;
+        fa = fb;
+    }
+    n
+}
+
+/// The root of `c` in `[a, b]` where it changes sign: Newton steps kept inside the shrinking
+/// bracket, bisection when a step leaves it.
+fn bracketed_root(c: &[f64], mut a: f64, mut b: f64, fa: f64) -> f64 {
+    let rising = fa < 0.0;
+    let mut x = 0.5 * (a + b);
+    for _ in 0..100 {
+        let fx = horner(c, x);
+        if fx == 0.0 {
+            return x;
+        }
+        if (fx < 0.0) == rising {
+            a = x;
+        } else {
+            b = x;
+        }
+        let mut dfx = 0.0;
+        for (i, &ci) in c.iter().enumerate().skip(1).rev() {
+            dfx = dfx * x + ci * i as f64;
+        }
+        let newton = x - fx / dfx;
+        let next = if newton > a && newton < b && newton.is_finite() {
+            newton
+        } else {
+            0.5 * (a + b)
+        };
+        if (next - x).abs() <= 1e-16 * (1.0 + x.abs()) || b - a <= 1e-16 * (1.0 + x.abs()) {
+            return next;
+        }
+        x = next;
+    }
+    x
+}
+
+/// The real roots of a quartic (ascending coefficients) in `[lo, hi]`, sorted, into `out`.
+pub(crate) fn real_roots_quartic(c: &[f64; 5], lo: f64, hi: f64, out: &mut [f64; 4]) -> usize {
+    let d1: [f64; 4] = derivative(c);
+    let d2: [f64; 3] = derivative(&d1);
+    // Roots of the quadratic second derivative, stable form.
+    let mut s2 = [0.0f64; 2];
+    let mut n2 = 0;
+    let (qa, qb, qc) = (d2[2], 0.5 * d2[1], d2[0]);
+    if qa != 0.0 {
+        let disc = qb * qb - qa * qc;
+        if disc > 0.0 {
+            let q = -(qb + disc.sqrt().copysign(qb));
+            let (mut r0, mut r1) = if q == 0.0 {
+                (0.0, 0.0)
+            } else {
+                (qc / q, q / qa)
+            };
+            if r0 > r1 {
+                std::mem::swap(&mut r0, &mut r1);
+            }
+            for r in [r0, r1] {
+                if r > lo && r < hi {
+                    s2[n2] = r;
+                    n2 += 1;
+                }
+            }
+        }
+    }
+    // Roots of the cubic first derivative: the turning points of the quartic.
+    let mut s1 = [0.0f64; 3];
+    let n1 = roots_between(&d1, lo, hi, &s2[..n2], &mut s1);
+    roots_between(c, lo, hi, &s1[..n1], out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn straight_through_the_ring() {
+        // Along the x axis in the ring's plane: crossings at ±0.8 and ±1.2.
+        let s = torus(DVec3::new(-5.0, 0.0, 0.0), DVec3::X);
+        assert_eq!(s.len, 2);
+        let ts: Vec<f64> = s.as_slice().iter().flat_map(|i| [i.lo.t, i.hi.t]).collect();
+        let want = [3.8, 4.2, 5.8, 6.2];
+        for (t, w) in ts.iter().zip(want) {
+            assert!((t - w).abs() < 1e-12, "{ts:?}");
+        }
+        // Down the axis: through the hole.
+        assert_eq!(torus(DVec3::new(0.0, 0.0, 5.0), -DVec3::Z).len, 0);
+        // Tangent to the top of the tube: a graze.
+        assert_eq!(torus(DVec3::new(-5.0, 0.0, 0.2), DVec3::X).len, 0);
+    }
+
+    #[test]
+    fn quartic_roots_of_known_polynomial() {
+        // (x-1)(x-2)(x-3)(x-4) = x^4 -10x^3 +35x^2 -50x +24
+        let mut out = [0.0; 4];
+        let n = real_roots_quartic(&[24.0, -50.0, 35.0, -10.0, 1.0], 0.0, 10.0, &mut out);
+        assert_eq!(n, 4);
+        for (r, w) in out.iter().zip([1.0, 2.0, 3.0, 4.0]) {
+            assert!((r - w).abs() < 1e-13);
+        }
+        // (x^2+1)^2: no real roots.
+        assert_eq!(
+            real_roots_quartic(&[1.0, 0.0, 2.0, 0.0, 1.0], -10.0, 10.0, &mut out),
+            0
+        );
+    }
+}

@@ -1,0 +1,433 @@
+//! The Whitted integrator (SDL.md §5.3–§5.4) and the debugging integrators.
+//!
+//! The ray tree is walked with an explicit stack, not recursion: every ray's colour enters the
+//! pixel linearly, multiplied by its weight (the product of the `reflectivity` and
+//! `transparency` factors along its path), so the pixel is Σ weight · local shading. The
+//! cut-offs compare that same weight with `minReflectivity` / `minTransparency`.
+//!
+//! What a scene does not use is compiled out: [`radiance`] is generic over
+//! `REFLECT`, `REFRACT`, `SHADOWS` and `TEXTURES`, chosen once per render from `scene.needs`.
+//!
+//! Self-intersection: a spawned ray starts at the hit point pushed off the surface along the
+//! normal by a number of ulps of the point's own coordinates (Wächter & Binder, "A Fast and
+//! Robust Method for Avoiding Self-Intersection", Ray Tracing Gems ch. 6, here with f64 bit
+//! offsets), plus a term proportional to the magnitude of the arithmetic that produced the
+//! point (the parent ray's origin and length); nothing is a fixed world-space epsilon, so
+//! scenes behave the same at any scale.
+
+use crate::accel::{closest, transmission};
+use crate::intersect::{Hit, Scratch};
+use crate::prepare::{Material, PNode, PShape, Prepared, Prim};
+use crate::texture_adapter::Tex;
+use glam::DVec3;
+use sdlc_ir as ir;
+
+/// At most this many secondary rays per primary ray, so a scene of perfect mirrors with a
+/// huge `maxRecursionDepth` still finishes.
+pub(crate) const MAX_SECONDARY_RAYS: usize = 4096;
+/// Nesting of refractive objects tracked along a ray.
+const MEDIA: usize = 8;
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct Counts {
+    pub primary: u64,
+    pub shadow: u64,
+    pub reflected: u64,
+    pub refracted: u64,
+}
+
+impl Counts {
+    pub fn add(&mut self, o: &Counts) {
+        self.primary += o.primary;
+        self.shadow += o.shadow;
+        self.reflected += o.reflected;
+        self.refracted += o.refracted;
+    }
+}
+
+/// The objects a ray is inside and their speeds of light, innermost last.
+#[derive(Clone, Copy, Debug)]
+struct Media {
+    len: usize,
+    obj: [u32; MEDIA],
+    speed: [f64; MEDIA],
+}
+
+impl Media {
+    const AIR: Media = Media {
+        len: 0,
+        obj: [0; MEDIA],
+        speed: [1.0; MEDIA],
+    };
+
+    fn current(&self) -> f64 {
+        if self.len == 0 {
+            1.0
+        } else {
+            self.speed[self.len - 1]
+        }
+    }
+
+    fn enter(&mut self, obj: u32, speed: f64) {
+        if self.len < MEDIA {
+            self.obj[self.len] = obj;
+            self.speed[self.len] = speed;
+            self.len += 1;
+        }
+    }
+
+    /// Leaves `obj`; returns the speed of light on the other side.
+    fn leave(&mut self, obj: u32) -> f64 {
+        if let Some(k) = self.obj[..self.len].iter().rposition(|&o| o == obj) {
+            self.obj.copy_within(k + 1..self.len, k);
+            self.speed.copy_within(k + 1..self.len, k);
+            self.len -= 1;
+        }
+        self.current()
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Job {
+    o: DVec3,
+    d: DVec3,
+    tmin: f64,
+    weight: f64,
+    depth: u32,
+    media: Media,
+}
+
+/// Per-thread buffers.
+#[derive(Debug, Default)]
+pub(crate) struct TraceScratch {
+    pub hits: Scratch,
+    jobs: Vec<Job>,
+}
+
+/// What the tracer reads.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Ctx<'a> {
+    pub scene: &'a Prepared,
+    pub ir: &'a ir::Scene,
+    pub tex: Option<&'a Tex>,
+}
+
+#[inline]
+fn max_abs(v: DVec3) -> f64 {
+    v.abs().max_element()
+}
+
+/// Pushes `p` off the surface along the unit normal `n` (see the module docs); `err` is the
+/// magnitude of the arithmetic that produced `p`.
+#[inline]
+pub(crate) fn offset_origin(p: DVec3, n: DVec3, err: f64) -> DVec3 {
+    const ORIGIN: f64 = 1.0 / 32.0;
+    const FLOAT_SCALE: f64 = 1.0 / (1u64 << 40) as f64;
+    const INT_SCALE: f64 = (1u64 << 16) as f64;
+    const ERR_SCALE: f64 = 1.0 / (1u64 << 44) as f64;
+    let mut out = p;
+    for k in 0..3 {
+        let pk = p[k];
+        let nk = n[k];
+        out[k] = if pk.abs() < ORIGIN {
+            pk + FLOAT_SCALE * nk
+        } else {
+            let of = (INT_SCALE * nk) as i64;
+            let bits = pk.to_bits() as i64;
+            let moved = f64::from_bits(bits.wrapping_add(if pk < 0.0 { -of } else { of }) as u64);
+            if moved.is_finite() { moved } else { pk }
+        };
+    }
+    out + n * (err * ERR_SCALE)
+}
+
+/// A relative lower bound for `t` on a ray spawned at `o` with direction `d`.
+#[inline]
+fn spawn_tmin(o: DVec3, d: DVec3) -> f64 {
+    1e-13 * (1.0 + max_abs(o)) / d.length().max(f64::MIN_POSITIVE)
+}
+
+/// The shading data of a hit.
+struct Surface<'a> {
+    prim: &'a Prim,
+    mat: &'a Material,
+    /// World hit point.
+    p: DVec3,
+    /// Outward unit world normal (after the CSG flip).
+    n: DVec3,
+}
+
+#[inline]
+fn surface<'a>(scene: &'a Prepared, hit: &Hit, o: DVec3, d: DVec3) -> Option<Surface<'a>> {
+    let PNode::Prim(prim) = scene.nodes.get(hit.prim as usize)? else {
+        return None;
+    };
+    let mat = scene.materials.get(prim.material as usize)?;
+    let p = o + d * hit.t;
+    let mut n = (prim.nmat * hit.n_obj).normalize_or_zero();
+    if hit.flip {
+        n = -n;
+    }
+    if n == DVec3::ZERO || !n.is_finite() {
+        n = -d.normalize_or_zero();
+    }
+    Some(Surface {
+        prim: prim.as_ref(),
+        mat,
+        p,
+        n,
+    })
+}
+
+/// The first hit's outward world normal and distance, for the debugging integrators.
+pub(crate) fn first_hit(
+    ctx: &Ctx,
+    o: DVec3,
+    d: DVec3,
+    scratch: &mut TraceScratch,
+) -> Option<(DVec3, f64)> {
+    let (hit, _) = closest(ctx.scene, o, d, 0.0, f64::INFINITY, &mut scratch.hits)?;
+    let s = surface(ctx.scene, &hit, o, d)?;
+    Some((s.n, hit.t * d.length()))
+}
+
+/// Cook–Torrance specular factor (Cook & Torrance 1982): F·D·G / (π (m·v)), with the
+/// Beckmann distribution of slope `rough`, Torrance–Sparrow masking and the unpolarised
+/// Fresnel term for relative index `eta` (= 1 / speedOfLight).
+fn cook_torrance(m: DVec3, s: DVec3, v: DVec3, h: DVec3, rough: f64, eta: f64) -> f64 {
+    let mh = m.dot(h);
+    let mv = m.dot(v);
+    let ms = m.dot(s);
+    let vh = v.dot(h);
+    if mh <= 0.0 || mv <= 1e-12 || vh <= 1e-12 {
+        return 0.0;
+    }
+    let rough = rough.abs().max(1e-3);
+    let cos2 = mh * mh;
+    let tan2 = (1.0 - cos2) / cos2;
+    let d = (-tan2 / (rough * rough)).exp() / (rough * rough * cos2 * cos2);
+    let g = 1.0f64.min(2.0 * mh * mv / vh).min(2.0 * mh * ms / vh);
+    let g2 = eta * eta + vh * vh - 1.0;
+    let f = if g2 <= 0.0 {
+        1.0
+    } else {
+        let g = g2.sqrt();
+        let a = (g - vh) / (g + vh);
+        let b = (vh * (g + vh) - 1.0) / (vh * (g - vh) + 1.0);
+        0.5 * a * a * (1.0 + b * b)
+    };
+    let out = f * d * g / (std::f64::consts::PI * mv);
+    if out.is_finite() { out.max(0.0) } else { 0.0 }
+}
+
+/// Local shading at a hit (SDL.md §5.3): emissive + ambient + Σ unshadowed lights.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn local<const SHADOWS: bool, const TEXTURES: bool>(
+    ctx: &Ctx,
+    s: &Surface,
+    hit: &Hit,
+    m: DVec3,
+    v: DVec3,
+    err: f64,
+    scratch: &mut TraceScratch,
+    counts: &mut Counts,
+) -> DVec3 {
+    let scene = ctx.scene;
+    let mat = s.mat;
+    let (mut ambient, mut diffuse) = (mat.ambient, mat.diffuse);
+    if TEXTURES
+        && mat.texture != 0
+        && let (Some(tex), Some(irm)) = (ctx.tex, ctx.ir.materials.get(mat.ir as usize))
+    {
+        {
+            let p_obj = s.prim.inv.transform_point3(s.p);
+            let uv = if hit.has_uv {
+                hit.uv
+            } else {
+                match &s.prim.shape {
+                    PShape::Analytic(a) => a.uv(p_obj, hit.n_obj),
+                    PShape::Mesh(_) => hit.uv,
+                }
+            };
+            let t = tex.eval(irm, p_obj, uv);
+            if t.is_finite() {
+                ambient *= t;
+                diffuse *= t;
+            }
+        }
+    }
+    let mut c = mat.emissive + scene.global_ambient * ambient;
+    if scene.lights.is_empty() {
+        return c;
+    }
+    let origin = offset_origin(s.p, m, err);
+    for light in &scene.lights {
+        let to_light = light.position - s.p;
+        let dist = to_light.length();
+        if !(dist > 0.0) {
+            continue;
+        }
+        let sdir = to_light / dist;
+        let ms = m.dot(sdir);
+        if ms <= 0.0 {
+            continue;
+        }
+        let mut pass = 1.0;
+        if SHADOWS {
+            counts.shadow += 1;
+            let d = light.position - origin;
+            pass = transmission(scene, origin, d, spawn_tmin(origin, d), &mut scratch.hits);
+            if pass <= 0.0 {
+                continue;
+            }
+        }
+        let h = (sdir + v).normalize_or_zero();
+        let mh = m.dot(h).max(0.0);
+        let term = if mat.fraction > 0.0 {
+            let eta = if mat.speed > 0.0 {
+                1.0 / mat.speed
+            } else {
+                1.0
+            };
+            let ct = cook_torrance(m, sdir, v, h, mat.roughness, eta);
+            diffuse * ((1.0 - mat.fraction) * ms) + mat.specular * (mat.fraction * ct)
+        } else {
+            let spec = if mat.specular == DVec3::ZERO {
+                0.0
+            } else {
+                mh.powf(mat.exponent)
+            };
+            diffuse * ms + mat.specular * spec
+        };
+        c += light.color * term * pass;
+    }
+    c
+}
+
+/// The colour seen along the primary ray `o + t·d` (Whitted).
+pub(crate) fn radiance<
+    const REFLECT: bool,
+    const REFRACT: bool,
+    const SHADOWS: bool,
+    const TEXTURES: bool,
+>(
+    ctx: &Ctx,
+    o: DVec3,
+    d: DVec3,
+    scratch: &mut TraceScratch,
+    counts: &mut Counts,
+) -> DVec3 {
+    let scene = ctx.scene;
+    let mut color = DVec3::ZERO;
+    let mut jobs = std::mem::take(&mut scratch.jobs);
+    jobs.clear();
+    jobs.push(Job {
+        o,
+        d,
+        tmin: 0.0,
+        weight: 1.0,
+        depth: 0,
+        media: Media::AIR,
+    });
+    let mut spawned = 0usize;
+    while let Some(job) = jobs.pop() {
+        let Some((hit, obj)) = closest(
+            scene,
+            job.o,
+            job.d,
+            job.tmin,
+            f64::INFINITY,
+            &mut scratch.hits,
+        ) else {
+            color += scene.background * job.weight;
+            continue;
+        };
+        let Some(s) = surface(scene, &hit, job.o, job.d) else {
+            continue;
+        };
+        let dn = job.d.normalize_or_zero();
+        // m faces the incoming ray: surfaces are two-sided.
+        let m = if s.n.dot(dn) > 0.0 { -s.n } else { s.n };
+        let v = -dn;
+        let err = max_abs(job.o) + hit.t * max_abs(job.d);
+        color += local::<SHADOWS, TEXTURES>(ctx, &s, &hit, m, v, err, scratch, counts) * job.weight;
+
+        if !(REFLECT || REFRACT) || job.depth >= scene.max_depth {
+            continue;
+        }
+        let mat = s.mat;
+        let cos1 = -dn.dot(m);
+        if REFLECT {
+            let w = job.weight * mat.reflectivity;
+            if w > scene.min_reflectivity && spawned < MAX_SECONDARY_RAYS {
+                let r = dn + m * (2.0 * cos1);
+                let ro = offset_origin(s.p, m, err);
+                spawned += 1;
+                counts.reflected += 1;
+                jobs.push(Job {
+                    o: ro,
+                    d: r,
+                    tmin: spawn_tmin(ro, r),
+                    weight: w,
+                    depth: job.depth + 1,
+                    media: job.media,
+                });
+            }
+        }
+        if REFRACT {
+            let w = job.weight * mat.transparency;
+            if w > scene.min_transparency && spawned < MAX_SECONDARY_RAYS {
+                let mut media = job.media;
+                let (c1, c2) = if hit.thin {
+                    (media.current(), media.current())
+                } else if hit.entering {
+                    (media.current(), mat.speed)
+                } else {
+                    (mat.speed, {
+                        let mut after = media;
+                        after.leave(obj)
+                    })
+                };
+                let ratio = if c1 > 0.0 && c2 > 0.0 { c2 / c1 } else { 1.0 };
+                let cos2sq = 1.0 - ratio * ratio * (1.0 - cos1 * cos1);
+                spawned += 1;
+                if cos2sq < 0.0 {
+                    // Total internal reflection: the light stays on this side.
+                    let r = dn + m * (2.0 * cos1);
+                    let ro = offset_origin(s.p, m, err);
+                    counts.reflected += 1;
+                    jobs.push(Job {
+                        o: ro,
+                        d: r,
+                        tmin: spawn_tmin(ro, r),
+                        weight: w,
+                        depth: job.depth + 1,
+                        media,
+                    });
+                } else {
+                    let t = dn * ratio + m * (ratio * cos1 - cos2sq.sqrt());
+                    let ro = offset_origin(s.p, -m, err);
+                    if !hit.thin {
+                        if hit.entering {
+                            media.enter(obj, mat.speed);
+                        } else {
+                            media.leave(obj);
+                        }
+                    }
+                    counts.refracted += 1;
+                    jobs.push(Job {
+                        o: ro,
+                        d: t,
+                        tmin: spawn_tmin(ro, t),
+                        weight: w,
+                        depth: job.depth + 1,
+                        media,
+                    });
+                }
+            }
+        }
+    }
+    scratch.jobs = jobs;
+    color
+}
