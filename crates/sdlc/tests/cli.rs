@@ -303,9 +303,8 @@ fn check_png(r: &Run, png: &Path, dir: &Path) {
     assert!(names.is_empty(), "temporary files left behind: {names:?}");
 }
 
-// NOTE: while the renderer is a stub (`sdlc_render::render` returns `Err(vec![])`) these
-// snapshots show `internal error: renderer returned no image` and status 2; once it renders,
-// they show status 0 and the summary line, and `check_png` decodes the image.
+// The render summary's times and ray rate vary from run to run and are masked; the ray
+// counts are deterministic (same scene, size and seed) and stay in the snapshot.
 #[test]
 fn render_sdl() {
     let (r, png, dir) = render_to("render-sdl", "clean.sdl", &["--seed", "1"]);

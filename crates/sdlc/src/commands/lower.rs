@@ -26,8 +26,10 @@ pub fn run(args: &LowerArgs, g: &Global) -> Result<u8, Failure> {
     if args.strip_spans {
         scene.origins = sdlc_ir::Origins::default();
     }
-    let mut json = ir_json(&scene, !args.compact)?;
-    json.push('\n');
+    let mut json = sdlc_ir::to_json(&scene, !args.compact);
+    if !json.ends_with('\n') {
+        json.push('\n');
+    }
     match &args.output {
         Some(path) => {
             output::write_atomic(path, json.as_bytes())?;
@@ -38,14 +40,4 @@ pub fn run(args: &LowerArgs, g: &Global) -> Result<u8, Failure> {
         None => output::print(&json)?,
     }
     Ok(0)
-}
-
-/// The IR as JSON text (without a final newline).
-fn ir_json(scene: &sdlc_ir::Scene, pretty: bool) -> Result<String, Failure> {
-    let text = if pretty {
-        serde_json::to_string_pretty(scene)
-    } else {
-        serde_json::to_string(scene)
-    };
-    text.map_err(|e| Failure::Message(format!("cannot write the IR as JSON: {e}")))
 }

@@ -3,9 +3,8 @@
 use super::{Counts, FAILED, Global, INPUT_ERRORS, eprint_diagnostics, summary};
 use crate::args::{IntegratorArg, RenderArgs};
 use crate::output::{self, Failure};
-use sdlc_diag::{Diagnostic, registry};
 use sdlc_render::{Integrator, RenderOptions, RenderOutput};
-use sdlc_span::{FileId, SourceMap, Span};
+use sdlc_span::SourceMap;
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::Instant;
 
@@ -20,7 +19,8 @@ pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
     let mut sources = SourceMap::new();
     let (scene, mut diags) = if is_ir && !input.too_large {
         let file = sources.add(input.name, input.bytes);
-        match load_ir(&sources, file) {
+        // Checks JSON syntax, format and version, shape, then validates the scene.
+        match sdlc_ir::from_json(file, sources.get(file).map_or(&[], |f| f.bytes())) {
             Ok(scene) => (Some(scene), Vec::new()),
             Err(diags) => (None, diags),
         }
@@ -130,42 +130,6 @@ fn looks_like_json(bytes: &[u8]) -> bool {
     bytes.iter().find(|b| !b.is_ascii_whitespace()) == Some(&b'{')
 }
 
-/// Reads IR JSON: the format and major version first (so a future version is reported as
-/// such, not as a shape mismatch), then the scene.
-// TODO(ir): switch to `sdlc_ir::from_json` once the IR crate provides it (it also validates).
-fn load_ir(sources: &SourceMap, file: FileId) -> Result<sdlc_ir::Scene, Vec<Diagnostic>> {
-    let Some(src) = sources.get(file) else {
-        return Err(Vec::new());
-    };
-    let whole = Span::from_range(file, 0..src.len().min(1));
-    let value: serde_json::Value =
-        serde_json::from_slice(src.bytes()).map_err(|e| vec![json_error(sources, file, &e)])?;
-    let format = value.get("format").and_then(|v| v.as_str());
-    let version = value.get("version").and_then(|v| v.as_u64());
-    if format != Some(sdlc_ir::FORMAT) || version != Some(u64::from(sdlc_ir::VERSION)) {
-        return Err(vec![
-            Diagnostic::new(
-                registry::IR_VERSION,
-                whole,
-                format!(
-                    "expected `{}` version {}, found {} version {}",
-                    sdlc_ir::FORMAT,
-                    sdlc_ir::VERSION,
-                    format.map_or("no format".to_string(), |f| format!("`{f}`")),
-                    version.map_or("none".to_string(), |v| v.to_string())
-                ),
-            )
-            .with_help("write the IR with `sdlc lower` of this version"),
-        ]);
-    }
-    serde_json::from_value(value).map_err(|e| {
-        vec![
-            Diagnostic::new(registry::IR_SYNTAX, whole, format!("invalid scene IR: {e}"))
-                .with_primary_label("in this file"),
-        ]
-    })
-}
-
 /// The files render-time diagnostics of an IR scene point into. Their spans come from the
 /// IR's `origins`, which are offsets into the SDL file it was lowered from, not into the JSON:
 /// that file is loaded (as file 0) when it can be found, otherwise the diagnostics are shown
@@ -182,23 +146,6 @@ fn origin_sources(scene: &sdlc_ir::Scene, base_dir: &std::path::Path) -> SourceM
         sources.add(name.clone(), bytes);
     }
     sources
-}
-
-/// A JSON syntax error at its line and column.
-fn json_error(sources: &SourceMap, file: FileId, e: &serde_json::Error) -> Diagnostic {
-    let offset = sources.get(file).map_or(0, |src| {
-        let line = src.line_range(e.line().saturating_sub(1));
-        (line.start + e.column().saturating_sub(1)).min(src.len())
-    });
-    let span = Span::from_range(file, offset..offset);
-    // serde_json's message ends with " at line L column C": the snippet shows that.
-    let text = e.to_string();
-    let text = text.split(" at line ").next().unwrap_or(&text).to_string();
-    Diagnostic::new(
-        registry::IR_SYNTAX,
-        span,
-        format!("invalid IR JSON: {text}"),
-    )
 }
 
 fn progress_bar(height: u32) -> indicatif::ProgressBar {
