@@ -11,19 +11,163 @@ use crate::{FORMAT, Scene, VERSION, validate};
 use sdlc_diag::{Diagnostic, registry};
 use sdlc_span::{FileId, Span};
 
-/// The scene as JSON; `pretty` indents it with two spaces (and ends it with a newline).
+/// The scene as JSON; `pretty` indents objects with two spaces, keeps arrays of numbers and
+/// strings on one line (`[1.0, 0.0, 0.0, 2.0]`), and ends with a newline.
 pub fn to_json(scene: &Scene, pretty: bool) -> String {
-    let out = if pretty {
-        serde_json::to_string_pretty(scene)
+    use serde::Serialize;
+    let mut buf = Vec::new();
+    // Serialising these plain structs into memory cannot fail (no maps with non-string keys).
+    let ok = if pretty {
+        let mut ser = serde_json::Serializer::with_formatter(&mut buf, Pretty::default());
+        scene.serialize(&mut ser).is_ok()
     } else {
-        serde_json::to_string(scene)
+        serde_json::to_writer(&mut buf, scene).is_ok()
     };
-    // Serialising these plain structs cannot fail (no maps with non-string keys).
-    let mut s = out.unwrap_or_default();
-    if pretty {
-        s.push('\n');
+    if pretty && ok {
+        buf.push(b'\n');
     }
-    s
+    String::from_utf8(buf).unwrap_or_default()
+}
+
+/// serde_json's pretty layout, except that an array holding only scalars stays on one line.
+/// A value's separator is written when the value starts, once it is known whether it is a
+/// scalar or a container.
+#[derive(Debug, Default)]
+struct Pretty {
+    levels: Vec<Level>,
+    /// Set between `begin_array_value` and the start of the value: `Some(first)`.
+    pending: Option<bool>,
+}
+
+#[derive(Debug)]
+enum Level {
+    Array { multiline: bool },
+    Object { entries: bool },
+}
+
+impl Pretty {
+    fn indent<W: ?Sized + std::io::Write>(&self, w: &mut W) -> std::io::Result<()> {
+        w.write_all(b"\n")?;
+        for _ in 0..self.levels.len() {
+            w.write_all(b"  ")?;
+        }
+        Ok(())
+    }
+
+    fn start<W: ?Sized + std::io::Write>(
+        &mut self,
+        w: &mut W,
+        container: bool,
+    ) -> std::io::Result<()> {
+        let Some(first) = self.pending.take() else {
+            return Ok(());
+        };
+        if container {
+            if let Some(Level::Array { multiline }) = self.levels.last_mut() {
+                *multiline = true;
+            }
+            self.indent(w)
+        } else if first {
+            Ok(())
+        } else {
+            w.write_all(b" ")
+        }
+    }
+}
+
+macro_rules! scalar {
+    ($($name:ident($t:ty)),*) => {$(
+        fn $name<W: ?Sized + std::io::Write>(&mut self, w: &mut W, v: $t) -> std::io::Result<()> {
+            self.start(w, false)?;
+            serde_json::ser::CompactFormatter.$name(w, v)
+        }
+    )*};
+}
+
+impl serde_json::ser::Formatter for Pretty {
+    scalar!(
+        write_bool(bool),
+        write_i8(i8),
+        write_i16(i16),
+        write_i32(i32),
+        write_i64(i64),
+        write_u8(u8),
+        write_u16(u16),
+        write_u32(u32),
+        write_u64(u64),
+        write_f32(f32),
+        write_f64(f64)
+    );
+
+    fn write_null<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        self.start(w, false)?;
+        w.write_all(b"null")
+    }
+
+    fn begin_string<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        self.start(w, false)?;
+        w.write_all(b"\"")
+    }
+
+    fn begin_array<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        self.start(w, true)?;
+        self.levels.push(Level::Array { multiline: false });
+        w.write_all(b"[")
+    }
+
+    fn end_array<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        if let Some(Level::Array { multiline: true }) = self.levels.pop() {
+            self.indent(w)?;
+        }
+        w.write_all(b"]")
+    }
+
+    fn begin_array_value<W: ?Sized + std::io::Write>(
+        &mut self,
+        w: &mut W,
+        first: bool,
+    ) -> std::io::Result<()> {
+        if !first {
+            w.write_all(b",")?;
+        }
+        self.pending = Some(first);
+        Ok(())
+    }
+
+    fn end_array_value<W: ?Sized + std::io::Write>(&mut self, _w: &mut W) -> std::io::Result<()> {
+        Ok(())
+    }
+
+    fn begin_object<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        self.start(w, true)?;
+        self.levels.push(Level::Object { entries: false });
+        w.write_all(b"{")
+    }
+
+    fn end_object<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        if let Some(Level::Object { entries: true }) = self.levels.pop() {
+            self.indent(w)?;
+        }
+        w.write_all(b"}")
+    }
+
+    fn begin_object_key<W: ?Sized + std::io::Write>(
+        &mut self,
+        w: &mut W,
+        first: bool,
+    ) -> std::io::Result<()> {
+        if !first {
+            w.write_all(b",")?;
+        }
+        if let Some(Level::Object { entries }) = self.levels.last_mut() {
+            *entries = true;
+        }
+        self.indent(w)
+    }
+
+    fn begin_object_value<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        w.write_all(b": ")
+    }
 }
 
 /// Reads a scene from JSON bytes and validates it. Diagnostics point into `file`.
@@ -121,6 +265,8 @@ mod tests {
         let s = Scene::empty();
         let j = to_json(&s, true);
         assert!(j.starts_with("{\n  \"format\": \"sdlc-scene-ir\",\n  \"version\": 1,"));
+        assert!(j.contains("\"background\": [0.0, 0.0, 0.6],"), "{j}");
+        assert!(j.contains("\"lights\": [],"), "{j}");
         assert_eq!(from_json(FileId(0), j.as_bytes()), Ok(s.clone()));
         assert_eq!(from_json(FileId(0), to_json(&s, false).as_bytes()), Ok(s));
     }
