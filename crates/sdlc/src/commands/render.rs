@@ -151,7 +151,8 @@ fn origin_sources(scene: &sdlc_ir::Scene, base_dir: &std::path::Path) -> SourceM
 fn progress_bar(height: u32) -> indicatif::ProgressBar {
     let bar = indicatif::ProgressBar::new(u64::from(height));
     let style = indicatif::ProgressStyle::with_template(
-        "rendering [{bar:40}] {pos}/{len} rows, {elapsed} elapsed, {eta} left",
+        // `wide_bar` takes the width left over, so the line never wraps on a narrow terminal.
+        "rendering [{wide_bar}] {pos}/{len} rows, {eta} left",
     )
     .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
     .progress_chars("=> ");
