@@ -47,6 +47,8 @@ pub(crate) struct State<'s> {
     /// The last statement, when it was a complete command: its keyword token and the number
     /// of numbers it took. Used for the help of SDL0007.
     last_command: Option<(Keyword, Span, usize)>,
+    /// Stray `{` blocks open around the current token: only the outermost is reported.
+    block_depth: u32,
 }
 
 impl<'s> State<'s> {
@@ -56,6 +58,7 @@ impl<'s> State<'s> {
             src,
             diags: Vec::new(),
             last_command: None,
+            block_depth: 0,
         }
     }
 
@@ -151,8 +154,17 @@ pub(crate) fn scene<'t, 's: 't>() -> impl Parser<'t, &'t [Tok], Vec<Stmt>, Extra
             .then(name_word.or_not())
             .then(peek)
             .map_with(|((kw, name), next), e| build_use(e.state(), kw, name, next));
-        let block =
-            body.map_with(|((open, body), close), e| build_block(e.state(), open, body, close));
+        // The `{` of a stray block counts itself in as soon as it is matched (its map runs
+        // before the body is parsed), so blocks nested inside know they are nested.
+        let block = select! { t @ Tok { kind: Kind::LBrace, .. } => t }
+            .map_with(|t, e| {
+                let st: &mut State = e.state();
+                st.block_depth += 1;
+                t
+            })
+            .then(stmt.clone().repeated().collect::<Vec<Stmt>>())
+            .then(select! { t @ Tok { kind: Kind::RBrace, .. } => t }.or_not())
+            .map_with(|((open, body), close), e| build_block(e.state(), open, body, close));
         let run = custom(|inp: &mut InputRef<'t, '_, &'t [Tok], Extra<'s>>| Ok(skip_run(inp)));
         let stray_numbers = select! { t @ Tok { kind: Kind::Num(_), .. } => t }
             .then(
@@ -778,15 +790,18 @@ fn build_use(st: &mut State, kw: Tok, name: Option<Tok>, next: Option<Tok>) -> S
 
 fn build_block(st: &mut State, open: Tok, body: Vec<Stmt>, close: Option<Tok>) -> Stmt {
     st.last_command = None;
-    st.push(
-        Diagnostic::new(
-            registry::UNEXPECTED_OPEN_BRACE,
-            st.span(&open),
-            "unexpected `{`",
-        )
-        .with_primary_label("braces only enclose the body of a `def`")
-        .with_help("to store statements as a macro, write `def NAME {` here"),
-    );
+    st.block_depth = st.block_depth.saturating_sub(1);
+    if st.block_depth == 0 {
+        st.push(
+            Diagnostic::new(
+                registry::UNEXPECTED_OPEN_BRACE,
+                st.span(&open),
+                "unexpected `{`",
+            )
+            .with_primary_label("braces only enclose the body of a `def`")
+            .with_help("to store statements as a macro, write `def NAME {` here"),
+        );
+    }
     let end = close
         .map(|c| c.end)
         .or(body.last().map(|s| s.span.end))
