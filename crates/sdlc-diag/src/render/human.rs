@@ -13,6 +13,10 @@ use sdlc_span::{FileId, SourceMap, Span};
 use std::fmt;
 use std::ops::Range;
 
+/// Lines longer than this (in bytes) are not quoted: a scene squeezed onto one line with many
+/// errors would otherwise print the whole line once per diagnostic.
+const MAX_SNIPPET_LINE: usize = 1000;
+
 const RESET: &str = "\x1b[0m";
 const BOLD: &str = "\x1b[1m";
 
@@ -101,7 +105,34 @@ impl<'a> Human<'a> {
                 out.push('\n');
             }
             None => {
-                // No snippet (the file is not in the source map): rustc's `= note:` form.
+                // No snippet (the file is not in the source map, or the line is too long to
+                // show): the location as rustc's `-->` line, then its `= note:` form.
+                let primary = d.primary_span();
+                if let Some(file) = self.sources.get(primary.file) {
+                    let span = super::clamp(self.sources, primary);
+                    let lc = file.line_col(span.start);
+                    out.push_str(&format!(
+                        "  {} {}:{}:{}\n",
+                        self.paint_margin("-->"),
+                        file.name(),
+                        lc.line,
+                        lc.column
+                    ));
+                    let line = file.line_range(file.line_index(span.start));
+                    if line.len() > MAX_SNIPPET_LINE {
+                        extra.insert(
+                            0,
+                            (
+                                "note",
+                                format!(
+                                    "line {} is not shown: it is {} bytes long",
+                                    lc.line,
+                                    line.len()
+                                ),
+                            ),
+                        );
+                    }
+                }
                 for (kind, text) in &extra {
                     let line = format!("  = {}: {}", self.paint_kind(kind), one_line(text));
                     out.push_str(line.trim_end());
@@ -180,7 +211,12 @@ impl<'a> Human<'a> {
             }
             labels.push(label);
         }
-        let anchor = anchor.or_else(|| first.clone())?;
+        // A snippet without its primary label would point at the wrong place: without it
+        // (too long a line, unknown file), the caller shows the location line instead.
+        if anchor.is_none() && d.labels.iter().any(|l| l.primary) {
+            return None;
+        }
+        let anchor = anchor.or(first)?;
 
         let kind = match d.severity {
             Severity::Error => ReportKind::Error,
@@ -234,6 +270,13 @@ impl SourceCache<'_> {
     /// boundaries ([`super::clamp`]). `None` for an unknown file.
     fn clamp(&mut self, span: Span) -> Option<Range<usize>> {
         let span = super::clamp(self.sources, span);
+        let file = self.sources.get(span.file)?;
+        let line_len = |offset: u32| file.line_range(file.line_index(offset)).len();
+        if line_len(span.start) > MAX_SNIPPET_LINE
+            || line_len(span.end.saturating_sub(1).max(span.start)) > MAX_SNIPPET_LINE
+        {
+            return None;
+        }
         let text = self.source(span.file)?.text();
         let mut range = span.range();
         // ariadne mislays a zero-width span that ends a group of labels (it draws it on the

@@ -219,3 +219,41 @@ fn ariadne_lines_agree_with_sdlc_span() {
     assert!(out.contains("[ t.sdl:2:1 ]"), "{out}");
     assert!(out.contains(" 2 | sphre"), "{out}");
 }
+
+#[test]
+fn long_lines_are_not_quoted() {
+    let mut text = b"sphere\n".to_vec();
+    text.extend(std::iter::repeat_n(b'x', 5000));
+    text.extend_from_slice(b" sphre\ncube\n");
+    let mut map = SourceMap::new();
+    let f = map.add("long.sdl", text);
+    let d = Diagnostic::new(
+        registry::UNKNOWN_KEYWORD,
+        sp(f, 5008, 5013),
+        "unknown keyword `sphre`",
+    )
+    .with_primary_label("not an SDL keyword")
+    .with_label(sp(f, 0, 6), "context on a short line")
+    .with_help("did you mean `sphere`?");
+    let out = render(&[d.clone()], &map, &config(Format::Human));
+    assert!(out.len() < 1000, "{out}");
+    insta::assert_snapshot!(out);
+    // Without a label on a short line: the location alone, and the notes.
+    let d = Diagnostic {
+        labels: d.labels[..1].to_vec(),
+        ..d
+    };
+    insta::assert_snapshot!("long_line_only", render(&[d], &map, &config(Format::Human)));
+}
+
+#[test]
+fn a_diagnostic_without_labels_still_renders() {
+    let mut map = SourceMap::new();
+    map.add("t.sdl", b"cube\n".to_vec());
+    let mut d = Diagnostic::new(registry::INPUT_TOO_LARGE, Span::default(), "too large");
+    d.labels.clear();
+    for format in [Format::Human, Format::Short, Format::Json] {
+        let out = render(std::slice::from_ref(&d), &map, &config(format));
+        assert!(out.contains("too large"), "{out}");
+    }
+}
