@@ -235,7 +235,7 @@ fn long_lines_are_not_quoted() {
     .with_primary_label("not an SDL keyword")
     .with_label(sp(f, 0, 6), "context on a short line")
     .with_help("did you mean `sphere`?");
-    let out = render(&[d.clone()], &map, &config(Format::Human));
+    let out = render(std::slice::from_ref(&d), &map, &config(Format::Human));
     assert!(out.len() < 1000, "{out}");
     insta::assert_snapshot!(out);
     // Without a label on a short line: the location alone, and the notes.
