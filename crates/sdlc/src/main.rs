@@ -15,14 +15,13 @@ mod args;
 mod commands;
 mod output;
 
-use clap::Parser;
+use clap::{CommandFactory, FromArgMatches};
 use output::Failure;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
     install_panic_hook();
-    // clap exits by itself: 0 for --help and --version, 2 for a usage error.
-    let cli = args::Cli::parse();
+    let cli = parse_args();
     let global = commands::Global {
         color: cli.color,
         quiet: cli.quiet,
@@ -41,6 +40,31 @@ fn main() -> ExitCode {
             output::eprintln(&format!("error: {m}"));
             ExitCode::from(2)
         }
+    }
+}
+
+/// Parses the command line. clap exits by itself: 0 for `--help` and `--version`, 2 for a
+/// usage error, coloured as `--color` says (looked up before parsing, since the error may
+/// come first).
+fn parse_args() -> args::Cli {
+    let argv: Vec<std::ffi::OsString> = std::env::args_os().collect();
+    let mut choice = clap::ColorChoice::Auto;
+    for (i, a) in argv.iter().enumerate() {
+        let value = match a.to_str() {
+            Some("--color") => argv.get(i + 1).and_then(|v| v.to_str()),
+            Some(s) => s.strip_prefix("--color="),
+            None => None,
+        };
+        match value {
+            Some("always") => choice = clap::ColorChoice::Always,
+            Some("never") => choice = clap::ColorChoice::Never,
+            _ => {}
+        }
+    }
+    let matches = args::Cli::command().color(choice).get_matches_from(argv);
+    match args::Cli::from_arg_matches(&matches) {
+        Ok(cli) => cli,
+        Err(e) => e.exit(),
     }
 }
 
