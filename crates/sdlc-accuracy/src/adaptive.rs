@@ -1,17 +1,21 @@
 //! Adaptive anti-aliasing in the style of POV-Ray's `+AM2` (recursive subdivision on a
 //! contrast threshold), written against a per-sample radiance closure so that it can be moved
-//! into the renderer unchanged (copy this file, call [`render_band`] from the render loop).
+//! into the renderer unchanged (copy this file, call [`render_band`] for each band of rows from the render loop; the
+//! closure may be `FnMut`, so it can carry the tracer's scratch space and ray counters).
 //!
 //! # Sampling pattern
 //! * Level 0: every pixel corner on the `(W+1)×(H+1)` lattice is sampled once and shared by the
 //!   up to four pixels touching it ([`render_band`] keeps two lattice rows, so a band of `n` rows
-//!   costs `(n+1)(W+1)` corner samples), plus one sample at each pixel's (jittered) centre.
-//! * If the five samples differ by more than `threshold` in some channel (after clamping to
+//!   costs `(n+1)(W+1)` corner samples), plus, with [`AdaptiveOptions::centre`], one sample at
+//!   each pixel's (jittered) centre, which catches features smaller than a pixel that fall
+//!   between its corners (without it a flat pixel costs one sample, as in POV-Ray).
+//! * If these samples differ by more than `threshold` in some channel (after clamping to
 //!   [0, 1], since differences above white cannot be seen), the pixel is cut into four squares;
 //!   each square whose four corners still differ by more than `threshold` is cut again, down to
 //!   `max_depth` levels (finest spacing `2^-max_depth` pixel, at most `(2^d+1)²` samples).
+//!   Points shared by neighbouring squares are evaluated once.
 //! * A square that is not cut contributes its area times the mean of its corners; a pixel that
-//!   is not cut at all is `(mean of corners + centre) / 2`.
+//!   is not cut at all is the mean of its corners, or `(mean of corners + centre) / 2`.
 //!
 //! # Invariants
 //! * Deterministic: every sample position is a pure function of `(seed, px, py, level, index)`
@@ -35,6 +39,8 @@ pub struct AdaptiveOptions {
     /// Jitter of the refinement samples, as a fraction of their spacing (0 = regular grid).
     /// Corner samples of the pixel lattice are never jittered so that they can be shared.
     pub jitter: f64,
+    /// Sample every pixel's centre too before deciding whether to refine it.
+    pub centre: bool,
 }
 
 impl Default for AdaptiveOptions {
@@ -44,6 +50,7 @@ impl Default for AdaptiveOptions {
             threshold: 0.1,
             max_depth: 3,
             jitter: 0.5,
+            centre: true,
         }
     }
 }
@@ -170,10 +177,10 @@ pub fn sample_pixel<F>(
     px: u32,
     py: u32,
     corners: [[f64; 3]; 4],
-    radiance: &F,
+    radiance: &mut F,
 ) -> PixelResult
 where
-    F: Fn(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
+    F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
 {
     let max_depth = options.max_depth.min(MAX_DEPTH);
     let jitter = if options.jitter.is_finite() {
@@ -206,15 +213,25 @@ where
     };
 
     let half = n / 2;
-    let centre = shoot(half, half);
     let [tl, tr, bl, br] = corners;
-    if max_depth == 0 || contrast(&[tl, tr, bl, br, centre]) <= threshold {
-        let mut color = mean4(&corners);
-        for c in &mut color {
-            *c *= 0.5;
+    let centre = options.centre.then(|| shoot(half, half));
+    match centre {
+        Some(m) if max_depth == 0 || contrast(&[tl, tr, bl, br, m]) <= threshold => {
+            let mut color = mean4(&corners);
+            for c in &mut color {
+                *c *= 0.5;
+            }
+            add_scaled(&mut color, m, 0.5);
+            return PixelResult { color, samples };
         }
-        add_scaled(&mut color, centre, 0.5);
-        return PixelResult { color, samples };
+        None if max_depth == 0 || contrast(&corners) <= threshold => {
+            return PixelResult {
+                color: mean4(&corners),
+                samples,
+            };
+        }
+        // Contrasty: refine.
+        _ => {}
     }
 
     let mut cache = [[None::<[f64; 3]>; LATTICE]; LATTICE];
@@ -227,7 +244,9 @@ where
     put(n, 0, tr);
     put(0, n, bl);
     put(n, n, br);
-    put(half, half, centre);
+    if let Some(m) = centre {
+        put(half, half, m);
+    }
     let mut get = |i: usize, j: usize| -> [f64; 3] {
         match cache.get(i).and_then(|col| col.get(j)).copied().flatten() {
             Some(c) => c,
@@ -318,10 +337,10 @@ pub fn render_band<F>(
     width: u32,
     y0: u32,
     y1: u32,
-    radiance: &F,
+    radiance: &mut F,
 ) -> BandResult
 where
-    F: Fn(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
+    F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
 {
     let w = width as usize;
     let rows = y1.saturating_sub(y0);
@@ -333,15 +352,19 @@ where
             corner_samples,
         };
     }
-    let mut lattice_row = |cy: u32| -> Vec<[f64; 3]> {
-        corner_samples += u64::from(width) + 1;
+    fn lattice_row<F>(width: u32, cy: u32, radiance: &mut F) -> Vec<[f64; 3]>
+    where
+        F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
+    {
         (0..=width)
             .map(|cx| sanitize(radiance(cx, cy, 0.0, 0.0)))
             .collect()
-    };
-    let mut upper = lattice_row(y0);
+    }
+    let mut upper = lattice_row(width, y0, radiance);
+    corner_samples += u64::from(width) + 1;
     for py in y0..y1 {
-        let lower = lattice_row(py + 1);
+        let lower = lattice_row(width, py + 1, radiance);
+        corner_samples += u64::from(width) + 1;
         for (px, (top, bottom)) in (0..width).zip(upper.windows(2).zip(lower.windows(2))) {
             let (Some(&tl), Some(&tr), Some(&bl), Some(&br)) =
                 (top.first(), top.get(1), bottom.first(), bottom.get(1))
@@ -410,21 +433,28 @@ mod tests {
     }
 
     #[test]
-    fn flat_image_costs_corners_plus_centre() {
-        let calls = Cell::new(0u64);
-        let f = |_: u32, _: u32, _: f64, _: f64| {
-            calls.set(calls.get() + 1);
-            [0.25, 0.5, 0.75]
-        };
-        let band = render_band(&AdaptiveOptions::default(), 7, 10, 0, 4, &f);
-        assert_eq!(band.pixels.len(), 40);
-        assert_eq!(band.corner_samples, 11 * 5);
-        assert_eq!(band.total_samples(), 11 * 5 + 40);
-        assert_eq!(calls.get(), band.total_samples());
-        for p in &band.pixels {
-            assert_eq!(p.samples, 1);
-            for (c, want) in p.color.iter().zip([0.25, 0.5, 0.75]) {
-                assert!((c - want).abs() < 1e-15);
+    fn flat_image_costs_corners_plus_centre_or_corners_alone() {
+        for centre in [true, false] {
+            let calls = Cell::new(0u64);
+            let mut f = |_: u32, _: u32, _: f64, _: f64| {
+                calls.set(calls.get() + 1);
+                [0.25, 0.5, 0.75]
+            };
+            let opts = AdaptiveOptions {
+                centre,
+                ..AdaptiveOptions::default()
+            };
+            let band = render_band(&opts, 7, 10, 0, 4, &mut f);
+            let own = u32::from(centre);
+            assert_eq!(band.pixels.len(), 40);
+            assert_eq!(band.corner_samples, 11 * 5);
+            assert_eq!(band.total_samples(), 11 * 5 + 40 * u64::from(own));
+            assert_eq!(calls.get(), band.total_samples());
+            for p in &band.pixels {
+                assert_eq!(p.samples, own);
+                for (c, want) in p.color.iter().zip([0.25, 0.5, 0.75]) {
+                    assert!((c - want).abs() < 1e-15);
+                }
             }
         }
     }
@@ -434,45 +464,51 @@ mod tests {
         let w = 24u32;
         let f = disc(f64::from(w));
         let reference = disc_reference(w);
-        let opts = AdaptiveOptions {
-            threshold: 0.1,
-            max_depth: 3,
-            jitter: 0.5,
-        };
-        let band = render_band(&opts, 1, w, 0, w, &f);
-        let adaptive: Vec<f64> = band.pixels.iter().map(|p| p.color[0]).collect();
-        let spp = band.total_samples() as f64 / f64::from(w * w);
-        // Flat pixels take only their centre; edge pixels are refined.
-        let max_samples = band.pixels.iter().map(|p| p.samples).max().unwrap_or(0);
-        assert!(max_samples > 20, "edge pixels refined: max {max_samples}");
-        assert!(band.pixels.iter().filter(|p| p.samples == 1).count() > (w * w / 2) as usize);
-        // Uniform stratified sampling with at least as many samples per pixel.
-        let n = (spp.sqrt().ceil() as u32).max(1);
-        let mut uniform = Vec::new();
-        for py in 0..w {
-            for px in 0..w {
-                let mut s = 0.0;
-                for j in 0..n {
-                    for i in 0..n {
-                        let (u, v) = hash2(3, px, py, j, i);
-                        s += f(
-                            px,
-                            py,
-                            (f64::from(i) + u) / f64::from(n),
-                            (f64::from(j) + v) / f64::from(n),
-                        )[0];
+        for centre in [true, false] {
+            let opts = AdaptiveOptions {
+                threshold: 0.1,
+                max_depth: 3,
+                jitter: 0.5,
+                centre,
+            };
+            let band = render_band(&opts, 1, w, 0, w, &mut &f);
+            let adaptive: Vec<f64> = band.pixels.iter().map(|p| p.color[0]).collect();
+            let spp = band.total_samples() as f64 / f64::from(w * w);
+            // Flat pixels take only their centre (or nothing beyond the corners); edge pixels
+            // are refined.
+            let max_samples = band.pixels.iter().map(|p| p.samples).max().unwrap_or(0);
+            assert!(max_samples > 20, "edge pixels refined: max {max_samples}");
+            let flat = band
+                .pixels
+                .iter()
+                .filter(|p| p.samples == u32::from(centre))
+                .count();
+            assert!(flat > (w * w / 2) as usize, "{flat} flat pixels");
+            // Uniform stratified sampling with at least as many samples per pixel.
+            let n = (spp.sqrt().ceil() as u32).max(1);
+            let mut uniform = Vec::new();
+            for py in 0..w {
+                for px in 0..w {
+                    let mut s = 0.0;
+                    for j in 0..n {
+                        for i in 0..n {
+                            let (u, v) = hash2(3, px, py, j, i);
+                            let sx = (f64::from(i) + u) / f64::from(n);
+                            let sy = (f64::from(j) + v) / f64::from(n);
+                            s += f(px, py, sx, sy)[0];
+                        }
                     }
+                    uniform.push(s / f64::from(n * n));
                 }
-                uniform.push(s / f64::from(n * n));
             }
+            let e_adaptive = rmse(&adaptive, &reference);
+            let e_uniform = rmse(&uniform, &reference);
+            assert!(
+                e_adaptive < e_uniform,
+                "centre {centre}: adaptive {e_adaptive} ({spp:.2} spp) vs uniform {e_uniform} ({} spp)",
+                n * n
+            );
         }
-        let e_adaptive = rmse(&adaptive, &reference);
-        let e_uniform = rmse(&uniform, &reference);
-        assert!(
-            e_adaptive < e_uniform,
-            "adaptive {e_adaptive} ({spp:.2} spp) vs uniform {e_uniform} ({} spp)",
-            n * n
-        );
     }
 
     #[test]
@@ -480,13 +516,13 @@ mod tests {
         let w = 16u32;
         let f = disc(f64::from(w));
         let opts = AdaptiveOptions::default();
-        let whole = render_band(&opts, 42, w, 0, w, &f);
+        let whole = render_band(&opts, 42, w, 0, w, &mut &f);
         let mut banded = Vec::new();
         for y in (0..w).step_by(3) {
-            banded.extend(render_band(&opts, 42, w, y, (y + 3).min(w), &f).pixels);
+            banded.extend(render_band(&opts, 42, w, y, (y + 3).min(w), &mut &f).pixels);
         }
         assert_eq!(whole.pixels, banded);
-        let other_seed = render_band(&opts, 43, w, 0, w, &f);
+        let other_seed = render_band(&opts, 43, w, 0, w, &mut &f);
         assert_ne!(whole.pixels, other_seed.pixels, "seed reaches the jitter");
     }
 
@@ -501,22 +537,29 @@ mod tests {
             [u, 1.0 - u, u]
         };
         for depth in 0..=MAX_DEPTH + 2 {
-            let opts = AdaptiveOptions {
-                threshold: 0.0,
-                max_depth: depth,
-                jitter: 1.0,
-            };
-            let band = render_band(&opts, 5, 3, 0, 2, &f);
-            let d = depth.min(MAX_DEPTH);
-            let side = (1u32 << d) + 1;
-            for p in &band.pixels {
-                // All lattice points of the finest grid except the 4 shared corners (at depth
-                // 0 the centre, which is not a lattice point).
-                let bound = if d == 0 { 1 } else { side * side - 4 };
-                assert!(p.samples <= bound, "depth {depth}: {}", p.samples);
-                // Noise with threshold 0 refines everything: the bound is reached.
-                assert_eq!(p.samples, bound, "depth {depth}");
-                assert!(p.color.iter().all(|c| c.is_finite()));
+            for centre in [true, false] {
+                let opts = AdaptiveOptions {
+                    threshold: 0.0,
+                    max_depth: depth,
+                    jitter: 1.0,
+                    centre,
+                };
+                let band = render_band(&opts, 5, 3, 0, 2, &mut &f);
+                let d = depth.min(MAX_DEPTH);
+                let side = (1u32 << d) + 1;
+                for p in &band.pixels {
+                    // All lattice points of the finest grid except the 4 shared corners (at depth
+                    // 0 just the optional centre).
+                    let bound = if d == 0 {
+                        u32::from(centre)
+                    } else {
+                        side * side - 4
+                    };
+                    assert!(p.samples <= bound, "depth {depth}: {}", p.samples);
+                    // Noise with threshold 0 refines everything: the bound is reached.
+                    assert_eq!(p.samples, bound, "depth {depth}");
+                    assert!(p.color.iter().all(|c| c.is_finite()));
+                }
             }
         }
     }
@@ -534,8 +577,9 @@ mod tests {
             threshold: 0.05,
             max_depth: 3,
             jitter: 0.0,
+            centre: false,
         };
-        let band = render_band(&opts, 0, 3, 0, 1, &f);
+        let band = render_band(&opts, 0, 3, 0, 1, &mut &f);
         for p in &band.pixels {
             assert!(p.color.iter().all(|c| c.is_finite()), "{p:?}");
         }
@@ -543,8 +587,9 @@ mod tests {
             threshold: f64::NAN,
             max_depth: u32::MAX,
             jitter: f64::NAN,
+            centre: true,
         };
-        let band = render_band(&odd, 0, 3, 0, 1, &f);
+        let band = render_band(&odd, 0, 3, 0, 1, &mut &f);
         assert!(
             band.pixels
                 .iter()

@@ -141,10 +141,20 @@ fn timed_render(
     best.ok_or_else(|| "no run".to_string())
 }
 
+/// sdlc's frame: linear colours from the renderer's unquantised output (clamped to [0, 1] as
+/// the image is), displayed bytes from its image.
 fn frame_of(out: &RenderOutput) -> Result<Frame, String> {
     let img = &out.image;
-    Frame::from_bytes(img.width, img.height, &img.rgb, Encoding::Linear)
-        .ok_or_else(|| format!("image buffer does not match {}x{}", img.width, img.height))
+    let mut f = Frame::from_bytes(img.width, img.height, &img.rgb, Encoding::Linear)
+        .ok_or_else(|| format!("image buffer does not match {}x{}", img.width, img.height))?;
+    if out.linear.len() == f.linear.len() {
+        f.linear = out
+            .linear
+            .iter()
+            .map(|c| if c.is_nan() { 0.0 } else { c.clamp(0.0, 1.0) })
+            .collect();
+    }
+    Ok(f)
 }
 
 /// Compiles an SDL file; errors come back as one line of text.
@@ -455,6 +465,22 @@ fn write_plot(cfg: &Config, stem: &str, report: &SceneReport) -> Result<String, 
     Ok(name)
 }
 
+/// `path` relative to the repository root when it is inside the repository's parent (so the
+/// report shows `../shared/bench/whitted.sdl` or `scenes/x.sdl`, not an absolute path).
+fn display_path(path: &Path) -> String {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let (Ok(p), Ok(r)) = (std::fs::canonicalize(path), std::fs::canonicalize(&root)) else {
+        return path.display().to_string();
+    };
+    if let Ok(rel) = p.strip_prefix(&r) {
+        return rel.display().to_string();
+    }
+    match (r.parent(), p.strip_prefix(r.parent().unwrap_or(&r))) {
+        (Some(_), Ok(rel)) => format!("../{}", rel.display()),
+        _ => p.display().to_string(),
+    }
+}
+
 /// Runs every scene of `cfg`. Problems become notes, never a panic.
 pub fn run(cfg: &Config) -> Vec<SceneReport> {
     let mut reports = Vec::new();
@@ -465,7 +491,7 @@ pub fn run(cfg: &Config) -> Vec<SceneReport> {
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default();
         let mut report = SceneReport {
-            scene: path.display().to_string(),
+            scene: display_path(path),
             rows: Vec::new(),
             notes: Vec::new(),
             plot: None,
@@ -509,9 +535,14 @@ pub fn run(cfg: &Config) -> Vec<SceneReport> {
 }
 
 /// Whether an sdlc row beats a POV-Ray row by the issue's bar: mean FLIP no higher, in at most
-/// half the trace time.
-pub fn dominates(sdlc: &Row, pov: &Row) -> bool {
-    sdlc.errors.flip <= pov.errors.flip && sdlc.trace_s <= 0.5 * pov.trace_s
+/// half the time (trace time, or CPU time when `by_cpu`).
+pub fn dominates(sdlc: &Row, pov: &Row, by_cpu: bool) -> bool {
+    let (a, b) = if by_cpu {
+        (sdlc.cpu_s, pov.cpu_s)
+    } else {
+        (sdlc.trace_s, pov.trace_s)
+    };
+    sdlc.errors.flip <= pov.errors.flip && a <= 0.5 * b
 }
 
 fn fmt_s(v: f64) -> String {
@@ -602,35 +633,41 @@ pub fn markdown(cfg: &Config, reports: &[SceneReport], machine: &str) -> String 
         if !povs.is_empty() {
             let _ = writeln!(
                 md,
-                "Dominance (bar: mean FLIP ≤ POV-Ray's in ≤ half its trace time):\n"
+                "Dominance (the issue's bar: mean FLIP ≤ POV-Ray's in ≤ half its time; judged on \
+                 trace time, and separately on CPU time, which is less disturbed by other load on \
+                 the machine):\n"
             );
             for p in povs {
-                let by_adaptive: Vec<&str> = r
-                    .rows
-                    .iter()
-                    .filter(|s| s.kind == "adaptive" && dominates(s, p))
-                    .map(|s| s.setting.as_str())
-                    .collect();
-                let by_any: Vec<&str> = r
-                    .rows
-                    .iter()
-                    .filter(|s| s.engine == "sdlc" && dominates(s, p))
-                    .map(|s| s.setting.as_str())
-                    .collect();
-                let verdict = if !by_adaptive.is_empty() {
-                    format!("beaten by sdlc adaptive ({})", by_adaptive.join(", "))
-                } else if !by_any.is_empty() {
-                    format!(
-                        "not by an adaptive setting, but by sdlc {}",
-                        by_any.join(", ")
-                    )
-                } else {
-                    "**not beaten**: no sdlc setting reaches its FLIP in half its time".to_string()
+                let verdict = |by_cpu: bool| {
+                    let winners = |kind: &str| -> Vec<&str> {
+                        r.rows
+                            .iter()
+                            .filter(|s| s.engine == "sdlc" && (kind.is_empty() || s.kind == kind))
+                            .filter(|s| dominates(s, p, by_cpu))
+                            .map(|s| s.setting.as_str())
+                            .collect()
+                    };
+                    let (adaptive, any) = (winners("adaptive"), winners(""));
+                    if !adaptive.is_empty() {
+                        format!("beaten by sdlc {}", adaptive.join(", "))
+                    } else if !any.is_empty() {
+                        format!(
+                            "beaten, though not by an adaptive setting: sdlc {}",
+                            any.join(", ")
+                        )
+                    } else {
+                        "**not beaten**".to_string()
+                    }
                 };
                 let _ = writeln!(
                     md,
-                    "- POV-Ray `{}` (FLIP {:.5}, {:.3} s): {verdict}",
-                    p.setting, p.errors.flip, p.trace_s
+                    "- POV-Ray `{}` (FLIP {:.5}, trace {:.3} s, CPU {:.3} s): trace time: {}; CPU time: {}",
+                    p.setting,
+                    p.errors.flip,
+                    p.trace_s,
+                    p.cpu_s,
+                    verdict(false),
+                    verdict(true)
                 );
             }
             let _ = writeln!(md);
@@ -700,9 +737,10 @@ mod tests {
     #[test]
     fn dominance_needs_both_error_and_half_time() {
         let pov = row("pov", 1.0, 0.004);
-        assert!(dominates(&row("adaptive", 0.5, 0.004), &pov));
-        assert!(!dominates(&row("adaptive", 0.51, 0.001), &pov));
-        assert!(!dominates(&row("adaptive", 0.1, 0.0041), &pov));
+        assert!(dominates(&row("adaptive", 0.5, 0.004), &pov, false));
+        assert!(dominates(&row("adaptive", 0.5, 0.004), &pov, true));
+        assert!(!dominates(&row("adaptive", 0.51, 0.001), &pov, false));
+        assert!(!dominates(&row("adaptive", 0.1, 0.0041), &pov, false));
         let cfg = Config {
             scenes: vec![],
             out_dir: PathBuf::new(),
@@ -726,7 +764,7 @@ mod tests {
         };
         let md = markdown(&cfg, &[rep], "");
         assert!(
-            md.contains("not by an adaptive setting, but by sdlc s"),
+            md.contains("beaten, though not by an adaptive setting: sdlc s"),
             "{md}"
         );
     }

@@ -238,7 +238,7 @@ pub fn loglog(
     cv.line((left, bottom), (right, bottom), 0, black);
     cv.line((right, top), (right, bottom), 0, black);
     cv.line((left, top), (right, top), 0, black);
-    cv.text(left, 12, title, 2, black);
+    cv.text(left, 4, title, 2, black);
     cv.text(
         (left + right) / 2 - 4 * x_label.len() as i64,
         bottom + 28,
@@ -246,7 +246,7 @@ pub fn loglog(
         1,
         black,
     );
-    cv.text(6, top - 14, y_label, 1, black);
+    cv.text(6, top - 12, y_label, 1, black);
 
     for s in series {
         let pts: Vec<(i64, i64, &str)> = s

@@ -1,0 +1,464 @@
+//! Numerical stress suite, end to end (compile + render): a translation sweep of the benchmark
+//! scene, scale invariance at tiny and huge scales, near-degenerate shapes and cameras, and CSG
+//! with coincident faces. Each case must render (or be refused with a diagnostic) and give a
+//! sane image: never a NaN pixel, and the same picture as its well-conditioned twin.
+//!
+//! NaN detection: the renderer counts non-finite samples (`RenderOutput::nonfinite_samples`,
+//! which must be 0) and writes them as black; in addition every Whitted scene here has a
+//! non-black background and a non-zero ambient term on every surface, so an all-black pixel
+//! can only be a NaN or a lost ray and is counted as one.
+
+use sdlc_render::{Image, Integrator, RenderOptions};
+use sdlc_span::SourceMap;
+use std::path::Path;
+
+const W: u32 = 160;
+const H: u32 = 120;
+
+fn render_src(src: &str, integrator: Integrator) -> Result<Image, String> {
+    let mut sources = SourceMap::new();
+    let id = sources.add("stress.sdl", src.as_bytes().to_vec());
+    let base = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let (scene, diags) = sdlc_lower::compile(&sources, id, base);
+    let errors: Vec<&str> = diags
+        .iter()
+        .filter(|d| d.is_error())
+        .map(|d| d.message.as_str())
+        .collect();
+    if !errors.is_empty() {
+        return Err(format!("diagnostics: {}", errors.join("; ")));
+    }
+    let opts = RenderOptions {
+        width: W,
+        height: H,
+        spp: 1,
+        seed: 0,
+        threads: 2,
+        integrator,
+        ..RenderOptions::default()
+    };
+    let out = sdlc_render::render(&scene, &opts, base, &|_| {}).map_err(|d| {
+        let m: Vec<String> = d.iter().map(|d| d.message.clone()).collect();
+        format!("render refused: {}", m.join("; "))
+    })?;
+    assert_eq!(out.nonfinite_samples, 0, "non-finite samples");
+    assert_eq!((out.image.width, out.image.height), (W, H));
+    assert_eq!(out.image.rgb.len(), (W * H * 3) as usize);
+    Ok(out.image)
+}
+
+fn black_pixels(img: &Image) -> usize {
+    img.rgb.chunks(3).filter(|p| p == &[0, 0, 0]).count()
+}
+
+/// Fraction of pixels whose every channel is within `tol` levels of `b`.
+fn agreement(a: &Image, b: &Image, tol: u8) -> f64 {
+    let same = a
+        .rgb
+        .chunks(3)
+        .zip(b.rgb.chunks(3))
+        .filter(|(p, q)| p.iter().zip(q.iter()).all(|(x, y)| x.abs_diff(*y) <= tol))
+        .count();
+    same as f64 / f64::from(W * H)
+}
+
+/// Pixels that differ from the background colour `bg` by more than 2 levels in some channel.
+fn covered(img: &Image, bg: [u8; 3]) -> usize {
+    img.rgb
+        .chunks(3)
+        .filter(|p| p.iter().zip(bg).any(|(x, y)| x.abs_diff(y) > 2))
+        .count()
+}
+
+fn fmt(v: f64) -> String {
+    format!("{v:e}")
+}
+
+// ---------------------------------------------------------------------------------------------
+// Translation sweep
+
+/// `whitted.sdl` with camera, lights and every object moved by (d, d, d): camera and light
+/// coordinates are shifted in the text, and one `translate d d d` before the first object
+/// moves the rest (lights are in world coordinates and `push`/`pop` only save the CT, so a
+/// single translate at the top of the object section moves every object and nothing else).
+fn translated_whitted(src: &str, d: f64) -> String {
+    let mut out = String::new();
+    let mut translated = false;
+    for line in src.lines() {
+        let words: Vec<&str> = line.split_whitespace().collect();
+        let nums: Vec<f64> = words
+            .iter()
+            .skip(1)
+            .filter_map(|w| w.parse().ok())
+            .collect();
+        match words.first().copied() {
+            Some("camera") if nums.len() == 10 => {
+                let v: Vec<String> = nums
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &x)| if i < 6 { fmt(x + d) } else { fmt(x) })
+                    .collect();
+                out.push_str(&format!("camera {}\n", v.join(" ")));
+            }
+            Some("light") if nums.len() == 6 => {
+                let v: Vec<String> = nums
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &x)| if i < 3 { fmt(x + d) } else { fmt(x) })
+                    .collect();
+                out.push_str(&format!("light {}\n", v.join(" ")));
+            }
+            Some(w)
+                if !translated && !w.starts_with('!') && !w.is_empty() && is_object_section(w) =>
+            {
+                out.push_str(&format!(
+                    "translate {} {} {}\n{line}\n",
+                    fmt(d),
+                    fmt(d),
+                    fmt(d)
+                ));
+                translated = true;
+            }
+            _ => {
+                out.push_str(line);
+                out.push('\n');
+            }
+        }
+    }
+    assert!(translated, "no object section found");
+    out
+}
+
+/// The first statement of whitted.sdl's object section (after settings and lights).
+fn is_object_section(word: &str) -> bool {
+    word == "defaultMaterials"
+}
+
+fn whitted_source() -> Option<String> {
+    let p = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../shared/bench/whitted.sdl"
+    );
+    std::fs::read_to_string(p).ok()
+}
+
+#[test]
+fn translation_sweep_keeps_the_image() {
+    let Some(src) = whitted_source() else { return };
+    let base = render_src(&src, Integrator::Whitted).unwrap_or_else(|e| panic!("D = 0: {e}"));
+    assert_eq!(black_pixels(&base), 0);
+    assert!(
+        covered(&base, [26, 26, 77]) > (W * H / 2) as usize,
+        "the scene fills the view"
+    );
+    for d in [1e3, 1e5, 1e7, 1e8] {
+        let moved = translated_whitted(&src, d);
+        let img =
+            render_src(&moved, Integrator::Whitted).unwrap_or_else(|e| panic!("D = {d:e}: {e}"));
+        let agree = agreement(&base, &img, 2);
+        eprintln!(
+            "translation D = {d:e}: {:.3} % of pixels within 2/255 of D = 0",
+            agree * 100.0
+        );
+        assert!(
+            agree >= 0.999,
+            "D = {d:e}: only {:.3} % of pixels within 2/255 of D = 0",
+            agree * 100.0
+        );
+        assert_eq!(black_pixels(&img), 0, "D = {d:e}: NaN (black) pixels");
+    }
+}
+
+#[test]
+fn translated_source_moves_camera_lights_and_objects() {
+    let src = "camera 0 3 -10  0 1 0  0 1 0  38.5\nlight 10 15 -10  0.8 0.8 0.8\n\
+               defaultMaterials\npush translate -2 1 0 sphere pop\n";
+    let t = translated_whitted(src, 1e3);
+    assert_eq!(
+        t,
+        "camera 1e3 1.003e3 9.9e2 1e3 1.001e3 1e3 0e0 1e0 0e0 3.85e1\nlight 1.01e3 1.015e3 9.9e2 8e-1 8e-1 8e-1\n\
+         translate 1e3 1e3 1e3\ndefaultMaterials\npush translate -2 1 0 sphere pop\n"
+    );
+}
+
+// ---------------------------------------------------------------------------------------------
+// Scale invariance: the same scene built at scale s (camera, lights and objects) must render
+// the same picture, since lights have no fall-off.
+
+fn scaled_scene(s: f64) -> String {
+    let v = |x: f64| fmt(x * s);
+    format!(
+        "camera {} {} {}  0 {} 0  0 1 0  40\n\
+         background 0.2 0.3 0.5\nglobalAmbient 1 1 1\nmaxRecursionDepth 3\n\
+         minReflectivity 0.01\nminTransparency 0.01\n\
+         light {} {} {}  0.8 0.8 0.8\nlight {} {} {}  0.4 0.4 0.4\n\
+         scale {} {} {}\n\
+         ambient 0.1 0.1 0.1 diffuse 0.6 0.6 0.6\n\
+         push rotate -90 1 0 0 scale 4 4 1 square pop\n\
+         ambient 0.1 0.05 0.05 diffuse 0.7 0.2 0.2 specular 0.5 0.5 0.5 specularExponent 40\n\
+         push translate -1.5 1 0 sphere pop\n\
+         ambient 0.05 0.1 0.05 diffuse 0.2 0.7 0.2 reflectivity 0.3\n\
+         push translate 1.5 0 0 rotate -90 1 0 0 cylinder pop\n\
+         ambient 0.05 0.05 0.1 diffuse 0.2 0.2 0.7 reflectivity 0 transparency 0.5 speedOfLight 0.8\n\
+         push translate 0 0 -1.5 rotate -90 1 0 0 cone pop\n\
+         ambient 0.1 0.1 0.05 diffuse 0.6 0.6 0.2 transparency 0 speedOfLight 1\n\
+         push translate 0 0.3 1.5 rotate -90 1 0 0 torus pop\n\
+         difference cube push scale 1.2 0.5 0.5 sphere pop\n",
+        v(0.0),
+        v(4.0),
+        v(-8.0),
+        v(0.5),
+        v(6.0),
+        v(10.0),
+        v(-6.0),
+        v(-8.0),
+        v(6.0),
+        v(-2.0),
+        fmt(s),
+        fmt(s),
+        fmt(s),
+    )
+}
+
+#[test]
+fn tiny_and_huge_scales_render_like_unit_scale() {
+    let unit = render_src(&scaled_scene(1.0), Integrator::Whitted)
+        .unwrap_or_else(|e| panic!("s = 1: {e}"));
+    assert_eq!(black_pixels(&unit), 0);
+    assert!(
+        covered(&unit, [51, 77, 128]) > (W * H / 4) as usize,
+        "the objects fill the view"
+    );
+    for s in [1e-6, 1e6] {
+        let img = render_src(&scaled_scene(s), Integrator::Whitted)
+            .unwrap_or_else(|e| panic!("s = {s:e}: {e}"));
+        assert_eq!(black_pixels(&img), 0, "s = {s:e}: NaN (black) pixels");
+        let agree = agreement(&unit, &img, 2);
+        eprintln!(
+            "scale s = {s:e}: {:.3} % of pixels within 2/255 of s = 1",
+            agree * 100.0
+        );
+        assert!(
+            agree >= 0.999,
+            "s = {s:e}: only {:.3} % of pixels within 2/255 of s = 1",
+            agree * 100.0
+        );
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Near-degenerate shapes and cameras. "Sane" = no NaN and stable: moving the camera by a
+// hair (1e-7 of the scene size) changes at most 1 % of the pixels, and the shape is visible.
+
+fn degenerate_scene(eye: [f64; 3], look: [f64; 3], up: [f64; 3], objects: &str) -> String {
+    format!(
+        "camera {} {} {}  {} {} {}  {} {} {}  40\nbackground 0.2 0.3 0.5\nglobalAmbient 1 1 1\n\
+         light 5 8 6  0.8 0.8 0.8\nambient 0.15 0.15 0.15 diffuse 0.6 0.5 0.4 specular 0.3 0.3 0.3 \
+         specularExponent 20\n{objects}\n",
+        eye[0], eye[1], eye[2], look[0], look[1], look[2], up[0], up[1], up[2]
+    )
+}
+
+fn check_stable(name: &str, eye: [f64; 3], look: [f64; 3], objects: &str) -> Image {
+    check_stable_up(name, eye, look, [0.0, 1.0, 0.0], objects)
+}
+
+fn check_stable_up(
+    name: &str,
+    eye: [f64; 3],
+    look: [f64; 3],
+    up: [f64; 3],
+    objects: &str,
+) -> Image {
+    let nudged = [eye[0] + 1e-7, eye[1] - 1e-7, eye[2] + 1e-7];
+    let mut first = None;
+    for integrator in [Integrator::Whitted, Integrator::Normals] {
+        let a = render_src(&degenerate_scene(eye, look, up, objects), integrator)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let b = render_src(&degenerate_scene(nudged, look, up, objects), integrator)
+            .unwrap_or_else(|e| panic!("{name} (nudged): {e}"));
+        if integrator == Integrator::Whitted {
+            assert_eq!(black_pixels(&a), 0, "{name}: NaN (black) pixels");
+            assert_eq!(black_pixels(&b), 0, "{name} (nudged): NaN (black) pixels");
+        }
+        let agree = agreement(&a, &b, 2);
+        assert!(
+            agree >= 0.99,
+            "{name} ({integrator:?}): a 1e-7 camera nudge changed {:.2} % of pixels",
+            (1.0 - agree) * 100.0
+        );
+        if first.is_none() {
+            first = Some(a);
+        }
+    }
+    let img = first.unwrap_or_else(|| unreachable!());
+    assert!(
+        covered(&img, [51, 77, 128]) > 50,
+        "{name}: the shape is visible"
+    );
+    img
+}
+
+#[test]
+fn thin_tapered_cylinder_looks_like_a_cone() {
+    // Seen from the side: radius 1 at z = 0 tapering to 1e-9 (or 0) at z = 1.
+    let eye = [0.3, 4.0, 0.5];
+    let look = [0.0, 0.0, 0.5];
+    let thin = check_stable("taperedCylinder 1e-9", eye, look, "taperedCylinder 1e-9");
+    let cone = check_stable("cone", eye, look, "cone");
+    let agree = agreement(&thin, &cone, 2);
+    assert!(
+        agree >= 0.999,
+        "taperedCylinder 1e-9 differs from cone on {:.2} % of pixels",
+        (1.0 - agree) * 100.0
+    );
+}
+
+#[test]
+fn camera_along_a_cylinder_wall() {
+    // The central ray runs exactly along the wall line x = 1, y = 0 of the generic cylinder.
+    check_stable(
+        "along the wall",
+        [1.0, 0.0, -5.0],
+        [1.0, 0.0, 0.5],
+        "cylinder",
+    );
+    // And exactly along the rim of a cap, grazing both the cap plane and the wall.
+    check_stable_up(
+        "along the rim",
+        [1.0, -5.0, 1.0],
+        [1.0, 0.0, 1.0],
+        [0.0, 0.0, 1.0],
+        "cylinder",
+    );
+}
+
+#[test]
+fn rays_through_a_cone_apex() {
+    // The central ray passes exactly through the apex (0 0 1), along the axis and obliquely.
+    check_stable(
+        "apex along the axis",
+        [0.0, 0.0, 6.0],
+        [0.0, 0.0, 1.0],
+        "cone",
+    );
+    check_stable("apex obliquely", [3.0, 2.0, 4.0], [0.0, 0.0, 1.0], "cone");
+    check_stable(
+        "thin apex",
+        [3.0, 2.0, 4.0],
+        [0.0, 0.0, 1.0],
+        "taperedCylinder 1e-9",
+    );
+}
+
+#[test]
+fn csg_with_coincident_faces() {
+    let eye = [3.0, 2.5, 4.0];
+    let look = [0.0, 0.0, 0.0];
+    let plain = check_stable("cube", eye, look, "cube");
+    // The union and intersection of a solid with itself are that solid.
+    for op in ["union cube cube", "intersection cube cube"] {
+        let img = check_stable(op, eye, look, op);
+        let agree = agreement(&plain, &img, 2);
+        assert!(
+            agree >= 0.999,
+            "`{op}` differs from `cube` on {:.2} % of pixels",
+            (1.0 - agree) * 100.0
+        );
+    }
+    // Two cubes sharing the face x = 1 (a union of touching boxes, and a difference whose cut
+    // is flush with a face): rendered without NaN and stable.
+    for op in [
+        "union cube push translate 2 0 0 cube pop",
+        "difference cube push translate 1 0 0 scale 1 0.5 0.5 cube pop",
+    ] {
+        let _ = check_stable(op, eye, look, op);
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Torus: ray sets with 50-digit reference roots (tests/stress/torus/generate.py). The renderer's
+// torus is SDL's generic one (ring 1, tube 0.2), exposed as `shapes::Analytic::Torus`; the sets
+// made for tube 0.2 are checked against it.
+
+struct TorusRay {
+    o: [f64; 3],
+    d: [f64; 3],
+    t: Option<f64>,
+}
+
+fn torus_set(stem: &str) -> Vec<TorusRay> {
+    let path = format!("{}/stress/torus/{stem}.csv", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    let mut rays = Vec::new();
+    for (n, line) in text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.starts_with('#') && !l.is_empty())
+    {
+        let f: Vec<&str> = line.split(',').collect();
+        assert_eq!(f.len(), 7, "{path}:{}: 7 fields", n + 1);
+        let num = |k: usize| -> f64 {
+            f.get(k)
+                .and_then(|v| v.parse().ok())
+                .unwrap_or_else(|| panic!("{path}:{}: field {k}", n + 1))
+        };
+        let t = if f.get(6) == Some(&"miss") {
+            None
+        } else {
+            Some(num(6))
+        };
+        rays.push(TorusRay {
+            o: [num(0), num(1), num(2)],
+            d: [num(3), num(4), num(5)],
+            t,
+        });
+    }
+    rays
+}
+
+/// First crossing with t > 0 of the renderer's torus along `o + t·d`.
+fn torus_first_hit(o: [f64; 3], d: [f64; 3]) -> Option<f64> {
+    let spans = sdlc_render::shapes::Analytic::Torus.spans(o.into(), d.into());
+    spans
+        .as_slice()
+        .iter()
+        .flat_map(|iv| [iv.lo.t, iv.hi.t])
+        .filter(|&t| t > 0.0 && t.is_finite())
+        .reduce(f64::min)
+}
+
+#[test]
+fn torus_roots_match_the_50_digit_reference() {
+    let mut report = Vec::new();
+    let mut failed = false;
+    for stem in ["near_r0.2", "far1e3_r0.2", "far1e5_r0.2", "grazing_r0.2"] {
+        let rays = torus_set(stem);
+        assert!(rays.len() >= 200, "{stem}: {} rays", rays.len());
+        let (mut missed, mut false_hits) = (0, 0);
+        let mut dt = Vec::new();
+        for r in &rays {
+            match (r.t, torus_first_hit(r.o, r.d)) {
+                (Some(_), None) => missed += 1,
+                (None, Some(_)) => false_hits += 1,
+                (Some(a), Some(b)) => dt.push((a - b).abs()),
+                (None, None) => {}
+            }
+        }
+        dt.sort_by(f64::total_cmp);
+        let p99 = dt
+            .get((dt.len() * 99).div_ceil(100).saturating_sub(1))
+            .copied()
+            .unwrap_or(0.0);
+        let max = dt.last().copied().unwrap_or(0.0);
+        // Ring radius 1, so |Δt| is already in units of it.
+        failed |= missed > 0 || false_hits > 0 || p99 > 1e-9;
+        report.push(format!(
+            "{stem}: {} rays, {} hits, missed {missed}, false {false_hits}, |dt| p99 {p99:.2e} max {max:.2e}",
+            rays.len(),
+            dt.len()
+        ));
+    }
+    eprintln!("{}", report.join("\n"));
+    assert!(!failed, "{}", report.join("\n"));
+}
