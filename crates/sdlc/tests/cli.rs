@@ -200,6 +200,15 @@ snap!(
     lower_compact_strip_spans,
     ["lower", "--compact", "--strip-spans", "clean.sdl"]
 );
+snap!(
+    lower_warnings_still_write,
+    [
+        "lower",
+        "--compact",
+        "--strip-spans",
+        "typographic-minus.sdl"
+    ]
+);
 
 #[test]
 fn lower_to_stdout_is_the_scene_ir() {
