@@ -12,6 +12,7 @@ Examples:
   sdlc render scene.sdl -o out.png --width 320 --height 240 --spp 4
   sdlc render scene.json -o out.png       render IR written by `sdlc lower`
   sdlc explain SDL0004                    what a diagnostic code means (or: explain unknown-keyword)
+  sdlc explain                            list every diagnostic code
 
 Exit status: 0 no errors (warnings allowed unless -D warnings), 1 the input has errors,
 2 sdlc itself failed (unreadable file, bad arguments, internal error).";
@@ -46,7 +47,7 @@ pub enum Command {
     Lower(LowerArgs),
     /// Render a scene (SDL or IR JSON) to a PNG image.
     Render(RenderArgs),
-    /// Explain a diagnostic code (`SDL0004` or its name, `unknown-keyword`).
+    /// Explain a diagnostic code (`SDL0004` or its name, `unknown-keyword`), or list them all.
     Explain(ExplainArgs),
 }
 
@@ -156,9 +157,10 @@ pub struct RenderArgs {
 
 #[derive(Args, Debug)]
 pub struct ExplainArgs {
-    /// `SDLnnnn` (any case, or just the digits) or the code's kebab-case name.
+    /// `SDLnnnn` (any case, or just the digits) or the code's kebab-case name; without it,
+    /// the list of every code.
     #[arg(value_name = "CODE")]
-    pub code: String,
+    pub code: Option<String>,
 }
 
 fn parse_number(s: &str) -> Result<f64, String> {

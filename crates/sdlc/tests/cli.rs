@@ -184,6 +184,7 @@ fn check_json() {
 snap!(explain_code, ["explain", "SDL0002"]);
 snap!(explain_name, ["explain", "typographic-minus"]);
 snap!(explain_unknown, ["explain", "SDL0044"]);
+snap!(explain_lists_every_code, ["explain"]);
 snap!(version, ["--version"]);
 
 #[test]

@@ -5,13 +5,17 @@ use crate::commands::check::{lookup_code, suggest_code};
 use crate::output::{self, Failure};
 
 pub fn run(args: &crate::args::ExplainArgs, g: &Global) -> Result<u8, Failure> {
-    let Some(code) = lookup_code(&args.code) else {
+    let Some(key) = &args.code else {
+        output::print(&list())?;
+        return Ok(0);
+    };
+    let Some(code) = lookup_code(key) else {
         let mut message = format!(
             "{}: no diagnostic code `{}`",
             super::level(g, sdlc_diag::Severity::Error),
-            args.code
+            key
         );
-        if let Some(s) = suggest_code(&args.code) {
+        if let Some(s) = suggest_code(key) {
             let shown = match lookup_code(s) {
                 Some(c) if c.as_str() != s => format!("`{s}` ({c})"),
                 Some(c) => format!("`{s}` ({})", c.name()),
@@ -30,4 +34,24 @@ pub fn run(args: &crate::args::ExplainArgs, g: &Global) -> Result<u8, Failure> {
         output::print(&format!("{page}\n"))?;
     }
     Ok(0)
+}
+
+/// Every code, one line each: code, default level, name and summary.
+fn list() -> String {
+    let width = sdlc_diag::registry::CODES
+        .iter()
+        .map(|c| c.name.len())
+        .max()
+        .unwrap_or(0);
+    let mut out = String::new();
+    for c in sdlc_diag::registry::CODES {
+        out.push_str(&format!(
+            "{}  {:<7}  {:<width$}  {}\n",
+            c.code,
+            c.severity.as_str(),
+            c.name,
+            c.summary
+        ));
+    }
+    out
 }
