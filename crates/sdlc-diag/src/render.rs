@@ -68,7 +68,7 @@ pub fn short(d: &Diagnostic, sources: &SourceMap) -> String {
         lc.column,
         d.severity.as_str(),
         d.code.as_str(),
-        one_line(&d.message)
+        printable(&d.message)
     )
 }
 
@@ -147,6 +147,34 @@ pub(crate) fn describe_location(sources: &SourceMap, span: Span, home: Span) -> 
     } else {
         format!("{name}:{}:{}", lc.line, lc.column)
     }
+}
+
+/// Text for a terminal (`human`, `short`): one line (line breaks become spaces), with control
+/// characters and bidirectional overrides written as `\u{1b}`, so a message quoting the
+/// source cannot move the cursor, recolour the terminal or reorder the text around it.
+pub(crate) fn printable(s: &str) -> std::borrow::Cow<'_, str> {
+    if !s.chars().any(|c| c.is_control() || is_bidi_control(c)) {
+        return std::borrow::Cow::Borrowed(s);
+    }
+    let mut out = String::with_capacity(s.len() + 8);
+    let mut chars = s.chars().peekable();
+    while let Some(c) = chars.next() {
+        match c {
+            '\r' if chars.peek() == Some(&'\n') => {}
+            '\n' | '\r' => out.push(' '),
+            '\t' => out.push('\t'),
+            c if c.is_control() || is_bidi_control(c) => {
+                out.push_str(&format!("\\u{{{:x}}}", c as u32));
+            }
+            c => out.push(c),
+        }
+    }
+    std::borrow::Cow::Owned(out)
+}
+
+/// The explicit bidirectional formatting characters ("trojan source").
+pub(crate) fn is_bidi_control(c: char) -> bool {
+    matches!(c, '\u{202A}'..='\u{202E}' | '\u{2066}'..='\u{2069}' | '\u{200E}' | '\u{200F}' | '\u{061C}')
 }
 
 /// Messages are one line by contract; a stray newline would break `short` and the header.

@@ -6,7 +6,7 @@
 //! are used without colour so snapshots are stable, trailing spaces are trimmed, and each
 //! file's `Source` is built once.
 
-use super::{describe_location, fix_help, one_line};
+use super::{describe_location, fix_help, is_bidi_control, printable};
 use crate::model::{Diagnostic, Severity};
 use ariadne::{CharSet, Color, Config, IndexType, Label, Report, ReportKind, Source};
 use sdlc_span::{FileId, SourceMap, Span};
@@ -89,8 +89,8 @@ impl<'a> Human<'a> {
                     let pad = " ".repeat(width);
                     out.push_str(&format!("{pad}{margin}\n"));
                     for (kind, text) in &extra {
-                        let mut text_lines = text.lines();
-                        let first = text_lines.next().unwrap_or("");
+                        let mut text_lines = text.lines().map(printable);
+                        let first = text_lines.next().unwrap_or_default();
                         let line = format!("{pad}{margin} {}: {first}", self.paint_kind(kind));
                         out.push_str(line.trim_end());
                         out.push('\n');
@@ -134,7 +134,7 @@ impl<'a> Human<'a> {
                     }
                 }
                 for (kind, text) in &extra {
-                    let line = format!("  = {}: {}", self.paint_kind(kind), one_line(text));
+                    let line = format!("  = {}: {}", self.paint_kind(kind), printable(text));
                     out.push_str(line.trim_end());
                     out.push('\n');
                 }
@@ -145,7 +145,7 @@ impl<'a> Human<'a> {
 
     fn header(&self, d: &Diagnostic) -> String {
         let kind = format!("{}[{}]", d.severity.as_str(), d.code.as_str());
-        let message = one_line(&d.message);
+        let message = printable(&d.message);
         if self.color {
             let c = match d.severity {
                 Severity::Error => "\x1b[1;31m",
@@ -201,7 +201,7 @@ impl<'a> Human<'a> {
             first.get_or_insert((l.span.file, range.clone()));
             // ariadne draws neither underline nor arrow for a label without a message, so an
             // empty one is given an empty message (the arrow's trailing spaces are trimmed).
-            let mut label = Label::new((l.span.file, range)).with_message(one_line(&l.message));
+            let mut label = Label::new((l.span.file, range)).with_message(printable(&l.message));
             if self.color {
                 label = label.with_color(match (l.primary, d.severity) {
                     (false, _) => Color::Blue,
@@ -315,6 +315,9 @@ impl ariadne::Cache<FileId> for SourceCache<'_> {
 /// The display text with the characters ariadne treats as line breaks but SDL does not
 /// (vertical tab, form feed, a lone CR, NEL, U+2028, U+2029) replaced by characters of the
 /// same UTF-8 length, so ariadne's line numbers and byte offsets agree with [`sdlc_span`]'s.
+/// Other control characters (an ESC could recolour or clear the terminal) become `?`, C1
+/// controls `·`, and bidirectional overrides and a BOM U+FFFD or a space, again keeping every
+/// character's byte length and position.
 ///
 /// A space is appended: after a final line break ariadne has no line, while the end of such a
 /// file is line `n + 1`, column 1, for sdlc (and a zero-width span there is common: "the file
@@ -325,10 +328,15 @@ fn ariadne_text(text: &str) -> String {
     let mut chars = text.chars().peekable();
     while let Some(c) = chars.next() {
         match c {
-            '\x0B' | '\x0C' => out.push(' '),
-            '\r' if chars.peek() != Some(&'\n') => out.push(' '),
-            '\u{85}' => out.push('\u{B7}'), // 2 bytes -> `·`, 2 bytes
-            '\u{2028}' | '\u{2029}' => out.push('\u{FFFD}'), // 3 bytes -> U+FFFD, 3 bytes
+            '\t' | '\n' => out.push(c),
+            '\r' if chars.peek() == Some(&'\n') => out.push(c),
+            '\x0B' | '\x0C' | '\r' => out.push(' '),
+            c if c.is_ascii_control() => out.push('?'),
+            '\u{80}'..='\u{9F}' => out.push('\u{B7}'), // 2 bytes -> `·`, 2 bytes
+            '\u{FEFF}' => out.push('\u{2007}'),        // 3 bytes -> figure space, 3 bytes
+            '\u{2028}' | '\u{2029}' => out.push('\u{FFFD}'), // 3 bytes each
+            c if is_bidi_control(c) && c.len_utf8() == 3 => out.push('\u{FFFD}'),
+            c if is_bidi_control(c) => out.push('\u{B7}'), // U+061C: 2 bytes
             c => out.push(c),
         }
     }

@@ -257,3 +257,113 @@ fn a_diagnostic_without_labels_still_renders() {
         assert!(out.contains("too large"), "{out}");
     }
 }
+
+/// Random texts made of awkward pieces (multi-byte characters, invalid bytes, every kind of
+/// line break, tabs) with random labels, fixes and expansion chains: no format may panic,
+/// `short` gives one line per diagnostic and `json` one valid object per line.
+#[test]
+fn random_texts_and_spans_never_panic() {
+    const PIECES: &[&[u8]] = &[
+        b"a",
+        b"sphere",
+        b" ",
+        b"\t",
+        b"\n",
+        b"\r\n",
+        b"\r",
+        b"\x0b",
+        b"\x0c",
+        b"\xc2\x85",
+        b"\xe2\x80\xa8",
+        b"\xe2\x80\x93",
+        b"\xf0\x9f\x98\x80",
+        b"\x96",
+        b"\xe2\x80",
+        b"\xff",
+        b"{",
+        b"}",
+    ];
+    let mut state = 0x2545_f491_4f6c_dd1d_u64;
+    let mut next = move |n: u64| {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state % n.max(1)
+    };
+    for _ in 0..400 {
+        let mut text = Vec::new();
+        for _ in 0..next(24) {
+            text.extend_from_slice(PIECES[next(PIECES.len() as u64) as usize]);
+        }
+        let len = text.len() as u64;
+        let mut map = SourceMap::new();
+        let f = map.add("r.sdl", text);
+        let mut span = |next: &mut dyn FnMut(u64) -> u64| {
+            let a = next(len + 3) as u32;
+            let b = next(len + 3) as u32;
+            sp(f, a.min(b), a.max(b))
+        };
+        let mut diags = Vec::new();
+        for _ in 0..3 {
+            let mut d = Diagnostic::new(registry::UNKNOWN_KEYWORD, span(&mut next), "m")
+                .with_primary_label("p");
+            for _ in 0..next(3) {
+                d = d.with_label(span(&mut next), "s");
+            }
+            if next(2) == 0 {
+                d = d.with_fix("", span(&mut next), "x\ny", Applicability::MaybeIncorrect);
+            }
+            if next(2) == 0 {
+                d = d.with_note("n\nsecond line").with_help("h");
+            }
+            let steps = (0..next(3))
+                .map(|i| ExpansionStep {
+                    name: format!("M{i}"),
+                    use_span: span(&mut next),
+                    def_span: span(&mut next),
+                })
+                .collect();
+            diags.push(d.with_expansion(steps));
+        }
+        crate::sort(&mut diags);
+        let human = render(&diags, &map, &config(Format::Human));
+        assert!(human.lines().all(|l| l == l.trim_end()));
+        let short = render(&diags, &map, &config(Format::Short));
+        assert_eq!(short.lines().count(), diags.len());
+        let json = render(&diags, &map, &config(Format::Json));
+        for line in json.lines() {
+            let v: serde_json::Value = serde_json::from_str(line).expect("valid JSON");
+            assert!(v["spans"].as_array().is_some_and(|s| !s.is_empty()));
+        }
+    }
+}
+
+/// A scene (or a message quoting it) cannot send escape sequences or bidirectional overrides
+/// to the terminal, and the replacements keep every column where it was.
+#[test]
+fn control_characters_are_neutralised() {
+    let mut map = SourceMap::new();
+    let f = map.add(
+        "t.sdl",
+        "\u{feff}cube \x1b[2J \u{202e}sphre\u{202c} \u{9b}x\n"
+            .as_bytes()
+            .to_vec(),
+    );
+    let start = "\u{feff}cube \x1b[2J \u{202e}".len() as u32;
+    let d = Diagnostic::new(
+        registry::UNKNOWN_KEYWORD,
+        sp(f, start, start + 5),
+        "unknown keyword `\x1b[31m\u{202e}x`",
+    )
+    .with_primary_label("label \x07")
+    .with_note("note \x1b]0;title\x07");
+    for format in [Format::Human, Format::Short] {
+        let out = render(std::slice::from_ref(&d), &map, &config(format));
+        assert!(
+            !out.chars()
+                .any(|c| (c.is_control() && c != '\n') || is_bidi_control(c)),
+            "{out:?}"
+        );
+    }
+    insta::assert_snapshot!(render(&[d], &map, &config(Format::Human)));
+}
