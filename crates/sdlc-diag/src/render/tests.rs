@@ -298,7 +298,7 @@ fn random_texts_and_spans_never_panic() {
         let len = text.len() as u64;
         let mut map = SourceMap::new();
         let f = map.add("r.sdl", text);
-        let mut span = |next: &mut dyn FnMut(u64) -> u64| {
+        let span = |next: &mut dyn FnMut(u64) -> u64| {
             let a = next(len + 3) as u32;
             let b = next(len + 3) as u32;
             sp(f, a.min(b), a.max(b))
