@@ -97,9 +97,18 @@ fn check(kind: &str, want_errors: bool) {
         let (text, errors) = run(&path);
         let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("file");
         if want_errors {
-            assert!(errors > 0, "{}: expected at least one error", path.display());
+            assert!(
+                errors > 0,
+                "{}: expected at least one error",
+                path.display()
+            );
         } else {
-            assert_eq!(errors, 0, "{}: expected no errors, got\n{text}", path.display());
+            assert_eq!(
+                errors,
+                0,
+                "{}: expected no errors, got\n{text}",
+                path.display()
+            );
         }
         insta::with_settings!({
             snapshot_path => corpus_dir().join("snapshots"),

@@ -119,7 +119,11 @@ fn minus(a: &[Expect], b: &[Expect]) -> Vec<Expect> {
 #[test]
 fn ui_annotations_match_emitted_diagnostics() {
     let files = sdl_files(&ui_dir());
-    assert!(!files.is_empty(), "no ui files under {}", ui_dir().display());
+    assert!(
+        !files.is_empty(),
+        "no ui files under {}",
+        ui_dir().display()
+    );
     let mut failures = Vec::new();
     for path in &files {
         let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
@@ -165,5 +169,8 @@ fn annotation_syntax() {
     assert!(annotations(b"!@ SDL0005 1:1").is_err());
     assert!(annotations(b"!@ SDL0005 0:1-1:2").is_err());
     assert!(annotations(b"!@").is_err());
-    assert_eq!(minus(&["a".into(), "a".into()], &["a".into()]), vec!["a".to_string()]);
+    assert_eq!(
+        minus(&["a".into(), "a".into()], &["a".into()]),
+        vec!["a".to_string()]
+    );
 }

@@ -15,17 +15,19 @@
 
 /// The closest candidate to `word`, if one is close enough to be worth suggesting.
 pub fn suggest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
-    let candidates: Vec<&'a str> = candidates.into_iter().collect();
     if word.is_empty() {
         return None;
     }
+    let candidates: Vec<&'a str> = candidates.into_iter().collect();
     if let Some(c) = candidates.iter().find(|c| c.eq_ignore_ascii_case(word)) {
         return Some(c);
     }
-    let limit = (word.chars().count() / 3).max(1);
+    let a: Vec<char> = word.chars().map(|c| c.to_ascii_lowercase()).collect();
+    let limit = (a.len() / 3).max(1);
+    let mut rows = Rows::default();
     let mut best: Option<(usize, &'a str)> = None;
     for &c in &candidates {
-        if let Some(d) = distance(word, c, limit)
+        if let Some(d) = rows.distance(&a, c, limit)
             && best.is_none_or(|(bd, _)| d < bd)
         {
             best = Some((d, c));
@@ -35,10 +37,9 @@ pub fn suggest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) ->
         return Some(c);
     }
     if word.len() >= 4 {
-        let lower = word.to_ascii_lowercase();
         let mut found: Option<&'a str> = None;
         for &c in &candidates {
-            if contains_part(c, &lower) && found.is_none_or(|f| c.len() < f.len()) {
+            if contains_part(c, word) && found.is_none_or(|f| c.len() < f.len()) {
                 found = Some(c);
             }
         }
@@ -47,44 +48,76 @@ pub fn suggest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) ->
     None
 }
 
-/// Whether `candidate` contains `lower` (lowercase) starting at a camel-case boundary: the
-/// start of the candidate or an uppercase letter.
-fn contains_part(candidate: &str, lower: &str) -> bool {
+/// Whether `candidate` contains `word` (ignoring ASCII case) starting at a camel-case
+/// boundary: the start of the candidate or an uppercase letter.
+fn contains_part(candidate: &str, word: &str) -> bool {
     let bytes = candidate.as_bytes();
     (0..bytes.len()).any(|i| {
         (i == 0 || bytes[i].is_ascii_uppercase())
             && bytes
-                .get(i..i + lower.len())
-                .is_some_and(|s| s.eq_ignore_ascii_case(lower.as_bytes()))
+                .get(i..i + word.len())
+                .is_some_and(|s| s.eq_ignore_ascii_case(word.as_bytes()))
     })
 }
 
-/// Case-insensitive optimal-string-alignment distance, or `None` when it exceeds `limit`.
-fn distance(a: &str, b: &str, limit: usize) -> Option<usize> {
-    if a.chars().count().abs_diff(b.chars().count()) > limit {
-        return None;
-    }
-    let a: Vec<char> = a.chars().map(|c| c.to_ascii_lowercase()).collect();
-    let b: Vec<char> = b.chars().map(|c| c.to_ascii_lowercase()).collect();
-    // Three rows: the one before the previous is needed for the transposition.
-    let mut prev2: Vec<usize> = vec![0; b.len() + 1];
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    let mut cur: Vec<usize> = vec![0; b.len() + 1];
-    for i in 1..=a.len() {
-        cur[0] = i;
-        for j in 1..=b.len() {
-            let cost = usize::from(a[i - 1] != b[j - 1]);
-            let mut d = (prev[j] + 1).min(cur[j - 1] + 1).min(prev[j - 1] + cost);
-            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
-                d = d.min(prev2[j - 2] + 1);
-            }
-            cur[j] = d;
+/// Buffers for [`Rows::distance`], reused across candidates.
+#[derive(Default)]
+struct Rows {
+    b: Vec<char>,
+    prev2: Vec<usize>,
+    prev: Vec<usize>,
+    cur: Vec<usize>,
+}
+
+impl Rows {
+    /// Case-insensitive optimal-string-alignment distance between `a` (already lowercase)
+    /// and `b`, or `None` when it exceeds `limit`.
+    fn distance(&mut self, a: &[char], b: &str, limit: usize) -> Option<usize> {
+        self.b.clear();
+        self.b.extend(b.chars().map(|c| c.to_ascii_lowercase()));
+        let b = &self.b;
+        if a.len().abs_diff(b.len()) > limit {
+            return None;
         }
-        std::mem::swap(&mut prev2, &mut prev);
-        std::mem::swap(&mut prev, &mut cur);
+        // Three rows: the one before the previous is needed for the transposition.
+        self.prev2.clear();
+        self.prev2.resize(b.len() + 1, 0);
+        self.prev.clear();
+        self.prev.extend(0..=b.len());
+        self.cur.clear();
+        self.cur.resize(b.len() + 1, 0);
+        for i in 1..=a.len() {
+            self.cur[0] = i;
+            let mut row_min = i;
+            for j in 1..=b.len() {
+                let cost = usize::from(a[i - 1] != b[j - 1]);
+                let mut d = (self.prev[j] + 1)
+                    .min(self.cur[j - 1] + 1)
+                    .min(self.prev[j - 1] + cost);
+                if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                    d = d.min(self.prev2[j - 2] + 1);
+                }
+                self.cur[j] = d;
+                row_min = row_min.min(d);
+            }
+            // Every later row is at least this row's minimum minus nothing: once the whole
+            // row exceeds the limit (and the row before, for transpositions), give up.
+            if row_min > limit && self.prev.iter().min().is_some_and(|&m| m > limit) {
+                return None;
+            }
+            std::mem::swap(&mut self.prev2, &mut self.prev);
+            std::mem::swap(&mut self.prev, &mut self.cur);
+        }
+        let d = self.prev[b.len()];
+        (d <= limit).then_some(d)
     }
-    let d = prev[b.len()];
-    (d <= limit).then_some(d)
+}
+
+/// Case-insensitive optimal-string-alignment distance, or `None` when it exceeds `limit`.
+#[cfg(test)]
+fn distance(a: &str, b: &str, limit: usize) -> Option<usize> {
+    let a: Vec<char> = a.chars().map(|c| c.to_ascii_lowercase()).collect();
+    Rows::default().distance(&a, b, limit)
 }
 
 #[cfg(test)]

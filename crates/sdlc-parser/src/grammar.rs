@@ -491,17 +491,19 @@ fn skip_run<'t, 's: 't>(inp: &mut InputRef<'t, '_, &'t [Tok], Extra<'s>>) -> Opt
     end
 }
 
-/// Whether only blanks (or a comment) separate `t` from the start of its line.
+/// Whether a line break separates `t` from the token before it. Only the whitespace right
+/// before `t` is scanned (a comment before it ends in a line break), so the cost over a whole
+/// file stays linear.
 fn starts_line(st: &State, t: &Tok) -> bool {
     let before = st.src.get(..t.start as usize).unwrap_or(&[]);
-    let line_start = before
-        .iter()
-        .rposition(|&b| b == b'\n')
-        .map_or(0, |i| i + 1);
-    before.get(line_start..).is_some_and(|l| {
-        l.iter()
-            .all(|b| matches!(b, b' ' | b'\t' | b'\r' | b'\x0b' | b'\x0c'))
-    })
+    for &b in before.iter().rev() {
+        match b {
+            b'\n' => return true,
+            b' ' | b'\t' | b'\r' | b'\x0b' | b'\x0c' => {}
+            _ => return false,
+        }
+    }
+    true
 }
 
 fn looks_like_keyword(st: &State, t: &Tok) -> bool {
