@@ -34,6 +34,14 @@ fn cases() -> (SourceMap, Vec<Diagnostic>) {
         .with_help("did you mean `sphere`?")
         // Already quoted by the help line: not repeated in `human`, a span in `json`.
         .with_fix("", sp(a, 0, 5), "sphere", Applicability::MaybeIncorrect),
+        // A secondary label in another file gets a box of its own.
+        Diagnostic::new(
+            registry::MACRO_REDEFINED,
+            sp(c, 21, 26),
+            "`Table` is defined twice",
+        )
+        .with_primary_label("second definition")
+        .with_label(sp(a, 0, 5), "first definition (in another file)"),
         // A primary label without text still gets its underline.
         Diagnostic::new(
             registry::UNMATCHED_CLOSE_BRACE,
