@@ -175,16 +175,16 @@ impl<'a> Human<'a> {
 
     /// The ariadne snippet without its header line, or `None` when no label can be shown.
     fn snippet(&mut self, d: &Diagnostic) -> Option<String> {
-        // ariadne starts a new box whenever a label is on an earlier line than the one before
-        // it, so labels go in source order, the primary label's file first.
+        // ariadne starts a new box whenever a label ends on an earlier line than the one
+        // before it, so labels go in order of their ends, the primary label's file first.
         let primary_file = d.primary_span().file;
         let mut ordered: Vec<&crate::model::Label> = d.labels.iter().collect();
         ordered.sort_by_key(|l| {
             (
                 l.span.file != primary_file,
                 l.span.file,
-                l.span.start,
                 l.span.end,
+                l.span.start,
             )
         });
 

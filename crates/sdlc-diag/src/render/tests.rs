@@ -375,3 +375,22 @@ fn control_characters_are_neutralised() {
     }
     insta::assert_snapshot!(render(&[d], &map, &config(Format::Human)));
 }
+
+/// Labels on the same span, a label inside a multi-line one (one box, not two), and a span on
+/// a CRLF line end.
+#[test]
+fn overlapping_and_multiline_labels() {
+    let mut map = SourceMap::new();
+    let f = map.add("t.sdl", b"def A {\r\n  cube\r\n}\r\nuse A\r\n".to_vec());
+    let ds = [
+        Diagnostic::new(registry::UNKNOWN_KEYWORD, sp(f, 0, 5), "same span")
+            .with_primary_label("p")
+            .with_label(sp(f, 0, 5), "s"),
+        Diagnostic::new(registry::UNKNOWN_KEYWORD, sp(f, 0, 20), "multi-line")
+            .with_primary_label("whole def")
+            .with_label(sp(f, 11, 15), "inner"),
+        Diagnostic::new(registry::UNKNOWN_KEYWORD, sp(f, 7, 9), "crlf")
+            .with_primary_label("line end"),
+    ];
+    insta::assert_snapshot!(render(&ds, &map, &config(Format::Human)));
+}
