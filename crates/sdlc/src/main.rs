@@ -37,7 +37,8 @@ fn main() -> ExitCode {
         Ok(status) => ExitCode::from(status),
         Err(Failure::BrokenPipe) => ExitCode::SUCCESS,
         Err(Failure::Message(m)) => {
-            output::eprintln(&format!("error: {m}"));
+            let error = commands::level(&global, sdlc_diag::Severity::Error);
+            output::eprintln(&format!("{error}: {m}"));
             ExitCode::from(2)
         }
     }
