@@ -366,12 +366,18 @@ pub(crate) fn affine_pair(t: &ir::Transform) -> Option<(DAffine3, DAffine3)> {
         DVec3::new(t.at(0, 2), t.at(1, 2), t.at(2, 2)),
     );
     let tr = DVec3::new(t.at(0, 3), t.at(1, 3), t.at(2, 3));
-    let det = m.determinant();
+    // Normalise by the largest entry first, so a uniformly tiny (1e-150) or huge scale does
+    // not underflow or overflow the determinant (1e-450 would round to 0).
+    let big = m.abs().to_cols_array().into_iter().fold(0.0f64, f64::max);
+    if !(big > 0.0) || !big.is_finite() {
+        return None;
+    }
+    let unit = m * (1.0 / big);
+    let det = unit.determinant();
     if det == 0.0 || !det.is_finite() {
         return None;
     }
-    // The inverse through the adjugate, written out so a tiny determinant is seen, not hidden.
-    let inv_m = m.inverse();
+    let inv_m = unit.inverse() * (1.0 / big);
     if !inv_m.is_finite() {
         return None;
     }

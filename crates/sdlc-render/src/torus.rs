@@ -5,7 +5,8 @@
 //! closed form fails in f32 at distance 1e3 and in f64 at 1e5, because the quartic's
 //! coefficients grow like |o|⁴ and cancel. So:
 //! 1. the line is clipped to the torus's bounding sphere (radius 1.2) with the stable sphere
-//!    test, and the origin is moved to the entry point, so every coefficient is O(1);
+//!    test and to the slab |z| ≤ 0.2, and the origin is moved to the start of that range, so
+//!    every coefficient is O(1) (both ends of the range are outside the tube);
 //! 2. the direction is normalised, so the parameter range is at most the sphere's diameter;
 //! 3. the real roots in that range are isolated by splitting it at the roots of the derivative
 //!    (which are in turn isolated by the roots of the second derivative, a quadratic), so each
@@ -40,6 +41,19 @@ pub(crate) fn torus(o: DVec3, d: DVec3) -> Spans {
     let (mut s0, mut s1) = if q == 0.0 { (0.0, 0.0) } else { (c / q, q) };
     if s0 > s1 {
         std::mem::swap(&mut s0, &mut s1);
+    }
+    // Only the slab |z| ≤ tube can hold the tube: clip to it too (cheap, and it shortens the
+    // range the root finder searches, most of all for grazing and shadow rays).
+    if dn.z != 0.0 {
+        let mut z0 = (-TORUS_TUBE - o.z) / dn.z;
+        let mut z1 = (TORUS_TUBE - o.z) / dn.z;
+        if z0 > z1 {
+            std::mem::swap(&mut z0, &mut z1);
+        }
+        s0 = s0.max(z0);
+        s1 = s1.min(z1);
+    } else if !(o.z.abs() < TORUS_TUBE) {
+        return Spans::EMPTY;
     }
     let span = s1 - s0;
     if !(span > 0.0) {

@@ -121,22 +121,24 @@ fn max_abs(v: DVec3) -> f64 {
 /// magnitude of the arithmetic that produced `p`.
 #[inline]
 pub(crate) fn offset_origin(p: DVec3, n: DVec3, err: f64) -> DVec3 {
-    const ORIGIN: f64 = 1.0 / 32.0;
-    const FLOAT_SCALE: f64 = 1.0 / (1u64 << 40) as f64;
+    // Wächter & Binder's integer offset, scaled for f64: 2^16 ulps of each coordinate.
+    // Their absolute fallback near the origin is replaced by the `err` term, which scales
+    // with the scene (an absolute 1e-12 would be a leap in a scene of size 1e-150).
     const INT_SCALE: f64 = (1u64 << 16) as f64;
     const ERR_SCALE: f64 = 1.0 / (1u64 << 44) as f64;
     let mut out = p;
     for k in 0..3 {
         let pk = p[k];
-        let nk = n[k];
-        out[k] = if pk.abs() < ORIGIN {
-            pk + FLOAT_SCALE * nk
-        } else {
-            let of = (INT_SCALE * nk) as i64;
-            let bits = pk.to_bits() as i64;
-            let moved = f64::from_bits(bits.wrapping_add(if pk < 0.0 { -of } else { of }) as u64);
-            if moved.is_finite() { moved } else { pk }
-        };
+        let of = (INT_SCALE * n[k]) as i64;
+        if pk == 0.0 || of == 0 {
+            continue;
+        }
+        let bits = pk.to_bits() as i64;
+        let moved = f64::from_bits(bits.wrapping_add(if pk < 0.0 { -of } else { of }) as u64);
+        // Never across zero or into infinity: the err term below moves such points.
+        if moved.is_finite() && (moved < 0.0) == (pk < 0.0) {
+            out[k] = moved;
+        }
     }
     out + n * (err * ERR_SCALE)
 }
@@ -144,7 +146,7 @@ pub(crate) fn offset_origin(p: DVec3, n: DVec3, err: f64) -> DVec3 {
 /// A relative lower bound for `t` on a ray spawned at `o` with direction `d`.
 #[inline]
 fn spawn_tmin(o: DVec3, d: DVec3) -> f64 {
-    1e-13 * (1.0 + max_abs(o)) / d.length().max(f64::MIN_POSITIVE)
+    1e-13 * max_abs(o) / d.length().max(f64::MIN_POSITIVE)
 }
 
 /// The shading data of a hit.
