@@ -9,6 +9,7 @@ Examples:
   sdlc check --format short a.sdl b.sdl   one line per diagnostic
   sdlc check -D warnings -A unused-def -  read stdin; warnings fail, unused macros are fine
   sdlc lower scene.sdl -o scene.json      the scene IR as JSON
+  sdlc check scene.json                   validate IR (references, numbers, ranges)
   sdlc render scene.sdl -o out.png --width 320 --height 240 --spp 4
   sdlc render scene.json -o out.png       render IR written by `sdlc lower`
   sdlc explain SDL0004                    what a diagnostic code means (or: explain unknown-keyword)
@@ -70,7 +71,8 @@ pub enum FormatArg {
 
 #[derive(Args, Debug)]
 pub struct CheckArgs {
-    /// Scene files; `-` reads standard input.
+    /// Scene files: SDL, or IR JSON (a `.json` name or content starting with `{`), which is
+    /// validated; `-` reads standard input.
     #[arg(required = true, value_name = "FILE")]
     pub files: Vec<PathBuf>,
     /// Output format of the diagnostics.
@@ -87,7 +89,8 @@ pub struct CheckArgs {
 
 #[derive(Args, Debug)]
 pub struct LowerArgs {
-    /// Scene file; `-` reads standard input.
+    /// Scene file (SDL, or IR JSON, which is validated and written back); `-` reads standard
+    /// input.
     #[arg(value_name = "FILE")]
     pub file: PathBuf,
     /// Write the IR to this file (whole or not at all) instead of standard output.

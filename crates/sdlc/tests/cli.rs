@@ -146,6 +146,35 @@ snap!(
 snap!(check_missing_file, ["check", "missing.sdl"]);
 snap!(check_no_files_is_a_usage_error, ["check"]);
 
+// IR JSON input: `check` validates it, `lower` rewrites it.
+snap!(
+    check_bad_ir,
+    ["check", "--format", "short", "bad-reference.json"]
+);
+
+#[test]
+fn check_and_lower_accept_ir_json() {
+    let dir = scratch("ir-input");
+    let ir = dir.join("scene.json");
+    let ir_s = ir.to_str().expect("utf-8");
+    assert_eq!(run(&["lower", "clean.sdl", "-o", ir_s]).status, 0);
+    let checked = run(&["check", ir_s]);
+    assert_eq!(
+        (checked.status, checked.stdout.as_str()),
+        (0, ""),
+        "{}",
+        checked.stderr
+    );
+    // Lowering IR gives the same IR back, byte for byte.
+    let relowered = run(&["lower", ir_s]);
+    assert_eq!(relowered.status, 0, "{}", relowered.stderr);
+    assert_eq!(
+        relowered.stdout,
+        std::fs::read_to_string(&ir).expect("read IR")
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn check_stdin() {
     let src = std::fs::read(cli_dir().join("unknown-keyword.sdl")).expect("read input");

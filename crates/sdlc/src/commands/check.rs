@@ -33,7 +33,7 @@ pub fn run(args: &CheckArgs, g: &Global) -> Result<u8, Failure> {
             Err(e) => return Err(e),
         };
         let name = input.name.clone();
-        let (_file, _scene, mut diags) = super::compile(&mut sources, input);
+        let mut diags = super::compile(&mut sources, input).diags;
         policy.apply(&mut diags);
         sdlc_diag::sort(&mut diags);
         output::print(&sdlc_diag::render::render(&diags, &sources, &config))?;

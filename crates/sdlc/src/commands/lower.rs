@@ -9,7 +9,8 @@ pub fn run(args: &LowerArgs, g: &Global) -> Result<u8, Failure> {
     let input = output::read_input(&args.file)?;
     let name = input.name.clone();
     let mut sources = SourceMap::new();
-    let (_file, mut scene, mut diags) = super::compile(&mut sources, input);
+    let compiled = super::compile(&mut sources, input);
+    let (mut scene, mut diags) = (compiled.scene, compiled.diags);
     sdlc_diag::sort(&mut diags);
     eprint_diagnostics(g, &diags, &sources);
 

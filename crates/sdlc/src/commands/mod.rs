@@ -104,18 +104,67 @@ pub fn summary(g: &Global, verb: &str, name: &str, counts: Counts) -> Option<Str
     }
 }
 
-/// Loads `input` into `sources` and runs the front end on it: `sdlc_lower::compile`, or for an
-/// input over the size limit, the one diagnostic saying so.
-pub fn compile(
-    sources: &mut SourceMap,
-    input: output::Input,
-) -> (FileId, sdlc_ir::Scene, Vec<Diagnostic>) {
-    let file = sources.add(input.name.clone(), input.bytes);
-    if input.too_large {
-        return (file, sdlc_ir::Scene::empty(), vec![too_large(file)]);
+/// The front end's result for one input.
+#[derive(Debug)]
+pub struct Compiled {
+    /// The scene (empty when the input had errors that left none).
+    pub scene: sdlc_ir::Scene,
+    pub diags: Vec<Diagnostic>,
+    /// The input was IR JSON rather than SDL.
+    pub is_ir: bool,
+}
+
+/// Loads `input` into `sources` and runs the front end on it: `sdlc_lower::compile` for
+/// SDL, `sdlc_ir::from_json` (syntax, version, shape, validation) for IR JSON, and for an
+/// input over the size limit the one diagnostic saying so. Every command accepts both kinds
+/// of input, so `check` validates an IR file and `lower` rewrites one.
+pub fn compile(sources: &mut SourceMap, input: output::Input) -> Compiled {
+    let is_ir = input.json_name || looks_like_json(&input.bytes);
+    let base_dir = input.base_dir;
+    let too_large = input.too_large;
+    let file = sources.add(input.name, input.bytes);
+    if too_large {
+        return Compiled {
+            scene: sdlc_ir::Scene::empty(),
+            diags: vec![self::too_large(file)],
+            is_ir,
+        };
     }
-    let (scene, diags) = sdlc_lower::compile(sources, file, &input.base_dir);
-    (file, scene, diags)
+    if is_ir {
+        let bytes = sources.get(file).map_or(&[][..], |f| f.bytes());
+        let (scene, diags) = match sdlc_ir::from_json(file, bytes) {
+            Ok(scene) => (scene, Vec::new()),
+            Err(mut diags) => {
+                if !diags.iter().any(Diagnostic::is_error) {
+                    // The reader promises errors with its `Err`; never render a non-scene.
+                    diags.push(Diagnostic::new(
+                        registry::IR_SYNTAX,
+                        Span::new(file, 0, 0),
+                        "the input is not a valid scene IR",
+                    ));
+                }
+                (sdlc_ir::Scene::empty(), diags)
+            }
+        };
+        return Compiled {
+            scene,
+            diags,
+            is_ir,
+        };
+    }
+    let (scene, diags) = sdlc_lower::compile(sources, file, &base_dir);
+    Compiled {
+        scene,
+        diags,
+        is_ir,
+    }
+}
+
+/// IR JSON, as opposed to SDL: the first non-blank byte (after a UTF-8 BOM) is `{`. SDL
+/// has no braces outside a `def` body, and a `def` starts with a word.
+pub fn looks_like_json(bytes: &[u8]) -> bool {
+    let bytes = bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes);
+    bytes.iter().find(|b| !b.is_ascii_whitespace()) == Some(&b'{')
 }
 
 /// `SDL0013` for an input over [`output::MAX_INPUT_BYTES`] (reported at its start; the

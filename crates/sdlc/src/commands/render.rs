@@ -13,25 +13,15 @@ pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
     // Fail before a long render, not after it, when the image could not be written anyway.
     output::check_output_dir(&args.output)?;
     let input = output::read_input(&args.file)?;
-    let is_ir = input.json_name || looks_like_json(&input.bytes);
     let name = input.name.clone();
     let base_dir = input.base_dir.clone();
     let mut sources = SourceMap::new();
-    let (scene, mut diags) = if is_ir && !input.too_large {
-        let file = sources.add(input.name, input.bytes);
-        // Checks JSON syntax, format and version, shape, then validates the scene.
-        match sdlc_ir::from_json(file, sources.get(file).map_or(&[], |f| f.bytes())) {
-            Ok(scene) => (Some(scene), Vec::new()),
-            Err(diags) => (None, diags),
-        }
-    } else {
-        let (_file, scene, diags) = super::compile(&mut sources, input);
-        (Some(scene), diags)
-    };
+    let compiled = super::compile(&mut sources, input);
+    let (scene, mut diags, is_ir) = (compiled.scene, compiled.diags, compiled.is_ir);
     sdlc_diag::sort(&mut diags);
     eprint_diagnostics(g, &diags, &sources);
     let counts = Counts::of(&diags);
-    if counts.errors > 0 || scene.is_none() {
+    if counts.errors > 0 {
         if !g.quiet
             && let Some(line) = summary(g, "render", &name, counts)
         {
@@ -39,9 +29,6 @@ pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
         }
         return Ok(INPUT_ERRORS);
     }
-    let Some(scene) = scene else {
-        return Ok(INPUT_ERRORS);
-    };
 
     let options = RenderOptions {
         width: args.width,
@@ -121,13 +108,6 @@ pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
         output::eprint(&stats_table(&out, total));
     }
     Ok(0)
-}
-
-/// IR JSON, as opposed to SDL: the first non-blank byte (after a UTF-8 BOM) is `{`. SDL
-/// has no braces outside a `def` body, and a `def` starts with a word.
-fn looks_like_json(bytes: &[u8]) -> bool {
-    let bytes = bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes);
-    bytes.iter().find(|b| !b.is_ascii_whitespace()) == Some(&b'{')
 }
 
 /// The files render-time diagnostics of an IR scene point into. Their spans come from the
