@@ -14,7 +14,8 @@
 //!   leaves before t = 1e-4 (an absolute constant), which would drop hits next to the origin.
 //!
 //! (u, v) for image textures: the teapot carries per-patch Bézier parameters (each of its 32
-//! patches maps the whole image, as GLUT's texture-coordinate evaluator does); every other mesh
+//! patches maps the whole image, as GLUT's texture-coordinate evaluator does: u along a
+//! patch's control-net rows, v down its columns); every other mesh
 //! uses a spherical projection of the hit point about the centre of its bounding box, with z
 //! as the polar axis: u = atan2(y, x)/2π wrapped to [0, 1), v = 0.5 + asin(z/r)/π (v = 0 at the
 //! bottom, v = 1 at the top).

@@ -239,7 +239,8 @@ pub(crate) fn tessellate() -> (Vec<DVec3>, Vec<RawTri>, Vec<std::ops::Range<usiz
             for j in 0..=nv {
                 let (u, v) = (i as f64 / nu as f64, j as f64 / nv as f64);
                 let (pt, _, _) = eval(&n, u, v);
-                grid.push((weld.index(pt), normal(&n, p, u, v), DVec2::new(u, v)));
+                // Texture (s, t) = (column, row) parameter, as GLUT's evaluator maps them.
+                grid.push((weld.index(pt), normal(&n, p, u, v), DVec2::new(v, u)));
             }
         }
         let at = |i: usize, j: usize| grid[i * (nv + 1) + j];

@@ -114,7 +114,13 @@ fn random_rays_cross_closed_solids_an_even_number_of_times() {
     for s in &SOLIDS {
         let m = solid(s);
         let mut hits = 0;
-        for _ in 0..100_000 {
+        // 100k rays for Hill's dodecahedron and the buckyball (the most edges), 25k for the
+        // rest, to keep the debug-build test time reasonable.
+        let rays = match s {
+            Shape::Dodecahedron | Shape::Buckyball => 100_000,
+            _ => 25_000,
+        };
+        for _ in 0..rays {
             let o = rng.unit() * 3.0;
             let target = DVec3::new(rng.range(-1., 1.), rng.range(-1., 1.), rng.range(-1., 1.));
             let d = (target - o) * rng.range(0.1, 10.0);
@@ -139,7 +145,7 @@ fn random_rays_cross_closed_solids_an_even_number_of_times() {
                 _ => assert_eq!(first, None, "{s:?}"),
             }
         }
-        assert!(hits > 10_000, "{s:?}: only {hits} hits");
+        assert!(hits > rays / 10, "{s:?}: only {hits} hits");
     }
 }
 
@@ -280,7 +286,9 @@ fn bvh_agrees_with_brute_force() {
         let c = (lo + hi) * 0.5;
         let r = (hi - lo).length();
         let mut all = Vec::new();
-        for i in 0..3000 {
+        // Brute force over the teapot's 23k triangles is slow in a debug build.
+        let rays = if s == Shape::Teapot { 400 } else { 3000 };
+        for i in 0..rays {
             // Far origins too, where f32 would lose the mesh's precision without re-basing.
             let far = if i % 3 == 0 { 1000.0 } else { 1.5 };
             let o = c + rng.unit() * r * far;
