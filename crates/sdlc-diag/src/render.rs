@@ -62,6 +62,7 @@ pub fn render(diags: &[Diagnostic], sources: &SourceMap, config: &Config) -> Str
 pub fn short(d: &Diagnostic, sources: &SourceMap) -> String {
     let span = clamp(sources, d.primary_span());
     let (name, lc) = locate(sources, span.file, span.start);
+    let name = printable(name);
     format!(
         "{name}:{}:{}: {}[{}]: {}",
         lc.line,

@@ -114,7 +114,7 @@ impl<'a> Human<'a> {
                     out.push_str(&format!(
                         "  {} {}:{}:{}\n",
                         self.paint_margin("-->"),
-                        file.name(),
+                        printable(file.name()),
                         lc.line,
                         lc.column
                     ));
@@ -306,8 +306,8 @@ impl ariadne::Cache<FileId> for SourceCache<'_> {
         Some(
             self.sources
                 .get(*id)
-                .map_or("<unknown>", |f| f.name())
-                .to_string(),
+                .map_or("<unknown>".into(), |f| printable(f.name()))
+                .into_owned(),
         )
     }
 }
