@@ -1,0 +1,532 @@
+//! The bodies of the cargo-fuzz targets in `fuzz/`.
+//!
+//! Each function takes the fuzzer's bytes, runs one slice of the pipeline and **panics when an
+//! invariant breaks**: a panic here is a bug somewhere in sdlc (or in these checks). The same
+//! functions run under `cargo test` over every scene, corpus, ui and hostile file
+//! (`tests/tests/fuzz_bodies.rs`), so the targets cannot rot.
+//!
+//! Invariants checked:
+//! - tokens: in source order, non-empty, non-overlapping, inside the input;
+//! - AST: every span inside the input, statements in source order, a command's keyword span
+//!   spells its keyword and its arguments lie inside the statement and spell their values;
+//! - diagnostics: every label, fix and expansion span inside a known file, exactly one
+//!   primary label, one-line messages; rendering in every format (with and without colour)
+//!   never panics, and `json` gives one JSON object per line;
+//! - a compile without errors gives a structurally valid IR (indices in range, booleans point
+//!   backwards, numbers finite), which survives JSON and back unchanged, and compiling the
+//!   same input twice gives the same bytes;
+//! - an arbitrary IR either fails validation or renders a 4×4 image of the right size.
+//!
+//! The walks here are iterative (no recursion on input depth), like the code they check.
+
+use sdlc_diag::Diagnostic;
+use sdlc_diag::render::{Config, Format, render as render_diags};
+use sdlc_parser::ast;
+use sdlc_span::{FileId, SourceMap, Span};
+use std::path::Path;
+
+/// The name the fuzzed file gets in diagnostics.
+const FILE_NAME: &str = "fuzz.sdl";
+
+/// Where `mesh` and `makePixmap` paths of fuzzed input resolve. It does not exist, so a
+/// relative path (even one with `..`) names no file and the missing-file paths are exercised
+/// deterministically; absolute paths (`/dev/zero`) still reach the file system, on purpose.
+pub const FUZZ_BASE_DIR: &str = "/nonexistent/sdlc-fuzz-base";
+
+/// bytes → tokens → AST, then every diagnostic rendered in every format.
+pub fn lex_parse(data: &[u8]) {
+    check_tokens(data);
+    let mut sources = SourceMap::new();
+    let file = sources.add(FILE_NAME, data.to_vec());
+    let (scene, diags) = sdlc_parser::parse(file, data);
+    check_ast(&scene, file, data);
+    check_diagnostics(&diags, &sources);
+}
+
+/// bytes → parse → expand → lower (mesh and pixmap paths under [`FUZZ_BASE_DIR`]).
+pub fn pipeline(data: &[u8]) {
+    pipeline_in(data, Path::new(FUZZ_BASE_DIR));
+}
+
+/// [`pipeline`] with mesh and pixmap paths resolved against `base_dir` (the hostile corpus
+/// runs it with its own directory, where the broken `.3vn` files are).
+pub fn pipeline_in(data: &[u8], base_dir: &Path) {
+    let mut sources = SourceMap::new();
+    let file = sources.add(FILE_NAME, data.to_vec());
+    let (scene, diags) = sdlc_lower::compile(&sources, file, base_dir);
+    check_diagnostics(&diags, &sources);
+    if !diags.iter().any(Diagnostic::is_error) {
+        check_ir(&scene, data.len());
+    }
+}
+
+/// bytes → compile → JSON → read back: equal, byte-stable and deterministic.
+pub fn ir_roundtrip(data: &[u8]) {
+    let mut sources = SourceMap::new();
+    let file = sources.add(FILE_NAME, data.to_vec());
+    let base = Path::new(FUZZ_BASE_DIR);
+    let (scene, diags) = sdlc_lower::compile(&sources, file, base);
+    if diags.iter().any(Diagnostic::is_error) {
+        return;
+    }
+    check_ir(&scene, data.len());
+    let json = to_json(&scene);
+    let back = from_json(&json);
+    // With no origin at all the `origins` record is left out, its file name with it.
+    let mut scene = scene;
+    if scene.origins.is_empty() {
+        scene.origins.file.clear();
+    }
+    assert!(
+        back == scene,
+        "IR changed through JSON:\nbefore: {scene:?}\nafter:  {back:?}"
+    );
+    assert_eq!(to_json(&back), json, "IR JSON is not byte-stable");
+    let (again, _) = sdlc_lower::compile(&sources, file, base);
+    assert_eq!(to_json(&again), json, "compiling twice gave different IR");
+}
+
+/// Arbitrary IR (from the bytes, structure-aware) → validate → render 4×4.
+pub fn ir_render(data: &[u8]) {
+    let mut u = arbitrary::Unstructured::new(data);
+    let Ok(mut scene) = <sdlc_ir::Scene as arbitrary::Arbitrary>::arbitrary(&mut u) else {
+        return;
+    };
+    // Random strings would fail the format check every time; the interesting part is after it.
+    scene.format = sdlc_ir::FORMAT.to_string();
+    scene.version = sdlc_ir::VERSION;
+    // Keep pixmap reads inside the missing base directory (no absolute paths).
+    for (i, p) in scene.pixmaps.iter_mut().enumerate() {
+        p.path = format!("missing-{i}.png");
+    }
+    render_small(&scene);
+}
+
+/// IR JSON text from the bytes → read (never panics) → if valid, render 4×4.
+pub fn ir_json(data: &[u8]) {
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    let Ok(scene) = serde_json::from_str::<sdlc_ir::Scene>(text) else {
+        return;
+    };
+    let json = to_json(&scene);
+    if !has_non_finite(&scene) {
+        assert!(from_json(&json) == scene, "IR changed through JSON");
+    }
+    render_small(&scene);
+}
+
+/// Renders `scene` at 4×4, one sample, one thread: an error list or an image of the right
+/// size, never a panic.
+pub fn render_small(scene: &sdlc_ir::Scene) {
+    let options = sdlc_render::RenderOptions {
+        width: 4,
+        height: 4,
+        spp: 1,
+        seed: 1,
+        threads: 1,
+        ..sdlc_render::RenderOptions::default()
+    };
+    let rows = std::sync::atomic::AtomicU32::new(0);
+    let progress = |_: u32| {
+        rows.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    };
+    match sdlc_render::render(scene, &options, Path::new(FUZZ_BASE_DIR), &progress) {
+        Ok(out) => {
+            assert_eq!((out.image.width, out.image.height), (4, 4));
+            assert_eq!(out.image.rgb.len(), 4 * 4 * 3);
+            assert!(out.prepare_seconds.is_finite() && out.trace_seconds.is_finite());
+            assert!(
+                out.stats.primary >= 16,
+                "fewer primary rays than pixels: {:?}",
+                out.stats
+            );
+        }
+        Err(diags) => {
+            let sources = SourceMap::new();
+            for d in &diags {
+                check_one_diagnostic_shape(d);
+            }
+            for config in all_configs() {
+                let _ = render_diags(&diags, &sources, &config);
+            }
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// tokens and AST
+
+fn check_tokens(data: &[u8]) {
+    let mut last = 0u32;
+    for (tok, span) in sdlc_lexer::lex(data) {
+        assert!(
+            span.start >= last && span.start < span.end && span.end as usize <= data.len(),
+            "token span {span:?} out of order or range (previous end {last}, len {})",
+            data.len()
+        );
+        let bytes = &data[span.start as usize..span.end as usize];
+        match tok {
+            sdlc_lexer::Token::LBrace => assert_eq!(bytes, b"{"),
+            sdlc_lexer::Token::RBrace => assert_eq!(bytes, b"}"),
+            sdlc_lexer::Token::Number { value, .. } => assert!(value.is_finite()),
+            _ => assert!(
+                !bytes.iter().any(|b| b" \t\r\n\x0b\x0c{}!".contains(b)),
+                "word token {span:?} holds a separator"
+            ),
+        }
+        last = span.end;
+    }
+}
+
+fn check_span(span: Span, file: FileId, len: usize, what: &str) {
+    assert_eq!(span.file, file, "{what} span in the wrong file");
+    assert!(
+        span.start <= span.end && span.end as usize <= len,
+        "{what} span {span} outside the input (len {len})"
+    );
+}
+
+fn check_ast(scene: &ast::Scene, file: FileId, data: &[u8]) {
+    // (statements, the end of the previous sibling) pairs; iterative, like the compiler.
+    let mut work: Vec<&[ast::Stmt]> = vec![&scene.stmts];
+    while let Some(stmts) = work.pop() {
+        let mut prev_end = 0u32;
+        for stmt in stmts {
+            check_span(stmt.span, file, data.len(), "statement");
+            assert!(
+                stmt.span.start >= prev_end,
+                "statement {} starts before the previous one ends ({prev_end})",
+                stmt.span
+            );
+            prev_end = stmt.span.end;
+            match &stmt.kind {
+                ast::StmtKind::Command(cmd) => {
+                    check_span(cmd.keyword_span, file, data.len(), "keyword");
+                    assert_eq!(
+                        slice(data, cmd.keyword_span),
+                        cmd.keyword.name().as_bytes(),
+                        "keyword span does not spell `{}`",
+                        cmd.keyword.name()
+                    );
+                    assert!(within(cmd.keyword_span, stmt.span));
+                    for arg in &cmd.args {
+                        check_span(arg.span, file, data.len(), "argument");
+                        assert!(
+                            within(arg.span, stmt.span),
+                            "argument outside its statement"
+                        );
+                        let text = slice(data, arg.span);
+                        match &arg.value {
+                            ast::ArgValue::Word(w) => assert_eq!(text, w.as_bytes()),
+                            ast::ArgValue::Number(n) => {
+                                assert!(n.is_finite(), "non-finite number argument");
+                                let lexed = sdlc_lexer::classify(text);
+                                assert!(
+                                    matches!(lexed, sdlc_lexer::Token::Number { value, .. } if value.to_bits() == n.to_bits()),
+                                    "number argument {n} is not what its span spells"
+                                );
+                            }
+                        }
+                    }
+                }
+                ast::StmtKind::Def(def) => {
+                    check_span(def.def_span, file, data.len(), "def");
+                    check_span(def.name.span, file, data.len(), "def name");
+                    check_span(def.open, file, data.len(), "def `{`");
+                    assert_eq!(slice(data, def.name.span), def.name.text.as_bytes());
+                    assert_eq!(slice(data, def.open), b"{");
+                    if let Some(close) = def.close {
+                        check_span(close, file, data.len(), "def `}`");
+                        assert_eq!(slice(data, close), b"}");
+                        assert!(close.start >= def.open.end);
+                    }
+                    for s in &def.body {
+                        assert!(
+                            s.span.start >= def.open.end,
+                            "body statement before the `{{`"
+                        );
+                    }
+                    work.push(&def.body);
+                }
+                ast::StmtKind::Use(name) => {
+                    check_span(name.span, file, data.len(), "use name");
+                    assert_eq!(slice(data, name.span), name.text.as_bytes());
+                    assert!(within(name.span, stmt.span));
+                }
+                ast::StmtKind::Error => {}
+            }
+        }
+    }
+}
+
+fn slice(data: &[u8], span: Span) -> &[u8] {
+    data.get(span.range()).unwrap_or(&[])
+}
+
+fn within(inner: Span, outer: Span) -> bool {
+    inner.start >= outer.start && inner.end <= outer.end
+}
+
+// ---------------------------------------------------------------------------------------------
+// diagnostics
+
+fn all_configs() -> [Config; 4] {
+    [
+        Config {
+            format: Format::Human,
+            color: false,
+        },
+        Config {
+            format: Format::Human,
+            color: true,
+        },
+        Config {
+            format: Format::Short,
+            color: false,
+        },
+        Config {
+            format: Format::Json,
+            color: false,
+        },
+    ]
+}
+
+fn check_one_diagnostic_shape(d: &Diagnostic) {
+    assert!(!d.message.is_empty(), "{:?} with an empty message", d.code);
+    assert!(
+        !d.message.contains(['\n', '\r']),
+        "{:?} message spans lines: {:?}",
+        d.code,
+        d.message
+    );
+    assert_eq!(
+        d.labels.iter().filter(|l| l.primary).count(),
+        1,
+        "{:?} `{}` must have exactly one primary label",
+        d.code,
+        d.message
+    );
+}
+
+/// How many diagnostics [`check_diagnostics`] renders (it checks the shape of all of them).
+pub const MAX_RENDERED: usize = 200;
+
+/// Checks the shape of every diagnostic against `sources` and renders the first
+/// [`MAX_RENDERED`] in every format.
+pub fn check_diagnostics(diags: &[Diagnostic], sources: &SourceMap) {
+    for d in diags {
+        check_one_diagnostic_shape(d);
+        let spans = d
+            .labels
+            .iter()
+            .map(|l| l.span)
+            .chain(d.fixes.iter().map(|f| f.span))
+            .chain(d.expansion.iter().flat_map(|e| [e.use_span, e.def_span]));
+        for span in spans {
+            let file = sources
+                .get(span.file)
+                .unwrap_or_else(|| panic!("{:?} points into unknown file {:?}", d.code, span.file));
+            assert!(
+                span.start <= span.end && span.end as usize <= file.len(),
+                "{:?} `{}`: span {span} outside `{}` (len {})",
+                d.code,
+                d.message,
+                file.name(),
+                file.len()
+            );
+        }
+    }
+    // Rendering is per diagnostic (the renderers only share a source cache), so a prefix
+    // exercises it as well as the whole list; floods of 100,000 would only cost time.
+    let diags = &diags[..diags.len().min(MAX_RENDERED)];
+    for config in all_configs() {
+        let out = render_diags(diags, sources, &config);
+        if diags.is_empty() {
+            assert!(out.is_empty());
+            continue;
+        }
+        if config.format == Format::Json {
+            let lines: Vec<&str> = out.lines().collect();
+            assert_eq!(lines.len(), diags.len(), "json: one line per diagnostic");
+            for line in lines {
+                if let Err(e) = serde_json::from_str::<serde_json::Value>(line) {
+                    panic!("json diagnostic is not JSON ({e}): {line}");
+                }
+            }
+        } else if config.format == Format::Short {
+            assert_eq!(out.lines().count(), diags.len(), "short: one line each");
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// IR
+
+fn to_json(scene: &sdlc_ir::Scene) -> String {
+    match serde_json::to_string(scene) {
+        Ok(s) => s,
+        Err(e) => panic!("IR does not serialise: {e}"),
+    }
+}
+
+fn from_json(json: &str) -> sdlc_ir::Scene {
+    match serde_json::from_str(json) {
+        Ok(s) => s,
+        Err(e) => panic!("IR JSON written by sdlc does not read back: {e}"),
+    }
+}
+
+fn has_non_finite(scene: &sdlc_ir::Scene) -> bool {
+    let mut bad = false;
+    numbers(scene, |_, x| bad |= !x.is_finite());
+    bad
+}
+
+/// Calls `f(what, x)` for every `f64` of the scene.
+fn numbers(scene: &sdlc_ir::Scene, mut f: impl FnMut(&str, f64)) {
+    let s = &scene.settings;
+    for x in s.background.iter().chain(&s.global_ambient) {
+        f("settings", *x);
+    }
+    f("settings", s.min_reflectivity);
+    f("settings", s.min_transparency);
+    let c = &s.camera;
+    for x in c.eye.iter().chain(&c.look).chain(&c.up) {
+        f("camera", *x);
+    }
+    f("camera", c.view_angle);
+    for l in &scene.lights {
+        for x in l.position.iter().chain(&l.color) {
+            f("light", *x);
+        }
+    }
+    for m in &scene.materials {
+        for x in m
+            .ambient
+            .iter()
+            .chain(&m.diffuse)
+            .chain(&m.specular)
+            .chain(&m.emissive)
+        {
+            f("material", *x);
+        }
+        for x in [
+            m.specular_exponent,
+            m.specular_fraction,
+            m.surface_roughness,
+            m.speed_of_light,
+            m.transparency,
+            m.reflectivity,
+        ] {
+            f("material", x);
+        }
+        for x in &m.parameters {
+            f("material parameter", *x);
+        }
+    }
+    for t in &scene.transforms {
+        for x in &t.0 {
+            f("transform", *x);
+        }
+    }
+    for n in &scene.nodes {
+        if let sdlc_ir::Node::Primitive {
+            shape: sdlc_ir::Shape::TaperedCylinder(s),
+            ..
+        } = n
+        {
+            f("tapered cylinder", *s);
+        }
+    }
+    for m in &scene.meshes {
+        for v in m.vertices.iter().chain(&m.normals) {
+            for x in v {
+                f("mesh", *x);
+            }
+        }
+    }
+}
+
+/// The IR invariants of `sdlc_ir`'s crate docs, checked independently of `sdlc_ir::validate`.
+pub fn check_ir(scene: &sdlc_ir::Scene, source_len: usize) {
+    assert_eq!(scene.format, sdlc_ir::FORMAT);
+    assert_eq!(scene.version, sdlc_ir::VERSION);
+    numbers(scene, |what, x| {
+        assert!(x.is_finite(), "non-finite {what} number {x} in the IR")
+    });
+    let (nt, nm, nmesh) = (
+        scene.transforms.len(),
+        scene.materials.len(),
+        scene.meshes.len(),
+    );
+    for (i, node) in scene.nodes.iter().enumerate() {
+        match node {
+            sdlc_ir::Node::Primitive {
+                shape,
+                transform,
+                material,
+            } => {
+                assert!(transform.index() < nt, "node {i}: transform out of range");
+                assert!(material.index() < nm, "node {i}: material out of range");
+                if let sdlc_ir::Shape::Mesh(m) = shape {
+                    assert!(m.index() < nmesh, "node {i}: mesh out of range");
+                }
+            }
+            sdlc_ir::Node::Boolean { left, right, .. } => {
+                assert!(
+                    left.index() < i && right.index() < i,
+                    "node {i}: boolean operand does not point backwards"
+                );
+            }
+        }
+    }
+    for o in &scene.objects {
+        assert!(o.index() < scene.nodes.len(), "object out of range");
+    }
+    for (mi, mesh) in scene.meshes.iter().enumerate() {
+        for (fi, face) in mesh.faces.iter().enumerate() {
+            assert!(
+                face.vertices.len() >= 3,
+                "mesh {mi} face {fi}: < 3 vertices"
+            );
+            assert_eq!(face.vertices.len(), face.normals.len());
+            for &v in &face.vertices {
+                assert!((v as usize) < mesh.vertices.len(), "mesh {mi} face {fi}");
+            }
+            for &n in &face.normals {
+                assert!((n as usize) < mesh.normals.len(), "mesh {mi} face {fi}");
+            }
+        }
+    }
+    let o = &scene.origins;
+    if !o.is_empty() {
+        // Each table is parallel to its arena when it is there at all.
+        for (what, have, want) in [
+            ("nodes", o.nodes.len(), scene.nodes.len()),
+            ("lights", o.lights.len(), scene.lights.len()),
+            ("materials", o.materials.len(), scene.materials.len()),
+        ] {
+            assert!(
+                have == 0 || have == want,
+                "origins.{what} has {have} entries for {want}"
+            );
+        }
+        for origin in o.nodes.iter().chain(&o.lights).chain(&o.materials) {
+            let [start, end] = origin.span;
+            assert!(
+                start <= end && end as usize <= source_len,
+                "origin span out of range"
+            );
+            assert!(origin.line >= 1 && origin.column >= 1);
+            for site in &origin.expansion {
+                let [s, e] = site.span;
+                assert!(
+                    s <= e && e as usize <= source_len,
+                    "expansion span out of range"
+                );
+            }
+        }
+    }
+}
