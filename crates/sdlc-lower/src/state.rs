@@ -465,6 +465,19 @@ impl<'s> Lowerer<'s> {
         let Some(word) = arg.word() else {
             return;
         };
+        let slot = whole(k);
+        if slot < 1 {
+            let span = cmd.args.first().map_or(cmd.keyword_span, |a| a.span);
+            let d = Diagnostic::new(
+                registry::INVALID_COUNT,
+                span,
+                format!("pixmap slot {slot} cannot be used"),
+            )
+            .with_primary_label("slots start at 1")
+            .with_note("`texture 0` means no texture and negative textures are solid ones, so only a slot of 1 or more can be used by `texture k`; the statement is ignored");
+            self.report(d, site.frame, frames);
+            return;
+        }
         let path = self.base_dir.join(word);
         match std::fs::metadata(&path) {
             Ok(m) if m.is_file() => {}
@@ -487,7 +500,7 @@ impl<'s> Lowerer<'s> {
             }
         }
         self.pixmaps.insert(
-            whole(k),
+            slot,
             PixmapDef {
                 path: word.to_string(),
                 site: Site {
