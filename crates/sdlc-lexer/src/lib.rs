@@ -140,39 +140,48 @@ pub fn classify(word: &[u8]) -> Token {
 
 /// Parses `s` if it has the form of a decimal C floating literal with an optional sign:
 /// `[+-]? (D+ (. D*)? | . D+) ([eE] [+-]? D+)?`. Returns the (possibly infinite) value.
+///
+/// Scene files are mostly short decimals (`0.018`, `-10`), so validation and conversion
+/// happen in one pass, and a number with at most 15 significant digits and no exponent is
+/// converted exactly as `mantissa / 10^k` (both exact in `f64`, so the one division rounds
+/// correctly: Clinger's fast path). Everything else goes to `f64::from_str`.
 pub fn number(s: &[u8]) -> Option<f64> {
-    if !is_number_form(s) {
-        return None;
-    }
-    // The form checked above is a subset of what `f64::from_str` accepts (it is ASCII, and
-    // `inf`/`nan` are excluded), so the parse cannot fail; a huge exponent gives infinity.
-    std::str::from_utf8(s).ok()?.parse::<f64>().ok()
-}
-
-fn is_number_form(s: &[u8]) -> bool {
     let mut i = 0;
     let at = |i: usize| s.get(i).copied();
-    if matches!(at(i), Some(b'+' | b'-')) {
+    let negative = at(0) == Some(b'-');
+    if matches!(at(0), Some(b'+' | b'-')) {
         i += 1;
     }
+    let mut mantissa: u64 = 0;
+    let mut digits = 0u32; // significant digits accumulated (leading zeros skipped)
     let int_start = i;
-    while at(i).is_some_and(|b| b.is_ascii_digit()) {
+    while let Some(b @ b'0'..=b'9') = at(i) {
+        if mantissa != 0 || b != b'0' {
+            digits += 1;
+        }
+        mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(b - b'0'));
         i += 1;
     }
     let int_digits = i - int_start;
-    let mut frac_digits = 0;
+    let mut frac_digits = 0usize;
     if at(i) == Some(b'.') {
         i += 1;
         let frac_start = i;
-        while at(i).is_some_and(|b| b.is_ascii_digit()) {
+        while let Some(b @ b'0'..=b'9') = at(i) {
+            if mantissa != 0 || b != b'0' {
+                digits += 1;
+            }
+            mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(b - b'0'));
             i += 1;
         }
         frac_digits = i - frac_start;
     }
     if int_digits == 0 && frac_digits == 0 {
-        return false;
+        return None;
     }
+    let mut exponent = false;
     if matches!(at(i), Some(b'e' | b'E')) {
+        exponent = true;
         i += 1;
         if matches!(at(i), Some(b'+' | b'-')) {
             i += 1;
@@ -182,11 +191,26 @@ fn is_number_form(s: &[u8]) -> bool {
             i += 1;
         }
         if i == exp_start {
-            return false;
+            return None;
         }
     }
-    i == s.len()
+    if i != s.len() {
+        return None;
+    }
+    if !exponent && digits <= 15 && frac_digits < POW10.len() {
+        let v = mantissa as f64 / POW10[frac_digits];
+        return Some(if negative { -v } else { v });
+    }
+    // The form checked above is a subset of what `f64::from_str` accepts (it is ASCII, and
+    // `inf`/`nan` are excluded), so the parse cannot fail; a huge exponent gives infinity.
+    std::str::from_utf8(s).ok()?.parse::<f64>().ok()
 }
+
+/// Powers of ten exactly representable in `f64`.
+const POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
 
 /// A readable one-line-per-token dump (`0..5 word "light"`), for snapshots and debugging.
 pub fn lex_for_display(src: &[u8]) -> String {
@@ -252,6 +276,37 @@ mod tests {
         ];
         for (s, v) in cases {
             assert_eq!(kinds(s.as_bytes()), vec![num(*v)], "{s}");
+        }
+    }
+
+    #[test]
+    fn fast_path_agrees_with_from_str() {
+        let mut cases: Vec<String> = vec![
+            "0.1".into(),
+            "0.018".into(),
+            "-8.9688".into(),
+            "123456789012345".into(),
+            "1234567890123456".into(),
+            "0.000000000000000000001".into(),
+            "00000.5".into(),
+            "99999999999999999999".into(),
+            ".0000000000000000000001234".into(),
+            "-0.0".into(),
+        ];
+        let mut x = 0x9e3779b97f4a7c15u64;
+        for _ in 0..20_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let int = x % 100_000;
+            let frac = (x >> 20) % 1_000_000;
+            let width = ((x >> 40) % 7) as usize;
+            cases.push(format!("{int}.{frac:0width$}"));
+        }
+        for c in cases {
+            let want: f64 = c.parse().expect("valid");
+            let got = number(c.as_bytes()).expect("number");
+            assert_eq!(got.to_bits(), want.to_bits(), "{c}");
         }
     }
 

@@ -104,8 +104,14 @@ fn bench(c: &mut Criterion) {
                 count
             })
         });
+        // The AST is dropped outside the measurement here, and inside it in the next one:
+        // freeing a tree of millions of small argument vectors is a real cost of `sdlc check`
+        // but not of parsing.
         g.bench_function("lex+parse", |b| {
-            b.iter(|| sdlc_parser::parse(FileId(0), black_box(&src)))
+            b.iter_with_large_drop(|| sdlc_parser::parse(FileId(0), black_box(&src)))
+        });
+        g.bench_function("lex+parse+drop", |b| {
+            b.iter(|| sdlc_parser::parse(FileId(0), black_box(&src)).0.stmts.len())
         });
         g.finish();
     }

@@ -49,6 +49,10 @@ pub(crate) struct State<'s> {
     last_command: Option<(Keyword, Span, usize)>,
     /// Stray `{` blocks open around the current token: only the outermost is reported.
     block_depth: u32,
+    /// Expected number of top-level statements, to size their vector once.
+    pub stmt_hint: usize,
+    /// Whether some `def` body holds a `def` (so `report_nested_defs` has work to do).
+    pub nested_def_seen: bool,
 }
 
 impl<'s> State<'s> {
@@ -59,6 +63,8 @@ impl<'s> State<'s> {
             diags: Vec::new(),
             last_command: None,
             block_depth: 0,
+            stmt_hint: 0,
+            nested_def_seen: false,
         }
     }
 
@@ -203,7 +209,19 @@ pub(crate) fn scene<'t, 's: 't>() -> impl Parser<'t, &'t [Tok], Vec<Stmt>, Extra
     // rather than ending the parse early.
     let top_close = select! { t @ Tok { kind: Kind::RBrace, .. } => t }
         .map_with(|t, e| build_stray_close(e.state(), t));
-    stmt.or(top_close).repeated().collect::<Vec<Stmt>>()
+    // The top-level list is the one big allocation of the tree: reserve it once from the
+    // token count (a statement is at least one token, typically two to five; capacity that
+    // is never written costs no memory, only address space) instead of
+    // growing it by doubling through the whole file.
+    empty()
+        .map_with(|_, e| {
+            let st: &mut State = e.state();
+            Vec::with_capacity(st.stmt_hint)
+        })
+        .foldl(stmt.or(top_close).repeated(), |mut v, s| {
+            v.push(s);
+            v
+        })
 }
 
 /// A container that keeps only the count and the last item of a repetition, so that skipping
@@ -691,6 +709,9 @@ fn build_def(
     let name_span = checked.as_ref().map_or(def_span, |n| n.span);
     // A `def` in this body is reported by `report_nested_defs` once the whole tree is
     // built, so that only the outermost misplaced `def` of a nest is reported.
+    if stmts.iter().any(|s| matches!(s.kind, StmtKind::Def(_))) {
+        st.nested_def_seen = true;
+    }
     let open_span = st.span(&open);
     if close.is_none() {
         st.push(

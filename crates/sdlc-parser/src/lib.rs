@@ -35,12 +35,15 @@ pub fn parse(file: FileId, src: &[u8]) -> (ast::Scene, Vec<Diagnostic>) {
     let mut diags = Vec::new();
     let toks = tokens::tokens(file, src, &mut diags);
     let mut state = grammar::State::new(file, src);
+    state.stmt_hint = toks.len() / 2 + 1;
     let result = grammar::scene().parse_with_state(toks.as_slice(), &mut state);
     // The grammar is total (every token starts a statement that cannot fail after its first
     // token), so there is always an output; `unwrap_or_default` only keeps this panic-free.
     let mut stmts = result.into_output().unwrap_or_default();
     diags.append(&mut state.diags);
-    grammar::report_nested_defs(file, &mut stmts, &mut diags);
+    if state.nested_def_seen {
+        grammar::report_nested_defs(file, &mut stmts, &mut diags);
+    }
     sdlc_diag::sort(&mut diags);
     (ast::Scene { stmts }, diags)
 }
