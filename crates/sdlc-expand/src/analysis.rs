@@ -84,6 +84,7 @@ pub(crate) fn analyse<'a>(scene: &'a Scene, diags: &mut Vec<Diagnostic>) -> Anal
     }
     // Resolve the uses in bodies now that every name is known (late binding: a body may name
     // a macro defined after it).
+    let names: Vec<&str> = an.defs.iter().map(|d| d.name).collect();
     for (d, body) in an.defs.iter_mut().zip(bodies) {
         d.items.reserve_exact(body.len());
         for stmt in body {
@@ -92,7 +93,7 @@ pub(crate) fn analyse<'a>(scene: &'a Scene, diags: &mut Vec<Diagnostic>) -> Anal
                 StmtKind::Use(name) => {
                     let target = an.by_name.get(&*name.text).copied();
                     if target.is_none() {
-                        diags.push(undefined(name, &an.by_name));
+                        diags.push(undefined(name, names.iter().copied()));
                     }
                     d.items.push(Item::Use { name, target });
                 }
@@ -110,58 +111,17 @@ pub(crate) fn analyse<'a>(scene: &'a Scene, diags: &mut Vec<Diagnostic>) -> Anal
 }
 
 /// `cannot find macro` for a name no `def` defines.
-pub(crate) fn undefined(name: &Name, by_name: &HashMap<&str, u32>) -> Diagnostic {
+pub(crate) fn undefined<'n>(name: &Name, defined: impl IntoIterator<Item = &'n str>) -> Diagnostic {
     let mut d = Diagnostic::new(
         registry::UNDEFINED_MACRO,
         name.span,
         format!("cannot find macro `{}`", name.text),
     )
     .with_primary_label("not defined");
-    if let Some(s) = suggest(&name.text, by_name.keys().copied()) {
+    if let Some(s) = sdlc_diag::suggest::suggest(&name.text, defined) {
         d = d.with_help(format!("a macro with a similar name exists: `{s}`"));
     }
     d
-}
-
-/// The closest defined name within a small edit distance (deterministic: ties go to the
-/// alphabetically first name).
-fn suggest<'n>(word: &str, names: impl Iterator<Item = &'n str>) -> Option<&'n str> {
-    let max = (word.chars().count() / 3).max(1);
-    let mut best: Option<(usize, &str)> = None;
-    for cand in names {
-        if cand == word {
-            continue;
-        }
-        // A difference only in case is the smallest typo there is.
-        let d = edit_distance(word, cand).max(1);
-        if d > max {
-            continue;
-        }
-        if best.is_none_or(|(bd, bn)| (d, cand) < (bd, bn)) {
-            best = Some((d, cand));
-        }
-    }
-    best.map(|(_, n)| n)
-}
-
-/// Levenshtein distance, case-insensitive (a case slip counts as a typo), O(len) memory.
-fn edit_distance(a: &str, b: &str) -> usize {
-    let a: Vec<char> = a.chars().map(|c| c.to_ascii_lowercase()).collect();
-    let b: Vec<char> = b.chars().map(|c| c.to_ascii_lowercase()).collect();
-    if a.len().abs_diff(b.len()) > 3 {
-        return usize::MAX;
-    }
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    let mut cur = vec![0; b.len() + 1];
-    for (i, ca) in a.iter().enumerate() {
-        cur[0] = i + 1;
-        for (j, cb) in b.iter().enumerate() {
-            let sub = prev[j] + usize::from(ca != cb);
-            cur[j + 1] = sub.min(prev[j + 1] + 1).min(cur[j] + 1);
-        }
-        std::mem::swap(&mut prev, &mut cur);
-    }
-    prev[b.len()]
 }
 
 const UNSET: u32 = u32::MAX;
@@ -337,19 +297,4 @@ fn cycle_diagnostic(an: &Analysis<'_>, members: &[u32]) -> Diagnostic {
     }
     d.with_note(note)
         .with_help("a macro cannot use itself, directly or through other macros")
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn edit_distance_and_suggestions() {
-        assert_eq!(edit_distance("chair", "chiar"), 2);
-        assert_eq!(edit_distance("Leg", "leg"), 0);
-        assert_eq!(suggest("Leg", ["leg"].into_iter()), Some("leg"));
-        let names = ["chair", "table", "leg"];
-        assert_eq!(suggest("chaor", names.iter().copied()), Some("chair"));
-        assert_eq!(suggest("zzzzz", names.iter().copied()), None);
-    }
 }

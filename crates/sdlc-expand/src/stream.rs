@@ -116,7 +116,8 @@ impl<'a> Expander<'a> {
 
     fn enter_top(&mut self, pos: usize, name: &'a Name) {
         let Some(d) = self.an.lookup(&name.text) else {
-            self.diags.push(undefined(name, &self.an.by_name));
+            self.diags
+                .push(undefined(name, self.an.defs.iter().map(|d| d.name)));
             return;
         };
         let du = d as usize;

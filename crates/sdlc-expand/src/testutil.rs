@@ -11,14 +11,18 @@ fn tokens(src: &str) -> Vec<(&str, Span)> {
     let b = src.as_bytes();
     let mut i = 0;
     while i < b.len() {
-        if b[i].is_ascii_whitespace() {
+        if b[i] == b'!' {
+            while i < b.len() && b[i] != b'\n' {
+                i += 1;
+            }
+        } else if b[i].is_ascii_whitespace() {
             i += 1;
         } else if b[i] == b'{' || b[i] == b'}' {
             out.push((&src[i..i + 1], Span::new(FileId(0), i as u32, i as u32 + 1)));
             i += 1;
         } else {
             let s = i;
-            while i < b.len() && !b[i].is_ascii_whitespace() && b[i] != b'{' && b[i] != b'}' {
+            while i < b.len() && !b[i].is_ascii_whitespace() && !b"{}!".contains(&b[i]) {
                 i += 1;
             }
             out.push((&src[s..i], Span::new(FileId(0), s as u32, i as u32)));

@@ -85,7 +85,18 @@ impl Affine {
     /// are 2×2 products, so the estimate stays accurate where σ_min² would underflow the
     /// precision of AᵀA. Returns 0 for a singular (or non-finite) matrix.
     pub fn conditioning(&self) -> f64 {
-        let m = &self.0;
+        // The ratio does not change when the matrix is scaled, so scale the largest entry to
+        // 1 first: the determinant of a large, well-conditioned matrix must not overflow.
+        let big = self
+            .0
+            .iter()
+            .flat_map(|r| &r[..3])
+            .fold(0.0f64, |a, v| a.max(v.abs()));
+        if big == 0.0 || !big.is_finite() {
+            return 0.0;
+        }
+        let m = self.0.map(|r| [r[0] / big, r[1] / big, r[2] / big]);
+        let m = &m;
         let cof = |r0: usize, r1: usize, c0: usize, c1: usize| {
             m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0]
         };
@@ -163,6 +174,10 @@ mod tests {
         let r = Affine::scaling(1.0, 1.0, 1e-12).conditioning();
         assert!((1e-12 / 3.0..=1e-12).contains(&r), "{r}");
         assert_eq!(Affine::scaling(1.0, 0.0, 1.0).conditioning(), 0.0);
+        let big = Affine::scaling(1e200, 1e200, 1e200).conditioning();
+        assert!((big - 1.0 / 3.0).abs() < 1e-15, "{big}");
+        let tiny = Affine::scaling(1e-200, 1e-200, 1e-200).conditioning();
+        assert!((tiny - 1.0 / 3.0).abs() < 1e-15, "{tiny}");
         let rot = Affine::rotation(33.0, [1.0, 2.0, 3.0]).expect("axis");
         let r = rot.then(&Affine::scaling(1e-11, 1.0, 1.0)).conditioning();
         assert!((1e-11 / 3.0..=1e-11 * 1.0000001).contains(&r), "{r}");

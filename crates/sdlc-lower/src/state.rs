@@ -491,7 +491,7 @@ impl<'s> Lowerer<'s> {
                     arg.span,
                     format!("cannot read pixmap file `{word}`: {why}"),
                 )
-                .with_primary_label("no such image file")
+                .with_primary_label("cannot be read")
                 .with_note(format!(
                     "paths are relative to the scene file's directory, here `{}`",
                     self.base_dir.display()
