@@ -1,7 +1,9 @@
 //! Adaptive anti-aliasing in the style of POV-Ray's `+AM2` (recursive subdivision on a
 //! contrast threshold), written against a per-sample radiance closure so that it can be moved
-//! into the renderer unchanged (copy this file, call [`render_band`] for each band of rows from the render loop; the
-//! closure may be `FnMut`, so it can carry the tracer's scratch space and ray counters).
+//! into the renderer unchanged: copy this file, and from the render loop either call
+//! [`render_band`] per band of rows, or compute every [`lattice_row`] first and then
+//! [`render_row`] per row (each corner evaluated once). The closure may be `FnMut`, so it can
+//! carry the tracer's scratch space and ray counters.
 //!
 //! # Sampling pattern
 //! * Level 0: every pixel corner on the `(W+1)×(H+1)` lattice is sampled once and shared by the
@@ -326,11 +328,50 @@ where
     PixelResult { color, samples }
 }
 
-/// Renders rows `y0..y1` of a `width`-pixel-wide image adaptively. Lattice corners are
-/// evaluated as `radiance(cx, cy, 0, 0)` for `cx ∈ 0..=width`, `cy ∈ y0..=y1` (so the closure
-/// must accept `px == width` and `py == height` for the right and bottom image edges). Memory
-/// is two lattice rows plus the output. Splitting an image into bands changes only how many
-/// corner samples are evaluated twice, never a pixel's value.
+/// Lattice row `cy` of pixel corners: `radiance(cx, cy, 0, 0)` for `cx ∈ 0..=width` (so the
+/// closure must accept `px == width`, and `py == height` for the bottom image edge). A renderer
+/// can compute all `H + 1` rows in parallel first and then call [`render_row`] per pixel row,
+/// which evaluates every corner exactly once; [`render_band`] does both for a band of rows.
+pub fn lattice_row<F>(width: u32, cy: u32, radiance: &mut F) -> Vec<[f64; 3]>
+where
+    F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
+{
+    (0..=width)
+        .map(|cx| sanitize(radiance(cx, cy, 0.0, 0.0)))
+        .collect()
+}
+
+/// Pixel row `py` from its two lattice rows `upper` (row `py`) and `lower` (row `py + 1`), each
+/// `width + 1` corners from [`lattice_row`]; `width` pixels (fewer only if a lattice row is
+/// short).
+pub fn render_row<F>(
+    options: &AdaptiveOptions,
+    seed: u64,
+    py: u32,
+    upper: &[[f64; 3]],
+    lower: &[[f64; 3]],
+    radiance: &mut F,
+) -> Vec<PixelResult>
+where
+    F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
+{
+    let mut pixels = Vec::with_capacity(upper.len().saturating_sub(1));
+    for (px, (top, bottom)) in (0u32..).zip(upper.windows(2).zip(lower.windows(2))) {
+        let (Some(&tl), Some(&tr), Some(&bl), Some(&br)) =
+            (top.first(), top.get(1), bottom.first(), bottom.get(1))
+        else {
+            continue;
+        };
+        let corners = [tl, tr, bl, br].map(sanitize);
+        pixels.push(sample_pixel(options, seed, px, py, corners, radiance));
+    }
+    pixels
+}
+
+/// Renders rows `y0..y1` of a `width`-pixel-wide image adaptively, evaluating the band's
+/// `rows + 1` lattice rows (see [`lattice_row`]) as it goes. Memory is two lattice rows plus
+/// the output. Splitting an image into bands changes only how many corner samples are
+/// evaluated twice, never a pixel's value.
 pub fn render_band<F>(
     options: &AdaptiveOptions,
     seed: u64,
@@ -342,9 +383,8 @@ pub fn render_band<F>(
 where
     F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
 {
-    let w = width as usize;
     let rows = y1.saturating_sub(y0);
-    let mut pixels = Vec::with_capacity(w.saturating_mul(rows as usize));
+    let mut pixels = Vec::with_capacity((width as usize).saturating_mul(rows as usize));
     let mut corner_samples = 0u64;
     if width == 0 || rows == 0 {
         return BandResult {
@@ -352,34 +392,12 @@ where
             corner_samples,
         };
     }
-    fn lattice_row<F>(width: u32, cy: u32, radiance: &mut F) -> Vec<[f64; 3]>
-    where
-        F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
-    {
-        (0..=width)
-            .map(|cx| sanitize(radiance(cx, cy, 0.0, 0.0)))
-            .collect()
-    }
     let mut upper = lattice_row(width, y0, radiance);
     corner_samples += u64::from(width) + 1;
     for py in y0..y1 {
         let lower = lattice_row(width, py + 1, radiance);
         corner_samples += u64::from(width) + 1;
-        for (px, (top, bottom)) in (0..width).zip(upper.windows(2).zip(lower.windows(2))) {
-            let (Some(&tl), Some(&tr), Some(&bl), Some(&br)) =
-                (top.first(), top.get(1), bottom.first(), bottom.get(1))
-            else {
-                continue;
-            };
-            pixels.push(sample_pixel(
-                options,
-                seed,
-                px,
-                py,
-                [tl, tr, bl, br],
-                radiance,
-            ));
-        }
+        pixels.extend(render_row(options, seed, py, &upper, &lower, radiance));
         upper = lower;
     }
     BandResult {
@@ -522,6 +540,17 @@ mod tests {
             banded.extend(render_band(&opts, 42, w, y, (y + 3).min(w), &mut &f).pixels);
         }
         assert_eq!(whole.pixels, banded);
+        // A precomputed lattice, row by row, gives the same pixels too.
+        let lattice: Vec<Vec<[f64; 3]>> = (0..=w).map(|cy| lattice_row(w, cy, &mut &f)).collect();
+        let by_rows: Vec<PixelResult> = lattice
+            .windows(2)
+            .zip(0u32..)
+            .flat_map(|(pair, py)| match pair {
+                [up, low] => render_row(&opts, 42, py, up, low, &mut &f),
+                _ => Vec::new(),
+            })
+            .collect();
+        assert_eq!(whole.pixels, by_rows);
         let other_seed = render_band(&opts, 43, w, 0, w, &mut &f);
         assert_ne!(whole.pixels, other_seed.pixels, "seed reaches the jitter");
     }

@@ -23,8 +23,8 @@ pub struct Config {
     pub ref_spp: u32,
     /// Uniform sample counts under test.
     pub spps: Vec<u32>,
-    /// Adaptive settings under test (threshold, depth), when the renderer supports them.
-    pub adaptive: Vec<(f64, u32)>,
+    /// Adaptive settings under test, when the renderer supports them.
+    pub adaptive: Vec<AdaptiveSetting>,
     pub threads: usize,
     /// Run POV-Ray on each scene's `.pov` twin (same path, other extension) when installed.
     pub pov: bool,
@@ -36,6 +36,23 @@ pub struct Config {
     pub seed: u64,
     /// The command line that regenerates the report (printed in it).
     pub command: String,
+}
+
+/// One adaptive anti-aliasing setting: POV-Ray-style threshold and depth, and whether pixel
+/// centres are sampled too.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AdaptiveSetting {
+    pub threshold: f64,
+    pub depth: u32,
+    pub centre: bool,
+}
+
+impl AdaptiveSetting {
+    /// Short name, e.g. `A0.1 R3` or `A0.1 R3 +c` (with centre samples).
+    pub fn label(&self) -> String {
+        let c = if self.centre { " +c" } else { "" };
+        format!("A{} R{}{c}", self.threshold, self.depth)
+    }
 }
 
 /// POV-Ray's anti-aliasing settings of the issue, with a short name for tables and plots.
@@ -51,7 +68,8 @@ pub const POV_SETTINGS: [(&str, &str); 4] = [
 pub struct Row {
     pub engine: &'static str,
     pub setting: String,
-    /// Kind of setting, for the plot's series: "uniform", "adaptive" or "pov".
+    /// Kind of setting, for the plot's series: "uniform", "adaptive" (corners only),
+    /// "adaptive+c" (with centre samples) or "pov".
     pub kind: &'static str,
     /// Tracing time reported by the renderer (sdlc: `trace_seconds`; POV-Ray: "Trace Time").
     pub trace_s: f64,
@@ -145,16 +163,13 @@ fn timed_render(
 /// the image is), displayed bytes from its image.
 fn frame_of(out: &RenderOutput) -> Result<Frame, String> {
     let img = &out.image;
-    let mut f = Frame::from_bytes(img.width, img.height, &img.rgb, Encoding::Linear)
-        .ok_or_else(|| format!("image buffer does not match {}x{}", img.width, img.height))?;
-    if out.linear.len() == f.linear.len() {
-        f.linear = out
-            .linear
-            .iter()
-            .map(|c| if c.is_nan() { 0.0 } else { c.clamp(0.0, 1.0) })
-            .collect();
-    }
-    Ok(f)
+    let linear = if out.linear.len() == img.rgb.len() {
+        out.linear.clone()
+    } else {
+        img.rgb.iter().map(|&b| f64::from(b) / 255.0).collect()
+    };
+    Frame::with_written(img.width, img.height, linear, img.rgb.clone())
+        .ok_or_else(|| format!("image buffer does not match {}x{}", img.width, img.height))
 }
 
 /// Compiles an SDL file; errors come back as one line of text.
@@ -183,6 +198,8 @@ fn sdlc_rows(cfg: &Config, path: &Path, report: &mut SceneReport) -> Result<(), 
     let (scene, base) = compile_file(path)?;
     let mut opts = base_options(cfg);
     opts.spp = cfg.ref_spp;
+    // Its own seed, so that no setting under test shares sample positions with it.
+    opts.seed = cfg.seed ^ 0x5EED_F2EF;
     eprintln!("  sdlc reference, {} spp", cfg.ref_spp);
     let reference = timed_render(&scene, &opts, &base, 1)?;
     let ref_frame = frame_of(&reference.out)?;
@@ -197,12 +214,14 @@ fn sdlc_rows(cfg: &Config, path: &Path, report: &mut SceneReport) -> Result<(), 
         o.spp = spp;
         settings.push((format!("{spp} spp"), "uniform", o));
     }
-    for &(threshold, depth) in &cfg.adaptive {
-        if let Some(o) = crate::adaptive_options(&base_options(cfg), threshold, depth) {
-            settings.push((format!("adaptive A{threshold} R{depth}"), "adaptive", o));
+    for a in &cfg.adaptive {
+        let kind = if a.centre { "adaptive+c" } else { "adaptive" };
+        if let Some(o) = crate::adaptive_options(&base_options(cfg), a) {
+            settings.push((format!("adaptive {}", a.label()), kind, o));
         } else {
             report.notes.push(format!(
-                "adaptive A{threshold} R{depth}: skipped, the renderer has no adaptive mode in this build"
+                "adaptive {}: skipped, the renderer has no adaptive mode in this build",
+                a.label()
             ));
         }
     }
@@ -436,9 +455,18 @@ fn write_plot(cfg: &Config, stem: &str, report: &SceneReport) -> Result<String, 
             series(
                 &report.rows,
                 "adaptive",
-                "sdlc adaptive",
+                "sdlc adaptive (corners)",
                 [230, 120, 0],
                 Marker::Square,
+                true,
+                y,
+            ),
+            series(
+                &report.rows,
+                "adaptive+c",
+                "sdlc adaptive (+centre)",
+                [0, 150, 60],
+                Marker::Cross,
                 true,
                 y,
             ),
@@ -576,8 +604,12 @@ pub fn markdown(cfg: &Config, reports: &[SceneReport], machine: &str) -> String 
         md,
         "Errors are against each renderer's own high-sample reference (sdlc against sdlc, POV-Ray \
          against POV-Ray: the two images differ by design, POV-Ray being left-handed). RMSE is on \
-         linear colours in [0, 1]; PSNR on the displayed 8-bit values; mean FLIP is NVIDIA's FLIP \
-         (LDR, 67 pixels per degree) from the `nv-flip` crate on the displayed 8-bit images. Times: \
+         linear colours in [0, 1]. Mean FLIP is NVIDIA's FLIP (LDR, 67 pixels per degree) from the \
+         `nv-flip` crate. sdlc writes linear values as bytes (no gamma, like Hill's OpenGL \
+         output) while POV-Ray writes sRGB-encoded bytes, so for a like-for-like comparison PSNR \
+         and *FLIP* use the sRGB encoding of each renderer's linear colours (for POV-Ray exactly \
+         the bytes it wrote); *FLIP as written* is FLIP on sdlc's bytes as it wrote them (the \
+         darker, unencoded image a viewer shows). Times: \
          *trace* is the renderer's own tracing time (sdlc `trace_seconds`, POV-Ray \"Trace Time\"), \
          *wall* the whole render (sdlc: `render()` including preparation; POV-Ray: the process, \
          including its start-up), *CPU* user + system time of all threads (sdlc: this process's \
@@ -598,13 +630,16 @@ pub fn markdown(cfg: &Config, reports: &[SceneReport], machine: &str) -> String 
         }
         let _ = writeln!(
             md,
-            "| renderer | setting | trace s | wall s | CPU s | camera rays/px | primary | shadow | reflected | refracted | RMSE | PSNR dB | mean FLIP |"
+            "| renderer | setting | trace s | wall s | CPU s | camera rays/px | primary | shadow | reflected | refracted | RMSE | PSNR dB | FLIP | FLIP as written |"
         );
-        let _ = writeln!(md, "|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|");
+        let _ = writeln!(
+            md,
+            "|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|"
+        );
         for row in &r.rows {
             let _ = writeln!(
                 md,
-                "| {} | {} | {} | {} | {} | {:.2} | {} | {} | {} | {} | {:.5} | {:.2} | {:.5} |",
+                "| {} | {} | {} | {} | {} | {:.2} | {} | {} | {} | {} | {:.5} | {:.2} | {:.5} | {:.5} |",
                 row.engine,
                 row.setting,
                 fmt_s(row.trace_s),
@@ -617,7 +652,8 @@ pub fn markdown(cfg: &Config, reports: &[SceneReport], machine: &str) -> String 
                 row.refracted,
                 row.errors.rmse,
                 row.errors.psnr,
-                row.errors.flip
+                row.errors.flip,
+                row.errors.flip_written
             );
         }
         if let Some(p) = &r.plot {
@@ -625,7 +661,8 @@ pub fn markdown(cfg: &Config, reports: &[SceneReport], machine: &str) -> String 
             let _ = writeln!(
                 md,
                 "Legend: red circles joined = sdlc uniform sampling (label = spp); orange squares = \
-                 sdlc adaptive (label = threshold, depth); blue triangles = POV-Ray (label = its AA \
+                 sdlc adaptive, corners only (label = threshold, depth); green crosses = sdlc adaptive \
+                 with pixel-centre samples; blue triangles = POV-Ray (label = its AA \
                  flags). Left panel mean FLIP, right panel RMSE; both axes logarithmic.\n"
             );
         }
@@ -642,7 +679,7 @@ pub fn markdown(cfg: &Config, reports: &[SceneReport], machine: &str) -> String 
                     let winners = |kind: &str| -> Vec<&str> {
                         r.rows
                             .iter()
-                            .filter(|s| s.engine == "sdlc" && (kind.is_empty() || s.kind == kind))
+                            .filter(|s| s.engine == "sdlc" && s.kind.starts_with(kind))
                             .filter(|s| dominates(s, p, by_cpu))
                             .map(|s| s.setting.as_str())
                             .collect()
@@ -730,6 +767,7 @@ mod tests {
                 rmse: flip,
                 psnr: 30.0,
                 flip,
+                flip_written: flip,
             },
         }
     }

@@ -11,14 +11,14 @@ pub mod adaptive;
 pub mod harness;
 pub mod metrics;
 pub mod plot;
+pub mod stress;
 
-/// `base` switched to adaptive sampling with POV-Ray-style `threshold` and `depth`, or `None`
-/// when this build's renderer has no adaptive mode (the harness then reports it as skipped).
+/// `base` switched to the adaptive sampling setting `a`, or `None` when this build's renderer
+/// has no adaptive mode (the harness then reports the setting as skipped).
 pub fn adaptive_options(
     base: &sdlc_render::RenderOptions,
-    threshold: f64,
-    depth: u32,
+    a: &harness::AdaptiveSetting,
 ) -> Option<sdlc_render::RenderOptions> {
-    let _ = (base, threshold, depth);
+    let _ = (base, a);
     None
 }

@@ -2,12 +2,12 @@
 //! `docs/accuracy.md` with its plots. Run from anywhere; default paths are relative to the
 //! repository this binary was built from.
 
-use sdlc_accuracy::harness::{self, Config};
+use sdlc_accuracy::harness::{self, AdaptiveSetting, Config};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 const USAGE: &str = "usage: sdlc-accuracy time-vs-error [--scenes A.sdl,B.sdl] [--out DIR] \
-[--size WxH] [--ref-spp N] [--spp 1,4,16,64] [--adaptive A:R,...] [--threads N] [--runs N] \
+[--size WxH] [--ref-spp N] [--spp 1,4,16,64] [--adaptive A:R[:c],...] [--threads N] [--runs N] \
 [--pov-ref-k K] [--no-pov]";
 
 fn repo_root() -> PathBuf {
@@ -32,6 +32,32 @@ fn parse_list<T: std::str::FromStr>(s: &str) -> Result<Vec<T>, String> {
         .collect()
 }
 
+/// `0.1:3,0.05:4:c` → settings (`:c` = with centre samples).
+fn parse_adaptive(s: &str) -> Result<Vec<AdaptiveSetting>, String> {
+    s.split(',')
+        .filter(|x| !x.is_empty())
+        .map(|x| {
+            let mut parts = x.split(':');
+            let bad = || format!("--adaptive wants THRESHOLD:DEPTH[:c],..., not `{x}`");
+            let threshold = parts.next().and_then(|v| v.parse().ok()).ok_or_else(bad)?;
+            let depth = parts.next().and_then(|v| v.parse().ok()).ok_or_else(bad)?;
+            let centre = match parts.next() {
+                None => false,
+                Some("c") => true,
+                Some(_) => return Err(bad()),
+            };
+            if parts.next().is_some() {
+                return Err(bad());
+            }
+            Ok(AdaptiveSetting {
+                threshold,
+                depth,
+                centre,
+            })
+        })
+        .collect()
+}
+
 fn parse(args: &[String]) -> Result<Config, String> {
     let root = repo_root();
     let mut cfg = Config {
@@ -41,7 +67,16 @@ fn parse(args: &[String]) -> Result<Config, String> {
         height: 240,
         ref_spp: 256,
         spps: vec![1, 4, 16, 64],
-        adaptive: vec![(0.3, 1), (0.1, 2), (0.1, 3), (0.05, 3)],
+        adaptive: [(0.3, 1), (0.1, 2), (0.1, 3), (0.05, 4)]
+            .into_iter()
+            .flat_map(|(threshold, depth)| {
+                [false, true].map(|centre| AdaptiveSetting {
+                    threshold,
+                    depth,
+                    centre,
+                })
+            })
+            .collect(),
         threads: 2,
         pov: true,
         pov_ref_k: 16,
@@ -71,21 +106,7 @@ fn parse(args: &[String]) -> Result<Config, String> {
             }
             "--ref-spp" => cfg.ref_spp = val()?.parse().map_err(|_| "bad --ref-spp")?,
             "--spp" => cfg.spps = parse_list(&val()?)?,
-            "--adaptive" => {
-                cfg.adaptive = val()?
-                    .split(',')
-                    .filter(|x| !x.is_empty())
-                    .map(|x| {
-                        let (a, r) = x
-                            .split_once(':')
-                            .ok_or("--adaptive wants THRESHOLD:DEPTH,...")?;
-                        Ok((
-                            a.parse().map_err(|_| "bad threshold")?,
-                            r.parse().map_err(|_| "bad depth")?,
-                        ))
-                    })
-                    .collect::<Result<_, &str>>()?
-            }
+            "--adaptive" => cfg.adaptive = parse_adaptive(&val()?)?,
             "--threads" => cfg.threads = val()?.parse().map_err(|_| "bad --threads")?,
             "--runs" => cfg.runs = val()?.parse().map_err(|_| "bad --runs")?,
             "--pov-ref-k" => cfg.pov_ref_k = val()?.parse().map_err(|_| "bad --pov-ref-k")?,
@@ -134,7 +155,13 @@ fn main() -> ExitCode {
         return ExitCode::FAILURE;
     }
     let reports = harness::run(&cfg);
-    let md = harness::markdown(&cfg, &reports, &machine());
+    let mut md = harness::markdown(&cfg, &reports, &machine());
+    let root = repo_root();
+    let whitted = root.join("../shared/bench/whitted.sdl");
+    md.push_str(&sdlc_accuracy::stress::markdown(
+        &root.join("tests/stress/torus"),
+        whitted.exists().then_some(whitted.as_path()),
+    ));
     let path = cfg.out_dir.join("accuracy.md");
     if let Err(e) = std::fs::write(&path, md) {
         eprintln!("cannot write {}: {e}", path.display());

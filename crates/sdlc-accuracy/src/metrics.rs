@@ -1,6 +1,11 @@
 //! Image error metrics against a reference: RMSE on linear colours, PSNR on the 8-bit
 //! displayed values and mean FLIP (NVIDIA's perceptual metric, via the `nv-flip` crate, LDR
 //! mode, 67 pixels per degree).
+//!
+//! Two renderers that write their files differently (sdlc writes linear values as bytes, as
+//! Hill's OpenGL output did; POV-Ray writes sRGB-encoded bytes) are compared like for like:
+//! `display` is always the sRGB encoding of the linear colours, and FLIP/PSNR use it; the bytes
+//! as written are kept in `written` for a second FLIP figure.
 
 /// An image in the two forms the metrics need.
 #[derive(Clone, Debug, PartialEq)]
@@ -9,8 +14,10 @@ pub struct Frame {
     pub height: u32,
     /// Linear colours in [0, 1], `width·height·3` values, row 0 at the top.
     pub linear: Vec<f64>,
-    /// What a viewer is shown: the 8-bit values of the PNG (sRGB-encoded for a display).
+    /// The linear colours sRGB-encoded to 8 bits: what a colour-managed display shows.
     pub display: Vec<u8>,
+    /// The 8-bit values as the renderer wrote them.
+    pub written: Vec<u8>,
 }
 
 /// How a renderer's 8-bit output relates to linear light.
@@ -46,12 +53,6 @@ fn to_byte(c: f64) -> u8 {
 impl Frame {
     /// A frame from 8-bit output bytes (`None` when the length does not match the size).
     pub fn from_bytes(width: u32, height: u32, bytes: &[u8], encoding: Encoding) -> Option<Frame> {
-        let n = (width as usize)
-            .checked_mul(height as usize)?
-            .checked_mul(3)?;
-        if bytes.len() != n {
-            return None;
-        }
         let linear = bytes
             .iter()
             .map(|&b| {
@@ -62,39 +63,50 @@ impl Frame {
                 }
             })
             .collect();
-        Some(Frame {
-            width,
-            height,
-            linear,
-            display: bytes.to_vec(),
-        })
+        Frame::with_written(width, height, linear, bytes.to_vec())
     }
 
-    /// A frame from linear colours, displayed with `encoding`.
+    /// A frame from linear colours, written with `encoding`.
     pub fn from_linear(
         width: u32,
         height: u32,
         linear: Vec<f64>,
         encoding: Encoding,
     ) -> Option<Frame> {
-        let n = (width as usize)
-            .checked_mul(height as usize)?
-            .checked_mul(3)?;
-        if linear.len() != n {
-            return None;
-        }
-        let display = linear
+        let written = linear
             .iter()
             .map(|&c| match encoding {
                 Encoding::Linear => to_byte(c),
                 Encoding::Srgb => to_byte(linear_to_srgb(c)),
             })
             .collect();
+        Frame::with_written(width, height, linear, written)
+    }
+
+    /// A frame from linear colours (clamped to [0, 1]; NaN as 0) and the bytes as written.
+    pub fn with_written(
+        width: u32,
+        height: u32,
+        linear: Vec<f64>,
+        written: Vec<u8>,
+    ) -> Option<Frame> {
+        let n = (width as usize)
+            .checked_mul(height as usize)?
+            .checked_mul(3)?;
+        if linear.len() != n || written.len() != n {
+            return None;
+        }
+        let linear: Vec<f64> = linear
+            .into_iter()
+            .map(|c| if c.is_nan() { 0.0 } else { c.clamp(0.0, 1.0) })
+            .collect();
+        let display = linear.iter().map(|&c| to_byte(linear_to_srgb(c))).collect();
         Some(Frame {
             width,
             height,
             linear,
             display,
+            written,
         })
     }
 
@@ -127,8 +139,10 @@ pub struct Errors {
     pub rmse: f64,
     /// Peak signal-to-noise ratio of the displayed 8-bit values, in dB (infinite when equal).
     pub psnr: f64,
-    /// Mean FLIP error (0 = identical, 1 = maximal).
+    /// Mean FLIP error (0 = identical, 1 = maximal) of the sRGB-encoded images.
     pub flip: f64,
+    /// Mean FLIP of the images as the renderers wrote them.
+    pub flip_written: f64,
 }
 
 /// Compares `test` with `reference`; `None` if the sizes differ or an image is empty.
@@ -138,6 +152,7 @@ pub fn compare(reference: &Frame, test: &Frame) -> Option<Errors> {
         || reference.linear.is_empty()
         || reference.linear.len() != test.linear.len()
         || reference.display.len() != test.display.len()
+        || reference.written.len() != test.written.len()
     {
         return None;
     }
@@ -164,18 +179,35 @@ pub fn compare(reference: &Frame, test: &Frame) -> Option<Errors> {
     } else {
         f64::INFINITY
     };
+    let flip = mean_flip(
+        reference.width,
+        reference.height,
+        &reference.display,
+        &test.display,
+    );
+    let flip_written = if reference.written == reference.display && test.written == test.display {
+        flip
+    } else {
+        mean_flip(
+            reference.width,
+            reference.height,
+            &reference.written,
+            &test.written,
+        )
+    };
     Some(Errors {
         rmse,
         psnr,
-        flip: mean_flip(reference, test),
+        flip,
+        flip_written,
     })
 }
 
-/// Mean FLIP of `test` against `reference` (their displayed bytes).
-pub fn mean_flip(reference: &Frame, test: &Frame) -> f64 {
-    let r =
-        nv_flip::FlipImageRgb8::with_data(reference.width, reference.height, &reference.display);
-    let t = nv_flip::FlipImageRgb8::with_data(test.width, test.height, &test.display);
+/// Mean FLIP of the 8-bit RGB image `test` against `reference`, both `w × h` (the caller has
+/// checked the lengths).
+fn mean_flip(w: u32, h: u32, reference: &[u8], test: &[u8]) -> f64 {
+    let r = nv_flip::FlipImageRgb8::with_data(w, h, reference);
+    let t = nv_flip::FlipImageRgb8::with_data(w, h, test);
     let err = nv_flip::flip(r, t, nv_flip::DEFAULT_PIXELS_PER_DEGREE);
     f64::from(nv_flip::FlipPool::from_image(&err).mean())
 }
@@ -236,6 +268,14 @@ mod tests {
         assert_eq!((small.width, small.height), (1, 1));
         assert!(small.linear.iter().all(|&v| (v - 0.5).abs() < 1e-12));
         assert_eq!(small.display, vec![188, 188, 188]);
+        assert_eq!(small.written, vec![188, 188, 188]);
+        // A linear-encoded frame writes 0.5 as 128 but displays it as sRGB 188.
+        let lin = Frame::from_linear(1, 1, vec![0.5; 3], Encoding::Linear)
+            .unwrap_or_else(|| unreachable!());
+        assert_eq!(
+            (lin.written.clone(), lin.display.clone()),
+            (vec![128; 3], vec![188; 3])
+        );
         assert!(Frame::downsample(&big, 3, Encoding::Srgb).is_none());
         assert!(compare(&big, &small).is_none());
     }

@@ -1,0 +1,282 @@
+//! Numerical stress figures for the report, measured live (the pass/fail bounds are asserted
+//! by `tests/tests/stress.rs`; this module reports the numbers behind them): the renderer's
+//! torus against 50-digit reference roots, and the benchmark scene translated far from the
+//! origin.
+
+use sdlc_render::{Integrator, RenderOptions};
+use sdlc_span::SourceMap;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Error figures of one torus ray set.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TorusRow {
+    pub set: String,
+    pub rays: usize,
+    pub hits: usize,
+    pub missed: usize,
+    pub false_hits: usize,
+    pub dt_median: f64,
+    pub dt_p99: f64,
+    pub dt_max: f64,
+}
+
+/// One ray of a set: origin, unit direction, reference first positive root (`None` = miss).
+type TorusRay = ([f64; 3], [f64; 3], Option<f64>);
+
+/// Parses a `tests/stress/torus/*.csv` file (see its `generate.py`).
+pub fn parse_torus_csv(text: &str) -> Result<Vec<TorusRay>, String> {
+    let mut rays = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        if line.starts_with('#') || line.trim().is_empty() {
+            continue;
+        }
+        let f: Vec<&str> = line.split(',').collect();
+        let num = |k: usize| -> Result<f64, String> {
+            f.get(k)
+                .and_then(|v| v.trim().parse().ok())
+                .ok_or_else(|| format!("line {}: bad field {k}", n + 1))
+        };
+        if f.len() != 7 {
+            return Err(format!("line {}: {} fields, want 7", n + 1, f.len()));
+        }
+        let t = if f.get(6).map(|v| v.trim()) == Some("miss") {
+            None
+        } else {
+            Some(num(6)?)
+        };
+        rays.push(([num(0)?, num(1)?, num(2)?], [num(3)?, num(4)?, num(5)?], t));
+    }
+    Ok(rays)
+}
+
+/// First crossing with t > 0 of the renderer's generic torus along `o + t·d`.
+pub fn torus_first_hit(o: [f64; 3], d: [f64; 3]) -> Option<f64> {
+    let spans = sdlc_render::shapes::Analytic::Torus.spans(o.into(), d.into());
+    spans
+        .as_slice()
+        .iter()
+        .flat_map(|iv| [iv.lo.t, iv.hi.t])
+        .filter(|&t| t > 0.0 && t.is_finite())
+        .reduce(f64::min)
+}
+
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let k = ((sorted.len() as f64 * q).ceil() as usize).clamp(1, sorted.len()) - 1;
+    sorted.get(k).copied().unwrap_or(f64::NAN)
+}
+
+/// Measures every set in `dir` made for the renderer's tube radius 0.2.
+pub fn torus_rows(dir: &Path) -> Result<Vec<TorusRow>, String> {
+    let mut rows = Vec::new();
+    for set in ["near_r0.2", "far1e3_r0.2", "far1e5_r0.2", "grazing_r0.2"] {
+        let path = dir.join(format!("{set}.csv"));
+        let text =
+            std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let rays = parse_torus_csv(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+        let (mut missed, mut false_hits) = (0, 0);
+        let mut dt = Vec::new();
+        for (o, d, t) in &rays {
+            match (t, torus_first_hit(*o, *d)) {
+                (Some(_), None) => missed += 1,
+                (None, Some(_)) => false_hits += 1,
+                (Some(a), Some(b)) => dt.push((a - b).abs()),
+                (None, None) => {}
+            }
+        }
+        dt.sort_by(f64::total_cmp);
+        rows.push(TorusRow {
+            set: set.to_string(),
+            rays: rays.len(),
+            hits: dt.len() + missed,
+            missed,
+            false_hits,
+            dt_median: quantile(&dt, 0.5),
+            dt_p99: quantile(&dt, 0.99),
+            dt_max: dt.last().copied().unwrap_or(f64::NAN),
+        });
+    }
+    Ok(rows)
+}
+
+/// `whitted.sdl` with camera, lights and objects moved by (d, d, d) (same construction as the
+/// stress test: shift the camera and light lines, one `translate` before the object section).
+pub fn translated_whitted(src: &str, d: f64) -> Option<String> {
+    let mut out = String::new();
+    let mut translated = false;
+    let fmt = |v: f64| format!("{v:e}");
+    for line in src.lines() {
+        let words: Vec<&str> = line.split_whitespace().collect();
+        let nums: Vec<f64> = words
+            .iter()
+            .skip(1)
+            .filter_map(|w| w.parse().ok())
+            .collect();
+        match words.first().copied() {
+            Some("camera") if nums.len() == 10 => {
+                let v: Vec<String> = nums
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &x)| fmt(if i < 6 { x + d } else { x }))
+                    .collect();
+                let _ = writeln!(out, "camera {}", v.join(" "));
+            }
+            Some("light") if nums.len() == 6 => {
+                let v: Vec<String> = nums
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &x)| fmt(if i < 3 { x + d } else { x }))
+                    .collect();
+                let _ = writeln!(out, "light {}", v.join(" "));
+            }
+            Some("defaultMaterials") if !translated => {
+                let _ = writeln!(out, "translate {} {} {}\n{line}", fmt(d), fmt(d), fmt(d));
+                translated = true;
+            }
+            _ => {
+                let _ = writeln!(out, "{line}");
+            }
+        }
+    }
+    translated.then_some(out)
+}
+
+fn render_text(src: &str, w: u32, h: u32) -> Result<sdlc_render::RenderOutput, String> {
+    let mut sources = SourceMap::new();
+    let id = sources.add("translated.sdl", src.as_bytes().to_vec());
+    let base = Path::new(".");
+    let (scene, diags) = sdlc_lower::compile(&sources, id, base);
+    if diags.iter().any(|d| d.is_error()) {
+        return Err("does not compile".into());
+    }
+    let opts = RenderOptions {
+        width: w,
+        height: h,
+        spp: 1,
+        threads: 2,
+        integrator: Integrator::Whitted,
+        ..RenderOptions::default()
+    };
+    sdlc_render::render(&scene, &opts, base, &|_| {}).map_err(|_| "render refused".to_string())
+}
+
+/// Per translation `d`: the share of pixels within 2/255 (every channel) of `d = 0`, and the
+/// non-finite sample count.
+pub fn translation_rows(whitted: &Path, w: u32, h: u32) -> Result<Vec<(f64, f64, u64)>, String> {
+    let src =
+        std::fs::read_to_string(whitted).map_err(|e| format!("{}: {e}", whitted.display()))?;
+    let base = render_text(&src, w, h)?;
+    let mut rows = Vec::new();
+    for d in [1e3, 1e5, 1e7, 1e8] {
+        let moved = translated_whitted(&src, d).ok_or("no object section in whitted.sdl")?;
+        let img = render_text(&moved, w, h)?;
+        let same = base
+            .image
+            .rgb
+            .chunks(3)
+            .zip(img.image.rgb.chunks(3))
+            .filter(|(p, q)| p.iter().zip(q.iter()).all(|(a, b)| a.abs_diff(*b) <= 2))
+            .count();
+        rows.push((
+            d,
+            same as f64 / (f64::from(w) * f64::from(h)),
+            img.nonfinite_samples,
+        ));
+    }
+    Ok(rows)
+}
+
+/// The markdown section.
+pub fn markdown(torus_dir: &Path, whitted: Option<&Path>) -> String {
+    let mut md = String::from("## Numerical stress (measured by the same command)\n\n");
+    md.push_str(
+        "`cargo test -p sdlc-tests --test stress` asserts the bounds; these are the numbers.\n\n",
+    );
+    md.push_str(
+        "**Torus** (`tests/stress/torus/`, rays and 50-digit mpmath roots from `generate.py`; the \
+         renderer's generic torus, ring 1 and tube 0.2; |Δt| in units of the ring radius; bound \
+         0 missed, 0 false, p99 ≤ 1e-9):\n\n",
+    );
+    match torus_rows(torus_dir) {
+        Ok(rows) => {
+            md.push_str("| set | rays | hits | missed | false hits | median abs dt | p99 abs dt | max abs dt |\n");
+            md.push_str("|---|--:|--:|--:|--:|--:|--:|--:|\n");
+            for r in rows {
+                let _ = writeln!(
+                    md,
+                    "| {} | {} | {} | {} | {} | {:.2e} | {:.2e} | {:.2e} |",
+                    r.set, r.rays, r.hits, r.missed, r.false_hits, r.dt_median, r.dt_p99, r.dt_max
+                );
+            }
+            md.push_str(
+                "\nThe `*_r0.3` and `thin_r1e-3` sets (tube 0.3 and 1e-3, as in \
+                 `../shared/bench/torus_quartic_error.py`) are stored too but not measured: the \
+                 renderer exposes only its fixed-tube torus.\n\n",
+            );
+        }
+        Err(e) => {
+            let _ = writeln!(md, "not measured: {e}\n");
+        }
+    }
+    md.push_str(
+        "**Translation sweep** (`whitted.sdl` at 160×120, 1 spp, camera, lights and objects moved by \
+         (D, D, D); bound ≥ 99.9 % of pixels within 2/255 of D = 0; POV-Ray changes 2.4 % of its \
+         pixels at 1e7 and 24.6 % at 1e8):\n\n",
+    );
+    match whitted.map(|p| translation_rows(p, 160, 120)) {
+        Some(Ok(rows)) => {
+            md.push_str("| D | pixels within 2/255 | non-finite samples |\n|--:|--:|--:|\n");
+            for (d, share, bad) in rows {
+                let _ = writeln!(md, "| {d:e} | {:.3} % | {bad} |", share * 100.0);
+            }
+            md.push('\n');
+        }
+        Some(Err(e)) => {
+            let _ = writeln!(md, "not measured: {e}\n");
+        }
+        None => md.push_str("not measured: `../shared/bench/whitted.sdl` is absent\n\n"),
+    }
+    md
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_rays_and_misses() {
+        let text = "# header\n1,2,3,0,0,1,4.5\n-1e5,0,0,1,0,0,miss\n";
+        let rays = parse_torus_csv(text).unwrap_or_default();
+        assert_eq!(rays.len(), 2);
+        assert_eq!(
+            rays.first(),
+            Some(&([1.0, 2.0, 3.0], [0.0, 0.0, 1.0], Some(4.5)))
+        );
+        assert_eq!(rays.get(1).map(|r| r.2), Some(None));
+        assert!(parse_torus_csv("1,2,3\n").is_err());
+        assert!(parse_torus_csv("1,2,3,4,5,6,x\n").is_err());
+    }
+
+    #[test]
+    fn torus_hit_along_the_axis_and_through_the_tube() {
+        // Down the z axis through the hole: no hit. Along x through both sides of the tube.
+        assert_eq!(torus_first_hit([0.0, 0.0, 5.0], [0.0, 0.0, -1.0]), None);
+        let t = torus_first_hit([-5.0, 0.0, 0.0], [1.0, 0.0, 0.0]).unwrap_or(f64::NAN);
+        assert!((t - 3.8).abs() < 1e-12, "{t}");
+    }
+
+    #[test]
+    fn translation_moves_camera_lights_and_objects_only() {
+        let src = "camera 0 3 -10  0 1 0  0 1 0  38.5\nlight 10 15 -10  0.8 0.8 0.8\ndefaultMaterials\nsphere\n";
+        let t = translated_whitted(src, 1e3).unwrap_or_default();
+        assert!(
+            t.starts_with("camera 1e3 1.003e3 9.9e2 1e3 1.001e3 1e3 0e0 1e0 0e0 3.85e1\n"),
+            "{t}"
+        );
+        assert!(t.contains("light 1.01e3 1.015e3 9.9e2 8e-1 8e-1 8e-1\ntranslate 1e3 1e3 1e3\ndefaultMaterials\nsphere"));
+        assert_eq!(translated_whitted("sphere\n", 1.0), None);
+    }
+}
