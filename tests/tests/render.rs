@@ -778,6 +778,11 @@ fn torus_matches_an_independent_reference_near_far_and_grazing() {
             .iter()
             .flat_map(|i| [i.lo.t, i.hi.t])
             .find(|&t| t > 0.0);
+        // The closest-hit fast path agrees with the full crossing list.
+        let first = Analytic::Torus
+            .closest(o, d, 0.0, f64::INFINITY)
+            .map(|(b, _)| b.t);
+        assert_eq!(first, got, "{kind}: closest vs spans, o {o:?} d {d:?}");
         match torus_reference(o.to_array(), d.to_array()) {
             Err(()) => skipped += 1,
             Ok(None) => {

@@ -166,38 +166,49 @@ pub(crate) fn closest(
 /// How much light gets through from `o` to `o + d` (`t` in `(tmin, 1)`): 0 at the first
 /// opaque blocker; each transparent object multiplies by its `transparency`, once per object,
 /// with the material of its first surface along the feeler (SDL.md §6).
+///
+/// `cache` remembers the last opaque blocker of this light on this thread (POV-Ray's shadow
+/// cache): neighbouring feelers are usually blocked by the same object, so it is tried first.
 pub(crate) fn transmission(
     scene: &Prepared,
     o: DVec3,
     d: DVec3,
     tmin: f64,
     scratch: &mut Scratch,
+    cache: &mut u32,
 ) -> f64 {
     let inv_d = d.recip();
     let tmax = 1.0;
+    let opaque_hit = |obj: u32, scratch: &mut Scratch| -> bool {
+        object_closest(scene, obj, o, d, inv_d, tmin, tmax, scratch)
+            .is_some_and(|h| transparency_of(scene, &h) <= 0.0)
+    };
+    if *cache != u32::MAX && opaque_hit(*cache, scratch) {
+        return 0.0;
+    }
     let mut light = 1.0f64;
+    let mut blocker = u32::MAX;
     // Returns false when the light is fully blocked.
-    let test = |obj: u32, scratch: &mut Scratch, light: &mut f64| -> bool {
+    let mut test = |obj: u32, scratch: &mut Scratch, light: &mut f64| -> bool {
         if let Some(h) = object_closest(scene, obj, o, d, inv_d, tmin, tmax, scratch) {
-            let tr = scene
-                .nodes
-                .get(h.prim as usize)
-                .and_then(|n| match n {
-                    crate::prepare::PNode::Prim(p) => scene.materials.get(p.material as usize),
-                    _ => None,
-                })
-                .map_or(0.0, |m| m.transparency.clamp(0.0, 1.0));
-            *light *= tr;
-            return *light > 0.0;
+            *light *= transparency_of(scene, &h);
+            if *light > 0.0 {
+                return true;
+            }
+            blocker = obj;
+            return false;
         }
         true
     };
+    let mut blocked = false;
     for &obj in &scene.unbounded {
         if !test(obj, scratch, &mut light) {
-            return 0.0;
+            blocked = true;
+            break;
         }
     }
     match &scene.accel {
+        _ if blocked => {}
         Some(acc) => {
             if let Some((ray, _)) = acc.ray32(o, d, inv_d, tmin, tmax) {
                 acc.bvh.ray_traverse_miss(ray, |r, i| {
@@ -225,10 +236,26 @@ pub(crate) fn transmission(
                     continue;
                 }
                 if !test(obj, scratch, &mut light) {
-                    return 0.0;
+                    break;
                 }
             }
         }
     }
+    if blocker != u32::MAX {
+        *cache = blocker;
+        return 0.0;
+    }
     light
+}
+
+/// The `transparency` a shadow feeler passes at a hit, clamped to [0, 1].
+fn transparency_of(scene: &Prepared, h: &Hit) -> f64 {
+    scene
+        .nodes
+        .get(h.prim as usize)
+        .and_then(|n| match n {
+            crate::prepare::PNode::Prim(p) => scene.materials.get(p.material as usize),
+            _ => None,
+        })
+        .map_or(0.0, |m| m.transparency.clamp(0.0, 1.0))
 }

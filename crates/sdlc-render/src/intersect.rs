@@ -27,6 +27,7 @@
 
 use crate::hit::SurfaceHit;
 use crate::prepare::{Aabb64, CsgPlan, PNode, PShape, Prepared, Prim};
+use crate::shapes::Analytic;
 use glam::{DVec2, DVec3};
 use sdlc_ir::BoolOp;
 
@@ -82,34 +83,16 @@ pub(crate) fn prim_closest(
     let o = prim.inv.transform_point3(o_w);
     let d = prim.inv.transform_vector3(d_w);
     match &prim.shape {
-        PShape::Analytic(a) => {
-            let spans = a.spans(o, d);
-            for iv in spans.as_slice() {
-                for (b, entering) in [(iv.lo, true), (iv.hi, false)] {
-                    if b.t > tmin && b.t < tmax {
-                        let entering = if spans.thin {
-                            b.normal.dot(d) < 0.0
-                        } else {
-                            entering
-                        };
-                        return Some(Hit {
-                            t: b.t,
-                            n_obj: b.normal,
-                            uv: DVec2::ZERO,
-                            prim: id,
-                            entering,
-                            flip: false,
-                            thin: spans.thin,
-                            has_uv: false,
-                        });
-                    }
-                    if spans.thin {
-                        break;
-                    }
-                }
-            }
-            None
-        }
+        PShape::Analytic(a) => a.closest(o, d, tmin, tmax).map(|(b, entering)| Hit {
+            t: b.t,
+            n_obj: b.normal,
+            uv: DVec2::ZERO,
+            prim: id,
+            entering,
+            flip: false,
+            thin: *a == Analytic::Square,
+            has_uv: false,
+        }),
         PShape::Mesh(m) => m.intersect(o, d, tmin, tmax).map(|h| from_surface(&h, id)),
     }
 }

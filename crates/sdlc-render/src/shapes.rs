@@ -110,6 +110,51 @@ impl Analytic {
         }
     }
 
+    /// The first crossing with `tmin < t < tmax` and whether it enters the solid (for the
+    /// square: whether the ray runs against its normal). The same answer as the first bound
+    /// of [`Analytic::spans`] in range, with less work for the common shapes.
+    #[inline]
+    pub fn closest(self, o: DVec3, d: DVec3, tmin: f64, tmax: f64) -> Option<(Bound, bool)> {
+        match self {
+            Analytic::Sphere => sphere_closest(o, d, tmin, tmax),
+            Analytic::Torus => crate::torus::torus_first(o, d, tmin, tmax),
+            Analytic::Plane | Analytic::Square => {
+                if d.z == 0.0 || !d.z.is_finite() {
+                    return None;
+                }
+                let t = -o.z / d.z;
+                if !(t > tmin && t < tmax) {
+                    return None;
+                }
+                if self == Analytic::Square {
+                    let p = o + d * t;
+                    if !(p.x.abs() <= 1.0 && p.y.abs() <= 1.0) {
+                        return None;
+                    }
+                }
+                Some((
+                    Bound {
+                        t,
+                        normal: DVec3::Z,
+                    },
+                    d.z < 0.0,
+                ))
+            }
+            _ => {
+                let spans = self.spans(o, d);
+                for iv in spans.as_slice() {
+                    if iv.lo.t > tmin && iv.lo.t < tmax {
+                        return Some((iv.lo, true));
+                    }
+                    if iv.hi.t > tmin && iv.hi.t < tmax {
+                        return Some((iv.hi, false));
+                    }
+                }
+                None
+            }
+        }
+    }
+
     /// Texture coordinates of an object-space surface point, each in [0, 1].
     pub fn uv(self, p: DVec3, n: DVec3) -> DVec2 {
         let angle = |y: f64, x: f64| (y.atan2(x) / std::f64::consts::TAU + 0.5).clamp(0.0, 1.0);
@@ -194,6 +239,45 @@ fn sphere(o: DVec3, d: DVec3) -> Spans {
         },
     });
     s
+}
+
+#[inline]
+fn sphere_closest(o: DVec3, d: DVec3, tmin: f64, tmax: f64) -> Option<(Bound, bool)> {
+    let a = d.length_squared();
+    let b = o.dot(d);
+    let c = o.length_squared() - 1.0;
+    // Outside and moving away: no crossing ahead (tmin ≥ 0 for every ray the tracer casts).
+    if c > 0.0 && b > 0.0 && tmin >= 0.0 {
+        return None;
+    }
+    let f = o - d * (b / a);
+    let disc = a * (1.0 - f.length_squared());
+    if !(disc > 0.0) || !disc.is_finite() {
+        return None;
+    }
+    let (t0, t1) = stable_roots(a, b, c, disc);
+    if !(t0 < t1) {
+        return None;
+    }
+    if t0 > tmin && t0 < tmax {
+        Some((
+            Bound {
+                t: t0,
+                normal: o + d * t0,
+            },
+            true,
+        ))
+    } else if t1 > tmin && t1 < tmax {
+        Some((
+            Bound {
+                t: t1,
+                normal: o + d * t1,
+            },
+            false,
+        ))
+    } else {
+        None
+    }
 }
 
 fn cube(o: DVec3, d: DVec3) -> Spans {

@@ -22,49 +22,89 @@ const RING: f64 = 1.0;
 /// Root pairs closer than this (object units) are a tangent; see [`torus`].
 const TANGENT_WIDTH: f64 = 1e-7;
 
-pub(crate) fn torus(o: DVec3, d: DVec3) -> Spans {
+/// The line clipped to the bounding sphere and the slab, with the origin moved to the start.
+struct Setup {
+    /// Shifted origin (on the sphere or the slab) and unit direction.
+    os: DVec3,
+    dn: DVec3,
+    /// |d| of the caller's direction, and the shift along `dn`.
+    len: f64,
+    s0: f64,
+    /// Length of the range along `dn`.
+    span: f64,
+    coeffs: [f64; 5],
+}
+
+#[inline]
+fn setup(o: DVec3, d: DVec3) -> Option<Setup> {
     let len = d.length();
     if len == 0.0 || !len.is_finite() || !o.is_finite() {
-        return Spans::EMPTY;
+        return None;
     }
     let dn = d / len;
+    // Only the slab |z| ≤ tube can hold the tube: clip to it first (cheap, and it shortens
+    // the range the root finder searches, most of all for grazing and shadow rays).
+    let (mut s0, mut s1) = if dn.z != 0.0 {
+        let z0 = (-TORUS_TUBE - o.z) / dn.z;
+        let z1 = (TORUS_TUBE - o.z) / dn.z;
+        if z0 < z1 { (z0, z1) } else { (z1, z0) }
+    } else if o.z.abs() < TORUS_TUBE {
+        (f64::NEG_INFINITY, f64::INFINITY)
+    } else {
+        return None;
+    };
     // Bounding sphere, robust form (Ray Tracing Gems ch. 7) with a unit direction.
     let rb = RING + TORUS_TUBE;
     let b = o.dot(dn);
     let f = o - dn * b;
     let disc = rb * rb - f.length_squared();
-    if disc <= 0.0 {
-        return Spans::EMPTY;
+    if !(disc > 0.0) {
+        return None;
     }
     let c = o.length_squared() - rb * rb;
     let q = -(b + disc.sqrt().copysign(b));
-    let (mut s0, mut s1) = if q == 0.0 { (0.0, 0.0) } else { (c / q, q) };
-    if s0 > s1 {
-        std::mem::swap(&mut s0, &mut s1);
+    let (mut b0, mut b1) = if q == 0.0 { (0.0, 0.0) } else { (c / q, q) };
+    if b0 > b1 {
+        std::mem::swap(&mut b0, &mut b1);
     }
-    // Only the slab |z| ≤ tube can hold the tube: clip to it too (cheap, and it shortens the
-    // range the root finder searches, most of all for grazing and shadow rays).
-    if dn.z != 0.0 {
-        let mut z0 = (-TORUS_TUBE - o.z) / dn.z;
-        let mut z1 = (TORUS_TUBE - o.z) / dn.z;
-        if z0 > z1 {
-            std::mem::swap(&mut z0, &mut z1);
-        }
-        s0 = s0.max(z0);
-        s1 = s1.min(z1);
-    } else if !(o.z.abs() < TORUS_TUBE) {
-        return Spans::EMPTY;
-    }
+    s0 = s0.max(b0);
+    s1 = s1.min(b1);
     let span = s1 - s0;
     if !(span > 0.0) {
-        return Spans::EMPTY;
+        return None;
     }
     let os = o + dn * s0;
-    let coeffs = quartic_coeffs(os, dn);
-    // A little past both ends, so a root right at the sphere (the outer equator) is kept.
-    let slack = 1e-9 * (1.0 + span);
+    Some(Setup {
+        os,
+        dn,
+        len,
+        s0,
+        span,
+        coeffs: quartic_coeffs(os, dn),
+    })
+}
+
+impl Setup {
+    fn bound(&self, u: f64) -> Bound {
+        Bound {
+            t: (self.s0 + u) / self.len,
+            normal: torus_normal(self.os + self.dn * u),
+        }
+    }
+
+    /// A little past both ends, so a root right at the sphere (the outer equator) is kept.
+    fn slack(&self) -> f64 {
+        1e-9 * (1.0 + self.span)
+    }
+}
+
+pub(crate) fn torus(o: DVec3, d: DVec3) -> Spans {
+    let Some(su) = setup(o, d) else {
+        return Spans::EMPTY;
+    };
+    let slack = su.slack();
     let mut roots = [0.0f64; 4];
-    let n = real_roots_quartic(&coeffs, -slack, span + slack, &mut roots);
+    let n = real_roots_quartic(&su.coeffs, -slack, su.span + slack, &mut roots);
     // The line starts and ends outside the torus, so crossings pair up; an odd count can
     // only come from a root at an end of the range that rounding split: drop the last.
     let n = n - n % 2;
@@ -76,16 +116,9 @@ pub(crate) fn torus(o: DVec3, d: DVec3) -> Spans {
         if !(u1 - u0 > TANGENT_WIDTH) {
             continue;
         }
-        let bound = |u: f64| {
-            let p = os + dn * u;
-            Bound {
-                t: (s0 + u) / len,
-                normal: torus_normal(p),
-            }
-        };
         let iv = Interval {
-            lo: bound(u0),
-            hi: bound(u1),
+            lo: su.bound(u0),
+            hi: su.bound(u1),
         };
         if out.len < 2 {
             out.iv[out.len] = iv;
@@ -93,6 +126,32 @@ pub(crate) fn torus(o: DVec3, d: DVec3) -> Spans {
         }
     }
     out
+}
+
+/// The first crossing with `tmin < t < tmax` (t in units of `d`), whether it enters the tube,
+/// without finding the roots beyond it. Agrees with [`torus`] (the same tangent rule).
+pub(crate) fn torus_first(o: DVec3, d: DVec3, tmin: f64, tmax: f64) -> Option<(Bound, bool)> {
+    let su = setup(o, d)?;
+    let slack = su.slack();
+    let mut lo = (tmin * su.len - su.s0).max(-slack);
+    let hi = (tmax * su.len - su.s0).min(su.span + slack);
+    let c = &su.coeffs;
+    while lo < hi {
+        let mut r = [0.0f64; 1];
+        if real_roots_quartic(c, lo, hi, &mut r) == 0 {
+            return None;
+        }
+        let u = r[0];
+        let entering = horner(c, u - TANGENT_WIDTH * 0.5) > 0.0;
+        // A pair of roots within the tangent width is a graze: look beyond it.
+        if entering && horner(c, u + TANGENT_WIDTH) > 0.0 {
+            lo = u + TANGENT_WIDTH;
+            continue;
+        }
+        let b = su.bound(u);
+        return (b.t > tmin && b.t < tmax).then_some((b, entering));
+    }
+    None
 }
 
 /// Outward normal: from the nearest point of the ring circle to `p`.
@@ -150,15 +209,15 @@ fn roots_between(c: &[f64], lo: f64, hi: f64, splits: &[f64], out: &mut [f64]) -
         if !(b > a) {
             continue;
         }
+        if n >= out.len() {
+            break;
+        }
         let fb = horner(c, b);
-        if n < out.len() {
-            if fa == 0.0 && n == 0 && a == lo {
-                // A root exactly at the start of the range; a tangent there has fb of the
-                // same sign as the other side, so only a sign change is taken as a root.
-            } else if (fa < 0.0 && fb > 0.0) || (fa > 0.0 && fb < 0.0) {
-                out[n] = bracketed_root(c, a, b, fa);
-                n += 1;
-            }
+        // Only a sign change is a root: a value of exactly zero at a split point is a
+        // tangent (splits are turning points), and at the start of the range it is `tmin`.
+        if (fa < 0.0 && fb > 0.0) || (fa > 0.0 && fb < 0.0) {
+            out[n] = bracketed_root(c, a, b, fa);
+            n += 1;
         }
         a = b;
         fa = fb;
@@ -200,7 +259,7 @@ fn bracketed_root(c: &[f64], mut a: f64, mut b: f64, fa: f64) -> f64 {
 }
 
 /// The real roots of a quartic (ascending coefficients) in `[lo, hi]`, sorted, into `out`.
-pub(crate) fn real_roots_quartic(c: &[f64; 5], lo: f64, hi: f64, out: &mut [f64; 4]) -> usize {
+pub(crate) fn real_roots_quartic(c: &[f64; 5], lo: f64, hi: f64, out: &mut [f64]) -> usize {
     let d1: [f64; 4] = derivative(c);
     let d2: [f64; 3] = derivative(&d1);
     // Roots of the quadratic second derivative, stable form.

@@ -102,6 +102,8 @@ struct Job {
 pub(crate) struct TraceScratch {
     pub hits: Scratch,
     jobs: Vec<Job>,
+    /// Last opaque blocker per light (`u32::MAX`: none).
+    shadow_cache: Vec<u32>,
 }
 
 /// What the tracer reads.
@@ -264,7 +266,10 @@ fn local<const SHADOWS: bool, const TEXTURES: bool>(
         return c;
     }
     let origin = offset_origin(s.p, m, err);
-    for light in &scene.lights {
+    if SHADOWS && scratch.shadow_cache.len() != scene.lights.len() {
+        scratch.shadow_cache = vec![u32::MAX; scene.lights.len()];
+    }
+    for (li, light) in scene.lights.iter().enumerate() {
         let to_light = light.position - s.p;
         let dist = to_light.length();
         if !(dist > 0.0) {
@@ -279,7 +284,18 @@ fn local<const SHADOWS: bool, const TEXTURES: bool>(
         if SHADOWS {
             counts.shadow += 1;
             let d = light.position - origin;
-            pass = transmission(scene, origin, d, spawn_tmin(origin, d), &mut scratch.hits);
+            let mut cache = scratch.shadow_cache.get(li).copied().unwrap_or(u32::MAX);
+            pass = transmission(
+                scene,
+                origin,
+                d,
+                spawn_tmin(origin, d),
+                &mut scratch.hits,
+                &mut cache,
+            );
+            if let Some(c) = scratch.shadow_cache.get_mut(li) {
+                *c = cache;
+            }
             if pass <= 0.0 {
                 continue;
             }
