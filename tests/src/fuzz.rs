@@ -57,6 +57,12 @@ pub fn pipeline_in(data: &[u8], base_dir: &Path) {
     check_diagnostics(&diags, &sources);
     if !diags.iter().any(Diagnostic::is_error) {
         check_ir(&scene, data.len());
+        let problems = sdlc_ir::validate(&scene);
+        assert!(
+            problems.is_empty(),
+            "an error-free compile gave IR that fails validation: {:?}",
+            problems.iter().map(|d| &d.message).collect::<Vec<_>>()
+        );
     }
 }
 
@@ -72,6 +78,11 @@ pub fn ir_roundtrip(data: &[u8]) {
     check_ir(&scene, data.len());
     let json = to_json(&scene);
     let back = from_json(&json);
+    let pretty = sdlc_ir::to_json(&scene, true);
+    assert!(
+        from_json(&pretty) == back,
+        "pretty and compact IR JSON read back differently"
+    );
     // With no origin at all the `origins` record is left out, its file name with it.
     let mut scene = scene;
     if scene.origins.is_empty() {
@@ -99,21 +110,38 @@ pub fn ir_render(data: &[u8]) {
     for (i, p) in scene.pixmaps.iter_mut().enumerate() {
         p.path = format!("missing-{i}.png");
     }
+    let problems = sdlc_ir::validate(&scene);
+    for d in &problems {
+        check_one_diagnostic_shape(d);
+    }
+    if problems.iter().any(Diagnostic::is_error) {
+        return;
+    }
+    // Valid IR survives JSON exactly.
+    let json = to_json(&scene);
+    assert!(from_json(&json) == scene, "valid IR changed through JSON");
     render_small(&scene);
 }
 
-/// IR JSON text from the bytes → read (never panics) → if valid, render 4×4.
+/// The bytes as IR JSON → read and validate (errors point into the bytes) → if valid,
+/// write, read back equal, and render 4×4.
 pub fn ir_json(data: &[u8]) {
-    let Ok(text) = std::str::from_utf8(data) else {
-        return;
+    let mut sources = SourceMap::new();
+    let file = sources.add("fuzz.json", data.to_vec());
+    let scene = match sdlc_ir::from_json(file, data) {
+        Ok(scene) => scene,
+        Err(diags) => {
+            assert!(!diags.is_empty(), "IR refused without a diagnostic");
+            check_diagnostics(&diags, &sources);
+            return;
+        }
     };
-    let Ok(scene) = serde_json::from_str::<sdlc_ir::Scene>(text) else {
-        return;
-    };
+    assert!(
+        !has_non_finite(&scene),
+        "from_json accepted a non-finite number"
+    );
     let json = to_json(&scene);
-    if !has_non_finite(&scene) {
-        assert!(from_json(&json) == scene, "IR changed through JSON");
-    }
+    assert!(from_json(&json) == scene, "IR changed through JSON");
     render_small(&scene);
 }
 
@@ -365,16 +393,18 @@ pub fn check_diagnostics(diags: &[Diagnostic], sources: &SourceMap) {
 // IR
 
 fn to_json(scene: &sdlc_ir::Scene) -> String {
-    match serde_json::to_string(scene) {
-        Ok(s) => s,
-        Err(e) => panic!("IR does not serialise: {e}"),
-    }
+    let json = sdlc_ir::to_json(scene, false);
+    assert!(!json.is_empty(), "IR does not serialise");
+    json
 }
 
 fn from_json(json: &str) -> sdlc_ir::Scene {
-    match serde_json::from_str(json) {
+    match sdlc_ir::from_json(FileId(0), json.as_bytes()) {
         Ok(s) => s,
-        Err(e) => panic!("IR JSON written by sdlc does not read back: {e}"),
+        Err(diags) => panic!(
+            "IR JSON written by sdlc does not read back: {:?}",
+            diags.iter().map(|d| &d.message).collect::<Vec<_>>()
+        ),
     }
 }
 

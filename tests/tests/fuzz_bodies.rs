@@ -135,8 +135,7 @@ fn compiled_scenes_render_small_and_read_back_as_json() {
         if diags.iter().any(sdlc_diag::Diagnostic::is_error) {
             return;
         }
-        let json = serde_json::to_vec(&scene).unwrap_or_default();
-        fuzz::ir_json(&json);
+        fuzz::ir_json(sdlc_ir::to_json(&scene, true).as_bytes());
     });
 }
 
