@@ -218,7 +218,9 @@ pub(crate) fn scene<'t, 's: 't>() -> impl Parser<'t, &'t [Tok], Vec<Stmt>, Extra
             let st: &mut State = e.state();
             Vec::with_capacity(st.stmt_hint)
         })
-        .foldl(stmt.or(top_close).repeated(), |mut v, s| {
+        // Commands are nearly every statement: trying them first, outside the recursive and
+        // boxed `stmt`, saves an indirection per statement.
+        .foldl(command().or(stmt).or(top_close).repeated(), |mut v, s| {
             v.push(s);
             v
         })

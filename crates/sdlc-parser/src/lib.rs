@@ -35,7 +35,9 @@ pub fn parse(file: FileId, src: &[u8]) -> (ast::Scene, Vec<Diagnostic>) {
     let mut diags = Vec::new();
     let toks = tokens::tokens(file, src, &mut diags);
     let mut state = grammar::State::new(file, src);
-    state.stmt_hint = toks.len() / 2 + 1;
+    // At most one statement per two tokens is typical; the cap keeps a pathological input
+    // (millions of one-byte tokens) from reserving gigabytes up front.
+    state.stmt_hint = (toks.len() / 2 + 1).min(1 << 22);
     let result = grammar::scene().parse_with_state(toks.as_slice(), &mut state);
     // The grammar is total (every token starts a statement that cannot fail after its first
     // token), so there is always an output; `unwrap_or_default` only keeps this panic-free.
