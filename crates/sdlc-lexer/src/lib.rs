@@ -311,6 +311,38 @@ mod tests {
     }
 
     #[test]
+    fn crates_md_list_with_typographic_minus() {
+        // CRATES.md §2's list. Its prototype also read the dash inside `1.5e–2`; SDL.md §6
+        // accepts a typographic minus only directly before an unsigned number.
+        let src = ".312 -5.33 1e-3 \u{2013}2.5 \u{2212}1 1.5e\u{2013}2 7. +4 1E+2";
+        let values: Vec<Option<f64>> = kinds(src.as_bytes())
+            .into_iter()
+            .map(|t| match t {
+                Token::Number { value, .. } => Some(value),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(
+            values,
+            vec![
+                Some(0.312),
+                Some(-5.33),
+                Some(0.001),
+                Some(-2.5),
+                Some(-1.0),
+                None,
+                Some(7.0),
+                Some(4.0),
+                Some(100.0)
+            ]
+        );
+        assert_eq!(
+            kinds("1.5e\u{2013}2".as_bytes()),
+            vec![Token::Error(LexError::NonAscii { offset: 4, len: 3 })]
+        );
+    }
+
+    #[test]
     fn number_lookalikes_are_words() {
         for s in [
             "1.2.3", "5x", "3x", "nan", "inf", "NaN", "infinity", "1,2", "1e", "e5", "-", "+", ".",

@@ -39,6 +39,9 @@ pub enum StmtKind {
 pub struct Command {
     pub keyword: Keyword,
     pub keyword_span: Span,
+    /// Exactly the arguments of the keyword's signature, in order, with the kinds it names
+    /// (the parser turns any mismatch into an error node instead). For `parameters`
+    /// (`CountedF`) this is the count followed by exactly that many numbers.
     pub args: Vec<Arg>,
 }
 

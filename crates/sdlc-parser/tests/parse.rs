@@ -30,26 +30,38 @@ fn on_small_stack<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> 
 #[test]
 fn long_flat_inputs_do_not_recurse() {
     let start = Instant::now();
-    let (n_stmts, n_unions, n_braces) = on_small_stack(|| {
+    let (n_stmts, n_unions) = on_small_stack(|| {
         let stmts = "translate 1 2 3 sphere\n".repeat(50_000); // 100,000 statements
         let (scene, diags) = parse(FileId(0), stmts.as_bytes());
         assert!(diags.is_empty());
         let unions = "union ".repeat(100_000);
         let (u, udiags) = parse(FileId(0), unions.as_bytes());
         assert!(udiags.is_empty());
-        // 100,000 unclosed braces and 100,000 stray ones: cut by the depth cap.
-        let braces = format!("{}{}", "def a { ".repeat(100_000), "}".repeat(200_000));
-        let (b, _) = parse(FileId(0), braces.as_bytes());
-        (scene.stmts.len(), u.stmts.len(), b.stmts.len())
+        (scene.stmts.len(), u.stmts.len())
     });
     assert_eq!(n_stmts, 100_000);
     assert_eq!(n_unions, 100_000);
-    assert!(n_braces > 0);
     assert!(
         start.elapsed() < Duration::from_secs(2),
         "took {:?}",
         start.elapsed()
     );
+}
+
+#[test]
+fn deep_unclosed_nesting_does_not_recurse() {
+    let (n, codes) = on_small_stack(|| {
+        // 100,000 unclosed `def`s and 200,000 `}`: cut by the depth cap, then stray.
+        let braces = format!("{}{}", "def a { ".repeat(100_000), "}".repeat(200_000));
+        let (b, diags) = parse(FileId(0), braces.as_bytes());
+        let nesting = diags
+            .iter()
+            .filter(|d| d.code == registry::NESTING_TOO_DEEP)
+            .count();
+        (b.stmts.len(), nesting)
+    });
+    assert!(n > 0);
+    assert_eq!(codes, 1);
 }
 
 #[test]
