@@ -94,10 +94,23 @@ impl<'s> State<'s> {
         match t.kind {
             Kind::Kw(_) => format!("keyword `{}`", self.text(t)),
             Kind::Word => format!("word `{}`", clip(self.text(t))),
-            Kind::Num(_) => format!("number `{}`", clip(self.text(t))),
+            Kind::Num => format!("number `{}`", clip(self.text(t))),
             Kind::LBrace => "`{`".into(),
             Kind::RBrace | Kind::StrayRBrace => "`}`".into(),
             Kind::Bad => "an invalid token".into(),
+        }
+    }
+
+    /// The value of a number token. The lexer classified it as a finite number of C form,
+    /// so the conversion succeeds; the fallback only keeps this total.
+    fn value(&self, t: &Tok) -> f64 {
+        let bytes = self
+            .src
+            .get(t.start as usize..t.end as usize)
+            .unwrap_or(&[]);
+        match sdlc_lexer::classify(bytes) {
+            sdlc_lexer::Token::Number { value, .. } => value,
+            _ => 0.0,
         }
     }
 
@@ -146,7 +159,7 @@ pub(crate) fn scene<'t, 's: 't>() -> impl Parser<'t, &'t [Tok], Vec<Stmt>, Extra
             .boxed();
         let peek = any().rewind().or_not();
         let name_word = select! {
-            t @ Tok { kind: Kind::Word | Kind::Num(_) | Kind::Bad, .. } => t,
+            t @ Tok { kind: Kind::Word | Kind::Num | Kind::Bad, .. } => t,
         };
         // A keyword counts as the (invalid) name only when a `{` follows: `def sphere {`.
         let name_kw = select! { t @ Tok { kind: Kind::Kw(k), .. } if k != Keyword::Def => t }
@@ -172,9 +185,9 @@ pub(crate) fn scene<'t, 's: 't>() -> impl Parser<'t, &'t [Tok], Vec<Stmt>, Extra
             .then(select! { t @ Tok { kind: Kind::RBrace, .. } => t }.or_not())
             .map_with(|((open, body), close), e| build_block(e.state(), open, body, close));
         let run = custom(|inp: &mut InputRef<'t, '_, &'t [Tok], Extra<'s>>| Ok(skip_run(inp)));
-        let stray_numbers = select! { t @ Tok { kind: Kind::Num(_), .. } => t }
+        let stray_numbers = select! { t @ Tok { kind: Kind::Num, .. } => t }
             .then(
-                select! { t @ Tok { kind: Kind::Num(_), .. } => t }
+                select! { t @ Tok { kind: Kind::Num, .. } => t }
                     .repeated()
                     .collect::<LastOf<Tok>>(),
             )
@@ -320,7 +333,8 @@ fn command<'t, 's: 't>() -> impl Parser<'t, &'t [Tok], Stmt, Extra<'s>> + Clone 
         for &kind in sig {
             let next = inp.peek();
             match (kind, next.map(|t| t.kind)) {
-                (ArgKind::F, Some(Kind::Num(v))) => {
+                (ArgKind::F, Some(Kind::Num)) => {
+                    let v = next.map_or(0.0, |t| inp.state().value(&t));
                     inp.skip();
                     let t = next.unwrap_or(kw_tok);
                     args.push(Arg {
@@ -330,7 +344,8 @@ fn command<'t, 's: 't>() -> impl Parser<'t, &'t [Tok], Stmt, Extra<'s>> + Clone 
                     end = t.end;
                     numbers += 1;
                 }
-                (ArgKind::N, Some(Kind::Num(v))) => {
+                (ArgKind::N, Some(Kind::Num)) => {
+                    let v = next.map_or(0.0, |t| inp.state().value(&t));
                     inp.skip();
                     let t = next.unwrap_or(kw_tok);
                     let span = Span::new(st_file, t.start, t.end);
@@ -342,7 +357,7 @@ fn command<'t, 's: 't>() -> impl Parser<'t, &'t [Tok], Stmt, Extra<'s>> + Clone 
                     end = t.end;
                     numbers += 1;
                 }
-                (ArgKind::W, Some(Kind::Word | Kind::Num(_))) => {
+                (ArgKind::W, Some(Kind::Word | Kind::Num)) => {
                     inp.skip();
                     let t = next.unwrap_or(kw_tok);
                     let st = inp.state();
@@ -352,7 +367,8 @@ fn command<'t, 's: 't>() -> impl Parser<'t, &'t [Tok], Stmt, Extra<'s>> + Clone 
                     });
                     end = t.end;
                 }
-                (ArgKind::CountedF, Some(Kind::Num(v))) => {
+                (ArgKind::CountedF, Some(Kind::Num)) => {
+                    let v = next.map_or(0.0, |t| inp.state().value(&t));
                     inp.skip();
                     let t = next.unwrap_or(kw_tok);
                     let st = inp.state();
@@ -368,7 +384,7 @@ fn command<'t, 's: 't>() -> impl Parser<'t, &'t [Tok], Stmt, Extra<'s>> + Clone 
                         ok = false;
                         while let Some(
                             n @ Tok {
-                                kind: Kind::Num(_) | Kind::Bad,
+                                kind: Kind::Num | Kind::Bad,
                                 ..
                             },
                         ) = inp.peek()
@@ -387,10 +403,11 @@ fn command<'t, 's: 't>() -> impl Parser<'t, &'t [Tok], Stmt, Extra<'s>> + Clone 
                         match inp.peek() {
                             Some(
                                 n @ Tok {
-                                    kind: Kind::Num(x), ..
+                                    kind: Kind::Num, ..
                                 },
                             ) => {
                                 inp.skip();
+                                let x = inp.state().value(&n);
                                 args.push(Arg {
                                     value: ArgValue::Number(x),
                                     span: Span::new(st_file, n.start, n.end),
@@ -459,7 +476,7 @@ fn command<'t, 's: 't>() -> impl Parser<'t, &'t [Tok], Stmt, Extra<'s>> + Clone 
                 (_, found_kind) => {
                     ok = false;
                     report_missing(inp.state(), kw, kw_span, kind, next.as_ref(), numbers);
-                    if matches!(found_kind, Some(Kind::Word | Kind::Num(_))) {
+                    if matches!(found_kind, Some(Kind::Word | Kind::Num)) {
                         end = skip_run(inp).unwrap_or(end);
                     }
                     break;
@@ -500,7 +517,7 @@ fn skip_run<'t, 's: 't>(inp: &mut InputRef<'t, '_, &'t [Tok], Extra<'s>>) -> Opt
     let mut end = None;
     while let Some(t) = inp.peek() {
         match t.kind {
-            Kind::Num(_) | Kind::Bad => {}
+            Kind::Num | Kind::Bad => {}
             Kind::Word if !looks_like_keyword(inp.state(), &t) && !starts_line(inp.state(), &t) => {
             }
             _ => break,

@@ -16,12 +16,14 @@ use sdlc_span::{FileId, Span};
 /// cap only has to stop pathological inputs, and it keeps recursion shallow.
 pub const MAX_DEPTH: u32 = 64;
 
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Kind {
     Kw(Keyword),
     /// A word that is not a keyword and not a number.
     Word,
-    Num(f64),
+    /// A number; its value is read again from the source when an argument takes it
+    /// (`State::value`), which keeps tokens at 12 bytes instead of 24.
+    Num,
     LBrace,
     /// A `}` that closes an earlier `{`.
     RBrace,
@@ -32,7 +34,7 @@ pub(crate) enum Kind {
 }
 
 /// A parser token with its byte span (carried in the token so that peeking gives the span).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct Tok {
     pub kind: Kind,
     pub start: u32,
@@ -72,11 +74,11 @@ pub(crate) fn tokens(file: FileId, src: &[u8], diags: &mut Vec<Diagnostic>) -> V
                 Some(word) => Keyword::from_bytes(word).map_or(Kind::Word, Kind::Kw),
                 None => Kind::Word,
             },
-            Token::Number { value, dash } => {
+            Token::Number { dash, .. } => {
                 if dash > 0 {
                     diags.push(typographic_minus(file, src, start, dash));
                 }
-                Kind::Num(value)
+                Kind::Num
             }
             Token::LBrace => {
                 if depth >= MAX_DEPTH {
