@@ -211,7 +211,16 @@ fn check_json() {
 
 // explain, version, help
 snap!(explain_code, ["explain", "SDL0002"]);
-snap!(explain_name, ["explain", "typographic-minus"]);
+
+#[test]
+fn explain_accepts_every_spelling() {
+    let page = run(&["explain", "SDL0002"]);
+    assert_eq!(page.status, 0);
+    for key in ["typographic-minus", "sdl0002", "0002"] {
+        let r = run(&["explain", key]);
+        assert_eq!((r.status, &r.stdout), (0, &page.stdout), "explain {key}");
+    }
+}
 snap!(explain_unknown, ["explain", "SDL0044"]);
 snap!(explain_lists_every_code, ["explain"]);
 snap!(version, ["--version"]);
