@@ -5,7 +5,7 @@
 //!
 //! Run: `cargo bench -p sdlc-parser --bench throughput`.
 
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
 use sdlc_span::FileId;
 use std::fmt::Write;
 use std::hint::black_box;
@@ -107,8 +107,14 @@ fn bench(c: &mut Criterion) {
         // The AST is dropped outside the measurement here, and inside it in the next one:
         // freeing a tree of millions of small argument vectors is a real cost of `sdlc check`
         // but not of parsing.
+        // One output alive at a time (`iter_with_large_drop` would keep a batch of
+        // half-gigabyte trees alive at once).
         g.bench_function("lex+parse", |b| {
-            b.iter_with_large_drop(|| sdlc_parser::parse(FileId(0), black_box(&src)))
+            b.iter_batched(
+                || (),
+                |()| sdlc_parser::parse(FileId(0), black_box(&src)),
+                BatchSize::PerIteration,
+            )
         });
         g.bench_function("lex+parse+drop", |b| {
             b.iter(|| sdlc_parser::parse(FileId(0), black_box(&src)).0.stmts.len())
