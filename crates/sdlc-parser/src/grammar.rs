@@ -8,7 +8,9 @@
 //! speculative path could never leave a diagnostic behind.
 //!
 //! Recovery is the SDL rule: after an error, skip to the next keyword or brace. In grammar
-//! terms, a "run" of words, numbers and bad tokens after a broken statement belongs to it.
+//! terms, a "run" of words, numbers and bad tokens after a broken statement belongs to it;
+//! the run also ends before a word that looks like a misspelt keyword or starts a line, so
+//! that a typo right after an error is still reported (see `skip_run`).
 //!
 //! ```text
 //! scene   = stmt*                              (a `}` that closes nothing is a stmt: SDL0008)
