@@ -3,16 +3,108 @@
 //! Equality is bit-for-bit on the `f64`s (so `0.0` and `-0.0` differ, and the IR keeps every
 //! number exactly as computed); indices are handed out in first-use order, so the arenas'
 //! order is deterministic even though the lookup tables are hash maps.
+//!
+//! The tables hold only a 64-bit hash and an index per entry (plus a chain link for equal
+//! hashes); values are compared against the arena itself, so interning a scene of a million
+//! distinct transforms costs about 20 bytes per transform on top of the arena.
 
 use crate::{Idx, Material, Transform};
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 
-/// Interns materials and transforms into a scene's arenas.
+/// Passes a precomputed 64-bit hash through.
+#[derive(Debug, Default)]
+struct PassThrough(u64);
+
+impl Hasher for PassThrough {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0 << 8) | u64::from(b);
+        }
+    }
+    fn write_u64(&mut self, v: u64) {
+        self.0 = v;
+    }
+}
+
+type Table = HashMap<u64, u32, BuildHasherDefault<PassThrough>>;
+
+/// A fast multiplicative hash over 64-bit words (FxHash's mix), finished with a fold so the
+/// high bits hash tables look at are well mixed.
+#[derive(Clone, Copy)]
+struct WordHash(u64);
+
+impl WordHash {
+    fn add(self, w: u64) -> Self {
+        WordHash((self.0.rotate_left(5) ^ w).wrapping_mul(0x517c_c1b7_2722_0a95))
+    }
+    fn add_f64s(self, v: &[f64]) -> Self {
+        v.iter().fold(self, |h, x| h.add(x.to_bits()))
+    }
+    fn finish(self) -> u64 {
+        self.0 ^ (self.0 >> 29)
+    }
+}
+
+fn hash_material(m: &Material) -> u64 {
+    WordHash(0)
+        .add_f64s(&m.ambient)
+        .add_f64s(&m.diffuse)
+        .add_f64s(&m.specular)
+        .add_f64s(&m.emissive)
+        .add_f64s(&[
+            m.specular_exponent,
+            m.specular_fraction,
+            m.surface_roughness,
+            m.speed_of_light,
+            m.transparency,
+            m.reflectivity,
+        ])
+        .add(u64::from(m.texture as u32))
+        .add_f64s(&m.parameters)
+        .finish()
+}
+
+const END: u32 = u32::MAX;
+
+/// One hash table with chains of equal hashes, over an arena owned by the caller.
+#[derive(Debug, Default)]
+struct Chained {
+    heads: Table,
+    /// For each arena index, the next index with the same hash.
+    next: Vec<u32>,
+}
+
+impl Chained {
+    fn find(&self, h: u64, mut eq: impl FnMut(usize) -> bool) -> Option<u32> {
+        let mut at = *self.heads.get(&h)?;
+        while at != END {
+            if eq(at as usize) {
+                return Some(at);
+            }
+            at = self.next.get(at as usize).copied().unwrap_or(END);
+        }
+        None
+    }
+
+    fn insert(&mut self, h: u64, idx: u32) {
+        let prev = self.heads.insert(h, idx).unwrap_or(END);
+        if self.next.len() <= idx as usize {
+            self.next.resize(idx as usize + 1, END);
+        }
+        self.next[idx as usize] = prev;
+    }
+}
+
+/// Interns materials and transforms into a scene's arenas. Use one interner per pair of
+/// arenas, and push to those arenas only through it.
 #[derive(Debug, Default)]
 pub struct Interner {
-    materials: HashMap<Box<[u64]>, Idx<Material>>,
-    transforms: HashMap<[u64; 12], Idx<Transform>>,
-    key: Vec<u64>,
+    materials: Chained,
+    transforms: Chained,
 }
 
 impl Interner {
@@ -22,14 +114,16 @@ impl Interner {
 
     /// The index of `m` in `arena`, pushing it if it is new; the flag says whether it was.
     pub fn material(&mut self, arena: &mut Vec<Material>, m: &Material) -> (Idx<Material>, bool) {
-        self.key.clear();
-        material_key(m, &mut self.key);
-        if let Some(&idx) = self.materials.get(self.key.as_slice()) {
-            return (idx, false);
+        let h = hash_material(m);
+        if let Some(i) = self
+            .materials
+            .find(h, |i| arena.get(i).is_some_and(|a| same_material(a, m)))
+        {
+            return (Idx::new(i), false);
         }
         let idx = Idx::next(arena);
         arena.push(m.clone());
-        self.materials.insert(self.key.as_slice().into(), idx);
+        self.materials.insert(h, idx.raw());
         (idx, true)
     }
 
@@ -39,35 +133,43 @@ impl Interner {
         arena: &mut Vec<Transform>,
         t: &Transform,
     ) -> (Idx<Transform>, bool) {
-        let key = t.0.map(f64::to_bits);
-        if let Some(&idx) = self.transforms.get(&key) {
-            return (idx, false);
+        let h = WordHash(0).add_f64s(&t.0).finish();
+        let same = |a: &Transform| {
+            a.0.iter()
+                .zip(&t.0)
+                .all(|(x, y)| x.to_bits() == y.to_bits())
+        };
+        if let Some(i) = self.transforms.find(h, |i| arena.get(i).is_some_and(same)) {
+            return (Idx::new(i), false);
         }
         let idx = Idx::next(arena);
         arena.push(*t);
-        self.transforms.insert(key, idx);
+        self.transforms.insert(h, idx.raw());
         (idx, true)
     }
 }
 
-fn material_key(m: &Material, out: &mut Vec<u64>) {
-    for c in [m.ambient, m.diffuse, m.specular, m.emissive] {
-        out.extend(c.map(f64::to_bits));
-    }
-    out.extend(
-        [
+/// The material as 64-bit words, in a fixed order (the texture as its unsigned bits).
+fn material_words(m: &Material) -> impl Iterator<Item = u64> + '_ {
+    [m.ambient, m.diffuse, m.specular, m.emissive]
+        .into_iter()
+        .flatten()
+        .chain([
             m.specular_exponent,
             m.specular_fraction,
             m.surface_roughness,
             m.speed_of_light,
             m.transparency,
             m.reflectivity,
-        ]
-        .map(f64::to_bits),
-    );
-    // The texture is an i32; its bits as an unsigned value keep keys distinct.
-    out.push(u64::from(m.texture as u32));
-    out.extend(m.parameters.iter().map(|p| p.to_bits()));
+        ])
+        .map(f64::to_bits)
+        .chain(std::iter::once(u64::from(m.texture as u32)))
+        .chain(std::iter::once(m.parameters.len() as u64))
+        .chain(m.parameters.iter().map(|p| p.to_bits()))
+}
+
+fn same_material(a: &Material, b: &Material) -> bool {
+    material_words(a).eq(material_words(b))
 }
 
 #[cfg(test)]
@@ -96,5 +198,20 @@ mod tests {
             i.transform(&mut ts, &Transform::IDENTITY),
             (Idx::new(0), false)
         );
+    }
+
+    #[test]
+    fn hash_collisions_are_resolved_by_comparing_values() {
+        // Force every entry into one chain.
+        let mut c = Chained::default();
+        let vals = [10u32, 20, 30];
+        for (i, _) in vals.iter().enumerate() {
+            c.insert(7, i as u32);
+        }
+        for (i, v) in vals.iter().enumerate() {
+            assert_eq!(c.find(7, |k| vals[k] == *v), Some(i as u32));
+        }
+        assert_eq!(c.find(7, |_| false), None);
+        assert_eq!(c.find(8, |_| true), None);
     }
 }

@@ -44,8 +44,9 @@ pub struct Lowerer<'s> {
     scene: Scene,
     interner: Interner,
     diags: Vec<Diagnostic>,
-    /// The CT stack; never empty (the base matrix stays).
-    stack: Vec<Affine>,
+    /// The CT stack; never empty (the base matrix stays). Each level remembers whether it is
+    /// nearly singular, so the warning fires only when a statement crosses the threshold.
+    stack: Vec<(Affine, bool)>,
     /// The `push`es still open, innermost last.
     pushes: Vec<Site>,
     /// The interned index of the CT, while it is unchanged.
@@ -63,6 +64,9 @@ pub struct Lowerer<'s> {
     /// For each pixmap slot an object uses, the first `texture` statement that asked for it.
     texture_sites: BTreeMap<i32, Site>,
     scratch: Vec<Diagnostic>,
+    /// The last line looked up: (start, end, 1-based number); objects come in source order,
+    /// so most lookups hit it.
+    line_cache: std::cell::Cell<(u32, u32, u32)>,
 }
 
 impl<'s> Lowerer<'s> {
@@ -76,7 +80,7 @@ impl<'s> Lowerer<'s> {
             scene,
             interner: Interner::new(),
             diags: Vec::new(),
-            stack: vec![Affine::IDENTITY],
+            stack: vec![(Affine::IDENTITY, false)],
             pushes: Vec::new(),
             ct_idx: None,
             cm: Material::default(),
@@ -89,16 +93,17 @@ impl<'s> Lowerer<'s> {
             pixmaps: BTreeMap::new(),
             texture_sites: BTreeMap::new(),
             scratch: Vec::new(),
+            line_cache: std::cell::Cell::new((1, 0, 0)),
         }
     }
 
     fn ct(&self) -> Affine {
-        self.stack.last().copied().unwrap_or(Affine::IDENTITY)
+        self.stack.last().map_or(Affine::IDENTITY, |l| l.0)
     }
 
-    fn set_ct(&mut self, m: Affine) {
+    fn set_ct(&mut self, m: Affine, near_singular: bool) {
         if let Some(top) = self.stack.last_mut() {
-            *top = m;
+            *top = (m, near_singular);
         }
         self.ct_idx = None;
     }
@@ -107,21 +112,51 @@ impl<'s> Lowerer<'s> {
         self.diags.push(d.with_expansion(frames.steps(frame)));
     }
 
+    /// 1-based line and column of a byte offset, as `SourceFile::line_col` computes them,
+    /// with a fast path for ASCII lines and a one-line cache.
+    fn line_col(&self, offset: u32) -> (u32, u32) {
+        let (start, end, line) = self.line_cache.get();
+        let (start, line) = if start <= offset && offset <= end {
+            (start, line)
+        } else {
+            // Usually the next line (objects come in order); otherwise a binary search.
+            let next = self.src.line_range(line as usize);
+            let i = if offset > end && next.start as u32 <= offset && offset <= next.end as u32 {
+                line as usize
+            } else {
+                self.src.line_index(offset)
+            };
+            let r = self.src.line_range(i);
+            let (s, e) = (r.start as u32, r.end as u32);
+            let line = u32::try_from(i + 1).unwrap_or(u32::MAX);
+            self.line_cache.set((s, e, line));
+            (s, line)
+        };
+        let prefix = self.src.bytes().get(start as usize..offset as usize);
+        match prefix {
+            Some(p) if p.is_ascii() => (line, offset - start + 1),
+            _ => {
+                let lc = self.src.line_col(offset);
+                (lc.line, lc.column)
+            }
+        }
+    }
+
     fn origin(&self, site: Site, frames: &Frames<'_>) -> Origin {
-        let lc = self.src.line_col(site.span.start);
+        let (line, column) = self.line_col(site.span.start);
         Origin {
             span: [site.span.start, site.span.end],
-            line: lc.line,
-            column: lc.column,
+            line,
+            column,
             expansion: frames
                 .chain(site.frame)
                 .map(|f| {
-                    let lc = self.src.line_col(f.use_span.start);
+                    let (line, column) = self.line_col(f.use_span.start);
                     ExpansionSite {
                         name: f.name.to_string(),
                         span: [f.use_span.start, f.use_span.end],
-                        line: lc.line,
-                        column: lc.column,
+                        line,
+                        column,
                     }
                 })
                 .collect(),
@@ -227,9 +262,14 @@ impl<'s> Lowerer<'s> {
                     }
                 }
             }
-            Keyword::IdentityAffine => self.set_ct(Affine::IDENTITY),
+            Keyword::IdentityAffine => self.set_ct(Affine::IDENTITY, false),
             Keyword::Push => {
-                self.stack.push(self.ct());
+                let top = self
+                    .stack
+                    .last()
+                    .copied()
+                    .unwrap_or((Affine::IDENTITY, false));
+                self.stack.push(top);
                 self.pushes.push(site);
             }
             Keyword::Pop => {
@@ -336,7 +376,11 @@ impl<'s> Lowerer<'s> {
     }
 
     fn transform(&mut self, m: Affine, cmd: &Command, site: Site, frames: &Frames<'_>) {
-        let old = self.ct();
+        let (old, was_bad) = self
+            .stack
+            .last()
+            .copied()
+            .unwrap_or((Affine::IDENTITY, false));
         let new = old.then(&m);
         if !new.is_finite() {
             let d = Diagnostic::new(
@@ -349,8 +393,14 @@ impl<'s> Lowerer<'s> {
             self.report(d, site.frame, frames);
             return;
         }
-        let bad = new.conditioning() < NEAR_SINGULAR;
-        if bad && old.conditioning() >= NEAR_SINGULAR {
+        // Translations leave the 3x3 part alone and rotations are orthogonal, so only a
+        // `scale` changes the singular values.
+        let bad = if cmd.keyword == Keyword::Scale {
+            new.conditioning() < NEAR_SINGULAR
+        } else {
+            was_bad
+        };
+        if bad && !was_bad {
             let d = Diagnostic::new(
                 registry::NEAR_SINGULAR_TRANSFORM,
                 site.span,
@@ -364,7 +414,7 @@ impl<'s> Lowerer<'s> {
             .with_help("use scale factors of similar size, or undo the squashing with `pop`");
             self.report(d, site.frame, frames);
         }
-        self.set_ct(new);
+        self.set_ct(new, bad);
     }
 
     fn light(&mut self, cmd: &Command, site: Site, frames: &Frames<'_>) {
@@ -814,5 +864,26 @@ fn io_reason(e: &std::io::Error) -> String {
         std::io::ErrorKind::NotFound => "no such file".to_string(),
         std::io::ErrorKind::PermissionDenied => "permission denied".to_string(),
         _ => e.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cached_line_col_agrees_with_the_source_file() {
+        let text = b"ab\r\ncube \xe2\x80\x93x\n\nsphere \x96 y\nlast".to_vec();
+        let src = SourceFile::new("t", text.clone());
+        let l = Lowerer::new(&src, Path::new("."), &Options::default());
+        // In order, backwards, and jumping about: the cache must never change the answer.
+        let offsets: Vec<u32> = (0..=text.len() as u32)
+            .chain((0..=text.len() as u32).rev())
+            .chain([3, 20, 0, 9, 9, 27, 4])
+            .collect();
+        for o in offsets {
+            let lc = src.line_col(o);
+            assert_eq!(l.line_col(o), (lc.line, lc.column), "offset {o}");
+        }
     }
 }
