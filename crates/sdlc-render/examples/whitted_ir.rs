@@ -92,12 +92,29 @@ fn main() {
     let d = b.boolean(BoolOp::Difference, c, s);
     b.object(d);
     let scene = b.build();
+    let threads = std::env::var("THREADS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(2);
+    let reps: usize = std::env::var("REPS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1);
     let opts = sdlc_render::RenderOptions {
         width: w,
         height: h,
-        threads: 2,
+        threads,
         ..Default::default()
     };
+    let mut best = f64::INFINITY;
+    for _ in 1..reps {
+        if let Ok(r) = sdlc_render::render(&scene, &opts, std::path::Path::new("."), &|_| {}) {
+            best = best.min(r.trace_seconds);
+        }
+    }
+    if reps > 1 {
+        println!("best of {} runs: {best:.4}s", reps - 1);
+    }
     match sdlc_render::render(&scene, &opts, std::path::Path::new("."), &|_| {}) {
         Ok(r) => {
             println!(

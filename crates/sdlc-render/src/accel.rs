@@ -21,7 +21,7 @@ use obvhs::cwbvh::CwBvh;
 use obvhs::ray::{Ray, RayHit};
 
 /// Below this many finite objects, brute force beats the BVH.
-const MIN_BVH_OBJECTS: usize = 8;
+const MIN_BVH_OBJECTS: usize = 16;
 
 #[derive(Debug)]
 pub(crate) struct Accel {

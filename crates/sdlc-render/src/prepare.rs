@@ -147,6 +147,8 @@ pub(crate) struct Material {
     pub specular: DVec3,
     pub emissive: DVec3,
     pub exponent: f64,
+    /// `exponent` is a small whole number: `powi` is exact enough and much faster.
+    pub exponent_int: bool,
     pub fraction: f64,
     pub roughness: f64,
     pub speed: f64,
@@ -541,6 +543,7 @@ pub(crate) fn prepare(scene: &ir::Scene, diags: &mut Vec<Diagnostic>) -> Prepare
             specular: v3(m.specular),
             emissive: v3(m.emissive),
             exponent: m.specular_exponent,
+            exponent_int: m.specular_exponent.fract() == 0.0 && m.specular_exponent.abs() <= 4096.0,
             fraction: m.specular_fraction.clamp(0.0, 1.0),
             roughness: m.surface_roughness,
             speed: m.speed_of_light,

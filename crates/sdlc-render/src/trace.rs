@@ -313,6 +313,8 @@ fn local<const SHADOWS: bool, const TEXTURES: bool>(
         } else {
             let spec = if mat.specular == DVec3::ZERO {
                 0.0
+            } else if mat.exponent_int {
+                mh.powi(mat.exponent as i32)
             } else {
                 mh.powf(mat.exponent)
             };
