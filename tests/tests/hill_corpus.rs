@@ -120,8 +120,26 @@ fn stacked_cubes_reports_the_student_keyword_extrude() {
             diags.iter().all(|d| d.code == registry::UNKNOWN_KEYWORD),
             "{rel}: {diags:#?}"
         );
-        // and the statements after it survive: the file's last statement is kept
-        assert!(!scene.stmts.is_empty());
+        // and the statements after it survive (Hill's parser stopped there): there are
+        // commands after the last `extrude`, and the file's last statement is kept.
+        let after = unknown.last().map_or(0, |d| d.primary_span().end);
+        let later = scene
+            .stmts
+            .iter()
+            .filter(|s| {
+                s.span.start > after && matches!(s.kind, StmtKind::Command(_) | StmtKind::Use(_))
+            })
+            .count();
+        assert!(later >= 3, "{rel}: only {later} statements after `extrude`");
+        let last_word_end = bytes
+            .iter()
+            .rposition(|b| !b.is_ascii_whitespace())
+            .map_or(0, |i| i + 1);
+        let last_stmt_end = scene.stmts.last().map_or(0, |s| s.span.end as usize);
+        assert!(
+            last_stmt_end == last_word_end || bytes[last_stmt_end..].contains(&b'!'),
+            "{rel}: the end of the file is not in the last statement"
+        );
     }
 }
 
