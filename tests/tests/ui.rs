@@ -174,3 +174,25 @@ fn annotation_syntax() {
         vec!["a".to_string()]
     );
 }
+
+/// Every code the parser can emit is exercised by at least one file in `tests/ui/syntax/`.
+#[test]
+fn every_parser_code_has_a_syntax_ui_file() {
+    const PARSER_CODES: &[&str] = &[
+        "SDL0001", "SDL0002", "SDL0003", "SDL0004", "SDL0005", "SDL0006", "SDL0007", "SDL0008",
+        "SDL0009", "SDL0010", "SDL0011", "SDL0012", "SDL1004", "SDL1005", "SDL1006", "SDL1007",
+        "SDL1008", "SDL3001",
+    ];
+    let mut seen = std::collections::BTreeSet::new();
+    for path in sdl_files(&ui_dir().join("syntax")) {
+        let bytes = std::fs::read(&path).unwrap_or_default();
+        for a in annotations(&bytes).unwrap_or_default() {
+            seen.insert(a.split(' ').next().unwrap_or("").to_string());
+        }
+    }
+    let missing: Vec<_> = PARSER_CODES
+        .iter()
+        .filter(|c| !seen.contains(**c))
+        .collect();
+    assert!(missing.is_empty(), "no syntax ui file for {missing:?}");
+}
