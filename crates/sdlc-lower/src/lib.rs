@@ -311,4 +311,15 @@ mod tests {
         assert_eq!(d, [("SDL2007".to_string(), "mesh".to_string())]);
         assert!(s.needs.meshes);
     }
+
+    #[test]
+    fn devices_are_not_read() {
+        if !Path::new("/dev/zero").exists() {
+            return;
+        }
+        let (s, d) = run("mesh /dev/zero mesh /dev/null makePixmap 1 /dev/zero texture 1 sphere");
+        let codes: Vec<&str> = d.iter().map(|(c, _)| c.as_str()).collect();
+        assert_eq!(codes, ["SDL2007", "SDL2007", "SDL2009"]);
+        assert_eq!(s.objects.len(), 3);
+    }
 }

@@ -533,7 +533,8 @@ impl<'s> Lowerer<'s> {
             Ok(m) if m.is_file() => {}
             res => {
                 let why = match res {
-                    Ok(_) => "it is a directory".to_string(),
+                    Ok(m) if m.is_dir() => "it is a directory".to_string(),
+                    Ok(_) => "it is not a regular file".to_string(),
                     Err(e) => io_reason(&e),
                 };
                 let d = Diagnostic::new(
@@ -583,6 +584,8 @@ impl<'s> Lowerer<'s> {
         let limits = self.opts.mesh;
         let bytes = match std::fs::metadata(&path) {
             Ok(m) if m.is_dir() => Err("it is a directory".to_string()),
+            // Devices and pipes can be endless or block: only regular files are read.
+            Ok(m) if !m.is_file() => Err("it is not a regular file".to_string()),
             Ok(m) if m.len() > limits.max_bytes => {
                 let d = Diagnostic::new(
                     registry::MESH_TOO_LARGE,
@@ -599,7 +602,7 @@ impl<'s> Lowerer<'s> {
                 self.meshes.insert(path, idx);
                 return idx;
             }
-            Ok(_) => std::fs::read(&path).map_err(|e| io_reason(&e)),
+            Ok(_) => read_capped(&path, limits.max_bytes),
             Err(e) => Err(io_reason(&e)),
         };
         let mesh = match bytes {
@@ -857,6 +860,23 @@ impl<'s> Lowerer<'s> {
 fn invalid_setting(cmd: &Command, arg: usize, msg: String) -> Diagnostic {
     let span = cmd.args.get(arg).map_or(cmd.keyword_span, |a| a.span);
     Diagnostic::new(registry::INVALID_SETTING, span, msg).with_note("the statement is ignored")
+}
+
+/// Reads a file, refusing to hold more than `max` bytes (a file may grow after its size was
+/// checked); a file that is too large reads as an error.
+fn read_capped(path: &Path, max: u64) -> Result<Vec<u8>, String> {
+    use std::io::Read;
+    let file = std::fs::File::open(path).map_err(|e| io_reason(&e))?;
+    let mut bytes = Vec::new();
+    file.take(max.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .map_err(|e| io_reason(&e))?;
+    if bytes.len() as u64 > max {
+        return Err(format!(
+            "it grew past the limit of {max} bytes while being read"
+        ));
+    }
+    Ok(bytes)
 }
 
 fn io_reason(e: &std::io::Error) -> String {
