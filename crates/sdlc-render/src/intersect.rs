@@ -47,6 +47,8 @@ pub(crate) struct Hit {
     pub thin: bool,
     /// `uv` was computed (meshes) rather than left for lazy evaluation (analytic shapes).
     pub has_uv: bool,
+    /// `n_obj` is already a world-space direction (the world-space sphere path).
+    pub world: bool,
 }
 
 /// Per-thread scratch buffers, reused across rays.
@@ -67,6 +69,7 @@ fn from_surface(h: &SurfaceHit, prim: u32) -> Hit {
         flip: false,
         thin: false,
         has_uv: true,
+        world: false,
     }
 }
 
@@ -80,6 +83,23 @@ pub(crate) fn prim_closest(
     tmin: f64,
     tmax: f64,
 ) -> Option<Hit> {
+    if let Some((c, k)) = prim.world_sphere {
+        // The same parameter t: the ray scaled about the centre, not renormalised.
+        let (o, d) = ((o_w - c) * k, d_w * k);
+        return Analytic::Sphere
+            .closest(o, d, tmin, tmax)
+            .map(|(b, entering)| Hit {
+                t: b.t,
+                n_obj: b.normal,
+                uv: DVec2::ZERO,
+                prim: id,
+                entering,
+                flip: false,
+                thin: false,
+                has_uv: false,
+                world: true,
+            });
+    }
     let o = prim.inv.transform_point3(o_w);
     let d = prim.inv.transform_vector3(d_w);
     match &prim.shape {
@@ -92,6 +112,7 @@ pub(crate) fn prim_closest(
             flip: false,
             thin: *a == Analytic::Square,
             has_uv: false,
+            world: false,
         }),
         PShape::Mesh(m) => m.intersect(o, d, tmin, tmax).map(|h| from_surface(&h, id)),
     }
@@ -124,6 +145,7 @@ fn prim_crossings(
                     flip: false,
                     thin: spans.thin,
                     has_uv: false,
+                    world: false,
                 };
                 if spans.thin {
                     if iv.lo.t > tmin {
@@ -320,6 +342,7 @@ mod tests {
             flip: false,
             thin: false,
             has_uv: false,
+            world: false,
         }
     }
 

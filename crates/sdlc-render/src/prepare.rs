@@ -111,6 +111,9 @@ pub(crate) struct Prim {
     /// Object-space normals to world space: the inverse transpose of `fwd`'s 3×3 part.
     pub nmat: DMat3,
     pub material: u32,
+    /// For a sphere under a similarity (rotation, uniform scale, translation): its world
+    /// centre and the reciprocal of its radius, so the hot path skips the inverse transform.
+    pub world_sphere: Option<(DVec3, f64)>,
 }
 
 #[derive(Clone, Debug)]
@@ -391,6 +394,17 @@ pub(crate) fn affine_pair(t: &ir::Transform) -> Option<(DAffine3, DAffine3)> {
     Some((fwd, inv))
 }
 
+/// The scale factor of a similarity (orthogonal columns of equal length, to 1e-12), else
+/// `None`.
+fn similarity_scale(m: &DMat3) -> Option<f64> {
+    let (a, b, c) = (m.x_axis, m.y_axis, m.z_axis);
+    let (la, lb, lc) = (a.length_squared(), b.length_squared(), c.length_squared());
+    let tol = 1e-12 * la;
+    let same = (la - lb).abs() <= tol && (la - lc).abs() <= tol;
+    let orthogonal = a.dot(b).abs() <= tol && a.dot(c).abs() <= tol && b.dot(c).abs() <= tol;
+    (same && orthogonal && la > 0.0).then(|| la.sqrt())
+}
+
 fn transform_box(fwd: &DAffine3, b: [DVec3; 2]) -> Aabb64 {
     let mut out = Aabb64::EMPTY;
     for i in 0..8 {
@@ -467,11 +481,18 @@ pub(crate) fn prepare(scene: &ir::Scene, diags: &mut Vec<Diagnostic>) -> Prepare
                     },
                 };
                 let nmat = inv.matrix3.transpose();
+                let world_sphere = match pshape {
+                    PShape::Analytic(Analytic::Sphere) => similarity_scale(&fwd.matrix3)
+                        .map(|r| (fwd.translation, 1.0 / r))
+                        .filter(|(c, k)| c.is_finite() && k.is_finite() && *k > 0.0),
+                    _ => None,
+                };
                 nodes.push(PNode::Prim(Box::new(Prim {
                     shape: pshape,
                     inv,
                     nmat,
                     material: material.raw(),
+                    world_sphere,
                 })));
                 node_bounds.push(bounds.widened(1e-9));
             }

@@ -168,7 +168,11 @@ fn surface<'a>(scene: &'a Prepared, hit: &Hit, o: DVec3, d: DVec3) -> Option<Sur
     };
     let mat = scene.materials.get(prim.material as usize)?;
     let p = o + d * hit.t;
-    let mut n = (prim.nmat * hit.n_obj).normalize_or_zero();
+    let mut n = if hit.world {
+        hit.n_obj.normalize_or_zero()
+    } else {
+        (prim.nmat * hit.n_obj).normalize_or_zero()
+    };
     if hit.flip {
         n = -n;
     }
@@ -250,7 +254,9 @@ fn local<const SHADOWS: bool, const TEXTURES: bool>(
                 hit.uv
             } else {
                 match &s.prim.shape {
-                    PShape::Analytic(a) => a.uv(p_obj, hit.n_obj),
+                    // (The world-space sphere path leaves a world normal; a sphere's (u, v)
+                    // needs only the point.)
+                    PShape::Analytic(a) => a.uv(p_obj, if hit.world { p_obj } else { hit.n_obj }),
                     PShape::Mesh(_) => hit.uv,
                 }
             };
