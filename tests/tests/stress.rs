@@ -183,7 +183,8 @@ fn translated_source_moves_camera_lights_and_objects() {
 
 // ---------------------------------------------------------------------------------------------
 // Scale invariance: the same scene built at scale s (camera, lights and objects) must render
-// the same picture, since lights have no fall-off.
+// the same picture, since lights have no fall-off. The objects are disjoint and share no face
+// (coincident faces would make the picture depend on rounding, scale or not).
 
 fn scaled_scene(s: f64) -> String {
     let v = |x: f64| fmt(x * s);
@@ -202,7 +203,8 @@ fn scaled_scene(s: f64) -> String {
          ambient 0.05 0.05 0.1 diffuse 0.2 0.2 0.7 reflectivity 0 transparency 0.5 speedOfLight 0.8\n\
          push translate 0 0 -1.5 rotate -90 1 0 0 cone pop\n\
          ambient 0.1 0.1 0.05 diffuse 0.6 0.6 0.2 transparency 0 speedOfLight 1\n\
-         push translate 0 0.3 1.5 rotate -90 1 0 0 torus pop\n\
+         push translate 0 0.3 2 rotate -90 1 0 0 torus pop\n\
+         translate 0 0.6 -4 scale 0.6 0.6 0.6\n\
          difference cube push scale 1.2 0.5 0.5 sphere pop\n",
         v(0.0),
         v(4.0),
