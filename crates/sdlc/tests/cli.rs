@@ -124,6 +124,7 @@ snap!(
 );
 snap!(check_unused_def, ["check", "unused-def.sdl"]);
 snap!(check_macro_expansion, ["check", "expansion.sdl"]);
+snap!(check_bad_pixmap, ["check", "bad-pixmap.sdl"]);
 snap!(
     check_allow_error_is_refused,
     ["check", "-A", "SDL0004", "unknown-keyword.sdl"]

@@ -33,7 +33,9 @@ pub fn run(args: &CheckArgs, g: &Global) -> Result<u8, Failure> {
             Err(e) => return Err(e),
         };
         let name = input.name.clone();
-        let mut diags = super::compile(&mut sources, input).diags;
+        let mut compiled = super::compile(&mut sources, input);
+        super::check_pixmaps(&mut compiled, &sources);
+        let mut diags = compiled.diags;
         policy.apply(&mut diags);
         sdlc_diag::sort(&mut diags);
         output::print(&sdlc_diag::render::render(&diags, &sources, &config))?;

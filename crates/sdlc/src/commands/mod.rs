@@ -107,6 +107,10 @@ pub fn summary(g: &Global, verb: &str, name: &str, counts: Counts) -> Option<Str
 /// The front end's result for one input.
 #[derive(Debug)]
 pub struct Compiled {
+    /// The input's file in the source map.
+    pub file: FileId,
+    /// Where the scene's relative mesh and pixmap paths are resolved.
+    pub base_dir: std::path::PathBuf,
     /// The scene (empty when the input had errors that left none).
     pub scene: sdlc_ir::Scene,
     pub diags: Vec<Diagnostic>,
@@ -125,6 +129,8 @@ pub fn compile(sources: &mut SourceMap, input: output::Input) -> Compiled {
     let file = sources.add(input.name, input.bytes);
     if too_large {
         return Compiled {
+            file,
+            base_dir,
             scene: sdlc_ir::Scene::empty(),
             diags: vec![self::too_large(file)],
             is_ir,
@@ -147,6 +153,8 @@ pub fn compile(sources: &mut SourceMap, input: output::Input) -> Compiled {
             }
         };
         return Compiled {
+            file,
+            base_dir,
             scene,
             diags,
             is_ir,
@@ -154,6 +162,8 @@ pub fn compile(sources: &mut SourceMap, input: output::Input) -> Compiled {
     }
     let (scene, diags) = sdlc_lower::compile(sources, file, &base_dir);
     Compiled {
+        file,
+        base_dir,
         scene,
         diags,
         is_ir,
@@ -179,4 +189,96 @@ pub fn too_large(file: FileId) -> Diagnostic {
         ),
     )
     .with_note("sdlc reads scene files and IR of at most this size")
+}
+
+/// Decodes every pixmap the scene uses, as `render` will, so that `check` reports an image
+/// that is garbage or too large (SDL5001, SDL5003) and not only one that is missing (SDL2009,
+/// reported by the lowering; such paths are not tried again).
+pub fn check_pixmaps(c: &mut Compiled, sources: &SourceMap) {
+    let unreported = |path: &str| {
+        let quoted = format!("`{path}`");
+        !c.diags
+            .iter()
+            .any(|d| d.code == registry::PIXMAP_FILE_UNREADABLE && d.message.contains(&quoted))
+    };
+    let mut subset = sdlc_ir::Scene::empty();
+    subset.pixmaps = c
+        .scene
+        .pixmaps
+        .iter()
+        .filter(|p| unreported(&p.path))
+        .cloned()
+        .collect();
+    if subset.pixmaps.is_empty() {
+        return;
+    }
+    if let Err(diags) = sdlc_render::texture::Textures::load(&subset, &c.base_dir) {
+        for d in diags {
+            c.diags
+                .push(locate_pixmap(d, sources, c.file, &subset.pixmaps));
+        }
+    }
+}
+
+/// The pixmap loader knows paths, not source positions (the IR keeps none for pixmaps), so
+/// its diagnostics sit at the start of file 0. This moves such a diagnostic into `file`, onto
+/// the first place the path it names is written there (as a whole word, or a JSON string), or
+/// leaves it at the start of `file`.
+pub fn locate_pixmap(
+    mut d: Diagnostic,
+    sources: &SourceMap,
+    file: FileId,
+    pixmaps: &[sdlc_ir::Pixmap],
+) -> Diagnostic {
+    let unplaced = d.primary_span() == Span::default();
+    if !unplaced {
+        return d;
+    }
+    let text = sources.get(file).map_or(&[][..], |f| f.bytes());
+    let span = pixmaps
+        .iter()
+        .filter(|p| !p.path.is_empty() && d.message.contains(&format!("`{}`", p.path)))
+        .find_map(|p| {
+            let start = find_word(text, p.path.as_bytes())?;
+            Some(Span::from_range(file, start..start + p.path.len()))
+        })
+        .unwrap_or(Span::new(file, 0, 0));
+    for l in &mut d.labels {
+        if l.primary {
+            l.span = span;
+            if l.message.is_empty() {
+                l.message = "this file".to_string();
+            }
+        }
+    }
+    d
+}
+
+/// The first occurrence of `word` in `text` with a delimiter (start or end, whitespace or a
+/// double quote) on both sides.
+fn find_word(text: &[u8], word: &[u8]) -> Option<usize> {
+    if word.is_empty() || word.len() > text.len() {
+        return None;
+    }
+    let delimiter = |b: Option<&u8>| b.is_none_or(|&b| b.is_ascii_whitespace() || b == b'"');
+    (0..=text.len() - word.len()).find(|&i| {
+        text.get(i..i + word.len()) == Some(word)
+            && delimiter(i.checked_sub(1).and_then(|j| text.get(j)))
+            && delimiter(text.get(i + word.len()))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::find_word;
+
+    #[test]
+    fn words_need_delimiters() {
+        assert_eq!(find_word(b"makePixmap 1 a.bmp", b"a.bmp"), Some(13));
+        assert_eq!(find_word(b"xa.bmp a.bmp", b"a.bmp"), Some(7));
+        assert_eq!(find_word(b"{\"path\": \"a.bmp\"}", b"a.bmp"), Some(10));
+        assert_eq!(find_word(b"a.bmpx", b"a.bmp"), None);
+        assert_eq!(find_word(b"", b"a.bmp"), None);
+        assert_eq!(find_word(b"a", b""), None);
+    }
 }

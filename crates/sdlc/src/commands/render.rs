@@ -17,7 +17,12 @@ pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
     let base_dir = input.base_dir.clone();
     let mut sources = SourceMap::new();
     let compiled = super::compile(&mut sources, input);
-    let (scene, mut diags, is_ir) = (compiled.scene, compiled.diags, compiled.is_ir);
+    let (file, scene, mut diags, is_ir) = (
+        compiled.file,
+        compiled.scene,
+        compiled.diags,
+        compiled.is_ir,
+    );
     sdlc_diag::sort(&mut diags);
     eprint_diagnostics(g, &diags, &sources);
     let counts = Counts::of(&diags);
@@ -69,13 +74,19 @@ pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
             output::eprintln("internal error: renderer returned no image");
             return Ok(FAILED);
         }
-        Err(mut diags) => {
-            sdlc_diag::sort(&mut diags);
-            let sources = if is_ir {
-                origin_sources(&scene, &base_dir)
+        Err(diags) => {
+            // Render-time spans point into the SDL source: for IR input, the file it was
+            // lowered from (file 0 of `origin_sources`), not the JSON.
+            let (sources, file) = if is_ir {
+                (origin_sources(&scene, &base_dir), sdlc_span::FileId(0))
             } else {
-                sources
+                (sources, file)
             };
+            let mut diags: Vec<_> = diags
+                .into_iter()
+                .map(|d| super::locate_pixmap(d, &sources, file, &scene.pixmaps))
+                .collect();
+            sdlc_diag::sort(&mut diags);
             eprint_diagnostics(g, &diags, &sources);
             let counts = Counts::of(&diags);
             if counts.errors == 0 {
