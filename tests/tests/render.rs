@@ -878,7 +878,13 @@ fn golden_showcase_ir() {
 
 #[test]
 fn golden_scene_files() {
-    for name in ["seed-glowing", "seed-boolean", "lstack"] {
+    for name in [
+        "seed-glowing",
+        "seed-boolean",
+        "lstack",
+        "whitted-showcase",
+        "table-teapot",
+    ] {
         let path = repo().join("scenes").join(format!("{name}.sdl"));
         let scene = compile_file(&path);
         golden(&format!("{name}-64x48"), &run(&scene, &opts(64, 48)), 2);

@@ -1,24 +1,24 @@
-//! The seam between the tracer and `texture` (written alongside): until `texture::Textures`
-//! exists, every texture evaluates to white (no change to the material's colours).
+//! The seam between the tracer and [`crate::texture`] (solid and image textures).
 
+use crate::texture::Textures;
 use glam::{DVec2, DVec3};
 use sdlc_diag::Diagnostic;
 use sdlc_ir as ir;
 use std::path::Path;
 
 #[derive(Debug)]
-pub(crate) struct Tex {
-    _private: (),
-}
+pub(crate) struct Tex(Textures);
 
 impl Tex {
-    pub(crate) fn load(_scene: &ir::Scene, _base_dir: &Path) -> Result<Tex, Vec<Diagnostic>> {
-        Ok(Tex { _private: () })
+    /// Loads every pixmap the scene names; all failures come back as diagnostics.
+    pub(crate) fn load(scene: &ir::Scene, base_dir: &Path) -> Result<Tex, Vec<Diagnostic>> {
+        Textures::load(scene, base_dir).map(Tex)
     }
 
     /// The factor multiplying ambient and diffuse at object-space point `p` with surface
     /// coordinates `uv`.
-    pub(crate) fn eval(&self, _material: &ir::Material, _p: DVec3, _uv: DVec2) -> DVec3 {
-        DVec3::ONE
+    #[inline]
+    pub(crate) fn eval(&self, material: &ir::Material, p: DVec3, uv: DVec2) -> DVec3 {
+        self.0.eval(material, p, uv)
     }
 }

@@ -18,6 +18,7 @@
 use crate::accel::{closest, transmission};
 use crate::intersect::{Hit, Scratch};
 use crate::prepare::{Material, PNode, PShape, Prepared, Prim};
+use crate::shapes::Analytic;
 use crate::texture_adapter::Tex;
 use glam::DVec3;
 use sdlc_ir as ir;
@@ -249,7 +250,23 @@ fn local<const SHADOWS: bool, const TEXTURES: bool>(
         && let (Some(tex), Some(irm)) = (ctx.tex, ctx.ir.materials.get(mat.ir as usize))
     {
         {
-            let p_obj = s.prim.inv.transform_point3(s.p);
+            let mut p_obj = s.prim.inv.transform_point3(s.p);
+            // The hit is on the surface by definition: put it there exactly, so a solid
+            // texture whose cell boundary is the surface itself (a checkerboard on the plane
+            // z = 0 or a cube face) does not flip from pixel to pixel with the rounding.
+            if let PShape::Analytic(a) = &s.prim.shape {
+                match a {
+                    Analytic::Plane | Analytic::Square => p_obj.z = 0.0,
+                    Analytic::Cube if !hit.world => {
+                        for k in 0..3 {
+                            if hit.n_obj[k] != 0.0 {
+                                p_obj[k] = hit.n_obj[k].signum();
+                            }
+                        }
+                    }
+                    _ => {}
+                }
+            }
             let uv = if hit.has_uv {
                 hit.uv
             } else {
