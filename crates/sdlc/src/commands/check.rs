@@ -19,7 +19,6 @@ pub fn run(args: &CheckArgs, g: &Global) -> Result<u8, Failure> {
         color: format == Format::Human && output::use_color(g.color, output::stdout_is_terminal()),
     };
 
-    let mut sources = SourceMap::new();
     let mut status = 0u8;
     for path in &args.files {
         let input = match output::read_input(path) {
@@ -33,6 +32,9 @@ pub fn run(args: &CheckArgs, g: &Global) -> Result<u8, Failure> {
             Err(e) => return Err(e),
         };
         let name = input.name.clone();
+        // A source map per file: nothing refers across files, and memory stays bounded by
+        // the largest input rather than growing with the number of files.
+        let mut sources = SourceMap::new();
         let mut compiled = super::compile(&mut sources, input);
         super::check_pixmaps(&mut compiled, &sources);
         let mut diags = compiled.diags;
