@@ -642,7 +642,7 @@ fn hostile_inputs_give_finite_pixels_and_no_panic() {
     run(&b.build(), &opts(16, 12));
     // Degenerate camera (eye = look, up parallel to the view) and a nearly singular object.
     let mut b = SceneBuilder::new();
-    b.camera([1.0; 3], [1.0; 3], [0.0; 3], 0.0);
+    b.camera([1.0; 3], [1.0; 3], [0.0; 3], 1e-3);
     b.apply(scale(1e-300, 1.0, 1.0)).shape(Shape::Sphere);
     run(&b.build(), &opts(8, 6));
     // A singular transform skips its object with a diagnostic.
@@ -678,7 +678,9 @@ fn invalid_ir_is_an_error_not_a_panic() {
     if let sdlc_ir::Node::Primitive { material, .. } = &mut mat.nodes[0] {
         *material = sdlc_ir::Idx::new(7);
     }
-    for s in [bad, fwd, nan, mat] {
+    let mut angle = good.clone();
+    angle.settings.camera.view_angle = 0.0;
+    for s in [bad, fwd, nan, mat, angle] {
         let r = sdlc_render::render(&s, &opts(4, 3), Path::new("."), &|_| {});
         assert!(r.is_err_and(|d| !d.is_empty()));
     }

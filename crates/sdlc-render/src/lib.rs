@@ -146,7 +146,15 @@ pub fn render(
     }
 
     let start = std::time::Instant::now();
-    let errors = prepare::check(scene);
+    // The IR's own validation first (ranges, references, finiteness); the renderer's check
+    // covers what it indexes, so even an IR that validation lets through cannot panic it.
+    let mut errors: Vec<Diagnostic> = sdlc_ir::validate(scene)
+        .into_iter()
+        .filter(|d| d.is_error())
+        .collect();
+    if errors.is_empty() {
+        errors = prepare::check(scene);
+    }
     if !errors.is_empty() {
         return Err(errors);
     }
