@@ -464,3 +464,54 @@ fn torus_roots_match_the_50_digit_reference() {
     eprintln!("{}", report.join("\n"));
     assert!(!failed, "{}", report.join("\n"));
 }
+
+// ---------------------------------------------------------------------------------------------
+// Degenerate mesh faces (tests/stress/mesh/): a closed pyramid; the same plus a zero-area
+// (collinear) triangle and a face with a repeated vertex, both with a zero-length normal, which
+// must change nothing; and the pyramid with one real face's normal of zero length, which must
+// render without NaN or be refused with a diagnostic.
+
+#[test]
+fn degenerate_mesh_faces() {
+    let eye = [2.5, 2.0, -3.5];
+    let look = [0.0, 0.5, 0.0];
+    let clean = check_stable("pyramid", eye, look, "mesh stress/mesh/pyramid.3vn");
+    let degenerate = check_stable(
+        "pyramid with degenerate faces",
+        eye,
+        look,
+        "mesh stress/mesh/pyramid-degenerate.3vn",
+    );
+    let agree = agreement(&clean, &degenerate, 2);
+    assert!(
+        agree >= 0.999,
+        "degenerate faces changed {:.2} % of pixels",
+        (1.0 - agree) * 100.0
+    );
+    let src = degenerate_scene(
+        eye,
+        look,
+        [0.0, 1.0, 0.0],
+        "mesh stress/mesh/pyramid-zero-normal.3vn",
+    );
+    match render_src(&src, Integrator::Whitted) {
+        Ok(img) => {
+            eprintln!(
+                "zero-length normal: rendered, {} pixels covered",
+                covered(&img, [51, 77, 128])
+            );
+            assert_eq!(
+                black_pixels(&img),
+                0,
+                "zero-length normal: NaN (black) pixels"
+            );
+        }
+        Err(e) => {
+            eprintln!("zero-length normal: {e}");
+            assert!(
+                e.starts_with("diagnostics") || e.starts_with("render refused"),
+                "{e}"
+            );
+        }
+    }
+}
