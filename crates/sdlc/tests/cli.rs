@@ -492,3 +492,45 @@ fn colour_always_and_never() {
     assert!(!auto.stdout.contains('\x1b'));
     assert_eq!(auto.stdout, never.stdout);
 }
+
+/// A render-time error of an IR scene (a pixmap that does not decode) is shown in the SDL file
+/// the IR was lowered from, found through the IR's `origins`.
+#[test]
+fn render_time_error_of_ir_points_into_the_sdl() {
+    let dir = scratch("render-ir-pixmap");
+    for f in ["bad-pixmap.sdl", "garbage.bmp"] {
+        std::fs::copy(cli_dir().join(f), dir.join(f)).expect("copy input");
+    }
+    let in_dir = |args: &[&str]| {
+        let out = Command::new(env!("CARGO_BIN_EXE_sdlc"))
+            .args(["--color", "never"])
+            .args(args)
+            .current_dir(&dir)
+            .env("NO_COLOR", "1")
+            .stdin(Stdio::null())
+            .output()
+            .expect("run sdlc");
+        Run {
+            status: out.status.code().unwrap_or(-1),
+            stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+            stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+        }
+    };
+    // `lower` does not decode pixmaps, so the IR is written...
+    let lowered = in_dir(&["lower", "bad-pixmap.sdl", "-o", "scene.json"]);
+    assert_eq!(lowered.status, 0, "{}", lowered.stderr);
+    // ...and rendering it fails on the pixmap, pointing at the `makePixmap` line.
+    let r = in_dir(&[
+        "render",
+        "scene.json",
+        "-o",
+        "out.png",
+        "--width",
+        "8",
+        "--height",
+        "6",
+    ]);
+    assert!(!dir.join("out.png").exists());
+    insta::assert_snapshot!(r.transcript());
+    let _ = std::fs::remove_dir_all(&dir);
+}
