@@ -119,13 +119,14 @@ impl<'s> Lowerer<'s> {
         let (start, line) = if start <= offset && offset <= end {
             (start, line)
         } else {
-            // Usually the next line (objects come in order); otherwise a binary search.
-            let next = self.src.line_range(line as usize);
-            let i = if offset > end && next.start as u32 <= offset && offset <= next.end as u32 {
-                line as usize
-            } else {
-                self.src.line_index(offset)
-            };
+            // Usually one of the next few lines (objects come in order); otherwise a binary
+            // search.
+            let last = self.src.line_index(u32::MAX);
+            let ahead = (line as usize..(line as usize + 4).min(last + 1)).find(|&i| {
+                let r = self.src.line_range(i);
+                offset > end && r.start as u32 <= offset && offset <= r.end as u32
+            });
+            let i = ahead.unwrap_or_else(|| self.src.line_index(offset));
             let r = self.src.line_range(i);
             let (s, e) = (r.start as u32, r.end as u32);
             let line = u32::try_from(i + 1).unwrap_or(u32::MAX);
@@ -893,7 +894,16 @@ mod tests {
 
     #[test]
     fn cached_line_col_agrees_with_the_source_file() {
-        let text = b"ab\r\ncube \xe2\x80\x93x\n\nsphere \x96 y\nlast".to_vec();
+        for text in [
+            b"ab\r\ncube \xe2\x80\x93x\n\nsphere \x96 y\nlast".to_vec(),
+            b"a\n".to_vec(),
+            b"\n\n\nx\n".to_vec(),
+        ] {
+            check_line_col(text);
+        }
+    }
+
+    fn check_line_col(text: Vec<u8>) {
         let src = SourceFile::new("t", text.clone());
         let l = Lowerer::new(&src, Path::new("."), &Options::default());
         // In order, backwards, and jumping about: the cache must never change the answer.
