@@ -120,8 +120,40 @@ impl<'s> State<'s> {
         t.map_or_else(|| self.eof(), |t| self.span(t))
     }
 
+    /// Records a diagnostic, unless [`MAX_DIAGNOSTICS`] are recorded already (see there).
     fn push(&mut self, d: Diagnostic) {
-        self.diags.push(d);
+        if self.diags.len() < MAX_DIAGNOSTICS {
+            self.diags.push(d);
+        }
+    }
+}
+
+/// Most diagnostics one file reports. Memory must stay proportional to the input with a
+/// small factor: a 64 MiB file of `}` would otherwise make tens of millions of diagnostics
+/// (gigabytes). `parse` notes on the last one kept that the rest were not reported.
+pub const MAX_DIAGNOSTICS: usize = 10_000;
+
+/// Appends `s`, merging it into the previous statement when both are error nodes: runs of
+/// errors (`} } } }`) then cost one node, so the tree stays proportional to the valid
+/// statements, not to the garbage.
+pub(crate) fn push_merged(v: &mut Vec<Stmt>, s: Stmt) {
+    if matches!(s.kind, StmtKind::Error)
+        && let Some(last) = v.last_mut()
+        && matches!(last.kind, StmtKind::Error)
+    {
+        last.span = last.span.to(s.span);
+        return;
+    }
+    v.push(s);
+}
+
+/// A statement list built with [`push_merged`].
+#[derive(Default)]
+struct Stmts(Vec<Stmt>);
+
+impl chumsky::container::Container<Stmt> for Stmts {
+    fn push(&mut self, item: Stmt) {
+        push_merged(&mut self.0, item);
     }
 }
 
@@ -156,7 +188,7 @@ pub(crate) fn scene<'t, 's: 't>() -> impl Parser<'t, &'t [Tok], Vec<Stmt>, Extra
     let stmt = recursive(|stmt| {
         let stmt = stmt.boxed();
         let body = select! { t @ Tok { kind: Kind::LBrace, .. } => t }
-            .then(stmt.clone().repeated().collect::<Vec<Stmt>>())
+            .then(stmt.clone().repeated().collect::<Stmts>().map(|s| s.0))
             .then(select! { t @ Tok { kind: Kind::RBrace, .. } => t }.or_not())
             .boxed();
         let peek = any().rewind().or_not();
@@ -183,7 +215,7 @@ pub(crate) fn scene<'t, 's: 't>() -> impl Parser<'t, &'t [Tok], Vec<Stmt>, Extra
                 st.block_depth += 1;
                 t
             })
-            .then(stmt.clone().repeated().collect::<Vec<Stmt>>())
+            .then(stmt.clone().repeated().collect::<Stmts>().map(|s| s.0))
             .then(select! { t @ Tok { kind: Kind::RBrace, .. } => t }.or_not())
             .map_with(|((open, body), close), e| build_block(e.state(), open, body, close));
         let run = custom(|inp: &mut InputRef<'t, '_, &'t [Tok], Extra<'s>>| Ok(skip_run(inp)));
@@ -236,7 +268,7 @@ pub(crate) fn scene<'t, 's: 't>() -> impl Parser<'t, &'t [Tok], Vec<Stmt>, Extra
         // Commands are nearly every statement: trying them first, outside the recursive and
         // boxed `stmt`, saves an indirection per statement.
         .foldl(command().or(stmt).or(top_close).repeated(), |mut v, s| {
-            v.push(s);
+            push_merged(&mut v, s);
             v
         })
 }

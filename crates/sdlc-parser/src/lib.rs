@@ -12,7 +12,9 @@
 //! - brace depth is bounded by a pre-pass over the tokens ([`MAX_DEPTH`]), so neither parsing
 //!   nor any later recursive walk over the tree (including `Drop`) can overflow the stack;
 //!   a flat list of statements is parsed by iteration, whatever its length;
-//! - memory is linear in the input: no count read from the input sizes an allocation;
+//! - memory is linear in the input with a small factor: no count read from the input sizes
+//!   an allocation, adjacent error nodes are merged into one, and at most
+//!   [`MAX_DIAGNOSTICS`] diagnostics are reported per file;
 //! - diagnostics are sorted by position (stable for ties), so the output is deterministic.
 
 pub mod ast;
@@ -21,7 +23,7 @@ mod grammar;
 pub mod keywords;
 mod tokens;
 
-pub use grammar::MAX_PARAMETER_COUNT;
+pub use grammar::{MAX_DIAGNOSTICS, MAX_PARAMETER_COUNT};
 pub use keywords::{ArgKind, Group, KEYWORDS, Keyword, KeywordInfo};
 pub use sdlc_lexer::lex_for_display;
 pub use tokens::MAX_DEPTH;
@@ -47,5 +49,15 @@ pub fn parse(file: FileId, src: &[u8]) -> (ast::Scene, Vec<Diagnostic>) {
         grammar::report_nested_defs(file, &mut stmts, &mut diags);
     }
     sdlc_diag::sort(&mut diags);
+    if diags.len() >= MAX_DIAGNOSTICS {
+        // Each stage above stopped recording at the cap; keep the first ones by position.
+        diags.truncate(MAX_DIAGNOSTICS);
+        if let Some(last) = diags.last_mut() {
+            last.notes.push(format!(
+                "sdlc reports at most {MAX_DIAGNOSTICS} syntax diagnostics per file; \
+                 the rest of the file was checked but not reported"
+            ));
+        }
+    }
     (ast::Scene { stmts }, diags)
 }

@@ -7,6 +7,7 @@
 //! reported and everything up to its matching `}` (or the end of the file) becomes one
 //! [`Kind::Bad`] token, so no input can nest deeper than the cap.
 
+use crate::grammar::MAX_DIAGNOSTICS;
 use crate::keywords::Keyword;
 use sdlc_diag::{Applicability, Diagnostic, registry};
 use sdlc_lexer::{LexError, Token};
@@ -75,7 +76,7 @@ pub(crate) fn tokens(file: FileId, src: &[u8], diags: &mut Vec<Diagnostic>) -> V
                 None => Kind::Word,
             },
             Token::Number { dash, .. } => {
-                if dash > 0 {
+                if dash > 0 && diags.len() < MAX_DIAGNOSTICS {
                     diags.push(typographic_minus(file, src, start, dash));
                 }
                 Kind::Num
@@ -110,7 +111,9 @@ pub(crate) fn tokens(file: FileId, src: &[u8], diags: &mut Vec<Diagnostic>) -> V
                 }
             }
             Token::Error(e) => {
-                diags.push(lex_error(file, src, start, end, e));
+                if diags.len() < MAX_DIAGNOSTICS {
+                    diags.push(lex_error(file, src, start, end, e));
+                }
                 Kind::Bad
             }
         };

@@ -166,3 +166,18 @@ fn spans_are_sorted_and_inside_the_file() {
         last = s.start;
     }
 }
+
+#[test]
+fn garbage_costs_one_node_and_capped_diagnostics() {
+    let src = "}".repeat(100_000);
+    let (scene, diags) = parse(FileId(0), src.as_bytes());
+    assert_eq!(scene.stmts.len(), 1, "adjacent error nodes are merged");
+    assert_eq!(scene.stmts[0].span.end as usize, src.len());
+    assert_eq!(diags.len(), sdlc_parser::MAX_DIAGNOSTICS);
+    assert!(diags.last().is_some_and(|d| d.notes.iter().any(|n| n.contains("at most"))));
+    // the first ones, by position, are the ones kept
+    assert_eq!(diags[0].primary_span().start, 0);
+    // errors between valid statements stay separate nodes
+    let (scene, _) = parse(FileId(0), b"} } sphere } }");
+    assert_eq!(scene.stmts.len(), 3);
+}
