@@ -44,7 +44,7 @@ def header(expect, allow="", lower=None, why="", cli_only=False):
     if lower is not None:
         h += "! expect-lower: " + lower + "\n"
     if cli_only:
-        h += "! cli-only: reads a device; only the CLI test runs it, under a memory limit\n"
+        h += "! cli-only: may exhaust memory if mishandled; only the CLI test runs it, under a memory limit\n"
     return h
 
 
@@ -349,6 +349,18 @@ def bombs():
           "SDL1003", allow="SDL1009", why="a cycle 51 macros long")
     scene("bomb-cycle-and-bomb", doubling("use b40", 40), "SDL1003", allow="SDL1010 SDL1009",
           why="a doubling bomb whose base uses the top")
+    # Provenance: each object keeps the chain of `use` sites that made it, so a million
+    # objects behind 50 long-named wrapper macros hold 50 million sites (14 GB) although the
+    # statement count is far below the expansion limit. The limit has to count that too.
+    chain = "def w0 { cube }\n" + "".join(
+        "def w%d { %s }\n" % (i, " ".join(["use w%d" % (i - 1)] * 10)) for i in range(1, 7))
+    prev = "w6"
+    for i in range(50):
+        cur = "c%d_%s" % (i, "x" * 200)
+        chain += "def %s { use %s }\n" % (cur, prev)
+        prev = cur
+    scene("bomb-provenance-chains", chain + "use %s\n" % prev, "SDL1010", allow="SDL1009",
+          cli_only=True, why="10^6 cubes, each behind 56 nested uses of 200-byte names")
     scene("bomb-use-undefined", "def a { use nothere }\nuse a\n", "SDL1001",
           why="a body using a name never defined")
     scene("bomb-use-before-def", "use a\ndef a { sphere }\n", "SDL1001",
@@ -598,6 +610,9 @@ def robust_inputs():
            "a fractional count is truncated with a warning")
     robust("huge-but-finite-colours", "background 1e308 1e308 1e308\nemissive 1e308 0 0\n"
            "light 0 10 0 1e308 1e308 1e308\nsphere\n", "colours near the top of f64")
+    robust("ten-thousand-cubes", "scale .01 .01 .01\ndef w0 { translate 3 0 0 cube }\n" + "".join(
+        "def w%d { %s }\n" % (i, " ".join(["use w%d" % (i - 1)] * 10)) for i in range(1, 5)) +
+        "use w4\n", "10^4 cubes from four levels of macros: big, but a scene")
     robust("unused-self-def", "def a { sphere use a }\nsphere\n",
            "a self-using macro that is never expanded")
 

@@ -19,9 +19,10 @@
 //! - `expect-lower:` replaces `expect` for `sdlc_lower::compile` alone, for checks that only
 //!   the CLI's `check` performs (decoding a pixmap needs the renderer's image code); `none`
 //!   means compile reports no error for it.
-//! - `cli-only`: the file makes sdlc read a device (`/dev/zero`); a bug there would exhaust
-//!   the memory of the whole test process, so only the CLI test runs it, in a child process
-//!   with a memory and time limit.
+//! - `cli-only`: a bug would exhaust the memory of the whole test process (the file makes
+//!   sdlc read a device such as `/dev/zero`, or is a memory bomb), so only the CLI test runs
+//!   it, in a child process with a memory and time limit, and fails when the run mentions
+//!   running out of memory.
 //!
 //! `tests/hostile/robust/*.sdl` hold inputs without fixed codes: they must merely survive
 //! (no panic, exit 0 or 1, a valid IR when there is no error).
@@ -140,12 +141,14 @@ pub fn is_cli_only(path: &Path) -> bool {
     Expectation::of(path).is_ok_and(|e| e.cli_only)
 }
 
-/// The repository root (the parent of the `tests` crate).
+/// The repository root: the nearest ancestor of the including crate that holds
+/// `tests/hostile` (this file is also compiled into `crates/sdlc/tests/hostile.rs`).
 pub fn repo_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
+    let here = Path::new(env!("CARGO_MANIFEST_DIR"));
+    here.ancestors()
+        .find(|d| d.join("tests").join("hostile").is_dir() && d.join("crates").is_dir())
         .map(Path::to_path_buf)
-        .unwrap_or_else(|| PathBuf::from(".."))
+        .unwrap_or_else(|| here.join(".."))
 }
 
 /// `tests/hostile`.

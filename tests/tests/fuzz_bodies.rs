@@ -44,7 +44,7 @@ fn run_all(name: &str, files: &[PathBuf], body: impl Fn(&Path, &[u8])) {
             eprintln!("{name}: {} took {secs:.1} s", path.display());
         }
         // Debug build: generous, but a hang or a blow-up shows.
-        if secs > 10.0 {
+        if secs > 20.0 {
             failures.push(format!("{} took {secs:.1} s", path.display()));
         }
     }

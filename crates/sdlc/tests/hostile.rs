@@ -1,0 +1,221 @@
+//! The hostile-input corpus (`tests/hostile/`) through the built CLI: `sdlc check` on every
+//! file exits with status 1 (never 2, never a signal, never a hang) and prints the codes the
+//! file's expectation lines announce; the inputs of `tests/hostile/robust/` exit 0 or 1. Every
+//! run is a child process under a memory limit (`ulimit -v`) and a wall-clock deadline, so a
+//! reader of `/dev/zero` fails this test instead of exhausting the machine.
+//!
+//! The expectation format is documented (and its parser kept) in `tests/src/hostile.rs`,
+//! compiled into this test as a module.
+
+#[allow(dead_code)]
+#[path = "../../../tests/src/hostile.rs"]
+mod hostile;
+
+use hostile::{Expectation, hostile_dir, sdl_files};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+const SDLC: &str = env!("CARGO_BIN_EXE_sdlc");
+/// Address-space limit of each run, in KiB (1 GiB: far above any hostile file's need).
+const MEMORY_KIB: u64 = 1 << 20;
+/// A debug build prints 100,000 diagnostics in a few seconds; a hang takes forever.
+const DEADLINE: Duration = Duration::from_secs(30);
+
+struct Run {
+    status: Option<i32>,
+    stdout: String,
+    stderr: String,
+    secs: f64,
+}
+
+/// `sdlc check --format short FILE` under the limits. `status` is `None` when the process was
+/// killed (by a signal, the memory limit or the deadline).
+fn check(file: &Path) -> Run {
+    let start = Instant::now();
+    let script = format!("ulimit -v {MEMORY_KIB}; exec \"$0\" \"$@\"");
+    let child = Command::new("sh")
+        .arg("-c")
+        .arg(script)
+        .arg(SDLC)
+        .args(["--color", "never", "check", "--format", "short"])
+        .arg(file)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn();
+    let mut child = match child {
+        Ok(c) => c,
+        Err(e) => panic!("cannot run {SDLC}: {e}"),
+    };
+    // Read the pipes on threads so a chatty child never blocks on a full pipe.
+    let mut out_pipe = child.stdout.take();
+    let mut err_pipe = child.stderr.take();
+    let out_reader = std::thread::spawn(move || {
+        let mut s = String::new();
+        if let Some(p) = out_pipe.as_mut() {
+            let _ = std::io::Read::read_to_string(p, &mut s);
+        }
+        s
+    });
+    let err_reader = std::thread::spawn(move || {
+        let mut s = String::new();
+        if let Some(p) = err_pipe.as_mut() {
+            let _ = std::io::Read::read_to_string(p, &mut s);
+        }
+        s
+    });
+    let status = loop {
+        match child.try_wait() {
+            Ok(Some(st)) => break st.code(),
+            Ok(None) if start.elapsed() > DEADLINE => {
+                let _ = child.kill();
+                let _ = child.wait();
+                break None;
+            }
+            Ok(None) => std::thread::sleep(Duration::from_millis(5)),
+            Err(_) => break None,
+        }
+    };
+    Run {
+        status,
+        stdout: out_reader.join().unwrap_or_default(),
+        stderr: err_reader.join().unwrap_or_default(),
+        secs: start.elapsed().as_secs_f64(),
+    }
+}
+
+/// `(code, is_error)` for every `error[SDLnnnn]` / `warning[SDLnnnn]` of short output.
+fn codes(stdout: &str) -> Vec<(String, bool)> {
+    let mut out = Vec::new();
+    for line in stdout.lines() {
+        for (tag, is_error) in [("error[", true), ("warning[", false)] {
+            if let Some(at) = line.find(tag) {
+                let rest = &line[at + tag.len()..];
+                if let Some(end) = rest.find(']') {
+                    out.push((rest[..end].to_string(), is_error));
+                }
+                break;
+            }
+        }
+    }
+    out
+}
+
+/// Runs `f` over `files` on two threads (the machine has two cores) and gathers failures.
+fn in_parallel(files: Vec<PathBuf>, f: impl Fn(&Path) -> Option<String> + Sync) -> Vec<String> {
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let failures = std::sync::Mutex::new(Vec::new());
+    std::thread::scope(|s| {
+        for _ in 0..2 {
+            s.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(path) = files.get(i) else { break };
+                    if let Some(msg) = f(path)
+                        && let Ok(mut v) = failures.lock()
+                    {
+                        v.push(msg);
+                    }
+                }
+            });
+        }
+    });
+    let mut v = failures.into_inner().unwrap_or_default();
+    v.sort();
+    v
+}
+
+fn name(path: &Path) -> String {
+    path.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
+fn tail(s: &str) -> String {
+    let lines: Vec<&str> = s.lines().collect();
+    lines[lines.len().saturating_sub(3)..].join(" | ")
+}
+
+#[test]
+fn every_hostile_file_exits_1_with_its_codes() {
+    let files = sdl_files(&hostile_dir());
+    assert!(files.len() >= 100, "only {} hostile files", files.len());
+    let failures = in_parallel(files, |path| {
+        let exp = match Expectation::of(path) {
+            Ok(e) => e,
+            Err(e) => return Some(e),
+        };
+        let run = check(path);
+        let n = name(path);
+        match run.status {
+            Some(1) => {}
+            Some(code) => {
+                return Some(format!(
+                    "{n}: exit status {code} (want 1): {}",
+                    tail(&run.stderr)
+                ));
+            }
+            None => {
+                return Some(format!(
+                    "{n}: killed after {:.1} s (signal, memory limit or deadline): {}",
+                    run.secs,
+                    tail(&run.stderr)
+                ));
+            }
+        }
+        // An allocation that failed under the limit surfaces as an I/O error "out of
+        // memory": the input was read (or expanded) without a bound.
+        if exp.cli_only && run.stdout.to_ascii_lowercase().contains("out of memory") {
+            return Some(format!("{n}: ran out of memory: {}", tail(&run.stdout)));
+        }
+        exp.check(&codes(&run.stdout), false)
+            .err()
+            .map(|e| format!("{n}: {e}"))
+    });
+    assert!(
+        failures.is_empty(),
+        "{} hostile file(s) failed through the CLI:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}
+
+#[test]
+fn robust_inputs_exit_0_or_1() {
+    let files = sdl_files(&hostile_dir().join("robust"));
+    assert!(files.len() >= 10);
+    let failures = in_parallel(files, |path| {
+        let run = check(path);
+        match run.status {
+            Some(0 | 1) => None,
+            other => Some(format!(
+                "{}: status {other:?} after {:.1} s: {}",
+                name(path),
+                run.secs,
+                tail(&run.stderr)
+            )),
+        }
+    });
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn a_1_gib_input_is_refused_quickly() {
+    let dir = std::env::temp_dir().join(format!("sdlc-hostile-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+    let path = dir.join("huge.sdl");
+    // Sparse: a 1 GiB file of zeros that takes no disk space.
+    let file = std::fs::File::create(&path).unwrap_or_else(|e| panic!("{e}"));
+    file.set_len(1 << 30).unwrap_or_else(|e| panic!("{e}"));
+    drop(file);
+    let run = check(&path);
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!(run.status, Some(1), "stderr: {}", run.stderr);
+    assert!(
+        run.stdout.contains("error[SDL0013]"),
+        "stdout: {}",
+        run.stdout
+    );
+    assert!(run.secs < 5.0, "took {:.1} s", run.secs);
+}
