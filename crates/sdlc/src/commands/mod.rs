@@ -201,23 +201,29 @@ pub fn check_pixmaps(c: &mut Compiled, sources: &SourceMap) {
             .iter()
             .any(|d| d.code == registry::PIXMAP_FILE_UNREADABLE && d.message.contains(&quoted))
     };
-    let mut subset = sdlc_ir::Scene::empty();
-    subset.pixmaps = c
+    // One image at a time, each path once: memory stays that of the largest image, however
+    // many `makePixmap` statements name it.
+    let mut paths: Vec<&sdlc_ir::Pixmap> = c
         .scene
         .pixmaps
         .iter()
         .filter(|p| unreported(&p.path))
-        .cloned()
         .collect();
-    if subset.pixmaps.is_empty() {
-        return;
-    }
-    if let Err(diags) = sdlc_render::texture::Textures::load(&subset, &c.base_dir) {
-        for d in diags {
-            c.diags
-                .push(locate_pixmap(d, sources, c.file, &subset.pixmaps));
+    paths.sort_by(|a, b| a.path.cmp(&b.path));
+    paths.dedup_by(|a, b| a.path == b.path);
+    let mut found = Vec::new();
+    for pixmap in paths {
+        let mut one = sdlc_ir::Scene::empty();
+        one.pixmaps = vec![pixmap.clone()];
+        if let Err(diags) = sdlc_render::texture::Textures::load(&one, &c.base_dir) {
+            found.extend(
+                diags
+                    .into_iter()
+                    .map(|d| locate_pixmap(d, sources, c.file, &one.pixmaps)),
+            );
         }
     }
+    c.diags.extend(found);
 }
 
 /// The pixmap loader knows paths, not source positions (the IR keeps none for pixmaps), so
