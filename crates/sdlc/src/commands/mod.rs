@@ -195,12 +195,16 @@ pub fn too_large(file: FileId) -> Diagnostic {
 /// that is garbage or too large (SDL5001, SDL5003) and not only one that is missing (SDL2009,
 /// reported by the lowering; such paths are not tried again).
 pub fn check_pixmaps(c: &mut Compiled, sources: &SourceMap) {
-    let unreported = |path: &str| {
-        let quoted = format!("`{path}`");
-        !c.diags
-            .iter()
-            .any(|d| d.code == registry::PIXMAP_FILE_UNREADABLE && d.message.contains(&quoted))
-    };
+    // The paths SDL2009 already names (its message quotes the path first), sorted, so the
+    // check below stays O(n log n) even for a scene with thousands of missing pixmaps.
+    let mut reported: Vec<&str> = c
+        .diags
+        .iter()
+        .filter(|d| d.code == registry::PIXMAP_FILE_UNREADABLE)
+        .filter_map(|d| d.message.split('`').nth(1))
+        .collect();
+    reported.sort_unstable();
+    let unreported = |path: &str| reported.binary_search(&path).is_err();
     // One image at a time, each path once: memory stays that of the largest image, however
     // many `makePixmap` statements name it.
     let mut paths: Vec<&sdlc_ir::Pixmap> = c
