@@ -28,11 +28,20 @@ impl Affine {
     /// Right-handed rotation by `degrees` about `axis` (normalised here; must not be zero):
     /// Rodrigues' formula R = cI + s[u]× + (1 − c)uuᵀ.
     pub fn rotation(degrees: f64, axis: [f64; 3]) -> Option<Affine> {
-        let len = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
-        if len == 0.0 || !len.is_finite() {
+        let big = axis.iter().fold(0.0f64, |m, a| m.max(a.abs()));
+        if big == 0.0 || !big.is_finite() {
             return None;
         }
-        let [x, y, z] = axis.map(|a| a / len);
+        let norm = |a: [f64; 3]| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+        let mut a = axis;
+        let mut len = norm(a);
+        if !len.is_normal() {
+            // Huge or tiny axes overflow or underflow when squared: divide by the largest
+            // component first (only then, since it costs a rounding).
+            a = axis.map(|v| v / big);
+            len = norm(a);
+        }
+        let [x, y, z] = a.map(|v| v / len);
         let (s, c) = sin_cos_degrees(degrees);
         let t = 1.0 - c;
         Some(Affine([
@@ -155,6 +164,10 @@ mod tests {
         let r = Affine::rotation(-270.0, [0.0, 1.0, 0.0]).expect("axis");
         assert_eq!(apply(&r, [0.0, 0.0, 1.0]), [1.0, 0.0, 0.0]);
         assert!(Affine::rotation(10.0, [0.0; 3]).is_none());
+        let huge = Affine::rotation(90.0, [0.0, 0.0, 1e300]).expect("axis");
+        assert_eq!(apply(&huge, [1.0, 0.0, 0.0]), [0.0, 1.0, 0.0]);
+        let tiny = Affine::rotation(90.0, [0.0, 0.0, 1e-300]).expect("axis");
+        assert_eq!(apply(&tiny, [1.0, 0.0, 0.0]), [0.0, 1.0, 0.0]);
         let r = Affine::rotation(30.0, [1.0, 1.0, 0.0]).expect("axis");
         let p = apply(&r, [1.0, 1.0, 0.0]);
         assert!((p[0] - 1.0).abs() < 1e-15 && (p[1] - 1.0).abs() < 1e-15 && p[2].abs() < 1e-15);
