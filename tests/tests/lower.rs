@@ -454,3 +454,22 @@ fn many_statements_scale() {
     assert_eq!(scene.objects.len(), 1 << 16);
     assert_eq!(scene.origins.nodes[0].expansion.len(), 17);
 }
+
+#[test]
+fn macro_bodies_may_pop_and_leave_operands_outside() {
+    // `half` pops the caller's push and opens a boolean whose right operand follows the `use`.
+    let src =
+        "def half { sphere pop union cube } push translate 1 0 0 use half translate 0 5 0 cone";
+    let (s, d) = compile_str(src);
+    assert!(d.is_empty(), "{d:?}");
+    let all: Vec<String> = (0..s.nodes.len()).map(|i| shape(&s, i)).collect();
+    assert_eq!(all, ["Sphere", "Cube", "Cone", "Union(1, 2)"]);
+    assert_eq!(matrix(&s, 0)[3], 1.0, "the sphere is under the push");
+    assert_eq!(matrix(&s, 1)[3], 0.0, "the cube is after the body's pop");
+    assert_eq!(matrix(&s, 2)[7], 5.0);
+    let objects: Vec<usize> = s.objects.iter().map(|o| o.index()).collect();
+    assert_eq!(objects, [0, 3]);
+    // The boolean's origin is the `union` inside the body, with its expansion.
+    assert_eq!(s.origins.nodes[3].expansion[0].name, "half");
+    assert_eq!(s.origins.nodes[2].expansion.len(), 0);
+}
