@@ -55,6 +55,8 @@ pub(crate) struct State<'s> {
     pub stmt_hint: usize,
     /// Whether some `def` body holds a `def` (so `report_nested_defs` has work to do).
     pub nested_def_seen: bool,
+    /// Did-you-mean searches left for resynchronisation (see `looks_like_keyword`).
+    suggest_budget: u32,
 }
 
 impl<'s> State<'s> {
@@ -67,6 +69,7 @@ impl<'s> State<'s> {
             block_depth: 0,
             stmt_hint: 0,
             nested_def_seen: false,
+            suggest_budget: SUGGEST_BUDGET,
         }
     }
 
@@ -122,9 +125,22 @@ impl<'s> State<'s> {
 
     /// Records a diagnostic, unless [`MAX_DIAGNOSTICS`] are recorded already (see there).
     fn push(&mut self, d: Diagnostic) {
-        if self.diags.len() < MAX_DIAGNOSTICS {
+        if !self.full() {
             self.diags.push(d);
         }
+    }
+
+    /// Builds and records a diagnostic, or does neither when [`MAX_DIAGNOSTICS`] are
+    /// recorded already, so that garbage past the cap costs no formatting.
+    fn report(&mut self, f: impl FnOnce(&Self) -> Diagnostic) {
+        if !self.full() {
+            let d = f(self);
+            self.diags.push(d);
+        }
+    }
+
+    fn full(&self) -> bool {
+        self.diags.len() >= MAX_DIAGNOSTICS
     }
 }
 
@@ -469,32 +485,34 @@ fn command<'t, 's: 't>() -> impl Parser<'t, &'t [Tok], Stmt, Extra<'s>> + Clone 
                         ok = false;
                         let found = inp.peek();
                         let st = inp.state();
-                        let mut d = Diagnostic::new(
-                            registry::PARAMETER_COUNT,
-                            count_span,
-                            format!(
-                                "`{}` announces {want} number{}, but {got} follow{}",
-                                kw.name(),
-                                if want == 1 { "" } else { "s" },
-                                if got == 1 { "s" } else { "" },
-                            ),
-                        )
-                        .with_primary_label(format!("{want} announced here"));
-                        if let Some(first) = first_num {
-                            d = d.with_label(
-                                Span::new(st_file, first.start, end),
-                                format!("{got} number{} here", if got == 1 { "" } else { "s" }),
-                            );
-                        }
-                        d = d
-                            .with_label(
-                                st.span_or_eof(found.as_ref()),
-                                format!("{} ends the list", st.describe(found.as_ref())),
+                        if !st.full() {
+                            let mut d = Diagnostic::new(
+                                registry::PARAMETER_COUNT,
+                                count_span,
+                                format!(
+                                    "`{}` announces {want} number{}, but {got} follow{}",
+                                    kw.name(),
+                                    if want == 1 { "" } else { "s" },
+                                    if got == 1 { "s" } else { "" },
+                                ),
                             )
-                            .with_help(format!(
-                                "change the count to {got}, or add the missing numbers"
-                            ));
-                        st.push(d);
+                            .with_primary_label(format!("{want} announced here"));
+                            if let Some(first) = first_num {
+                                d = d.with_label(
+                                    Span::new(st_file, first.start, end),
+                                    format!("{got} number{} here", if got == 1 { "" } else { "s" }),
+                                );
+                            }
+                            d = d
+                                .with_label(
+                                    st.span_or_eof(found.as_ref()),
+                                    format!("{} ends the list", st.describe(found.as_ref())),
+                                )
+                                .with_help(format!(
+                                    "change the count to {got}, or add the missing numbers"
+                                ));
+                            st.push(d);
+                        }
                         if matches!(found.map(|t| t.kind), Some(Kind::Word)) {
                             end = skip_run(inp).unwrap_or(end);
                         }
@@ -542,17 +560,17 @@ fn command<'t, 's: 't>() -> impl Parser<'t, &'t [Tok], Stmt, Extra<'s>> + Clone 
 /// Skips a run of words, numbers and bad tokens (resynchronising after an error); returns
 /// the end of the last one skipped.
 ///
-/// The run also stops at a word close enough to a keyword to get a "did you mean"
-/// (`Sphere`, `translat`): it most likely starts the next statement, and reporting it beats
+/// The run also stops at a word that starts a line (statements usually do, arguments
+/// rarely) and at a word close enough to a keyword to get a "did you mean" (`Sphere`,
+/// `translat`): either most likely starts the next statement, and reporting it beats
 /// swallowing it. File names and other arguments of an unknown keyword (`extrude
-/// hlArch.dat 3`) are still skipped, unless the word starts a line: statements usually do,
-/// arguments rarely.
+/// hlArch.dat 3`) are still skipped.
 fn skip_run<'t, 's: 't>(inp: &mut InputRef<'t, '_, &'t [Tok], Extra<'s>>) -> Option<u32> {
     let mut end = None;
     while let Some(t) = inp.peek() {
         match t.kind {
             Kind::Num | Kind::Bad => {}
-            Kind::Word if !looks_like_keyword(inp.state(), &t) && !starts_line(inp.state(), &t) => {
+            Kind::Word if !starts_line(inp.state(), &t) && !looks_like_keyword(inp.state(), &t) => {
             }
             _ => break,
         }
@@ -577,9 +595,19 @@ fn starts_line(st: &State, t: &Tok) -> bool {
     true
 }
 
-fn looks_like_keyword(st: &State, t: &Tok) -> bool {
+/// Whether `t` is close enough to a keyword for a did-you-mean. The search costs a few
+/// microseconds, so a file gets [`SUGGEST_BUDGET`] of them for resynchronisation; past that
+/// (only garbage gets there) runs end at line starts only, and time stays linear.
+fn looks_like_keyword(st: &mut State, t: &Tok) -> bool {
+    if st.suggest_budget == 0 {
+        return false;
+    }
+    st.suggest_budget -= 1;
     sdlc_diag::suggest::suggest(st.text(t), KEYWORDS.iter().map(|k| k.name)).is_some()
 }
+
+/// How many did-you-mean searches resynchronisation may make in one file.
+const SUGGEST_BUDGET: u32 = 100_000;
 
 /// Checks an `N` argument (or the count of `parameters`, when `count`): warns when it is not
 /// integral, and rejects values that are negative (counts only) or too large. Returns
@@ -592,40 +620,40 @@ fn check_whole(st: &mut State, kw: Keyword, kw_span: Span, t: &Tok, v: f64, coun
         f64::from(i32::MAX)
     };
     if count && v.trunc() < 0.0 {
-        st.push(
+        st.report(|_| {
             Diagnostic::new(
                 registry::INVALID_COUNT,
                 span,
                 format!("the count of `{}` cannot be negative", kw.name()),
             )
             .with_primary_label("a count of numbers")
-            .with_label(kw_span, signature_text(kw)),
-        );
+            .with_label(kw_span, signature_text(kw))
+        });
         return false;
     }
     if v.trunc().abs() > limit {
-        st.push(
+        st.report(|st| {
             Diagnostic::new(
                 registry::INVALID_COUNT,
                 span,
                 format!("`{}` is too large for `{}`", clip(st.text(t)), kw.name()),
             )
             .with_primary_label(format!("the limit is {limit}"))
-            .with_label(kw_span, signature_text(kw)),
-        );
+            .with_label(kw_span, signature_text(kw))
+        });
         return false;
     }
     if v.fract() != 0.0 {
         let whole = v.trunc();
-        st.push(
+        st.report(|_| {
             Diagnostic::new(
                 registry::NON_INTEGRAL,
                 span,
                 format!("`{}` takes a whole number here", kw.name()),
             )
             .with_primary_label(format!("this is read as `{whole}`"))
-            .with_help(format!("write `{whole}` to say so")),
-        );
+            .with_help(format!("write `{whole}` to say so"))
+        });
     }
     true
 }
@@ -638,6 +666,9 @@ fn report_missing(
     found: Option<&Tok>,
     numbers: usize,
 ) {
+    if st.full() {
+        return;
+    }
     let expected = expected_text(kind, kw);
     let at = st.span_or_eof(found);
     let what = st.describe(found);
@@ -673,15 +704,15 @@ fn check_name(st: &mut State, name: &Tok, what: &str) -> Option<Name> {
     match name.kind {
         Kind::Bad => None,
         Kind::Kw(_) => {
-            st.push(
+            st.report(|st| {
                 Diagnostic::new(
                     registry::INVALID_MACRO_NAME,
                     span,
                     format!("`{}` is a keyword and cannot name a macro", st.text(name)),
                 )
                 .with_primary_label(format!("{what} needs a name that is not a keyword"))
-                .with_help("choose another name, for example with a capital letter or a suffix"),
-            );
+                .with_help("choose another name, for example with a capital letter or a suffix")
+            });
             None
         }
         _ => {
@@ -692,15 +723,15 @@ fn check_name(st: &mut State, name: &Tok, what: &str) -> Option<Name> {
                     span,
                 })
             } else {
-                st.push(
+                st.report(|_| {
                     Diagnostic::new(
                         registry::INVALID_MACRO_NAME,
                         span,
                         format!("`{}` is not a valid macro name", clip(text)),
                     )
                     .with_primary_label("invalid name")
-                    .with_help("a macro name is a letter followed by letters, digits, `.` or `_`"),
-                );
+                    .with_help("a macro name is a letter followed by letters, digits, `.` or `_`")
+                });
                 None
             }
         }
@@ -723,15 +754,15 @@ fn build_def(
         None => {
             // `def {`: report at the `{`; plain `def` followed by something else: at that.
             let found = next.as_ref();
-            st.push(
+            st.report(|st| {
                 Diagnostic::new(
                     registry::EXPECTED_WORD,
                     st.span_or_eof(found),
                     format!("expected a macro name, found {}", st.describe(found)),
                 )
                 .with_primary_label("expected a macro name")
-                .with_label(def_span, "`def` takes a name, then a body in braces"),
-            );
+                .with_label(def_span, "`def` takes a name, then a body in braces")
+            });
             None
         }
     };
@@ -742,20 +773,22 @@ fn build_def(
         let next_is_bad = matches!(next.map(|t| t.kind), Some(Kind::Bad));
         if name.is_some() && !next_is_bad {
             let found = next.as_ref();
-            let mut d = Diagnostic::new(
-                registry::EXPECTED_OPEN_BRACE,
-                st.span_or_eof(found),
-                format!(
-                    "expected `{{` after `def NAME`, found {}",
-                    st.describe(found)
-                ),
-            )
-            .with_primary_label("expected `{`")
-            .with_label(def_span, "this `def` needs a body in braces");
-            if let Some(n) = checked.as_ref() {
-                d = d.with_help(format!("write the body as `def {} {{ ... }}`", n.text));
+            if !st.full() {
+                let mut d = Diagnostic::new(
+                    registry::EXPECTED_OPEN_BRACE,
+                    st.span_or_eof(found),
+                    format!(
+                        "expected `{{` after `def NAME`, found {}",
+                        st.describe(found)
+                    ),
+                )
+                .with_primary_label("expected `{`")
+                .with_label(def_span, "this `def` needs a body in braces");
+                if let Some(n) = checked.as_ref() {
+                    d = d.with_help(format!("write the body as `def {} {{ ... }}`", n.text));
+                }
+                st.push(d);
             }
-            st.push(d);
         }
         return error_stmt(st.file, def.start, end);
     };
@@ -767,7 +800,7 @@ fn build_def(
     }
     let open_span = st.span(&open);
     if close.is_none() {
-        st.push(
+        st.report(|_| {
             Diagnostic::new(
                 registry::UNTERMINATED_DEF,
                 open_span,
@@ -775,8 +808,8 @@ fn build_def(
             )
             .with_primary_label("this `{` is never closed")
             .with_label(name_span, "the macro defined here")
-            .with_help("add `}` where the body ends"),
-        );
+            .with_help("add `}` where the body ends")
+        });
     }
     let end = close
         .map(|c| c.end)
@@ -837,15 +870,15 @@ fn build_use(st: &mut State, kw: Tok, name: Option<Tok>, next: Option<Tok>) -> S
     match name {
         None => {
             let found = next.as_ref();
-            st.push(
+            st.report(|st| {
                 Diagnostic::new(
                     registry::EXPECTED_WORD,
                     st.span_or_eof(found),
                     format!("expected a macro name, found {}", st.describe(found)),
                 )
                 .with_primary_label("expected a macro name")
-                .with_label(kw_span, signature_text(Keyword::Use)),
-            );
+                .with_label(kw_span, signature_text(Keyword::Use))
+            });
             error_stmt(st.file, kw.start, kw.end)
         }
         Some(n) => {
@@ -868,15 +901,15 @@ fn build_block(st: &mut State, open: Tok, body: Vec<Stmt>, close: Option<Tok>) -
     st.last_command = None;
     st.block_depth = st.block_depth.saturating_sub(1);
     if st.block_depth == 0 {
-        st.push(
+        st.report(|st| {
             Diagnostic::new(
                 registry::UNEXPECTED_OPEN_BRACE,
                 st.span(&open),
                 "unexpected `{`",
             )
             .with_primary_label("braces only enclose the body of a `def`")
-            .with_help("to store statements as a macro, write `def NAME {` here"),
-        );
+            .with_help("to store statements as a macro, write `def NAME {` here")
+        });
     }
     let end = close
         .map(|c| c.end)
@@ -891,6 +924,10 @@ fn build_block(st: &mut State, open: Tok, body: Vec<Stmt>, close: Option<Tok>) -
 
 fn build_stray_numbers(st: &mut State, first: Tok, count: usize, last: Tok) -> Stmt {
     let span = Span::new(st.file, first.start, last.end);
+    if st.full() {
+        st.last_command = None;
+        return error_stmt(st.file, first.start, last.end);
+    }
     let what = if count == 1 {
         format!("number `{}`", clip(st.text(&first)))
     } else {
@@ -937,6 +974,10 @@ fn build_stray_numbers(st: &mut State, first: Tok, count: usize, last: Tok) -> S
 
 fn build_unknown(st: &mut State, word: Tok, end: Option<u32>) -> Stmt {
     st.last_command = None;
+    if st.full() {
+        // Not reported anyway: skip the did-you-mean search.
+        return error_stmt(st.file, word.start, end.unwrap_or(word.end));
+    }
     let span = st.span(&word);
     let text = st.text(&word);
     let mut d = Diagnostic::new(
@@ -962,14 +1003,14 @@ fn build_unknown(st: &mut State, word: Tok, end: Option<u32>) -> Stmt {
 
 fn build_stray_close(st: &mut State, t: Tok) -> Stmt {
     st.last_command = None;
-    st.push(
+    st.report(|st| {
         Diagnostic::new(
             registry::UNMATCHED_CLOSE_BRACE,
             st.span(&t),
             "unmatched `}`",
         )
         .with_primary_label("this closes nothing")
-        .with_help("remove it, or check the `{` of the `def` before it"),
-    );
+        .with_help("remove it, or check the `{` of the `def` before it")
+    });
     error_stmt(st.file, t.start, t.end)
 }

@@ -174,7 +174,11 @@ fn garbage_costs_one_node_and_capped_diagnostics() {
     assert_eq!(scene.stmts.len(), 1, "adjacent error nodes are merged");
     assert_eq!(scene.stmts[0].span.end as usize, src.len());
     assert_eq!(diags.len(), sdlc_parser::MAX_DIAGNOSTICS);
-    assert!(diags.last().is_some_and(|d| d.notes.iter().any(|n| n.contains("at most"))));
+    assert!(
+        diags
+            .last()
+            .is_some_and(|d| d.notes.iter().any(|n| n.contains("at most")))
+    );
     // the first ones, by position, are the ones kept
     assert_eq!(diags[0].primary_span().start, 0);
     // errors between valid statements stay separate nodes
