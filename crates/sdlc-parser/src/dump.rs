@@ -2,12 +2,21 @@
 //! debugging (`Debug` of the tree is far too verbose to review).
 //!
 //! ```text
-//! 0..15 translate 1 2 3
+//! 0..15 translate 1.0 2.0 3.0
 //! 16..40 def jack {
-//!   22..26 push
+//!   27..31 push
+//!   32..38 mesh "a.3vn"
 //! }
 //! 41..49 use jack
 //! 50..57 error
+//! ```
+//!
+//! and for a body with no `}`:
+//!
+//! ```text
+//! 0..12 def x {
+//!   8..12 cube
+//! <unterminated>
 //! ```
 //!
 //! Words print as written, numbers with Rust's shortest round-trip form (`{:?}`), spans as
