@@ -2,7 +2,9 @@
 //! and `many_32.sdl` at 640×480, one sample per pixel, 2 threads, and, when `povray` is on the
 //! PATH, their `.pov` twins with `-A +WT2`, then prints trace times, their ratio and both
 //! sides' ray counts. Each side runs `BENCH_RUNS` times (default 3) interleaved, and the best
-//! trace time counts, since the machine is shared.
+//! trace time counts, since the machine is shared. CPU seconds (this process's, including
+//! scene preparation; POV-Ray's own report for its trace) are printed too: they are less
+//! sensitive to other load than wall time.
 //!
 //! `cargo bench -p sdlc-render --bench vs_povray`
 
@@ -12,6 +14,8 @@ use std::process::Command;
 #[derive(Debug, Default, Clone, Copy)]
 struct PovStats {
     trace: f64,
+    /// CPU seconds of the trace (POV-Ray's "using 2 thread(s) with … CPU-seconds total").
+    cpu: f64,
     rays: u64,
     shadow: u64,
     reflected: u64,
@@ -43,13 +47,36 @@ fn run_povray(pov: &Path) -> Option<PovStats> {
         .next()
         .and_then(|s| s.split_whitespace().next())
         .and_then(|s| s.parse().ok())?;
+    let cpu = err
+        .lines()
+        .skip_while(|l| !l.contains("Trace Time:"))
+        .nth(1)
+        .and_then(|l| number_after(l, "with"))
+        .unwrap_or(f64::NAN);
     Some(PovStats {
         trace,
+        cpu,
         rays: number_after(&err, "Rays:")? as u64,
         shadow: number_after(&err, "Shadow Ray Tests:")? as u64,
         reflected: number_after(&err, "Reflected Rays:").unwrap_or(0.0) as u64,
         refracted: number_after(&err, "Refracted Rays:").unwrap_or(0.0) as u64,
     })
+}
+
+/// CPU seconds (user + system) of this process so far, from `/proc/self/stat` (10 ms ticks).
+fn cpu_seconds() -> f64 {
+    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
+        return f64::NAN;
+    };
+    // Fields after the parenthesised command name; utime and stime are fields 14 and 15.
+    let rest = stat.rsplit(')').next().unwrap_or("");
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = |i: usize| {
+        f.get(i)
+            .and_then(|s| s.parse::<f64>().ok())
+            .unwrap_or(f64::NAN)
+    };
+    (ticks(11) + ticks(12)) / 100.0
 }
 
 fn compile(path: &Path) -> Option<sdlc_ir::Scene> {
@@ -96,10 +123,13 @@ fn main() {
         ..Default::default()
     };
     println!(
-        "{:<10} {:>9} {:>9} {:>6}   {:>26}   {:>26}",
+        "{:<9} {:>7} {:>7} {:>6} {:>8} {:>8} {:>6}   {:>26}   {:>26}",
         "scene",
         "sdlc s",
         "pov s",
+        "ratio",
+        "sdlc cpu",
+        "pov cpu",
         "ratio",
         "sdlc prim/shadow/refl/refr",
         "pov rays/shadow/refl/refr"
@@ -110,12 +140,17 @@ fn main() {
             continue;
         };
         let mut best = f64::INFINITY;
+        let mut best_cpu = f64::INFINITY;
         let mut best_pov: Option<PovStats> = None;
         let mut stats = sdlc_render::Stats::default();
         for _ in 0..runs.max(1) {
-            match sdlc_render::render(&scene, &opts, &bench, &|_| {}) {
+            let cpu0 = cpu_seconds();
+            let result = sdlc_render::render(&scene, &opts, &bench, &|_| {});
+            let cpu = cpu_seconds() - cpu0;
+            match result {
                 Ok(r) => {
                     best = best.min(r.trace_seconds);
+                    best_cpu = best_cpu.min(cpu);
                     stats = r.stats;
                     if name == "whitted" {
                         let _ = image::save_buffer(
@@ -132,27 +167,37 @@ fn main() {
                     break;
                 }
             }
-            if have_pov
-                && let Some(p) = run_povray(&bench.join(format!("{name}.pov")))
-                && best_pov.is_none_or(|b| p.trace < b.trace)
-            {
-                best_pov = Some(p);
+            if have_pov && let Some(p) = run_povray(&bench.join(format!("{name}.pov"))) {
+                best_pov = Some(match best_pov {
+                    // The best of each measure, independently.
+                    Some(b) => PovStats {
+                        trace: b.trace.min(p.trace),
+                        cpu: b.cpu.min(p.cpu),
+                        ..p
+                    },
+                    None => p,
+                });
             }
         }
-        let (pov_t, ratio, pov_rays) = match best_pov {
+        let (pov_t, ratio, pov_cpu, cpu_ratio, pov_rays) = match best_pov {
             Some(p) => (
                 format!("{:.3}", p.trace),
                 format!("{:.2}", best / p.trace),
+                format!("{:.3}", p.cpu),
+                format!("{:.2}", best_cpu / p.cpu),
                 format!("{}/{}/{}/{}", p.rays, p.shadow, p.reflected, p.refracted),
             ),
-            None => ("-".into(), "-".into(), "-".into()),
+            None => ("-".into(), "-".into(), "-".into(), "-".into(), "-".into()),
         };
         println!(
-            "{:<10} {:>9.3} {:>9} {:>6}   {:>26}   {:>26}",
+            "{:<9} {:>7.3} {:>7} {:>6} {:>8.3} {:>8} {:>6}   {:>26}   {:>26}",
             name,
             best,
             pov_t,
             ratio,
+            best_cpu,
+            pov_cpu,
+            cpu_ratio,
             format!(
                 "{}/{}/{}/{}",
                 stats.primary, stats.shadow, stats.reflected, stats.refracted

@@ -312,7 +312,8 @@ fn local<const SHADOWS: bool, const TEXTURES: bool>(
                 scene,
                 origin,
                 d,
-                spawn_tmin(origin, d),
+                // `spawn_tmin` with |d| ≈ dist (the origin moved by a few ulps only).
+                1e-13 * max_abs(origin) / dist,
                 &mut scratch.hits,
                 &mut cache,
             );
@@ -323,9 +324,8 @@ fn local<const SHADOWS: bool, const TEXTURES: bool>(
                 continue;
             }
         }
-        let h = (sdir + v).normalize_or_zero();
-        let mh = m.dot(h).max(0.0);
         let term = if mat.fraction > 0.0 {
+            let h = (sdir + v).normalize_or_zero();
             let eta = if mat.speed > 0.0 {
                 1.0 / mat.speed
             } else {
@@ -336,10 +336,13 @@ fn local<const SHADOWS: bool, const TEXTURES: bool>(
         } else {
             let spec = if mat.specular == DVec3::ZERO {
                 0.0
-            } else if mat.exponent_int {
-                mh.powi(mat.exponent as i32)
             } else {
-                mh.powf(mat.exponent)
+                let mh = m.dot((sdir + v).normalize_or_zero()).max(0.0);
+                if mat.exponent_int {
+                    mh.powi(mat.exponent as i32)
+                } else {
+                    mh.powf(mat.exponent)
+                }
             };
             diffuse * ms + mat.specular * spec
         };
