@@ -38,8 +38,10 @@ pub struct AdaptiveOptions {
     pub threshold: f64,
     /// Subdivision levels below the pixel (clamped to [`MAX_DEPTH`]); 0 = corners + centre only.
     pub max_depth: u32,
-    /// Jitter of the refinement samples, as a fraction of their spacing (0 = regular grid).
-    /// Corner samples of the pixel lattice are never jittered so that they can be shared.
+    /// Jitter of the refinement samples, as a fraction of their spacing (0 = regular grid, the
+    /// default, like POV-Ray's: measured on `whitted.sdl`, jitter 0.5 trades the grid's aliasing
+    /// for noise that raises mean FLIP at high sample counts). Corner samples of the pixel
+    /// lattice are never jittered so that they can be shared.
     pub jitter: f64,
     /// Sample every pixel's centre too before deciding whether to refine it.
     pub centre: bool,
@@ -51,7 +53,7 @@ impl Default for AdaptiveOptions {
         AdaptiveOptions {
             threshold: 0.1,
             max_depth: 3,
-            jitter: 0.5,
+            jitter: 0.0,
             centre: true,
         }
     }
@@ -533,7 +535,10 @@ mod tests {
     fn deterministic_and_independent_of_banding() {
         let w = 16u32;
         let f = disc(f64::from(w));
-        let opts = AdaptiveOptions::default();
+        let opts = AdaptiveOptions {
+            jitter: 0.5,
+            ..AdaptiveOptions::default()
+        };
         let whole = render_band(&opts, 42, w, 0, w, &mut &f);
         let mut banded = Vec::new();
         for y in (0..w).step_by(3) {

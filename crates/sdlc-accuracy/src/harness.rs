@@ -429,79 +429,75 @@ fn pov_rows(cfg: &Config, pov: &Path, report: &mut SceneReport) -> Result<(), St
     Ok(())
 }
 
-fn series(
-    rows: &[Row],
-    kind: &str,
-    name: &str,
-    color: [u8; 3],
-    marker: Marker,
-    line: bool,
-    y: fn(&Errors) -> f64,
-) -> Series {
+/// What a plot panel puts on each axis.
+type Axis = fn(&Row) -> f64;
+
+fn series(rows: &[Row], kind: &str, look: (&str, [u8; 3], Marker), x: Axis, y: Axis) -> Series {
+    let (name, color, marker) = look;
     Series {
         name: name.to_string(),
         color,
         marker,
-        line,
+        // sdlc's series are sweeps of one knob, so join them; POV-Ray's are separate modes.
+        line: kind != "pov",
         points: rows
             .iter()
             .filter(|r| r.kind == kind)
             .map(|r| {
                 let label = r.setting.trim_end_matches(" spp").replace("adaptive ", "");
-                (r.trace_s, y(&r.errors), label)
+                (x(r), y(r), label)
             })
             .collect(),
     }
 }
 
 fn write_plot(cfg: &Config, stem: &str, report: &SceneReport) -> Result<String, String> {
-    let flip: fn(&Errors) -> f64 = |e| e.flip;
-    let rmse: fn(&Errors) -> f64 = |e| e.rmse;
-    let panel = |title: &str, label: &str, y: fn(&Errors) -> f64| {
+    let trace: Axis = |r| r.trace_s;
+    let cpu: Axis = |r| r.cpu_s;
+    let flip: Axis = |r| r.errors.flip;
+    let rmse: Axis = |r| r.errors.rmse;
+    let panel = |title: &str, x_label: &str, y_label: &str, x: Axis, y: Axis| {
         let s = [
-            series(
-                &report.rows,
+            (
                 "uniform",
-                "sdlc uniform (spp)",
-                [200, 30, 30],
-                Marker::Circle,
-                true,
-                y,
+                ("sdlc uniform (spp)", [200, 30, 30], Marker::Circle),
             ),
-            series(
-                &report.rows,
+            (
                 "adaptive",
-                "sdlc adaptive (corners)",
-                [230, 120, 0],
-                Marker::Square,
-                true,
-                y,
+                ("sdlc adaptive (corners)", [230, 120, 0], Marker::Square),
             ),
-            series(
-                &report.rows,
+            (
                 "adaptive+c",
-                "sdlc adaptive (+centre)",
-                [0, 150, 60],
-                Marker::Cross,
-                true,
-                y,
+                ("sdlc adaptive (+centre)", [0, 150, 60], Marker::Cross),
             ),
-            series(
-                &report.rows,
-                "pov",
-                "POV-Ray",
-                [30, 60, 200],
-                Marker::Triangle,
-                false,
-                y,
-            ),
-        ];
+            ("pov", ("POV-Ray", [30, 60, 200], Marker::Triangle)),
+        ]
+        .map(|(kind, look)| series(&report.rows, kind, look, x, y));
         let s: Vec<Series> = s.into_iter().filter(|s| !s.points.is_empty()).collect();
-        plot::loglog(title, "trace time (s)", label, &s, 560, 420)
+        plot::loglog(title, x_label, y_label, &s, 560, 420)
     };
     let canvas = plot::side_by_side(&[
-        panel(&format!("{stem}: mean FLIP"), "mean FLIP", flip),
-        panel(&format!("{stem}: RMSE"), "RMSE (linear)", rmse),
+        panel(
+            &format!("{stem}: FLIP/trace"),
+            "trace time (s)",
+            "mean FLIP",
+            trace,
+            flip,
+        ),
+        panel(
+            &format!("{stem}: FLIP/CPU"),
+            "CPU time (s)",
+            "mean FLIP",
+            cpu,
+            flip,
+        ),
+        panel(
+            &format!("{stem}: RMSE/trace"),
+            "trace time (s)",
+            "RMSE (linear)",
+            trace,
+            rmse,
+        ),
     ]);
     let name = format!("accuracy-{stem}.png");
     let png = canvas.to_png()?;
@@ -679,7 +675,8 @@ pub fn markdown(cfg: &Config, reports: &[SceneReport], machine: &str) -> String 
                 "Legend: red circles joined = sdlc uniform sampling (label = spp); orange squares = \
                  sdlc adaptive, corners only (label = threshold, depth); green crosses = sdlc adaptive \
                  with pixel-centre samples; blue triangles = POV-Ray (label = its AA \
-                 flags). Left panel mean FLIP, right panel RMSE; both axes logarithmic.\n"
+                 flags). Panels: mean FLIP against trace time, mean FLIP against CPU time, RMSE against \
+                 trace time; all axes logarithmic.\n"
             );
         }
         let povs: Vec<&Row> = r.rows.iter().filter(|x| x.kind == "pov").collect();
