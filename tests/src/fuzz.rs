@@ -33,6 +33,16 @@ const FILE_NAME: &str = "fuzz.sdl";
 /// deterministically; absolute paths (`/dev/zero`) still reach the file system, on purpose.
 pub const FUZZ_BASE_DIR: &str = "/nonexistent/sdlc-fuzz-base";
 
+/// The front end's limits for fuzzing: the defaults scaled down (10^5 statements instead of
+/// 10^7), so that the fuzzer reaches the limit paths in milliseconds instead of spending a
+/// second per input expanding a legitimate ten-million-statement scene. The defaults
+/// themselves are exercised by the hostile corpus.
+pub fn fuzz_options() -> sdlc_lower::Options {
+    let mut opts = sdlc_lower::Options::default();
+    opts.expand.max_statements = 100_000;
+    opts
+}
+
 /// bytes → tokens → AST, then every diagnostic rendered in every format.
 pub fn lex_parse(data: &[u8]) {
     check_tokens(data);
@@ -53,7 +63,7 @@ pub fn pipeline(data: &[u8]) {
 pub fn pipeline_in(data: &[u8], base_dir: &Path) {
     let mut sources = SourceMap::new();
     let file = sources.add(FILE_NAME, data.to_vec());
-    let (scene, diags) = sdlc_lower::compile(&sources, file, base_dir);
+    let (scene, diags) = sdlc_lower::compile_with(&sources, file, base_dir, &fuzz_options());
     check_diagnostics(&diags, &sources);
     if !diags.iter().any(Diagnostic::is_error) {
         check_ir(&scene, data.len());
@@ -71,7 +81,8 @@ pub fn ir_roundtrip(data: &[u8]) {
     let mut sources = SourceMap::new();
     let file = sources.add(FILE_NAME, data.to_vec());
     let base = Path::new(FUZZ_BASE_DIR);
-    let (scene, diags) = sdlc_lower::compile(&sources, file, base);
+    let opts = fuzz_options();
+    let (scene, diags) = sdlc_lower::compile_with(&sources, file, base, &opts);
     if diags.iter().any(Diagnostic::is_error) {
         return;
     }
@@ -93,7 +104,7 @@ pub fn ir_roundtrip(data: &[u8]) {
         "IR changed through JSON:\nbefore: {scene:?}\nafter:  {back:?}"
     );
     assert_eq!(to_json(&back), json, "IR JSON is not byte-stable");
-    let (again, _) = sdlc_lower::compile(&sources, file, base);
+    let (again, _) = sdlc_lower::compile_with(&sources, file, base, &opts);
     assert_eq!(to_json(&again), json, "compiling twice gave different IR");
 }
 
