@@ -626,8 +626,7 @@ pub fn markdown(cfg: &Config, reports: &[SceneReport], machine: &str) -> String 
          *wall* the whole render (sdlc: `render()` including preparation; POV-Ray: the process, \
          including its start-up), *CPU* user + system time of all threads (sdlc: this process's \
          /proc/self/stat around `render()`; POV-Ray: its own \"CPU-seconds\"). Ray counts: sdlc's \
-         `Stats`; POV-Ray's camera rays are its \"Rays\" less reflected and refracted ones. The plots \
-         use trace time.\n"
+         `Stats`; POV-Ray's camera rays are its \"Rays\" less reflected and refracted ones.\n"
     );
     for r in reports {
         let _ = writeln!(md, "## `{}`\n", r.scene);

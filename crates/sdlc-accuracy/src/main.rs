@@ -67,16 +67,25 @@ fn parse(args: &[String]) -> Result<Config, String> {
         height: 240,
         ref_spp: 256,
         spps: vec![1, 4, 16, 64],
-        adaptive: [(0.3, 1), (0.1, 2), (0.1, 3), (0.05, 4)]
-            .into_iter()
-            .flat_map(|(threshold, depth)| {
-                [false, true].map(|centre| AdaptiveSetting {
-                    threshold,
-                    depth,
-                    centre,
-                })
-            })
-            .collect(),
+        // Corner-only settings from coarse to fine, then with centre samples (measured on
+        // whitted.sdl: these span the Pareto front from 1.1 to 6 camera rays a pixel).
+        adaptive: [
+            (0.3, 1, false),
+            (0.2, 2, false),
+            (0.15, 2, false),
+            (0.1, 2, false),
+            (0.1, 3, false),
+            (0.05, 3, false),
+            (0.05, 2, true),
+            (0.05, 3, true),
+            (0.02, 3, true),
+        ]
+        .map(|(threshold, depth, centre)| AdaptiveSetting {
+            threshold,
+            depth,
+            centre,
+        })
+        .to_vec(),
         threads: 2,
         pov: true,
         pov_ref_k: 16,
