@@ -105,6 +105,59 @@ impl Accel {
     }
 }
 
+/// The cone of directions from a fixed point (the eye, a light) that can meet an object: a
+/// few flops per object instead of a box test, for the rays that start at that point in a
+/// small scene (no BVH). Built from the object's widened box's bounding sphere, so it is
+/// conservative.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Cone {
+    axis: DVec3,
+    cos_half: f64,
+    /// No part of the object is nearer to the apex than this.
+    near: f64,
+}
+
+impl Cone {
+    fn new(apex: DVec3, b: &Aabb64) -> Cone {
+        let c = (b.min + b.max) * 0.5;
+        let r = (b.max - b.min).length() * 0.5 * (1.0 + 1e-9);
+        let v = c - apex;
+        let dist = v.length();
+        if !(dist > r) || !dist.is_finite() || !r.is_finite() {
+            return Cone {
+                axis: DVec3::Z,
+                cos_half: -2.0,
+                near: 0.0,
+            };
+        }
+        let sin = r / dist;
+        Cone {
+            axis: v / dist,
+            cos_half: (1.0 - sin * sin).max(0.0).sqrt() - 1e-9,
+            near: (dist - r) * (1.0 - 1e-9),
+        }
+    }
+
+    /// Whether a ray from the apex along the unit `u` may meet the object before `dist`.
+    #[inline]
+    fn admits(&self, u: DVec3, dist: f64) -> bool {
+        dist >= self.near && u.dot(self.axis) >= self.cos_half
+    }
+}
+
+/// Cones from `apex` to each finite object (parallel to [`Prepared::finite`]); empty when the
+/// scene has a BVH.
+pub(crate) fn cones(scene: &Prepared, apex: DVec3) -> Vec<Cone> {
+    if scene.accel.is_some() || !apex.is_finite() {
+        return Vec::new();
+    }
+    scene
+        .finite
+        .iter()
+        .map(|&o| Cone::new(apex, &scene.objects[o as usize].bounds))
+        .collect()
+}
+
 /// The closest hit in `(tmin, tmax)` and the object it belongs to.
 pub(crate) fn closest(
     scene: &Prepared,
@@ -113,6 +166,21 @@ pub(crate) fn closest(
     tmin: f64,
     tmax: f64,
     scratch: &mut Scratch,
+) -> Option<(Hit, u32)> {
+    closest_with(scene, o, d, tmin, tmax, scratch, &[])
+}
+
+/// [`closest`] for a ray from the apex of `cones` (pass `&[]` for any other ray; `d` must be
+/// unit length when `cones` is not empty).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn closest_with(
+    scene: &Prepared,
+    o: DVec3,
+    d: DVec3,
+    tmin: f64,
+    tmax: f64,
+    scratch: &mut Scratch,
+    cones: &[Cone],
 ) -> Option<(Hit, u32)> {
     let inv_d = d.recip();
     let mut best: Option<(Hit, u32)> = None;
@@ -146,7 +214,10 @@ pub(crate) fn closest(
             }
         }
         None => {
-            for &obj in &scene.finite {
+            for (k, &obj) in scene.finite.iter().enumerate() {
+                if cones.get(k).is_some_and(|c| !c.admits(d, f64::INFINITY)) {
+                    continue;
+                }
                 let Some(object) = scene.objects.get(obj as usize) else {
                     continue;
                 };
@@ -167,7 +238,8 @@ pub(crate) fn closest(
 /// opaque blocker; each transparent object multiplies by its `transparency`, once per object,
 /// with the material of its first surface along the feeler (SDL.md §6).
 ///
-/// `cache` remembers the last opaque blocker of this light on this thread (POV-Ray's shadow
+/// `cone` is the light's cones with the unit direction from the light to `o` and their
+/// distance. `cache` remembers the last opaque blocker of this light on this thread (POV-Ray's shadow
 /// cache): neighbouring feelers are usually blocked by the same object, so it is tried first.
 pub(crate) fn transmission(
     scene: &Prepared,
@@ -176,6 +248,7 @@ pub(crate) fn transmission(
     tmin: f64,
     scratch: &mut Scratch,
     cache: &mut u32,
+    cone: Option<(&[Cone], DVec3, f64)>,
 ) -> f64 {
     let inv_d = d.recip();
     let tmax = 1.0;
@@ -228,7 +301,12 @@ pub(crate) fn transmission(
             }
         }
         None => {
-            for &obj in &scene.finite {
+            for (k, &obj) in scene.finite.iter().enumerate() {
+                if cone.and_then(|(cs, _, _)| cs.get(k)).is_some_and(|c| {
+                    !c.admits(cone.map_or(DVec3::Z, |c| c.1), cone.map_or(0.0, |c| c.2))
+                }) {
+                    continue;
+                }
                 let Some(object) = scene.objects.get(obj as usize) else {
                     continue;
                 };

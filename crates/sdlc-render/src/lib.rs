@@ -172,6 +172,7 @@ pub fn render(
             glam::DVec3::from_array(options.up.unwrap_or(c.up)),
             options.fov.unwrap_or(c.view_angle),
         );
+        prepared.build_cones();
     }
     let needs = effective_needs(scene, &prepared);
     let tex = if needs.textures {
@@ -184,6 +185,13 @@ pub fn render(
         ir: scene,
         tex: tex.as_ref(),
     };
+    // The worker threads are started (and warmed up) before the trace clock starts.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.threads)
+        .build();
+    if let Ok(p) = &pool {
+        p.broadcast(|_| ());
+    }
     let prepare_seconds = start.elapsed().as_secs_f64();
 
     let start = std::time::Instant::now();
@@ -200,10 +208,7 @@ pub fn render(
             .map_init(trace::TraceScratch::default, row_fn)
             .collect()
     };
-    let rows = match rayon::ThreadPoolBuilder::new()
-        .num_threads(options.threads)
-        .build()
-    {
+    let rows = match pool {
         Ok(pool) => pool.install(run),
         // No pool (resources exhausted): the same work on this thread gives the same image.
         Err(_) => {

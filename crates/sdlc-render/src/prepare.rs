@@ -232,6 +232,9 @@ pub(crate) struct Prepared {
     /// Objects with infinite bounds (planes and booleans that keep one), always tested.
     pub unbounded: Vec<u32>,
     pub accel: Option<crate::accel::Accel>,
+    /// Cones from the eye and from each light (see [`crate::accel::Cone`]); empty with a BVH.
+    pub eye_cones: Vec<crate::accel::Cone>,
+    pub light_cones: Vec<Vec<crate::accel::Cone>>,
     pub materials: Vec<Material>,
     pub lights: Vec<Light>,
     pub background: DVec3,
@@ -591,6 +594,8 @@ pub(crate) fn prepare(scene: &ir::Scene, diags: &mut Vec<Diagnostic>) -> Prepare
         finite,
         unbounded,
         accel: None,
+        eye_cones: Vec::new(),
+        light_cones: Vec::new(),
         materials,
         lights,
         background: v3(s.background),
@@ -601,7 +606,20 @@ pub(crate) fn prepare(scene: &ir::Scene, diags: &mut Vec<Diagnostic>) -> Prepare
         camera: Camera::new(v3(c.eye), v3(c.look), v3(c.up), c.view_angle),
     };
     prepared.accel = crate::accel::Accel::build(&prepared);
+    prepared.build_cones();
     prepared
+}
+
+impl Prepared {
+    /// (Re)builds the eye and light cones; call after changing the camera.
+    pub(crate) fn build_cones(&mut self) {
+        self.eye_cones = crate::accel::cones(self, self.camera.eye);
+        self.light_cones = self
+            .lights
+            .iter()
+            .map(|l| crate::accel::cones(self, l.position))
+            .collect();
+    }
 }
 
 /// The nodes a boolean reaches, ascending, with operand positions. Iterative (an explicit
