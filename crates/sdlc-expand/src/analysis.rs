@@ -33,8 +33,13 @@ pub(crate) struct Analysis<'a> {
     /// First definitions, in source order.
     pub defs: Vec<MacroDef<'a>>,
     pub by_name: HashMap<&'a str, u32>,
-    /// Statements plus `use`s one expansion produces (saturating).
+    /// The cost of one expansion (saturating): its statements and `use`s, plus one per
+    /// provenance link, i.e. for each object or light, the number of expansions it sits in
+    /// (counted up to this macro's own). Objects and lights carry their expansion chain into
+    /// the IR, so this is what bounds the memory of the result.
     pub size: Vec<u64>,
+    /// Objects and lights one expansion produces (saturating).
+    pub tracked: Vec<u64>,
     /// Nesting depth of one expansion (1 for a body without `use`), saturating.
     pub depth: Vec<u32>,
     /// The largest `pos` of any definition the expansion can reach (itself included).
@@ -103,11 +108,20 @@ pub(crate) fn analyse<'a>(scene: &'a Scene, diags: &mut Vec<Diagnostic>) -> Anal
     }
     let n = an.defs.len();
     an.size = vec![0; n];
+    an.tracked = vec![0; n];
     an.depth = vec![0; n];
     an.maxreach = vec![0; n];
     an.poisoned = vec![false; n];
     tarjan(&mut an, diags);
     an
+}
+
+/// Whether a statement carries its expansion chain into the IR (objects and lights).
+pub(crate) fn is_tracked(stmt: &Stmt) -> bool {
+    match &stmt.kind {
+        StmtKind::Command(c) => c.keyword.is_object() || c.keyword == sdlc_parser::Keyword::Light,
+        _ => false,
+    }
 }
 
 /// `cannot find macro` for a name no `def` defines.
@@ -203,23 +217,38 @@ fn complete(an: &mut Analysis<'_>, members: &[u32], diags: &mut Vec<Diagnostic>)
         return;
     }
     let mut size = 0u64;
+    let mut tracked = 0u64;
     let mut depth = 1u32;
     let mut maxreach = an.defs[v].pos;
     for item in &an.defs[v].items {
         size = size.saturating_add(1);
-        if let Item::Use {
-            target: Some(w), ..
-        } = *item
-        {
-            let w = w as usize;
-            if !an.poisoned[w] {
-                size = size.saturating_add(an.size[w]);
-                depth = depth.max(an.depth[w].saturating_add(1));
-                maxreach = maxreach.max(an.maxreach[w]);
+        match *item {
+            Item::Stmt(stmt) => {
+                if is_tracked(stmt) {
+                    // The statement itself was counted; this is its link to `v`'s frame.
+                    size = size.saturating_add(1);
+                    tracked = tracked.saturating_add(1);
+                }
             }
+            Item::Use {
+                target: Some(w), ..
+            } => {
+                let w = w as usize;
+                if !an.poisoned[w] {
+                    // Every object of `w` gains one more link: the frame of this `use`.
+                    size = size
+                        .saturating_add(an.size[w])
+                        .saturating_add(an.tracked[w]);
+                    tracked = tracked.saturating_add(an.tracked[w]);
+                    depth = depth.max(an.depth[w].saturating_add(1));
+                    maxreach = maxreach.max(an.maxreach[w]);
+                }
+            }
+            Item::Use { target: None, .. } => {}
         }
     }
     an.size[v] = size;
+    an.tracked[v] = tracked;
     an.depth[v] = depth;
     an.maxreach[v] = maxreach;
 }

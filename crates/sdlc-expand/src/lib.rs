@@ -37,7 +37,10 @@ use sdlc_parser::ast::Scene;
 pub struct Limits {
     /// Deepest nesting of `use` inside expanded bodies (a top-level `use` is depth 1).
     pub max_depth: u32,
-    /// Most statements (and `use`s) the whole scene may expand to.
+    /// The most the whole scene may expand to, counting each expanded statement and `use`
+    /// once and each object or light once more per expansion it sits in (its provenance
+    /// chain goes into the IR), so that neither the statements nor their chains can exhaust
+    /// memory.
     pub max_statements: u64,
 }
 
@@ -241,13 +244,50 @@ mod tests {
 
     #[test]
     fn size_limit_counts_the_whole_scene() {
+        // Each `use a` costs 1 + 3 cubes + 3 provenance links = 7.
         let limits = Limits {
             max_depth: 64,
-            max_statements: 10,
+            max_statements: 21,
         };
         let (s, d) = run_with("def a { cube cube cube } use a use a use a use a", limits);
-        assert_eq!(s.len(), 6);
+        assert_eq!(s.len(), 9);
         assert_eq!(d[0].0, "SDL1010");
+    }
+
+    #[test]
+    fn provenance_chains_count_towards_the_limit() {
+        // 1000 cubes, each 61 expansions deep: 2111 statements and uses, but 61 000 links
+        // of provenance that the IR would hold.
+        let mut src = String::from(
+            "def w0 { cube }
+",
+        );
+        for i in 1..=3 {
+            src.push_str(&format!("def w{i} {{"));
+            for _ in 0..10 {
+                src.push_str(&format!(" use w{}", i - 1));
+            }
+            src.push_str(" }\n");
+        }
+        src.push_str("def c0 { use w3 }\n");
+        for i in 1..=57 {
+            src.push_str(&format!("def c{i} {{ use c{} }}\n", i - 1));
+        }
+        src.push_str("use c57 light 0 0 0 1 1 1\n");
+        let limits = Limits {
+            max_depth: 64,
+            max_statements: 50_000,
+        };
+        let (s, d) = run_with(&src, limits);
+        assert_eq!(s, ["light 0 0 0 1 1 1"]);
+        assert_eq!(d, [("SDL1010".to_string(), "c57".to_string())]);
+        let limits = Limits {
+            max_depth: 64,
+            max_statements: 70_000,
+        };
+        let (s, d) = run_with(&src, limits);
+        assert_eq!(s.len(), 1001);
+        assert!(d.is_empty(), "{d:?}");
     }
 
     #[test]

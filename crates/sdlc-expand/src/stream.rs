@@ -1,7 +1,7 @@
 //! The expander proper: an iterator over the expanded statements.
 
 use crate::Limits;
-use crate::analysis::{Analysis, Item, analyse, undefined};
+use crate::analysis::{Analysis, Item, analyse, is_tracked, undefined};
 use crate::frames::{Frame, FrameId, Frames};
 use sdlc_diag::{Diagnostic, registry};
 use sdlc_parser::ast::{Command, Name, Scene, Stmt, StmtKind};
@@ -233,6 +233,12 @@ impl<'a> Expander<'a> {
             };
             top.1 += 1;
             cost += 1;
+            if let Item::Stmt(stmt) = *item
+                && is_tracked(stmt)
+            {
+                // One provenance link per enclosing expansion (see `Analysis::size`).
+                cost = cost.saturating_add(stack.len() as u64);
+            }
             if cost > remaining {
                 return Err(Exceeded::Size);
             }

@@ -322,4 +322,26 @@ mod tests {
         assert_eq!(codes, ["SDL2007", "SDL2007", "SDL2009"]);
         assert_eq!(s.objects.len(), 3);
     }
+
+    #[test]
+    fn repeated_problems_inside_expansions_are_reported_once() {
+        let (s, d) = run("def p { pop sphere } def q { use p use p use p } use q use q pop");
+        assert_eq!(
+            d,
+            [
+                ("SDL2001".to_string(), "pop".to_string()),
+                ("SDL2001".to_string(), "pop".to_string())
+            ]
+        );
+        assert_eq!(s.objects.len(), 6);
+        let ast = testutil::parse("def p { pop } def q { use p use p use p } use q use q");
+        let file = SourceFile::new("t.sdl", Vec::new());
+        let (_, diags) = lower_ast(&ast, &file, Path::new("."), &Options::default());
+        assert_eq!(diags.len(), 1);
+        assert!(
+            diags[0].notes.iter().any(|n| n.contains("5 more times")),
+            "{:?}",
+            diags[0].notes
+        );
+    }
 }

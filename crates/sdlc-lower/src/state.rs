@@ -64,6 +64,10 @@ pub struct Lowerer<'s> {
     /// For each pixmap slot an object uses, the first `texture` statement that asked for it.
     texture_sites: BTreeMap<i32, Site>,
     scratch: Vec<Diagnostic>,
+    /// Diagnostics raised inside expansions, by (code, primary span): a statement in a macro
+    /// body used a million times is reported once, with a count (the index of the report and
+    /// how many repeats were dropped).
+    repeats: HashMap<(sdlc_diag::Code, Span), (usize, u64)>,
     /// The last line looked up: (start, end, 1-based number); objects come in source order,
     /// so most lookups hit it.
     line_cache: std::cell::Cell<(u32, u32, u32)>,
@@ -93,6 +97,7 @@ impl<'s> Lowerer<'s> {
             pixmaps: BTreeMap::new(),
             texture_sites: BTreeMap::new(),
             scratch: Vec::new(),
+            repeats: HashMap::new(),
             line_cache: std::cell::Cell::new((1, 0, 0)),
         }
     }
@@ -109,6 +114,14 @@ impl<'s> Lowerer<'s> {
     }
 
     fn report(&mut self, d: Diagnostic, frame: Option<FrameId>, frames: &Frames<'_>) {
+        if frame.is_some() {
+            let key = (d.code, d.primary_span());
+            if let Some(seen) = self.repeats.get_mut(&key) {
+                seen.1 += 1;
+                return;
+            }
+            self.repeats.insert(key, (self.diags.len(), 0));
+        }
         self.diags.push(d.with_expansion(frames.steps(frame)));
     }
 
@@ -776,6 +789,15 @@ impl<'s> Lowerer<'s> {
             self.report(d, site.frame, frames);
         }
         self.pixmaps_and_needs(frames);
+        for &(idx, more) in self.repeats.values() {
+            if more > 0
+                && let Some(d) = self.diags.get_mut(idx)
+            {
+                d.notes.push(format!(
+                    "reported once: other expansions of this statement give the same problem {more} more times"
+                ));
+            }
+        }
         (self.scene, self.diags)
     }
 
