@@ -100,6 +100,28 @@ pub(crate) fn prim_closest(
                 world: true,
             });
     }
+    if let Some((n, c)) = prim.world_plane {
+        // z_obj(t) = n·o + t n·d − c; the object-space normal is +z as ever.
+        let dz = n.dot(d_w);
+        if dz == 0.0 || !dz.is_finite() {
+            return None;
+        }
+        let t = -(n.dot(o_w) - c) / dz;
+        if !(t > tmin && t < tmax) {
+            return None;
+        }
+        return Some(Hit {
+            t,
+            n_obj: DVec3::Z,
+            uv: DVec2::ZERO,
+            prim: id,
+            entering: dz < 0.0,
+            flip: false,
+            thin: false,
+            has_uv: false,
+            world: false,
+        });
+    }
     let o = prim.inv.transform_point3(o_w);
     let d = prim.inv.transform_vector3(d_w);
     match &prim.shape {

@@ -114,6 +114,9 @@ pub(crate) struct Prim {
     /// For a sphere under a similarity (rotation, uniform scale, translation): its world
     /// centre and the reciprocal of its radius, so the hot path skips the inverse transform.
     pub world_sphere: Option<(DVec3, f64)>,
+    /// For a plane: its world normal `n` (not unit) and offset `c`, the plane being
+    /// n·x = c with n·x < c the solid side; the hot path skips the inverse transform.
+    pub world_plane: Option<(DVec3, f64)>,
 }
 
 #[derive(Clone, Debug)]
@@ -490,12 +493,24 @@ pub(crate) fn prepare(scene: &ir::Scene, diags: &mut Vec<Diagnostic>) -> Prepare
                         .filter(|(c, k)| c.is_finite() && k.is_finite() && *k > 0.0),
                     _ => None,
                 };
+                // The object-space plane z = 0 is (inv x).z = 0, i.e. r·x + inv.t.z = 0 with r
+                // the third row of inv's 3×3 part: the same equation the object-space test
+                // solves, so t agrees to rounding.
+                let world_plane = match pshape {
+                    PShape::Analytic(Analytic::Plane) => {
+                        let r = inv.matrix3.row(2);
+                        Some((r, -inv.translation.z))
+                            .filter(|(n, c)| n.is_finite() && c.is_finite())
+                    }
+                    _ => None,
+                };
                 nodes.push(PNode::Prim(Box::new(Prim {
                     shape: pshape,
                     inv,
                     nmat,
                     material: material.raw(),
                     world_sphere,
+                    world_plane,
                 })));
                 node_bounds.push(bounds.widened(1e-9));
             }
