@@ -71,6 +71,8 @@ pub struct Lowerer<'s> {
     /// The last line looked up: (start, end, 1-based number); objects come in source order,
     /// so most lookups hit it.
     line_cache: std::cell::Cell<(u32, u32, u32)>,
+    /// The 0-based index of the file's last line.
+    last_line: usize,
 }
 
 impl<'s> Lowerer<'s> {
@@ -99,6 +101,7 @@ impl<'s> Lowerer<'s> {
             scratch: Vec::new(),
             repeats: HashMap::new(),
             line_cache: std::cell::Cell::new((1, 0, 0)),
+            last_line: src.line_index(u32::MAX),
         }
     }
 
@@ -134,8 +137,7 @@ impl<'s> Lowerer<'s> {
         } else {
             // Usually one of the next few lines (objects come in order); otherwise a binary
             // search.
-            let last = self.src.line_index(u32::MAX);
-            let ahead = (line as usize..(line as usize + 4).min(last + 1)).find(|&i| {
+            let ahead = (line as usize..(line as usize + 4).min(self.last_line + 1)).find(|&i| {
                 let r = self.src.line_range(i);
                 offset > end && r.start as u32 <= offset && offset <= r.end as u32
             });
