@@ -201,7 +201,7 @@ fn derivative<const N: usize, const M: usize>(c: &[f64; N]) -> [f64; M] {
 
 /// The real roots of the polynomial `c` (ascending) in `[lo, hi]`, sorted, where `c` is
 /// monotone between consecutive entries of `splits` (sorted, inside `(lo, hi)`).
-fn roots_between(c: &[f64], lo: f64, hi: f64, splits: &[f64], out: &mut [f64]) -> usize {
+fn roots_between(c: &[f64], lo: f64, hi: f64, splits: &[f64], out: &mut [f64], tol: f64) -> usize {
     let mut n = 0;
     let mut a = lo;
     let mut fa = horner(c, a);
@@ -216,7 +216,7 @@ fn roots_between(c: &[f64], lo: f64, hi: f64, splits: &[f64], out: &mut [f64]) -
         // Only a sign change is a root: a value of exactly zero at a split point is a
         // tangent (splits are turning points), and at the start of the range it is `tmin`.
         if (fa < 0.0 && fb > 0.0) || (fa > 0.0 && fb < 0.0) {
-            out[n] = bracketed_root(c, a, b, fa);
+            out[n] = bracketed_root(c, a, b, fa, tol);
             n += 1;
         }
         a = b;
@@ -227,7 +227,7 @@ fn roots_between(c: &[f64], lo: f64, hi: f64, splits: &[f64], out: &mut [f64]) -
 
 /// The root of `c` in `[a, b]` where it changes sign: Newton steps kept inside the shrinking
 /// bracket, bisection when a step leaves it.
-fn bracketed_root(c: &[f64], mut a: f64, mut b: f64, fa: f64) -> f64 {
+fn bracketed_root(c: &[f64], mut a: f64, mut b: f64, fa: f64, tol: f64) -> f64 {
     let rising = fa < 0.0;
     let mut x = 0.5 * (a + b);
     for _ in 0..100 {
@@ -250,7 +250,7 @@ fn bracketed_root(c: &[f64], mut a: f64, mut b: f64, fa: f64) -> f64 {
         } else {
             0.5 * (a + b)
         };
-        if (next - x).abs() <= 1e-16 * (1.0 + x.abs()) || b - a <= 1e-16 * (1.0 + x.abs()) {
+        if (next - x).abs() <= tol * (1.0 + x.abs()) || b - a <= tol * (1.0 + x.abs()) {
             return next;
         }
         x = next;
@@ -288,8 +288,11 @@ pub(crate) fn real_roots_quartic(c: &[f64; 5], lo: f64, hi: f64, out: &mut [f64]
     }
     // Roots of the cubic first derivative: the turning points of the quartic.
     let mut s1 = [0.0f64; 3];
-    let n1 = roots_between(&d1, lo, hi, &s2[..n2], &mut s1);
-    roots_between(c, lo, hi, &s1[..n1], out)
+    // The turning points only split the range into monotone pieces: 1e-10 is plenty (a piece
+    // that is not quite monotone near its end could only hide a pair of roots closer than
+    // the tangent width). The roots themselves are polished to full precision.
+    let n1 = roots_between(&d1, lo, hi, &s2[..n2], &mut s1, 1e-10);
+    roots_between(c, lo, hi, &s1[..n1], out, 1e-16)
 }
 
 #[cfg(test)]
