@@ -1,6 +1,11 @@
 //! Scene queries: closest hit and shadow feelers, over a BVH (obvhs CWBVH) of the finite
 //! top-level objects plus the unbounded ones (planes) tested one by one.
 //!
+//! Small scenes (under 16 finite objects) get no BVH: every object is tested, after a cull by
+//! its box, and for rays from the eye or towards a light by a precomputed cone of directions
+//! ([`Cone`]), which costs a dot product. Shadow feelers try the last opaque blocker of their
+//! light first (a per-thread cache, as POV-Ray does) and stop at the first opaque blocker.
+//!
 //! obvhs works in f32. To keep it conservative:
 //! - each object's f64 world box is widened, relative to the size of the whole scene box,
 //!   before it is rounded outwards to f32;
