@@ -172,14 +172,16 @@ impl serde_json::ser::Formatter for Pretty {
 
 /// Reads a scene from JSON bytes and validates it. Diagnostics point into `file`.
 pub fn from_json(file: FileId, bytes: &[u8]) -> Result<Scene, Vec<Diagnostic>> {
-    let value: serde_json::Value = match serde_json::from_slice(bytes) {
-        Ok(v) => v,
+    // A first pass reads only `format` and `version` (serde skips every other field without
+    // building it), so a large IR is not held twice.
+    let header: Header = match serde_json::from_slice(bytes) {
+        Ok(h) => h,
         Err(e) => return Err(vec![syntax(file, bytes, &e, "the input is not valid JSON")]),
     };
     let start = Span::new(file, 0, 0);
-    let format = value.get("format").and_then(|f| f.as_str());
+    let format = header.format.as_ref().and_then(|f| f.as_str());
     if format != Some(FORMAT) {
-        let found = match value.get("format") {
+        let found = match &header.format {
             Some(f) => format!("`format` is {f}"),
             None => "there is no `format` field".to_string(),
         };
@@ -192,7 +194,7 @@ pub fn from_json(file: FileId, bytes: &[u8]) -> Result<Scene, Vec<Diagnostic>> {
             .with_note(format!("an IR file has `\"format\": \"{FORMAT}\"`")),
         ]);
     }
-    match value.get("version").and_then(|v| v.as_u64()) {
+    match header.version.as_ref().and_then(|v| v.as_u64()) {
         Some(v) if v == u64::from(VERSION) => {}
         other => {
             let found = match other {
@@ -210,8 +212,7 @@ pub fn from_json(file: FileId, bytes: &[u8]) -> Result<Scene, Vec<Diagnostic>> {
             ]);
         }
     }
-    drop(value);
-    // Deserialise from the bytes (not the `Value`) so shape errors have a position.
+    // The real read, with positions for shape errors.
     let scene: Scene = match serde_json::from_slice(bytes) {
         Ok(s) => s,
         Err(e) => {
@@ -228,6 +229,15 @@ pub fn from_json(file: FileId, bytes: &[u8]) -> Result<Scene, Vec<Diagnostic>> {
         return Err(diags);
     }
     Ok(scene)
+}
+
+/// The fields checked before the shape; anything else in the object is skipped.
+#[derive(serde::Deserialize)]
+struct Header {
+    #[serde(default)]
+    format: Option<serde_json::Value>,
+    #[serde(default)]
+    version: Option<serde_json::Value>,
 }
 
 /// SDL4001 at serde_json's line and column (1-based; the column counts bytes).
@@ -281,6 +291,20 @@ mod tests {
         assert_eq!(e[0].code, registry::IR_VERSION);
         assert!(e[0].message.contains("version 2"));
         let e = from_json(FileId(0), br#"{"format": "x", "version": 1}"#).unwrap_err();
+        assert_eq!(e[0].code, registry::IR_VERSION);
+        let e = from_json(
+            FileId(0),
+            br#"{"version": 1, "nodes": [{"x": [1, {"y": null}]}]}"#,
+        )
+        .unwrap_err();
+        assert_eq!(e[0].code, registry::IR_VERSION);
+        assert!(e[0].message.contains("no `format`"), "{}", e[0].message);
+        let e = from_json(FileId(0), b"[1, 2]").unwrap_err();
+        assert_eq!(e[0].code, registry::IR_VERSION, "not an IR file");
+        let e = from_json(FileId(0), b"{\"format\": ").unwrap_err();
+        assert_eq!(e[0].code, registry::IR_SYNTAX);
+        let e =
+            from_json(FileId(0), br#"{"format": "sdlc-scene-ir", "version": "1"}"#).unwrap_err();
         assert_eq!(e[0].code, registry::IR_VERSION);
         let shape = to_json(&Scene::empty(), true).replace("\"lights\": []", "\"lights\": 7");
         let e = from_json(FileId(0), shape.as_bytes()).unwrap_err();
