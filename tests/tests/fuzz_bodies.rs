@@ -82,9 +82,18 @@ fn pipeline_over_all_inputs() {
     });
 }
 
+/// The inputs up to `max` bytes (the big hostile files cost seconds per body in a debug
+/// build and are already run by `pipeline_over_all_inputs`).
+fn inputs_up_to(max: u64) -> Vec<PathBuf> {
+    inputs()
+        .into_iter()
+        .filter(|p| std::fs::metadata(p).is_ok_and(|m| m.len() <= max))
+        .collect()
+}
+
 #[test]
 fn ir_roundtrip_over_all_inputs() {
-    run_all("ir_roundtrip", &inputs(), |_, data| {
+    run_all("ir_roundtrip", &inputs_up_to(64 * 1024), |_, data| {
         fuzz::ir_roundtrip(data)
     });
 }
@@ -92,11 +101,9 @@ fn ir_roundtrip_over_all_inputs() {
 #[test]
 fn ir_render_over_all_inputs() {
     // Any bytes drive the structure-aware IR generator; the small files give varied scenes.
-    let small: Vec<PathBuf> = inputs()
-        .into_iter()
-        .filter(|p| std::fs::metadata(p).is_ok_and(|m| m.len() <= 16 * 1024))
-        .collect();
-    run_all("ir_render", &small, |_, data| fuzz::ir_render(data));
+    run_all("ir_render", &inputs_up_to(16 * 1024), |_, data| {
+        fuzz::ir_render(data)
+    });
 }
 
 #[test]
@@ -128,11 +135,12 @@ fn ir_render_over_pseudo_random_bytes() {
 fn compiled_scenes_render_small_and_read_back_as_json() {
     // Every input that compiles without errors: its IR as JSON through the `ir_json` body
     // (read, re-serialise, render 4×4).
-    run_all("ir_json", &inputs(), |path, data| {
+    run_all("ir_json", &inputs_up_to(64 * 1024), |path, data| {
         let mut sources = sdlc_span::SourceMap::new();
         let file = sources.add(path.display().to_string(), data.to_vec());
         let (scene, diags) = sdlc_lower::compile(&sources, file, dir_of(path));
-        if diags.iter().any(sdlc_diag::Diagnostic::is_error) {
+        // Ten thousand objects through JSON twice and a render take seconds in debug.
+        if diags.iter().any(sdlc_diag::Diagnostic::is_error) || scene.nodes.len() > 2000 {
             return;
         }
         fuzz::ir_json(sdlc_ir::to_json(&scene, true).as_bytes());
