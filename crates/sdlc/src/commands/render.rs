@@ -26,12 +26,12 @@ pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
     sdlc_diag::sort(&mut diags);
     eprint_diagnostics(g, &diags, &sources);
     let counts = Counts::of(&diags);
+    if !g.quiet
+        && let Some(line) = summary(g, "render", &name, counts)
+    {
+        output::eprintln(&line);
+    }
     if counts.errors > 0 {
-        if !g.quiet
-            && let Some(line) = summary(g, "render", &name, counts)
-        {
-            output::eprintln(&line);
-        }
         return Ok(INPUT_ERRORS);
     }
 
