@@ -3,8 +3,10 @@
 //!
 //! All three never panic, whatever the spans: a span that runs past its file, starts inside a
 //! UTF-8 sequence or names a file the [`SourceMap`] does not hold is clamped (or, for an
-//! unknown file, shown without a snippet). Output is deterministic and, with colour off, pure
-//! ASCII apart from the quoted source text.
+//! unknown file, shown without a snippet). Output is deterministic; with colour off the
+//! drawing glyphs are ASCII (stable snapshots). What reaches a terminal (`human`, `short`) has
+//! control characters and bidirectional overrides neutralised, in quoted source and messages
+//! alike, so a scene file cannot drive the terminal.
 
 mod human;
 mod json;
