@@ -192,18 +192,19 @@ impl<'a> Expander<'a> {
                         cost.to_string()
                     };
                     format!(
-                        "macro expansion too large: `{}` expands to {n} statements, the limit is {max}",
+                        "macro expansion too large: `{}` has an expanded size of {n}, the limit is {max}",
                         name.text
                     )
                 } else {
                     format!(
-                        "macro expansion too large: with `{}` the scene expands to more than {max} statements",
+                        "macro expansion too large: with `{}` the scene's expanded size passes the limit of {max}",
                         name.text
                     )
                 };
                 self.diags.push(
                     Diagnostic::new(registry::EXPANSION_TOO_LARGE, name.span, msg)
                         .with_primary_label("not expanded")
+                        .with_note("the size counts each expanded statement and `use`, and each object or light once more per macro it is expanded from (its provenance goes into the IR)")
                         .with_note("no `use` from here on is expanded")
                         .with_help(
                             "macros that use another macro twice double in size at each level",
