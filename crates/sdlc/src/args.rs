@@ -93,7 +93,7 @@ pub struct LowerArgs {
     /// input.
     #[arg(value_name = "FILE")]
     pub file: PathBuf,
-    /// Write the IR to this file (whole or not at all) instead of standard output.
+    /// Write the IR to this file (whole or not at all) instead of standard output (`-`).
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
     /// One line of JSON instead of indented JSON.
@@ -120,7 +120,7 @@ pub struct RenderArgs {
     /// standard input.
     #[arg(value_name = "FILE")]
     pub file: PathBuf,
-    /// The PNG file to write (whole or not at all).
+    /// The PNG file to write (whole or not at all); `-` writes it to standard output.
     #[arg(short, long, value_name = "OUT.png")]
     pub output: PathBuf,
     /// Image width in pixels.

@@ -27,8 +27,13 @@ impl fmt::Display for Failure {
 
 /// Writes `text` to stdout in one go. A closed pipe becomes [`Failure::BrokenPipe`].
 pub fn print(text: &str) -> Result<(), Failure> {
+    print_bytes(text.as_bytes())
+}
+
+/// Writes `bytes` to stdout in one go. A closed pipe becomes [`Failure::BrokenPipe`].
+pub fn print_bytes(bytes: &[u8]) -> Result<(), Failure> {
     let mut out = io::stdout().lock();
-    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+    match out.write_all(bytes).and_then(|()| out.flush()) {
         Ok(()) => Ok(()),
         Err(e) if e.kind() == io::ErrorKind::BrokenPipe => Err(Failure::BrokenPipe),
         Err(e) => Err(Failure::Message(format!(
@@ -158,6 +163,9 @@ pub fn io_reason(e: &io::Error) -> String {
 /// Fails unless `path`'s directory exists (checked early, before work whose result would be
 /// lost; [`write_atomic`] reports any other problem).
 pub fn check_output_dir(path: &Path) -> Result<(), Failure> {
+    if is_stdout(path) {
+        return Ok(());
+    }
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
@@ -170,6 +178,20 @@ pub fn check_output_dir(path: &Path) -> Result<(), Failure> {
             path.display(),
             dir.display()
         )))
+    }
+}
+
+/// Whether an output path is `-`, standard output.
+pub fn is_stdout(path: &Path) -> bool {
+    path.as_os_str() == "-"
+}
+
+/// Writes `bytes` to `path`, or to stdout when `path` is `-`.
+pub fn write_output(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
+    if is_stdout(path) {
+        print_bytes(bytes)
+    } else {
+        write_atomic(path, bytes)
     }
 }
 

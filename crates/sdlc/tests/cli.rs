@@ -534,3 +534,33 @@ fn render_time_error_of_ir_points_into_the_sdl() {
     insta::assert_snapshot!(r.transcript());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn render_png_to_stdout() {
+    let out = Command::new(env!("CARGO_BIN_EXE_sdlc"))
+        .args([
+            "--color",
+            "never",
+            "render",
+            "clean.sdl",
+            "-o",
+            "-",
+            "--width",
+            "32",
+            "--height",
+            "24",
+        ])
+        .current_dir(cli_dir())
+        .stdin(Stdio::null())
+        .output()
+        .expect("run sdlc");
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let img = image::load_from_memory(&out.stdout).expect("stdout is a PNG");
+    assert_eq!((img.width(), img.height()), (32, 24));
+    assert!(!cli_dir().join("-").exists());
+}

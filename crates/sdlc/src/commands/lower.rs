@@ -33,7 +33,7 @@ pub fn run(args: &LowerArgs, g: &Global) -> Result<u8, Failure> {
     }
     match &args.output {
         Some(path) => {
-            output::write_atomic(path, json.as_bytes())?;
+            output::write_output(path, json.as_bytes())?;
             if g.verbose {
                 output::eprintln(&format!("wrote `{}`", path.display()));
             }

@@ -109,7 +109,7 @@ pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
             return Ok(FAILED);
         }
     };
-    output::write_atomic(&args.output, &png)?;
+    output::write_output(&args.output, &png)?;
 
     let total = started.elapsed().as_secs_f64();
     if !g.quiet {
@@ -179,7 +179,11 @@ fn summary_line(args: &RenderArgs, out: &RenderOutput, total: f64) -> String {
     let s = out.stats;
     format!(
         "rendered {} {}x{} {} spp in {total:.2} s (prepare {:.2} s, trace {:.2} s): {} primary, {} shadow, {} reflected, {} refracted rays",
-        args.output.display(),
+        if output::is_stdout(&args.output) {
+            "<stdout>".to_string()
+        } else {
+            args.output.display().to_string()
+        },
         out.image.width,
         out.image.height,
         args.spp,
