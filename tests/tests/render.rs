@@ -892,3 +892,77 @@ fn golden_scene_files() {
         golden(&format!("{name}-64x48"), &run(&scene, &opts(64, 48)), 2);
     }
 }
+
+/// A black sphere (no ambient, diffuse or emissive) on the axis, with the given reflection
+/// and refraction settings, and no lights.
+fn black_sphere(reflectivity: f64, transparency: f64, speed: f64, depth: u32) -> Scene {
+    let mut b = SceneBuilder::new();
+    axis_camera(&mut b);
+    b.scene.settings.max_recursion_depth = depth;
+    b.material = Material {
+        ambient: [0.0; 3],
+        diffuse: [0.0; 3],
+        reflectivity,
+        transparency,
+        speed_of_light: speed,
+        ..Material::default()
+    };
+    b.shape(Shape::Sphere);
+    b.build()
+}
+
+#[test]
+fn refraction_and_reflection_weights_and_cut_offs() {
+    let bg = [0.0, 0.0, 0.6];
+    // Fully transparent, same speed of light: the centre ray goes straight through both
+    // surfaces and sees the background, weighted by transparency 1.
+    let out = run(&black_sphere(0.0, 1.0, 1.0, 3), &opts(9, 9));
+    assert!(close(px(&out, 4, 4), bg, 1e-12), "{:?}", px(&out, 4, 4));
+    // Glass at normal incidence does not bend the centre ray either.
+    let out = run(&black_sphere(0.0, 0.8, 0.5, 3), &opts(9, 9));
+    assert!(
+        close(px(&out, 4, 4), [0.0, 0.0, 0.6 * 0.8 * 0.8], 1e-12),
+        "{:?}",
+        px(&out, 4, 4)
+    );
+    // maxRecursionDepth 0: no secondary rays, the sphere looks black and opaque.
+    let out = run(&black_sphere(0.9, 0.9, 1.0, 0), &opts(9, 9));
+    assert_eq!(px(&out, 4, 4), [0.0; 3]);
+    assert_eq!((out.stats.reflected, out.stats.refracted), (0, 0));
+    // A transparency that does not pass minTransparency (0.5, strictly) is opaque.
+    let out = run(&black_sphere(0.0, 0.5, 1.0, 3), &opts(9, 9));
+    assert_eq!(px(&out, 4, 4), [0.0; 3]);
+    // A mirror reflects the centre ray straight back: the background, times reflectivity.
+    let out = run(&black_sphere(0.75, 0.0, 1.0, 3), &opts(9, 9));
+    assert!(
+        close(px(&out, 4, 4), [0.0, 0.0, 0.6 * 0.75], 1e-12),
+        "{:?}",
+        px(&out, 4, 4)
+    );
+}
+
+#[test]
+fn camera_overrides_and_progress() {
+    let scene = one_shape(
+        Shape::Sphere,
+        [0.0, 0.0, 5.0],
+        [0.0; 3],
+        [0.0, 1.0, 0.0],
+        &[],
+    );
+    let mut o = opts(9, 9);
+    o.integrator = Integrator::Depth;
+    o.eye = Some([0.0, 10.0, 0.0]);
+    o.look = Some([0.0, 0.0, 0.0]);
+    o.up = Some([0.0, 0.0, 1.0]);
+    o.fov = Some(10.0);
+    let rows = std::sync::atomic::AtomicU32::new(0);
+    let out = sdlc_render::render(&scene, &o, Path::new("."), &|n| {
+        rows.fetch_max(n, std::sync::atomic::Ordering::Relaxed);
+    })
+    .expect("renders");
+    assert_eq!(rows.into_inner(), 9, "progress reaches the last row");
+    // From (0, 10, 0) the unit sphere is 9 away; f = 10.
+    let g = px(&out, 4, 4)[0];
+    assert!((10.0 * (1.0 / g - 1.0) - 9.0).abs() < 1e-9, "{g}");
+}
