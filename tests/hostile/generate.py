@@ -361,12 +361,12 @@ def bombs():
         prev = cur
     scene("bomb-provenance-chains", chain + "use %s\n" % prev, "SDL1010", allow="SDL1009",
           cli_only=True, why="10^6 cubes, each behind 56 nested uses of 200-byte names")
-    # Ten million pops, each an error: within the expansion limit, so the diagnostics
-    # themselves must be bounded (the parser stops at 10,000 per file; lowering must too).
-    pops = "def p0 { pop }\n" + "".join(
-        "def p%d { %s }\n" % (i, " ".join(["use p%d" % (i - 1)] * 10)) for i in range(1, 8))
-    scene("bomb-pop-10-million", pops + "use p7\n", "SDL2001", allow="SDL1010", cli_only=True,
-          why="10^7 pop underflows from seven levels of macros")
+    # Five million pops, each an error, within the expansion limit of 10^7 statements (the
+    # `use`s count too): the diagnostics themselves must be bounded.
+    pops = "def p0 { pop pop pop pop pop }\n" + "".join(
+        "def p%d { %s }\n" % (i, " ".join(["use p%d" % (i - 1)] * 10)) for i in range(1, 7))
+    scene("bomb-pop-5-million", pops + "use p6\n", "SDL2001", cli_only=True,
+          why="5 x 10^6 pop underflows from six levels of macros")
     scene("bomb-use-undefined", "def a { use nothere }\nuse a\n", "SDL1001",
           why="a body using a name never defined")
     scene("bomb-use-before-def", "use a\ndef a { sphere }\n", "SDL1001",

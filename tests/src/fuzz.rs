@@ -108,11 +108,12 @@ pub fn ir_roundtrip(data: &[u8]) {
     assert_eq!(to_json(&again), json, "compiling twice gave different IR");
 }
 
-/// Arbitrary IR (from the bytes, structure-aware) → validate → render 4×4.
-pub fn ir_render(data: &[u8]) {
+/// Arbitrary IR (from the bytes, structure-aware) → validate → render 4×4. Returns whether
+/// the scene got as far as the renderer.
+pub fn ir_render(data: &[u8]) -> bool {
     let mut u = arbitrary::Unstructured::new(data);
     let Ok(mut scene) = <sdlc_ir::Scene as arbitrary::Arbitrary>::arbitrary(&mut u) else {
-        return;
+        return false;
     };
     // Random strings would fail the format check every time; the interesting part is after it.
     scene.format = sdlc_ir::FORMAT.to_string();
@@ -121,17 +122,158 @@ pub fn ir_render(data: &[u8]) {
     for (i, p) in scene.pixmaps.iter_mut().enumerate() {
         p.path = format!("missing-{i}.png");
     }
+    // Half the inputs (by the first byte) are repaired into valid IR, so that the renderer
+    // sees them; the other half test validation as generated.
+    if data.first().is_some_and(|b| b & 1 == 0) {
+        repair(&mut scene);
+    }
     let problems = sdlc_ir::validate(&scene);
     for d in &problems {
         check_one_diagnostic_shape(d);
     }
     if problems.iter().any(Diagnostic::is_error) {
-        return;
+        return false;
     }
     // Valid IR survives JSON exactly.
     let json = to_json(&scene);
     assert!(from_json(&json) == scene, "valid IR changed through JSON");
     render_small(&scene);
+    true
+}
+
+/// Bends an arbitrary scene into the ranges validation accepts: finite numbers, colours
+/// not negative, indices in range and booleans pointing backwards, faces of at least three
+/// vertices with one normal each. Degenerate values (zero scales, coincident points) stay:
+/// the renderer must cope with those.
+fn repair(scene: &mut sdlc_ir::Scene) {
+    fn fin(x: &mut f64) {
+        if !x.is_finite() {
+            *x = 0.0;
+        }
+    }
+    fn col(c: &mut [f64; 3]) {
+        for x in c {
+            fin(x);
+            *x = x.abs().min(1e6);
+        }
+    }
+    fn wrap(i: u32, len: usize) -> u32 {
+        if len == 0 { 0 } else { i % len as u32 }
+    }
+    let st = &mut scene.settings;
+    col(&mut st.background);
+    col(&mut st.global_ambient);
+    fin(&mut st.min_reflectivity);
+    fin(&mut st.min_transparency);
+    st.min_reflectivity = st.min_reflectivity.abs();
+    st.min_transparency = st.min_transparency.abs();
+    st.max_recursion_depth %= sdlc_ir::MAX_RECURSION_DEPTH + 1;
+    let c = &mut st.camera;
+    for x in c.eye.iter_mut().chain(&mut c.look).chain(&mut c.up) {
+        fin(x);
+    }
+    fin(&mut c.view_angle);
+    c.view_angle = 1.0 + c.view_angle.abs() % 178.0;
+    for l in &mut scene.lights {
+        for x in &mut l.position {
+            fin(x);
+        }
+        col(&mut l.color);
+    }
+    let slots: Vec<u32> = scene.pixmaps.iter().map(|p| p.slot).collect();
+    for m in &mut scene.materials {
+        for c in [
+            &mut m.ambient,
+            &mut m.diffuse,
+            &mut m.specular,
+            &mut m.emissive,
+        ] {
+            col(c);
+        }
+        for x in [
+            &mut m.specular_exponent,
+            &mut m.specular_fraction,
+            &mut m.surface_roughness,
+            &mut m.speed_of_light,
+            &mut m.transparency,
+            &mut m.reflectivity,
+        ] {
+            fin(x);
+            *x = x.abs();
+        }
+        m.speed_of_light = m.speed_of_light.max(0.01);
+        m.specular_fraction = m.specular_fraction.min(1.0);
+        m.texture = m.texture.clamp(-3, 3);
+        if m.texture > 0 && !slots.contains(&(m.texture as u32)) {
+            m.texture = 0;
+        }
+        m.parameters.iter_mut().for_each(fin);
+    }
+    for t in &mut scene.transforms {
+        t.0.iter_mut().for_each(fin);
+    }
+    if scene.transforms.is_empty() {
+        scene.transforms.push(sdlc_ir::Transform::IDENTITY);
+    }
+    if scene.materials.is_empty() {
+        scene.materials.push(sdlc_ir::Material::default());
+    }
+    for mesh in &mut scene.meshes {
+        for v in mesh.vertices.iter_mut().chain(&mut mesh.normals) {
+            v.iter_mut().for_each(fin);
+        }
+        if mesh.normals.is_empty() {
+            mesh.normals.push([0.0, 0.0, 1.0]);
+        }
+        let (nv, nn) = (mesh.vertices.len(), mesh.normals.len());
+        mesh.faces.retain(|f| f.vertices.len() >= 3 && nv > 0);
+        for f in &mut mesh.faces {
+            f.normals.resize(f.vertices.len(), 0);
+            f.vertices.iter_mut().for_each(|i| *i = wrap(*i, nv));
+            f.normals.iter_mut().for_each(|i| *i = wrap(*i, nn));
+        }
+    }
+    let (nt, nm, nmesh) = (
+        scene.transforms.len(),
+        scene.materials.len(),
+        scene.meshes.len(),
+    );
+    for (i, node) in scene.nodes.iter_mut().enumerate() {
+        match node {
+            sdlc_ir::Node::Primitive {
+                shape,
+                transform,
+                material,
+            } => {
+                *transform = sdlc_ir::Idx::new(wrap(transform.raw(), nt));
+                *material = sdlc_ir::Idx::new(wrap(material.raw(), nm));
+                match shape {
+                    sdlc_ir::Shape::Mesh(_) if nmesh == 0 => *shape = sdlc_ir::Shape::Cube,
+                    sdlc_ir::Shape::Mesh(m) => *m = sdlc_ir::Idx::new(wrap(m.raw(), nmesh)),
+                    sdlc_ir::Shape::TaperedCylinder(s) => fin(s),
+                    _ => {}
+                }
+            }
+            sdlc_ir::Node::Boolean { left, right, .. } => {
+                if i == 0 {
+                    *node = sdlc_ir::Node::Primitive {
+                        shape: sdlc_ir::Shape::Sphere,
+                        transform: sdlc_ir::Idx::new(0),
+                        material: sdlc_ir::Idx::new(0),
+                    };
+                } else {
+                    *left = sdlc_ir::Idx::new(wrap(left.raw(), i));
+                    *right = sdlc_ir::Idx::new(wrap(right.raw(), i));
+                }
+            }
+        }
+    }
+    let nn = scene.nodes.len();
+    scene.objects.retain(|_| nn > 0);
+    for o in &mut scene.objects {
+        *o = sdlc_ir::Idx::new(wrap(o.raw(), nn));
+    }
+    scene.origins = sdlc_ir::Origins::default();
 }
 
 /// The bytes as IR JSON → read and validate (errors point into the bytes) → if valid,

@@ -102,7 +102,7 @@ fn ir_roundtrip_over_all_inputs() {
 fn ir_render_over_all_inputs() {
     // Any bytes drive the structure-aware IR generator; the small files give varied scenes.
     run_all("ir_render", &inputs_up_to(16 * 1024), |_, data| {
-        fuzz::ir_render(data)
+        fuzz::ir_render(data);
     });
 }
 
@@ -110,6 +110,7 @@ fn ir_render_over_all_inputs() {
 fn ir_render_over_pseudo_random_bytes() {
     let mut state = 0x2545_f491_4f6c_dd1d_u64;
     let mut failures = 0;
+    let mut rendered = 0;
     for case in 0..300 {
         let len = 16 + (case * 37) % 2048;
         let data: Vec<u8> = (0..len)
@@ -120,14 +121,23 @@ fn ir_render_over_pseudo_random_bytes() {
                 (state >> 24) as u8
             })
             .collect();
-        if catch_unwind(|| fuzz::ir_render(&data)).is_err() {
-            failures += 1;
-            eprintln!("ir_render failed on case {case}: {:02x?}", &data);
+        match catch_unwind(|| fuzz::ir_render(&data)) {
+            Ok(true) => rendered += 1,
+            Ok(false) => {}
+            Err(_) => {
+                failures += 1;
+                eprintln!("ir_render failed on case {case}: {:02x?}", &data);
+            }
         }
     }
     assert_eq!(
         failures, 0,
         "ir_render failed on {failures} pseudo-random inputs"
+    );
+    // Half the inputs are repaired into valid IR: a fair share must reach the renderer.
+    assert!(
+        rendered >= 30,
+        "only {rendered} of 300 arbitrary scenes reached the renderer"
     );
 }
 
