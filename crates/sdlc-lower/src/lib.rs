@@ -22,11 +22,13 @@ mod affine;
 mod booleans;
 mod material;
 pub mod mesh3vn;
+mod needs;
 mod shapes;
 mod state;
 
 pub use affine::{Affine, sin_cos_degrees};
 pub use mesh3vn::MeshLimits;
+pub use needs::needs;
 pub use state::Lowerer;
 
 use sdlc_diag::Diagnostic;

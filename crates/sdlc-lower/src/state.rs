@@ -1,20 +1,23 @@
 //! The lowering state machine of SDL.md §2: the CT stack, the current material, the settings,
 //! and the objects, fed one expanded statement at a time.
 
+mod meshes;
+mod pixmaps;
+mod settings;
+
 use crate::affine::Affine;
 use crate::booleans::{Booleans, Completion, op_of};
 use crate::material::{self, numbers, whole};
-use crate::mesh3vn::{self, MeshError};
 use crate::{Options, shapes};
 use sdlc_diag::{Diagnostic, registry};
 use sdlc_expand::{ExpandedStmt, FrameId, Frames};
 use sdlc_ir::{
-    Camera, ExpansionSite, Idx, Interner, Light, Material, Mesh, Node, Origin, Pixmap, Scene,
-    Shape, Transform,
+    ExpansionSite, Idx, Interner, Material, Mesh, Node, Origin, Scene, Shape, Transform,
 };
 use sdlc_parser::Keyword;
 use sdlc_parser::ast::Command;
 use sdlc_span::{SourceFile, Span};
+use settings::invalid_setting;
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 
@@ -433,259 +436,6 @@ impl<'s> Lowerer<'s> {
         self.set_ct(new, bad);
     }
 
-    fn light(&mut self, cmd: &Command, site: Site, frames: &Frames<'_>) {
-        let Some([x, y, z, r, g, b]) = numbers::<6>(cmd) else {
-            return;
-        };
-        if !self.ct().is_identity() {
-            let d = Diagnostic::new(
-                registry::LIGHT_UNDER_TRANSFORM,
-                cmd.keyword_span,
-                "`light` under a transformation",
-            )
-            .with_primary_label("this light stays at the position written")
-            .with_note(
-                "lights are in world coordinates: the current transformation does not move them",
-            )
-            .with_help(
-                "write the light's world position, or move the `light` before the transforms",
-            );
-            self.report(d, site.frame, frames);
-        }
-        self.scene.lights.push(Light {
-            position: [x, y, z],
-            color: [r, g, b],
-        });
-        let o = self.origin(site, frames);
-        self.scene.origins.lights.push(o);
-    }
-
-    fn camera(&mut self, cmd: &Command, site: Site, frames: &Frames<'_>) {
-        let Some(v) = numbers::<10>(cmd) else {
-            return;
-        };
-        if let Some(first) = self.camera {
-            let d = Diagnostic::new(
-                registry::DUPLICATE_CAMERA,
-                cmd.keyword_span,
-                "a second `camera`",
-            )
-            .with_primary_label("this camera is ignored")
-            .with_label(first, "the first `camera` is here")
-            .with_help("remove one of the two `camera` statements");
-            self.report(d, site.frame, frames);
-            return;
-        }
-        self.camera = Some(cmd.keyword_span);
-        let eye = [v[0], v[1], v[2]];
-        let look = [v[3], v[4], v[5]];
-        let up = [v[6], v[7], v[8]];
-        let angle = v[9];
-        let n = [eye[0] - look[0], eye[1] - look[1], eye[2] - look[2]];
-        let cross = [
-            up[1] * n[2] - up[2] * n[1],
-            up[2] * n[0] - up[0] * n[2],
-            up[0] * n[1] - up[1] * n[0],
-        ];
-        let mut ok = true;
-        if !(angle > 0.0 && angle < 180.0) {
-            ok = false;
-            let d = invalid_setting(
-                cmd,
-                9,
-                format!("camera view angle {angle} is outside (0, 180)"),
-            )
-            .with_primary_label("expected an angle in degrees between 0 and 180");
-            self.report(d, site.frame, frames);
-        }
-        let problem = if n == [0.0; 3] {
-            Some("the eye and the look-at point are the same point")
-        } else if cross == [0.0; 3] {
-            Some("the up vector is zero or parallel to the viewing direction")
-        } else {
-            None
-        };
-        if let Some(p) = problem {
-            ok = false;
-            let d = Diagnostic::new(registry::DEGENERATE_CAMERA, site.span, "degenerate camera")
-                .with_primary_label(p)
-                .with_note("the default camera is used")
-                .with_help("the camera needs an eye, a different look-at point and an up vector that is not along the line between them");
-            self.report(d, site.frame, frames);
-        }
-        if ok {
-            self.scene.settings.camera = Camera {
-                eye,
-                look,
-                up,
-                view_angle: angle,
-            };
-        }
-    }
-
-    fn make_pixmap(&mut self, cmd: &Command, site: Site, frames: &Frames<'_>) {
-        let (Some(k), Some(arg)) = (cmd.args.first().and_then(|a| a.number()), cmd.args.get(1))
-        else {
-            return;
-        };
-        let Some(word) = arg.word() else {
-            return;
-        };
-        let slot = whole(k);
-        if slot < 1 {
-            let span = cmd.args.first().map_or(cmd.keyword_span, |a| a.span);
-            let d = Diagnostic::new(
-                registry::INVALID_COUNT,
-                span,
-                format!("pixmap slot {slot} cannot be used"),
-            )
-            .with_primary_label("slots start at 1")
-            .with_note("`texture 0` means no texture and negative textures are solid ones, so only a slot of 1 or more can be used by `texture k`; the statement is ignored");
-            self.report(d, site.frame, frames);
-            return;
-        }
-        let path = self.base_dir.join(word);
-        match std::fs::metadata(&path) {
-            Ok(m) if m.is_file() => {}
-            res => {
-                let why = match res {
-                    Ok(m) if m.is_dir() => "it is a directory".to_string(),
-                    Ok(_) => "it is not a regular file".to_string(),
-                    Err(e) => io_reason(&e),
-                };
-                let d = Diagnostic::new(
-                    registry::PIXMAP_FILE_UNREADABLE,
-                    arg.span,
-                    format!("cannot read pixmap file `{word}`: {why}"),
-                )
-                .with_primary_label("cannot be read")
-                .with_note(format!(
-                    "paths are relative to the scene file's directory, here `{}`",
-                    self.base_dir.display()
-                ));
-                self.report(d, site.frame, frames);
-            }
-        }
-        self.pixmaps.insert(
-            slot,
-            PixmapDef {
-                path: word.to_string(),
-                site: Site {
-                    span: cmd.keyword_span,
-                    ..site
-                },
-            },
-        );
-    }
-
-    fn mesh(
-        &mut self,
-        word: &str,
-        kw_span: Span,
-        arg_span: Span,
-        frame: Option<FrameId>,
-        frames: &Frames<'_>,
-    ) -> Idx<Mesh> {
-        let path = self.base_dir.join(word);
-        if let Some(&idx) = self.meshes.get(&path) {
-            return idx;
-        }
-        let idx = Idx::next(&self.scene.meshes);
-        let empty = Mesh {
-            path: word.to_string(),
-            vertices: Vec::new(),
-            normals: Vec::new(),
-            faces: Vec::new(),
-        };
-        let limits = self.opts.mesh;
-        let bytes = match std::fs::metadata(&path) {
-            Ok(m) if m.is_dir() => Err("it is a directory".to_string()),
-            // Devices and pipes can be endless or block: only regular files are read.
-            Ok(m) if !m.is_file() => Err("it is not a regular file".to_string()),
-            Ok(m) if m.len() > limits.max_bytes => {
-                let d = Diagnostic::new(
-                    registry::MESH_TOO_LARGE,
-                    arg_span,
-                    format!(
-                        "mesh file `{word}` is too large: {} bytes, the limit is {}",
-                        m.len(),
-                        limits.max_bytes
-                    ),
-                )
-                .with_primary_label("not read");
-                self.report(d, frame, frames);
-                self.scene.meshes.push(empty);
-                self.meshes.insert(path, idx);
-                return idx;
-            }
-            Ok(_) => read_capped(&path, limits.max_bytes),
-            Err(e) => Err(io_reason(&e)),
-        };
-        let mesh = match bytes {
-            Err(why) => {
-                let d = Diagnostic::new(
-                    registry::MESH_FILE_UNREADABLE,
-                    kw_span,
-                    format!("cannot read mesh file `{word}`: {why}"),
-                )
-                .with_primary_label("this mesh is empty")
-                .with_label(arg_span, "this file")
-                .with_note(format!(
-                    "paths are relative to the scene file's directory, here `{}`",
-                    self.base_dir.display()
-                ));
-                self.report(d, frame, frames);
-                empty
-            }
-            Ok(bytes) => match mesh3vn::parse(word, &bytes, &limits) {
-                Ok(parsed) => {
-                    if let Some(&first) = parsed.degenerate.first() {
-                        let mut d = Diagnostic::new(
-                            registry::DEGENERATE_FACE,
-                            arg_span,
-                            format!("face {first} of mesh `{word}` has no area"),
-                        )
-                        .with_primary_label("in this mesh")
-                        .with_note("faces with no area are invisible and have no normal");
-                        let more = parsed.degenerate.len() - 1;
-                        if more > 0 {
-                            d = d.with_note(format!("{more} more faces of this mesh have no area"));
-                        }
-                        self.report(d, frame, frames);
-                    }
-                    parsed.mesh
-                }
-                Err(MeshError::Format { message, face }) => {
-                    let mut d = Diagnostic::new(
-                        registry::MESH_FORMAT,
-                        arg_span,
-                        format!("malformed mesh file `{word}`: {message}"),
-                    )
-                    .with_primary_label("in this file")
-                    .with_note("a .3vn file holds `numVerts numNorms numFaces`, the vertices, the normals, then per face `n`, n vertex indices and n normal indices (0-based)");
-                    if let Some(f) = face {
-                        d = d.with_note(format!("the problem is in face {f} (0-based)"));
-                    }
-                    self.report(d, frame, frames);
-                    empty
-                }
-                Err(MeshError::TooLarge { message }) => {
-                    let d = Diagnostic::new(
-                        registry::MESH_TOO_LARGE,
-                        arg_span,
-                        format!("mesh file `{word}` is too large: {message}"),
-                    )
-                    .with_primary_label("not read");
-                    self.report(d, frame, frames);
-                    empty
-                }
-            },
-        };
-        self.scene.meshes.push(mesh);
-        self.meshes.insert(path, idx);
-        idx
-    }
-
     fn primitive(&mut self, shape: Shape, site: Site, frames: &Frames<'_>) {
         let transform = match self.ct_idx {
             Some(i) => i,
@@ -790,7 +540,8 @@ impl<'s> Lowerer<'s> {
                 .with_help("add a matching `pop`");
             self.report(d, site.frame, frames);
         }
-        self.pixmaps_and_needs(frames);
+        self.finish_pixmaps(frames);
+        self.scene.needs = crate::needs::needs(&self.scene);
         for &(idx, more) in self.repeats.values() {
             if more > 0
                 && let Some(d) = self.diags.get_mut(idx)
@@ -801,114 +552,6 @@ impl<'s> Lowerer<'s> {
             }
         }
         (self.scene, self.diags)
-    }
-
-    fn pixmaps_and_needs(&mut self, frames: &Frames<'_>) {
-        let mut used: Vec<i32> = self
-            .scene
-            .materials
-            .iter()
-            .map(|m| m.texture)
-            .filter(|&t| t > 0)
-            .collect();
-        used.sort_unstable();
-        used.dedup();
-        for &slot in &used {
-            match self.pixmaps.get(&slot) {
-                Some(p) => self.scene.pixmaps.push(Pixmap {
-                    slot: slot as u32,
-                    path: p.path.clone(),
-                }),
-                None => {
-                    let site = self.texture_sites.get(&slot).copied().unwrap_or(Site {
-                        span: Span::default(),
-                        frame: None,
-                    });
-                    let d = Diagnostic::new(
-                        registry::UNDEFINED_PIXMAP,
-                        site.span,
-                        format!("`texture {slot}` names a pixmap slot no `makePixmap` fills"),
-                    )
-                    .with_primary_label("no pixmap in this slot")
-                    .with_help(format!("load an image with `makePixmap {slot} FILE`"));
-                    self.report(d, site.frame, frames);
-                }
-            }
-        }
-        let unused: Vec<(i32, Site)> = self
-            .pixmaps
-            .iter()
-            .filter(|(k, _)| used.binary_search(k).is_err())
-            .map(|(k, p)| (*k, p.site))
-            .collect();
-        for (slot, site) in unused {
-            let d = Diagnostic::new(
-                registry::UNUSED_PIXMAP,
-                site.span,
-                format!("pixmap {slot} is never used"),
-            )
-            .with_primary_label("no object has this texture")
-            .with_note("the pixmap is left out of the IR")
-            .with_help(format!(
-                "remove the `makePixmap`, or give an object `texture {slot}`"
-            ));
-            self.report(d, site.frame, frames);
-        }
-        let s = &self.scene;
-        let depth = s.settings.max_recursion_depth > 0;
-        let needs = sdlc_ir::Needs {
-            shadows: !s.lights.is_empty() && !s.objects.is_empty(),
-            reflection: depth
-                && s.materials
-                    .iter()
-                    .any(|m| m.reflectivity > s.settings.min_reflectivity),
-            refraction: depth
-                && s.materials
-                    .iter()
-                    .any(|m| m.transparency > s.settings.min_transparency),
-            textures: s.materials.iter().any(|m| m.texture != 0),
-            csg: s.nodes.iter().any(|n| matches!(n, Node::Boolean { .. })),
-            meshes: s.nodes.iter().any(|n| {
-                matches!(
-                    n,
-                    Node::Primitive {
-                        shape: Shape::Mesh(_),
-                        ..
-                    }
-                )
-            }),
-        };
-        self.scene.needs = needs;
-    }
-}
-
-fn invalid_setting(cmd: &Command, arg: usize, msg: String) -> Diagnostic {
-    let span = cmd.args.get(arg).map_or(cmd.keyword_span, |a| a.span);
-    Diagnostic::new(registry::INVALID_SETTING, span, msg).with_note("the statement is ignored")
-}
-
-/// Reads a file, refusing to hold more than `max` bytes (a file may grow after its size was
-/// checked); a file that is too large reads as an error.
-fn read_capped(path: &Path, max: u64) -> Result<Vec<u8>, String> {
-    use std::io::Read;
-    let file = std::fs::File::open(path).map_err(|e| io_reason(&e))?;
-    let mut bytes = Vec::new();
-    file.take(max.saturating_add(1))
-        .read_to_end(&mut bytes)
-        .map_err(|e| io_reason(&e))?;
-    if bytes.len() as u64 > max {
-        return Err(format!(
-            "it grew past the limit of {max} bytes while being read"
-        ));
-    }
-    Ok(bytes)
-}
-
-fn io_reason(e: &std::io::Error) -> String {
-    match e.kind() {
-        std::io::ErrorKind::NotFound => "no such file".to_string(),
-        std::io::ErrorKind::PermissionDenied => "permission denied".to_string(),
-        _ => e.to_string(),
     }
 }
 

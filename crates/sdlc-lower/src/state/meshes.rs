@@ -1,0 +1,145 @@
+//! `mesh FILE`: each `.3vn` file read once (regular files only, capped at the size limit),
+//! parsed, and inlined; an unreadable or malformed file leaves an empty mesh.
+
+use super::Lowerer;
+use crate::mesh3vn::{self, MeshError};
+use sdlc_diag::{Diagnostic, registry};
+use sdlc_expand::{FrameId, Frames};
+use sdlc_ir::{Idx, Mesh};
+use sdlc_span::Span;
+use std::path::Path;
+
+impl Lowerer<'_> {
+    pub(super) fn mesh(
+        &mut self,
+        word: &str,
+        kw_span: Span,
+        arg_span: Span,
+        frame: Option<FrameId>,
+        frames: &Frames<'_>,
+    ) -> Idx<Mesh> {
+        let path = self.base_dir.join(word);
+        if let Some(&idx) = self.meshes.get(&path) {
+            return idx;
+        }
+        let idx = Idx::next(&self.scene.meshes);
+        let empty = Mesh {
+            path: word.to_string(),
+            vertices: Vec::new(),
+            normals: Vec::new(),
+            faces: Vec::new(),
+        };
+        let limits = self.opts.mesh;
+        let bytes = match std::fs::metadata(&path) {
+            Ok(m) if m.is_dir() => Err("it is a directory".to_string()),
+            // Devices and pipes can be endless or block: only regular files are read.
+            Ok(m) if !m.is_file() => Err("it is not a regular file".to_string()),
+            Ok(m) if m.len() > limits.max_bytes => {
+                let d = Diagnostic::new(
+                    registry::MESH_TOO_LARGE,
+                    arg_span,
+                    format!(
+                        "mesh file `{word}` is too large: {} bytes, the limit is {}",
+                        m.len(),
+                        limits.max_bytes
+                    ),
+                )
+                .with_primary_label("not read");
+                self.report(d, frame, frames);
+                self.scene.meshes.push(empty);
+                self.meshes.insert(path, idx);
+                return idx;
+            }
+            Ok(_) => read_capped(&path, limits.max_bytes),
+            Err(e) => Err(io_reason(&e)),
+        };
+        let mesh = match bytes {
+            Err(why) => {
+                let d = Diagnostic::new(
+                    registry::MESH_FILE_UNREADABLE,
+                    kw_span,
+                    format!("cannot read mesh file `{word}`: {why}"),
+                )
+                .with_primary_label("this mesh is empty")
+                .with_label(arg_span, "this file")
+                .with_note(format!(
+                    "paths are relative to the scene file's directory, here `{}`",
+                    self.base_dir.display()
+                ));
+                self.report(d, frame, frames);
+                empty
+            }
+            Ok(bytes) => match mesh3vn::parse(word, &bytes, &limits) {
+                Ok(parsed) => {
+                    if let Some(&first) = parsed.degenerate.first() {
+                        let mut d = Diagnostic::new(
+                            registry::DEGENERATE_FACE,
+                            arg_span,
+                            format!("face {first} of mesh `{word}` has no area"),
+                        )
+                        .with_primary_label("in this mesh")
+                        .with_note("faces with no area are invisible and have no normal");
+                        let more = parsed.degenerate.len() - 1;
+                        if more > 0 {
+                            d = d.with_note(format!("{more} more faces of this mesh have no area"));
+                        }
+                        self.report(d, frame, frames);
+                    }
+                    parsed.mesh
+                }
+                Err(MeshError::Format { message, face }) => {
+                    let mut d = Diagnostic::new(
+                        registry::MESH_FORMAT,
+                        arg_span,
+                        format!("malformed mesh file `{word}`: {message}"),
+                    )
+                    .with_primary_label("in this file")
+                    .with_note("a .3vn file holds `numVerts numNorms numFaces`, the vertices, the normals, then per face `n`, n vertex indices and n normal indices (0-based)");
+                    if let Some(f) = face {
+                        d = d.with_note(format!("the problem is in face {f} (0-based)"));
+                    }
+                    self.report(d, frame, frames);
+                    empty
+                }
+                Err(MeshError::TooLarge { message }) => {
+                    let d = Diagnostic::new(
+                        registry::MESH_TOO_LARGE,
+                        arg_span,
+                        format!("mesh file `{word}` is too large: {message}"),
+                    )
+                    .with_primary_label("not read");
+                    self.report(d, frame, frames);
+                    empty
+                }
+            },
+        };
+        self.scene.meshes.push(mesh);
+        self.meshes.insert(path, idx);
+        idx
+    }
+}
+
+/// Reads a file, refusing to hold more than `max` bytes (a file may grow after its size was
+/// checked); a file that is too large reads as an error.
+fn read_capped(path: &Path, max: u64) -> Result<Vec<u8>, String> {
+    use std::io::Read;
+    let file = std::fs::File::open(path).map_err(|e| io_reason(&e))?;
+    let mut bytes = Vec::new();
+    file.take(max.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .map_err(|e| io_reason(&e))?;
+    if bytes.len() as u64 > max {
+        return Err(format!(
+            "it grew past the limit of {max} bytes while being read"
+        ));
+    }
+    Ok(bytes)
+}
+
+pub(super) fn io_reason(e: &std::io::Error) -> String {
+    match e.kind() {
+        std::io::ErrorKind::NotFound => "no such file".to_string(),
+        std::io::ErrorKind::PermissionDenied => "permission denied".to_string(),
+        _ => e.to_string(),
+    }
+}

@@ -1,0 +1,106 @@
+//! Scene settings statements that need checks: `light` and `camera`.
+
+use super::{Lowerer, Site};
+use crate::material::numbers;
+use sdlc_diag::{Diagnostic, registry};
+use sdlc_expand::Frames;
+use sdlc_ir::{Camera, Light};
+use sdlc_parser::ast::Command;
+
+impl Lowerer<'_> {
+    pub(super) fn light(&mut self, cmd: &Command, site: Site, frames: &Frames<'_>) {
+        let Some([x, y, z, r, g, b]) = numbers::<6>(cmd) else {
+            return;
+        };
+        if !self.ct().is_identity() {
+            let d = Diagnostic::new(
+                registry::LIGHT_UNDER_TRANSFORM,
+                cmd.keyword_span,
+                "`light` under a transformation",
+            )
+            .with_primary_label("this light stays at the position written")
+            .with_note(
+                "lights are in world coordinates: the current transformation does not move them",
+            )
+            .with_help(
+                "write the light's world position, or move the `light` before the transforms",
+            );
+            self.report(d, site.frame, frames);
+        }
+        self.scene.lights.push(Light {
+            position: [x, y, z],
+            color: [r, g, b],
+        });
+        let o = self.origin(site, frames);
+        self.scene.origins.lights.push(o);
+    }
+
+    pub(super) fn camera(&mut self, cmd: &Command, site: Site, frames: &Frames<'_>) {
+        let Some(v) = numbers::<10>(cmd) else {
+            return;
+        };
+        if let Some(first) = self.camera {
+            let d = Diagnostic::new(
+                registry::DUPLICATE_CAMERA,
+                cmd.keyword_span,
+                "a second `camera`",
+            )
+            .with_primary_label("this camera is ignored")
+            .with_label(first, "the first `camera` is here")
+            .with_help("remove one of the two `camera` statements");
+            self.report(d, site.frame, frames);
+            return;
+        }
+        self.camera = Some(cmd.keyword_span);
+        let eye = [v[0], v[1], v[2]];
+        let look = [v[3], v[4], v[5]];
+        let up = [v[6], v[7], v[8]];
+        let angle = v[9];
+        let n = [eye[0] - look[0], eye[1] - look[1], eye[2] - look[2]];
+        let cross = [
+            up[1] * n[2] - up[2] * n[1],
+            up[2] * n[0] - up[0] * n[2],
+            up[0] * n[1] - up[1] * n[0],
+        ];
+        let mut ok = true;
+        if !(angle > 0.0 && angle < 180.0) {
+            ok = false;
+            let d = invalid_setting(
+                cmd,
+                9,
+                format!("camera view angle {angle} is outside (0, 180)"),
+            )
+            .with_primary_label("expected an angle in degrees between 0 and 180");
+            self.report(d, site.frame, frames);
+        }
+        let problem = if n == [0.0; 3] {
+            Some("the eye and the look-at point are the same point")
+        } else if cross == [0.0; 3] {
+            Some("the up vector is zero or parallel to the viewing direction")
+        } else {
+            None
+        };
+        if let Some(p) = problem {
+            ok = false;
+            let d = Diagnostic::new(registry::DEGENERATE_CAMERA, site.span, "degenerate camera")
+                .with_primary_label(p)
+                .with_note("the default camera is used")
+                .with_help("the camera needs an eye, a different look-at point and an up vector that is not along the line between them");
+            self.report(d, site.frame, frames);
+        }
+        if ok {
+            self.scene.settings.camera = Camera {
+                eye,
+                look,
+                up,
+                view_angle: angle,
+            };
+        }
+    }
+}
+
+/// SDL2014 at argument `arg` (or the keyword); the statement is ignored.
+pub(super) fn invalid_setting(cmd: &Command, arg: usize, msg: String) -> Diagnostic {
+    let span = cmd.args.get(arg).map_or(cmd.keyword_span, |a| a.span);
+    Diagnostic::new(registry::INVALID_SETTING, span, msg).with_note("the statement is ignored")
+}
