@@ -43,13 +43,13 @@ pub fn parse(src: &str) -> Scene {
             if let Some((b, def_span, name, open)) = body.take() {
                 let span = def_span.to(sp);
                 top.push(Stmt {
-                    kind: StmtKind::Def(Def {
+                    kind: StmtKind::Def(Box::new(Def {
                         def_span,
                         name,
                         open,
                         body: b,
                         close: Some(sp),
-                    }),
+                    })),
                     span,
                 });
             }

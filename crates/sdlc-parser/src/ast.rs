@@ -28,7 +28,8 @@ pub enum StmtKind {
     /// against the keyword's signature (numbers are numbers, words are words).
     Command(Command),
     /// `def NAME { body }`.
-    Def(Def),
+    /// Boxed: a `def` is rare, and keeping it inline would double every statement's size.
+    Def(Box<Def>),
     /// `use NAME`.
     Use(Name),
     /// What error recovery skipped; a diagnostic was reported for it.
@@ -90,4 +91,18 @@ pub struct Def {
     pub body: Vec<Stmt>,
     /// The `}`; `None` when the body is unterminated (an error was reported).
     pub close: Option<Span>,
+}
+
+#[cfg(test)]
+mod tests {
+    /// The AST dominates the front end's memory (about one statement per 30 source bytes), so
+    /// its size is part of the design: keep rare variants boxed.
+    #[test]
+    fn statements_stay_small() {
+        assert!(
+            size_of::<super::Stmt>() <= 56,
+            "{}",
+            size_of::<super::Stmt>()
+        );
+    }
 }

@@ -819,13 +819,13 @@ fn build_def(
     let span = Span::new(st.file, def.start, end);
     match checked {
         Some(name) => Stmt {
-            kind: StmtKind::Def(Def {
+            kind: StmtKind::Def(Box::new(Def {
                 def_span,
                 name,
                 open: open_span,
                 body: stmts,
                 close: close.map(|c| st.span(&c)),
-            }),
+            })),
             span,
         },
         None => Stmt {
