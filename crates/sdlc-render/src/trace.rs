@@ -238,7 +238,7 @@ fn local<const SHADOWS: bool, const TEXTURES: bool>(
     hit: &Hit,
     m: DVec3,
     v: DVec3,
-    err: f64,
+    origin: DVec3,
     scratch: &mut TraceScratch,
     counts: &mut Counts,
 ) -> DVec3 {
@@ -288,7 +288,6 @@ fn local<const SHADOWS: bool, const TEXTURES: bool>(
     if scene.lights.is_empty() {
         return c;
     }
-    let origin = offset_origin(s.p, m, err);
     if SHADOWS && scratch.shadow_cache.len() != scene.lights.len() {
         scratch.shadow_cache = vec![u32::MAX; scene.lights.len()];
     }
@@ -298,7 +297,7 @@ fn local<const SHADOWS: bool, const TEXTURES: bool>(
         if !(dist > 0.0) {
             continue;
         }
-        let sdir = to_light / dist;
+        let sdir = to_light * (1.0 / dist);
         let ms = m.dot(sdir);
         if ms <= 0.0 {
             continue;
@@ -404,12 +403,17 @@ pub(crate) fn radiance<
         let Some(s) = surface(scene, &hit, job.o, job.d) else {
             continue;
         };
-        let dn = job.d.normalize_or_zero();
+        // Every ray direction is unit length: primary rays are normalised, and reflection and
+        // Snell's construction keep the length.
+        let dn = job.d;
         // m faces the incoming ray: surfaces are two-sided.
         let m = if s.n.dot(dn) > 0.0 { -s.n } else { s.n };
         let v = -dn;
         let err = max_abs(job.o) + hit.t * max_abs(job.d);
-        color += local::<SHADOWS, TEXTURES>(ctx, &s, &hit, m, v, err, scratch, counts) * job.weight;
+        // The origin of the feelers and of the reflected ray, on the side the ray came from.
+        let front = offset_origin(s.p, m, err);
+        color +=
+            local::<SHADOWS, TEXTURES>(ctx, &s, &hit, m, v, front, scratch, counts) * job.weight;
 
         if !(REFLECT || REFRACT) || job.depth >= scene.max_depth {
             continue;
@@ -420,7 +424,7 @@ pub(crate) fn radiance<
             let w = job.weight * mat.reflectivity;
             if w > scene.min_reflectivity && spawned < MAX_SECONDARY_RAYS {
                 let r = dn + m * (2.0 * cos1);
-                let ro = offset_origin(s.p, m, err);
+                let ro = front;
                 spawned += 1;
                 counts.reflected += 1;
                 jobs.push(Job {
@@ -453,7 +457,7 @@ pub(crate) fn radiance<
                 if cos2sq < 0.0 {
                     // Total internal reflection: the light stays on this side.
                     let r = dn + m * (2.0 * cos1);
-                    let ro = offset_origin(s.p, m, err);
+                    let ro = front;
                     counts.reflected += 1;
                     jobs.push(Job {
                         o: ro,
