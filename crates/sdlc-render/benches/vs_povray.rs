@@ -2,9 +2,9 @@
 //! and `many_32.sdl` at 640×480, one sample per pixel, 2 threads, and, when `povray` is on the
 //! PATH, their `.pov` twins with `-A +WT2`, then prints trace times, their ratio and both
 //! sides' ray counts. Each side runs `BENCH_RUNS` times (default 3) interleaved, and the best
-//! trace time counts, since the machine is shared. CPU seconds (this process's, including
-//! scene preparation; POV-Ray's own report for its trace) are printed too: they are less
-//! sensitive to other load than wall time.
+//! trace time counts, since the machine is shared. Mean CPU seconds per run (this process's,
+//! including scene preparation; POV-Ray's own report for its trace) are printed too: they
+//! are less sensitive to other load than wall time.
 //!
 //! `cargo bench -p sdlc-render --bench vs_povray`
 
@@ -140,7 +140,9 @@ fn main() {
             continue;
         };
         let mut best = f64::INFINITY;
-        let mut best_cpu = f64::INFINITY;
+        // CPU seconds are summed over the runs and averaged: /proc counts in 10 ms ticks.
+        let (mut cpu_sum, mut cpu_n) = (0.0, 0u32);
+        let (mut pov_cpu_sum, mut pov_cpu_n) = (0.0, 0u32);
         let mut best_pov: Option<PovStats> = None;
         let mut stats = sdlc_render::Stats::default();
         for _ in 0..runs.max(1) {
@@ -150,7 +152,8 @@ fn main() {
             match result {
                 Ok(r) => {
                     best = best.min(r.trace_seconds);
-                    best_cpu = best_cpu.min(cpu);
+                    cpu_sum += cpu;
+                    cpu_n += 1;
                     stats = r.stats;
                     if name == "whitted" {
                         let _ = image::save_buffer(
@@ -168,6 +171,10 @@ fn main() {
                 }
             }
             if have_pov && let Some(p) = run_povray(&bench.join(format!("{name}.pov"))) {
+                if p.cpu.is_finite() {
+                    pov_cpu_sum += p.cpu;
+                    pov_cpu_n += 1;
+                }
                 best_pov = Some(match best_pov {
                     // The best of each measure, independently.
                     Some(b) => PovStats {
@@ -179,12 +186,14 @@ fn main() {
                 });
             }
         }
+        let best_cpu = cpu_sum / f64::from(cpu_n.max(1));
+        let pov_mean_cpu = pov_cpu_sum / f64::from(pov_cpu_n.max(1));
         let (pov_t, ratio, pov_cpu, cpu_ratio, pov_rays) = match best_pov {
             Some(p) => (
                 format!("{:.3}", p.trace),
                 format!("{:.2}", best / p.trace),
-                format!("{:.3}", p.cpu),
-                format!("{:.2}", best_cpu / p.cpu),
+                format!("{pov_mean_cpu:.3}"),
+                format!("{:.2}", best_cpu / pov_mean_cpu),
                 format!("{}/{}/{}/{}", p.rays, p.shadow, p.reflected, p.refracted),
             ),
             None => ("-".into(), "-".into(), "-".into(), "-".into(), "-".into()),
