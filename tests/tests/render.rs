@@ -966,3 +966,94 @@ fn camera_overrides_and_progress() {
     let g = px(&out, 4, 4)[0];
     assert!((10.0 * (1.0 / g - 1.0) - 9.0).abs() < 1e-9, "{g}");
 }
+
+/// `scene` plus 24 small spheres far off to the side: enough finite objects that the
+/// renderer uses its BVH instead of testing objects one by one, without changing what the
+/// tested pixels see.
+fn with_crowd(mut scene: Scene) -> Scene {
+    let m = sdlc_ir::Idx::next(&scene.materials);
+    scene.materials.push(Material::default());
+    for k in 0..24 {
+        let t = sdlc_ir::Idx::next(&scene.transforms);
+        let x = 200.0 + 3.0 * f64::from(k);
+        scene.transforms.push(sdlc_render::testkit::mul(
+            &translate(x, 300.0, -200.0),
+            &scale(0.5, 0.5, 0.5),
+        ));
+        let n = sdlc_ir::Idx::next(&scene.nodes);
+        scene.nodes.push(sdlc_ir::Node::Primitive {
+            shape: Shape::Sphere,
+            transform: t,
+            material: m,
+        });
+        scene.objects.push(n);
+    }
+    scene
+}
+
+#[test]
+fn the_bvh_path_gives_the_same_answers() {
+    // Shadows: opaque and transparent blockers, through the BVH's any-hit traversal.
+    for (tr, want_light) in [(0.0, 0.0), (0.25, 0.25)] {
+        let (scene, m) = shadow_scene(tr);
+        let out = run(&with_crowd(scene), &opts(9, 9));
+        let lc = [1.0, 0.9, 0.8];
+        let ms = std::f64::consts::FRAC_1_SQRT_2;
+        let want = [0, 1, 2]
+            .map(|k| m.emissive[k] + 0.1 * m.ambient[k] + want_light * lc[k] * m.diffuse[k] * ms);
+        assert!(
+            close(px(&out, 4, 4), want, 1e-12),
+            "transparency {tr}: {:?} vs {want:?}",
+            px(&out, 4, 4)
+        );
+    }
+    // Closest hits of every kind of object, through the BVH's closest-hit traversal.
+    let z5 = ([0.0, 0.0, 5.0], [0.0; 3], [0.0, 1.0, 0.0]);
+    let cases = [
+        (one_shape(Shape::Sphere, z5.0, z5.1, z5.2, &[]), 4.0),
+        (
+            one_shape(
+                Shape::Sphere,
+                z5.0,
+                z5.1,
+                z5.2,
+                &[translate(0.0, 0.0, 1.0), scale(0.5, 0.5, 2.0)],
+            ),
+            2.0,
+        ),
+        (one_shape(Shape::Cube, z5.0, z5.1, z5.2, &[]), 4.0),
+        (
+            one_shape(
+                Shape::Torus,
+                [1.0, 0.0, 5.0],
+                [1.0, 0.0, 0.0],
+                [0.0, 1.0, 0.0],
+                &[],
+            ),
+            4.8,
+        ),
+        (
+            csg(
+                BoolOp::Intersection,
+                (Shape::Sphere, &[translate(-0.5, 0.0, 0.0)]),
+                (Shape::Sphere, &[translate(0.5, 0.0, 0.0)]),
+                z5.0,
+                z5.1,
+            ),
+            5.0 - 0.75f64.sqrt(),
+        ),
+    ];
+    for (scene, want) in cases {
+        let t = centre_depth(&with_crowd(scene));
+        assert!(
+            t.is_some_and(|t| (t - want).abs() < 1e-9),
+            "{t:?}, want {want}"
+        );
+    }
+    // And the whole showcase, crowd and all, still matches its golden image.
+    golden(
+        "showcase-ir-64x48",
+        &run(&with_crowd(showcase_ir()), &opts(64, 48)),
+        2,
+    );
+}

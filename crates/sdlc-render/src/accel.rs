@@ -31,10 +31,43 @@ const MIN_BVH_OBJECTS: usize = 16;
 #[derive(Debug)]
 pub(crate) struct Accel {
     bvh: CwBvh,
-    /// BVH primitive number → object id.
-    objects: Vec<u32>,
+    /// Per BVH slot (an index into `primitive_indices`, what the traversal callback gets):
+    /// the object and, for a world-space sphere, its data inline, so a leaf test reads one
+    /// contiguous record instead of chasing object → node → primitive → material.
+    hot: Vec<HotPrim>,
     /// The union of the objects' boxes, f64.
     root: Aabb64,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct HotPrim {
+    obj: u32,
+    node: u32,
+    /// Centre and reciprocal radius of a world-space sphere; `k == 0` for anything else.
+    centre: DVec3,
+    k: f64,
+    /// The sphere's material transparency (for shadow feelers), clamped to [0, 1].
+    transparency: f64,
+}
+
+impl HotPrim {
+    #[inline]
+    fn sphere_hit(&self, o: DVec3, d: DVec3, tmin: f64, tmax: f64) -> Option<Hit> {
+        let (os, ds) = ((o - self.centre) * self.k, d * self.k);
+        crate::shapes::Analytic::Sphere
+            .closest(os, ds, tmin, tmax)
+            .map(|(b, entering)| Hit {
+                t: b.t,
+                n_obj: b.normal,
+                uv: glam::DVec2::ZERO,
+                prim: self.node,
+                entering,
+                flip: false,
+                thin: false,
+                has_uv: false,
+                world: true,
+            })
+    }
 }
 
 fn down(x: f64) -> f32 {
@@ -80,9 +113,35 @@ impl Accel {
             BvhBuildParams::medium_build(),
             &mut std::time::Duration::default(),
         );
+        let hot = bvh
+            .primitive_indices
+            .iter()
+            .map(|&p| {
+                let obj = scene.finite.get(p as usize).copied().unwrap_or(u32::MAX);
+                let object = scene.objects.get(obj as usize);
+                let node = object.map_or(u32::MAX, |o| o.node);
+                let prim = match (object, scene.nodes.get(node as usize)) {
+                    (Some(o), Some(crate::prepare::PNode::Prim(p))) if o.plan.is_none() => Some(p),
+                    _ => None,
+                };
+                let (centre, k) = prim
+                    .and_then(|p| p.world_sphere)
+                    .unwrap_or((DVec3::ZERO, 0.0));
+                let transparency = prim
+                    .and_then(|p| scene.materials.get(p.material as usize))
+                    .map_or(0.0, |m| m.transparency.clamp(0.0, 1.0));
+                HotPrim {
+                    obj,
+                    node,
+                    centre,
+                    k,
+                    transparency,
+                }
+            })
+            .collect();
         Some(Accel {
             bvh,
-            objects: scene.finite.clone(),
+            hot,
             root: Aabb64 {
                 min: root.min - pad * 2.0,
                 max: root.max + pad * 2.0,
@@ -201,13 +260,16 @@ pub(crate) fn closest_with(
             if let Some((ray, shift)) = acc.ray32(o, d, inv_d, tmin, tbest) {
                 let mut rh = RayHit::none();
                 acc.bvh.ray_traverse(ray, &mut rh, |_, i| {
-                    let Some(&prim) = acc.bvh.primitive_indices.get(i) else {
+                    let Some(hp) = acc.hot.get(i) else {
                         return f32::INFINITY;
                     };
-                    let Some(&obj) = acc.objects.get(prim as usize) else {
-                        return f32::INFINITY;
+                    let obj = hp.obj;
+                    let hit = if hp.k > 0.0 {
+                        hp.sphere_hit(o, d, tmin, tbest)
+                    } else {
+                        object_closest(scene, obj, o, d, inv_d, tmin, tbest, scratch)
                     };
-                    match object_closest(scene, obj, o, d, inv_d, tmin, tbest, scratch) {
+                    match hit {
                         Some(h) => {
                             tbest = h.t;
                             best = Some((h, obj));
@@ -267,14 +329,10 @@ pub(crate) fn transmission(
     let mut light = 1.0f64;
     let mut blocker = u32::MAX;
     // Returns false when the light is fully blocked.
-    let mut test = |obj: u32, scratch: &mut Scratch, light: &mut f64| -> bool {
+    let test = |obj: u32, scratch: &mut Scratch, light: &mut f64| -> bool {
         if let Some(h) = object_closest(scene, obj, o, d, inv_d, tmin, tmax, scratch) {
             *light *= transparency_of(scene, &h);
-            if *light > 0.0 {
-                return true;
-            }
-            blocker = obj;
-            return false;
+            return *light > 0.0;
         }
         true
     };
@@ -282,6 +340,7 @@ pub(crate) fn transmission(
     for &obj in &scene.unbounded {
         if !test(obj, scratch, &mut light) {
             blocked = true;
+            blocker = obj;
             break;
         }
     }
@@ -290,13 +349,24 @@ pub(crate) fn transmission(
         Some(acc) => {
             if let Some((ray, _)) = acc.ray32(o, d, inv_d, tmin, tmax) {
                 acc.bvh.ray_traverse_miss(ray, |r, i| {
-                    let Some(&prim) = acc.bvh.primitive_indices.get(i) else {
+                    let Some(hp) = acc.hot.get(i) else {
                         return f32::INFINITY;
                     };
-                    let Some(&obj) = acc.objects.get(prim as usize) else {
-                        return f32::INFINITY;
+                    let pass = if hp.k > 0.0 {
+                        match hp.sphere_hit(o, d, tmin, tmax) {
+                            None => true,
+                            Some(_) => {
+                                light *= hp.transparency;
+                                light > 0.0
+                            }
+                        }
+                    } else {
+                        test(hp.obj, scratch, &mut light)
                     };
-                    if test(obj, scratch, &mut light) {
+                    if !pass {
+                        blocker = hp.obj;
+                    }
+                    if pass {
                         f32::INFINITY
                     } else {
                         // Any t below tmax stops the traversal.
@@ -319,6 +389,7 @@ pub(crate) fn transmission(
                     continue;
                 }
                 if !test(obj, scratch, &mut light) {
+                    blocker = obj;
                     break;
                 }
             }
