@@ -688,6 +688,10 @@ fn invalid_ir_is_an_error_not_a_panic() {
     o.spp = 2;
     let r = sdlc_render::render(&good, &o, Path::new("."), &|_| {});
     assert!(r.is_err_and(|d| d[0].code.as_str() == "SDL5002"));
+    // Too many pixels even at one sample: refused before anything is allocated.
+    let o = opts(1 << 14, 1 << 14);
+    let r = sdlc_render::render(&good, &o, Path::new("."), &|_| {});
+    assert!(r.is_err_and(|d| d[0].code.as_str() == "SDL5002"));
 }
 
 /// Independent torus reference on the exact signed distance to the tube,

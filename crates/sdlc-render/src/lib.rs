@@ -115,6 +115,8 @@ pub struct RenderOutput {
 pub const MAX_SAMPLES: u64 = 1 << 32;
 /// The largest number of samples per pixel.
 pub const MAX_SPP: u32 = 1 << 16;
+/// The largest number of pixels (8192 × 4096): the linear output holds 24 bytes per pixel.
+pub const MAX_PIXELS: u64 = 1 << 25;
 
 /// Renders `scene`. Relative pixmap paths are resolved against `base_dir`. `progress` is
 /// called with the number of rows finished (from any thread). Errors (an invalid IR, an
@@ -131,7 +133,7 @@ pub fn render(
     let (w, h) = (options.width, options.height);
     let spp = options.spp.max(1);
     let total = w as u64 * h as u64 * spp as u64;
-    if total > MAX_SAMPLES || spp > MAX_SPP {
+    if total > MAX_SAMPLES || spp > MAX_SPP || w as u64 * h as u64 > MAX_PIXELS {
         return Err(vec![
             Diagnostic::new(
                 sdlc_diag::registry::IMAGE_TOO_LARGE,
@@ -139,7 +141,7 @@ pub fn render(
                 format!("an image of {w}x{h} pixels with {spp} samples each is too large"),
             )
             .with_note(format!(
-                "the limit is {MAX_SAMPLES} samples in all and {MAX_SPP} per pixel"
+                "the limits are {MAX_PIXELS} pixels, {MAX_SAMPLES} samples in all and {MAX_SPP} per pixel"
             ))
             .with_help("lower `--width`, `--height` or `--spp`"),
         ]);

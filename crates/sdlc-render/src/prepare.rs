@@ -546,6 +546,8 @@ pub(crate) fn prepare(scene: &ir::Scene, diags: &mut Vec<Diagnostic>) -> Prepare
     let mut finite = Vec::new();
     let mut unbounded = Vec::new();
     let mut seen = vec![false; nodes.len()];
+    // Booleans sharing operands could make the plans quadratic in the IR's size: bound them.
+    let mut plan_budget = MAX_PLAN_ENTRIES;
     for o in &scene.objects {
         let n = o.index();
         let Some(bounds) = node_bounds.get(n).copied() else {
@@ -555,7 +557,23 @@ pub(crate) fn prepare(scene: &ir::Scene, diags: &mut Vec<Diagnostic>) -> Prepare
             continue;
         }
         let plan = if matches!(nodes[n], PNode::Bool { .. }) {
-            Some(csg_plan(scene, n, &mut seen))
+            let plan = csg_plan(scene, n, &mut seen, plan_budget);
+            if plan.order.len() > plan_budget {
+                diags.push(
+                    Diagnostic::new(
+                        registry::IR_INVALID_VALUE,
+                        node_span(scene, n),
+                        "this boolean object has too many operands to render",
+                    )
+                    .with_severity(sdlc_diag::Severity::Warning)
+                    .with_note(format!(
+                        "the booleans of a scene may reach {MAX_PLAN_ENTRIES} nodes in all; the object is not rendered"
+                    )),
+                );
+                continue;
+            }
+            plan_budget -= plan.order.len();
+            Some(plan)
         } else {
             None
         };
@@ -637,13 +655,21 @@ impl Prepared {
     }
 }
 
+/// The most CSG plan entries (nodes reached by top-level booleans, counted per boolean).
+const MAX_PLAN_ENTRIES: usize = 1 << 22;
+
 /// The nodes a boolean reaches, ascending, with operand positions. Iterative (an explicit
 /// stack), so a deep chain of booleans cannot overflow the call stack; `seen` is scratch of
-/// the nodes' length, left all `false` on return.
-fn csg_plan(scene: &ir::Scene, root: usize, seen: &mut [bool]) -> CsgPlan {
+/// the nodes' length, left all `false` on return. Stops once more than `budget` nodes are
+/// reached.
+fn csg_plan(scene: &ir::Scene, root: usize, seen: &mut [bool], budget: usize) -> CsgPlan {
     let mut stack = vec![root];
     let mut reached = Vec::new();
     while let Some(n) = stack.pop() {
+        // Over budget: stop early (the caller drops the plan), so the work stays bounded.
+        if reached.len() > budget {
+            break;
+        }
         if n >= seen.len() || seen[n] {
             continue;
         }
