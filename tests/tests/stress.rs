@@ -376,6 +376,45 @@ fn csg_with_coincident_faces() {
     ] {
         let _ = check_stable(op, eye, look, op);
     }
+    // A solid minus itself is empty: nothing but background.
+    let empty = render_src(
+        &degenerate_scene(eye, look, [0.0, 1.0, 0.0], "difference cube cube"),
+        Integrator::Whitted,
+    )
+    .unwrap_or_else(|e| panic!("difference cube cube: {e}"));
+    assert_eq!(
+        covered(&empty, [51, 77, 128]),
+        0,
+        "`difference cube cube` is not empty"
+    );
+    // Faces that coincide over an area: removing the upper half z in [0, 2] of a box whose
+    // side faces it shares leaves the lower half (the coincident side faces must go), and
+    // adding a box that shares those faces gives the union's plain box.
+    let pairs = [
+        (
+            "difference cube push translate 0 0 1 cube pop",
+            "push translate 0 0 -0.5 scale 1 1 0.5 cube pop",
+        ),
+        (
+            "union cube push translate 0 0 1 cube pop",
+            "push translate 0 0 0.5 scale 1 1 1.5 cube pop",
+        ),
+        (
+            "intersection cube push translate 0 0 1 cube pop",
+            "push translate 0 0 0.5 scale 1 1 0.5 cube pop",
+        ),
+    ];
+    for (op, twin) in pairs {
+        let a = check_stable(op, eye, look, op);
+        let b = check_stable(twin, eye, look, twin);
+        let agree = agreement(&a, &b, 2);
+        eprintln!("`{op}` vs `{twin}`: {:.3} % agree", agree * 100.0);
+        assert!(
+            agree >= 0.999,
+            "`{op}` differs from `{twin}` on {:.2} % of pixels",
+            (1.0 - agree) * 100.0
+        );
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
