@@ -51,7 +51,7 @@ struct HotPrim {
 }
 
 impl HotPrim {
-    #[inline]
+    #[inline(always)]
     fn sphere_hit(&self, o: DVec3, d: DVec3, tmin: f64, tmax: f64) -> Option<Hit> {
         let (os, ds) = ((o - self.centre) * self.k, d * self.k);
         crate::shapes::Analytic::Sphere
@@ -152,7 +152,13 @@ impl Accel {
     /// The f32 ray for obvhs, starting where the f64 ray enters the scene box, and the `t`
     /// of that start on the f64 ray. `None` when the ray misses the scene box in range.
     fn ray32(&self, o: DVec3, d: DVec3, inv_d: DVec3, tmin: f64, tmax: f64) -> Option<(Ray, f64)> {
-        let (t0, t1) = self.root.clip(o, inv_d, tmin, tmax)?;
+        // From inside the scene box (every secondary ray, usually) the origin needs no shift.
+        let inside = o.cmpge(self.root.min).all() && o.cmple(self.root.max).all();
+        let (t0, t1) = if inside {
+            (0.0, tmax)
+        } else {
+            self.root.clip(o, inv_d, tmin, tmax)?
+        };
         let shift = t0.max(0.0);
         let os = o + d * shift;
         let (o32, d32) = (os.as_vec3a(), d.as_vec3a());
