@@ -1061,3 +1061,36 @@ fn the_bvh_path_gives_the_same_answers() {
         2,
     );
 }
+
+#[test]
+fn total_internal_reflection_inside_a_dense_sphere() {
+    // The camera inside a unit sphere at x = 0.9 looking along +z: the ray meets the surface
+    // with sin θ1 = 0.9. Leaving glass of speed 0.5 for air, sin θ2 = 1.8: total internal
+    // reflection, so the light stays inside (a reflected ray, which sees only the black
+    // inside at depth 1). With speed 1 the ray leaves and sees the background.
+    for (speed, want, reflected, refracted) in [(1.0, [0.0, 0.0, 0.6], 0, 1), (0.5, [0.0; 3], 1, 0)]
+    {
+        let mut b = SceneBuilder::new();
+        b.camera([0.9, 0.0, 0.0], [0.9, 0.0, 1.0], [0.0, 1.0, 0.0], 30.0);
+        b.scene.settings.max_recursion_depth = 1;
+        b.material = Material {
+            ambient: [0.0; 3],
+            diffuse: [0.0; 3],
+            transparency: 1.0,
+            speed_of_light: speed,
+            ..Material::default()
+        };
+        b.shape(Shape::Sphere);
+        let out = run(&b.build(), &opts(1, 1));
+        assert!(
+            close(px(&out, 0, 0), want, 1e-12),
+            "speed {speed}: {:?}",
+            px(&out, 0, 0)
+        );
+        assert_eq!(
+            (out.stats.reflected, out.stats.refracted),
+            (reflected, refracted),
+            "speed {speed}"
+        );
+    }
+}
