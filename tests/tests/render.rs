@@ -630,6 +630,25 @@ fn hostile_inputs_give_finite_pixels_and_no_panic() {
             .filter(|(a, b)| a.abs_diff(**b) > 2)
             .count();
         assert!(differ <= 3, "scale {k}, shift {s}: {differ} bytes differ");
+        // The same through the BVH (the crowd is far off to the side at any scale).
+        let mut crowd = with_crowd(shadow_scene(0.0).0);
+        for t in &mut crowd.transforms {
+            *t = sdlc_render::testkit::mul(&m, t);
+        }
+        crowd.lights = scene.lights.clone();
+        crowd.settings.camera = scene.settings.camera.clone();
+        let out = run(&crowd, &opts(16, 12));
+        let differ = out
+            .image
+            .rgb
+            .iter()
+            .zip(&base.image.rgb)
+            .filter(|(a, b)| a.abs_diff(**b) > 2)
+            .count();
+        assert!(
+            differ <= 3,
+            "BVH, scale {k}, shift {s}: {differ} bytes differ"
+        );
     }
     // A camera exactly in the plane of a plane and a square: grazing rays.
     let mut b = SceneBuilder::new();

@@ -6,9 +6,10 @@
 //! ([`Cone`]), which costs a dot product. Shadow feelers try the last opaque blocker of their
 //! light first (a per-thread cache, as POV-Ray does) and stop at the first opaque blocker.
 //!
-//! obvhs works in f32. To keep it conservative:
-//! - each object's f64 world box is widened, relative to the size of the whole scene box,
-//!   before it is rounded outwards to f32;
+//! obvhs works in f32. To keep it conservative and working at any scale:
+//! - the BVH lives in coordinates normalised to the scene box (centre 0, half-size 1), since
+//!   obvhs's f32 surface areas overflow (and its builder panics) for boxes of ~1e19;
+//! - each object's box is widened there by 1e-5 before it is rounded outwards to f32;
 //! - the ray handed to obvhs starts where the f64 ray enters the scene box, so its f32 origin
 //!   is never far from the boxes it is tested against (a camera 1e5 away would otherwise lose
 //!   ~1e-2 in the rounding of the origin);
@@ -37,6 +38,9 @@ pub(crate) struct Accel {
     hot: Vec<HotPrim>,
     /// The union of the objects' boxes, f64.
     root: Aabb64,
+    /// The BVH's coordinates are (world − centre) · inv_scale.
+    centre: DVec3,
+    inv_scale: f64,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -89,19 +93,29 @@ impl Accel {
         for &o in &scene.finite {
             root = root.union(&scene.objects[o as usize].bounds);
         }
-        let scale = root.min.abs().max(root.max.abs()).max_element();
-        if !(scale < f32::MAX as f64 * 0.25) {
+        // The BVH is built in coordinates normalised to the scene box (centre 0, half-size
+        // 1): obvhs computes surface areas in f32, which overflow for boxes of 1e19 and
+        // underflow for tiny ones, and its builder then fails. Normalised, any scene whose
+        // f64 box is finite works.
+        let centre = (root.min + root.max) * 0.5;
+        let half = ((root.max - root.min) * 0.5).max_element();
+        if !root.is_finite() || !centre.is_finite() || !half.is_finite() {
+            return None;
+        }
+        let inv_scale = if half > 0.0 { 1.0 / half } else { 1.0 };
+        if !inv_scale.is_finite() {
             return None;
         }
         // Rounding of f32 origin, direction and slab arithmetic over a ray crossing the
-        // scene box is a few ulps of `scale`; pad well beyond that.
-        let pad = DVec3::splat(scale * 1e-5 + 1e-30);
+        // normalised box is a few ulps of 1; pad well beyond that.
+        let pad = 1e-5;
         let boxes: Vec<Aabb> = scene
             .finite
             .iter()
             .map(|&o| {
                 let b = scene.objects[o as usize].bounds;
-                let (lo, hi) = (b.min - pad, b.max + pad);
+                let lo = (b.min - centre) * inv_scale - pad;
+                let hi = (b.max - centre) * inv_scale + pad;
                 Aabb::new(
                     Vec3A::new(down(lo.x), down(lo.y), down(lo.z)),
                     Vec3A::new(up(hi.x), up(hi.y), up(hi.z)),
@@ -139,19 +153,30 @@ impl Accel {
                 }
             })
             .collect();
+        let world_pad = DVec3::splat(2.0 * pad * half);
         Some(Accel {
             bvh,
             hot,
             root: Aabb64 {
-                min: root.min - pad * 2.0,
-                max: root.max + pad * 2.0,
+                min: root.min - world_pad,
+                max: root.max + world_pad,
             },
+            centre,
+            inv_scale,
         })
     }
 
-    /// The f32 ray for obvhs, starting where the f64 ray enters the scene box, and the `t`
-    /// of that start on the f64 ray. `None` when the ray misses the scene box in range.
-    fn ray32(&self, o: DVec3, d: DVec3, inv_d: DVec3, tmin: f64, tmax: f64) -> Option<(Ray, f64)> {
+    /// The f32 ray for obvhs in the BVH's normalised coordinates, starting where the f64
+    /// ray enters the scene box, with a unit direction; and `(shift, λ)` such that the f64
+    /// ray's `t` is `shift + t32 / λ`. `None` when the ray misses the scene box in range.
+    fn ray32(
+        &self,
+        o: DVec3,
+        d: DVec3,
+        inv_d: DVec3,
+        tmin: f64,
+        tmax: f64,
+    ) -> Option<(Ray, f64, f64)> {
         // From inside the scene box (every secondary ray, usually) the origin needs no shift.
         let inside = o.cmpge(self.root.min).all() && o.cmple(self.root.max).all();
         let (t0, t1) = if inside {
@@ -160,18 +185,20 @@ impl Accel {
             self.root.clip(o, inv_d, tmin, tmax)?
         };
         let shift = t0.max(0.0);
-        let os = o + d * shift;
-        let (o32, d32) = (os.as_vec3a(), d.as_vec3a());
-        if !o32.is_finite() || !d32.is_finite() {
+        let len = d.length();
+        let lambda = len * self.inv_scale;
+        let os = (o + d * shift - self.centre) * self.inv_scale;
+        let (o32, d32) = (os.as_vec3a(), (d / len).as_vec3a());
+        if !o32.is_finite() || !d32.is_finite() || !(lambda > 0.0) || !lambda.is_finite() {
             return None;
         }
-        let far = t1 - shift;
+        let far = (t1 - shift) * lambda;
         let far32 = if far.is_finite() {
             up(far * (1.0 + 1e-6) + 1e-6)
         } else {
             f32::INFINITY
         };
-        Some((Ray::new(o32, d32, 0.0, far32), shift))
+        Some((Ray::new(o32, d32, 0.0, far32), shift, lambda))
     }
 }
 
@@ -263,7 +290,7 @@ pub(crate) fn closest_with(
     }
     match &scene.accel {
         Some(acc) => {
-            if let Some((ray, shift)) = acc.ray32(o, d, inv_d, tmin, tbest) {
+            if let Some((ray, shift, lambda)) = acc.ray32(o, d, inv_d, tmin, tbest) {
                 let mut rh = RayHit::none();
                 acc.bvh.ray_traverse(ray, &mut rh, |_, i| {
                     let Some(hp) = acc.hot.get(i) else {
@@ -279,7 +306,7 @@ pub(crate) fn closest_with(
                         Some(h) => {
                             tbest = h.t;
                             best = Some((h, obj));
-                            up((h.t - shift) * (1.0 + 1e-6) + 1e-6)
+                            up((h.t - shift) * lambda * (1.0 + 1e-6) + 1e-6)
                         }
                         None => f32::INFINITY,
                     }
@@ -353,7 +380,7 @@ pub(crate) fn transmission(
     match &scene.accel {
         _ if blocked => {}
         Some(acc) => {
-            if let Some((ray, _)) = acc.ray32(o, d, inv_d, tmin, tmax) {
+            if let Some((ray, _, _)) = acc.ray32(o, d, inv_d, tmin, tmax) {
                 acc.bvh.ray_traverse_miss(ray, |r, i| {
                     let Some(hp) = acc.hot.get(i) else {
                         return f32::INFINITY;
