@@ -619,6 +619,11 @@ def robust_inputs():
     robust("ten-thousand-cubes", "scale .01 .01 .01\ndef w0 { translate 3 0 0 cube }\n" + "".join(
         "def w%d { %s }\n" % (i, " ".join(["use w%d" % (i - 1)] * 10)) for i in range(1, 5)) +
         "use w4\n", "10^4 cubes from four levels of macros: big, but a scene")
+    robust("bvh-huge-tapered-cylinders", "taperedCylinder 1e20\nsphere\n" * 8,
+           "found by the ir_render fuzzer: obvhs's CWBVH conversion panicked on these boxes")
+    robust("huge-and-tiny-together", "push scale 1e30 1e30 1e30 sphere pop\n"
+           "push scale 1e-30 1e-30 1e-30 sphere pop\n" + "cube\n" * 8,
+           "boxes 60 orders of magnitude apart in one BVH")
     robust("unused-self-def", "def a { sphere use a }\nsphere\n",
            "a self-using macro that is never expanded")
 

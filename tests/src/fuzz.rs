@@ -99,10 +99,7 @@ pub fn ir_roundtrip(data: &[u8]) {
     if scene.origins.is_empty() {
         scene.origins.file.clear();
     }
-    assert!(
-        back == scene,
-        "IR changed through JSON:\nbefore: {scene:?}\nafter:  {back:?}"
-    );
+    assert_same_ir(&back, &scene, "IR changed through JSON");
     assert_eq!(to_json(&back), json, "IR JSON is not byte-stable");
     let (again, _) = sdlc_lower::compile_with(&sources, file, base, &opts);
     assert_eq!(to_json(&again), json, "compiling twice gave different IR");
@@ -134,11 +131,34 @@ pub fn ir_render(data: &[u8]) -> bool {
     if problems.iter().any(Diagnostic::is_error) {
         return false;
     }
-    // Valid IR survives JSON exactly.
+    // Valid IR survives JSON exactly (but for the file name of an empty `origins`, which is
+    // left out with it, as in `ir_roundtrip`).
+    if scene.origins.is_empty() {
+        scene.origins.file.clear();
+    }
     let json = to_json(&scene);
-    assert!(from_json(&json) == scene, "valid IR changed through JSON");
+    assert_same_ir(&from_json(&json), &scene, "valid IR changed through JSON");
     render_small(&scene);
     true
+}
+
+/// Panics with the first field that differs (a whole-scene `Debug` dump is unreadable).
+fn assert_same_ir(a: &sdlc_ir::Scene, b: &sdlc_ir::Scene, what: &str) {
+    if a == b {
+        return;
+    }
+    macro_rules! field {
+        ($($f:ident),*) => {$(
+            if a.$f != b.$f {
+                panic!("{what}: `{}` differs:\n{:?}\n{:?}", stringify!($f), a.$f, b.$f);
+            }
+        )*};
+    }
+    field!(
+        format, version, settings, lights, materials, transforms, nodes, objects, meshes
+    );
+    field!(pixmaps, needs, origins);
+    panic!("{what}");
 }
 
 /// Bends an arbitrary scene into the ranges validation accepts: finite numbers, colours
@@ -294,7 +314,7 @@ pub fn ir_json(data: &[u8]) {
         "from_json accepted a non-finite number"
     );
     let json = to_json(&scene);
-    assert!(from_json(&json) == scene, "IR changed through JSON");
+    assert_same_ir(&from_json(&json), &scene, "IR changed through JSON");
     render_small(&scene);
 }
 

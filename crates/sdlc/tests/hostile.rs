@@ -32,14 +32,25 @@ struct Run {
 /// `sdlc check --format short FILE` under the limits. `status` is `None` when the process was
 /// killed (by a signal, the memory limit or the deadline).
 fn check(file: &Path) -> Run {
+    run(&[
+        "--color".as_ref(),
+        "never".as_ref(),
+        "check".as_ref(),
+        "--format".as_ref(),
+        "short".as_ref(),
+        file.as_os_str(),
+    ])
+}
+
+/// `sdlc ARGS…` in a child process under the memory limit and the deadline.
+fn run(args: &[&std::ffi::OsStr]) -> Run {
     let start = Instant::now();
     let script = format!("ulimit -v {MEMORY_KIB}; exec \"$0\" \"$@\"");
     let child = Command::new("sh")
         .arg("-c")
         .arg(script)
         .arg(SDLC)
-        .args(["--color", "never", "check", "--format", "short"])
-        .arg(file)
+        .args(args)
         .stdin(Stdio::null())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -197,6 +208,46 @@ fn robust_inputs_exit_0_or_1() {
             )),
         }
     });
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// `sdlc render FILE -o OUT --width 8 --height 8` under the same limits.
+fn render(file: &Path, out: &Path) -> Run {
+    run(&[
+        "--color".as_ref(),
+        "never".as_ref(),
+        "render".as_ref(),
+        file.as_os_str(),
+        "-o".as_ref(),
+        out.as_os_str(),
+        "--width".as_ref(),
+        "8".as_ref(),
+        "--height".as_ref(),
+        "8".as_ref(),
+    ])
+}
+
+#[test]
+fn robust_inputs_render_or_refuse() {
+    // The back end gets the same abuse: degenerate and enormous transforms, coincident
+    // objects, boxes the BVH builder chokes on. Rendering may refuse (1), never crash (2).
+    let dir = std::env::temp_dir().join(format!("sdlc-hostile-render-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+    let files = sdl_files(&hostile_dir().join("robust"));
+    let failures = in_parallel(files, |path| {
+        let out = dir.join(format!("{}.png", name(path)));
+        let run = render(path, &out);
+        match run.status {
+            Some(0 | 1) => None,
+            other => Some(format!(
+                "{}: status {other:?} after {:.1} s: {}",
+                name(path),
+                run.secs,
+                tail(&run.stderr)
+            )),
+        }
+    });
+    let _ = std::fs::remove_dir_all(&dir);
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
