@@ -122,11 +122,16 @@ impl Accel {
                 )
             })
             .collect();
-        let bvh = obvhs::cwbvh::builder::build_cwbvh(
-            &boxes,
-            BvhBuildParams::medium_build(),
-            &mut std::time::Duration::default(),
-        );
+        // A safety net: should obvhs's builder still fail on some input, the scene is traced
+        // without a BVH rather than not at all.
+        let bvh = std::panic::catch_unwind(|| {
+            obvhs::cwbvh::builder::build_cwbvh(
+                &boxes,
+                BvhBuildParams::medium_build(),
+                &mut std::time::Duration::default(),
+            )
+        })
+        .ok()?;
         let hot = bvh
             .primitive_indices
             .iter()
