@@ -1113,3 +1113,48 @@ fn total_internal_reflection_inside_a_dense_sphere() {
         );
     }
 }
+
+#[test]
+fn cook_torrance_centre_pixel() {
+    // The geometry of `diffuse_sphere_centre_pixel_is_the_shading_formula`, with
+    // specularFraction 0.4, roughness 0.3 and speed of light 0.5 (index 2).
+    let mut b = SceneBuilder::new();
+    axis_camera(&mut b);
+    b.light([3.0, 0.0, 5.0], [0.9, 0.8, 0.7]);
+    b.material = Material {
+        ambient: [0.2, 0.1, 0.05],
+        diffuse: [0.6, 0.5, 0.4],
+        specular: [0.7, 0.7, 0.7],
+        specular_fraction: 0.4,
+        surface_roughness: 0.3,
+        speed_of_light: 0.5,
+        ..Material::default()
+    };
+    b.shape(Shape::Sphere);
+    let out = run(&b.build(), &opts(9, 9));
+    // m = v = (0, 0, 1), s = (0.6, 0, 0.8), h = (0.6, 0, 1.8)/|…|.
+    let (ms, mv) = (0.8f64, 1.0f64);
+    let mh = 1.8 / (0.36f64 + 3.24).sqrt();
+    let vh = mh;
+    let rough = 0.3f64;
+    let tan2 = (1.0 - mh * mh) / (mh * mh);
+    let d = (-tan2 / (rough * rough)).exp() / (rough * rough * mh.powi(4));
+    let g = 1.0f64.min(2.0 * mh * mv / vh).min(2.0 * mh * ms / vh);
+    let eta = 2.0f64;
+    let gg = (eta * eta + vh * vh - 1.0).sqrt();
+    let f = 0.5
+        * ((gg - vh) / (gg + vh)).powi(2)
+        * (1.0 + ((vh * (gg + vh) - 1.0) / (vh * (gg - vh) + 1.0)).powi(2));
+    let ct = f * d * g / (std::f64::consts::PI * mv);
+    let m = &b.material;
+    let want = [0, 1, 2].map(|k| {
+        0.1 * m.ambient[k]
+            + [0.9, 0.8, 0.7][k] * (m.diffuse[k] * 0.6 * ms + m.specular[k] * 0.4 * ct)
+    });
+    assert!(
+        close(px(&out, 4, 4), want, 1e-12),
+        "{:?} vs {want:?}",
+        px(&out, 4, 4)
+    );
+    assert!(ct > 0.01, "a visible highlight: {ct}");
+}
