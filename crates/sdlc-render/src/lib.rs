@@ -1,9 +1,14 @@
 //! The Whitted ray tracer: renders a validated scene IR to an RGB image.
 //!
-//! Pipeline: [`prepare`] (check the IR, invert transforms in f64, bounds, CSG plans, BVH) →
-//! per pixel, samples from [`sampler`] → camera rays (SDL.md §5.1) → the integrator in
-//! [`trace`] (scene queries in [`accel`], per-object tests in [`intersect`], shapes in
-//! [`shapes`] / [`torus`] / `geometry`) → linear f64 colours → bytes round(255·clamp(c)).
+//! Pipeline: `prepare` (check the IR, invert transforms in f64, bounds, CSG plans, BVH) →
+//! per pixel, samples from `sampler` → camera rays (SDL.md §5.1) → the integrator in
+//! `trace` (scene queries in `accel`, per-object tests and CSG in `intersect`, shapes in
+//! [`shapes`] / [`torus`] / [`geometry`]) → linear f64 colours → bytes round(255·clamp(c)).
+//!
+//! Limits (each refused with SDL5002 or skipped with a warning, never a crash): at most
+//! [`MAX_PIXELS`] pixels, [`MAX_SAMPLES`] samples and [`MAX_SPP`] per pixel; at most 4096
+//! secondary rays per primary ray (a hall of perfect mirrors still finishes); refraction
+//! tracks up to 8 nested objects; the booleans of a scene may reach 2^22 nodes in all.
 //!
 //! Invariants:
 //! - no input IR panics the renderer: indices are checked before use, a singular transform
