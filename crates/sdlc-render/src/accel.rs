@@ -189,11 +189,18 @@ impl Accel {
         } else {
             self.root.clip(o, inv_d, tmin, tmax)?
         };
-        let shift = t0.max(0.0);
         let len = d.length();
         let lambda = len * self.inv_scale;
+        // obvhs 0.4's CWBVH culls every node the ray leaves before t = 1e-4 (an absolute
+        // epsilon, here in units of the scene box) and ignores `ray.tmin`, so a hit just past
+        // the origin could vanish: start the f32 ray a little behind the real origin. The f64
+        // tests in the callbacks still reject everything at or below `tmin`.
+        let shift = t0.max(0.0) - 1e-3 / lambda;
         let os = (o + d * shift - self.centre) * self.inv_scale;
-        let (o32, d32) = (os.as_vec3a(), (d / len).as_vec3a());
+        // `+ 0.0` turns -0.0 into +0.0: obvhs takes the ray octant from `d < 0` but the inverse
+        // direction's sign from the sign bit, and on a -0.0 the two disagree and it skips
+        // children the ray passes through.
+        let (o32, d32) = (os.as_vec3a(), (d / len).as_vec3a() + Vec3A::ZERO);
         if !o32.is_finite() || !d32.is_finite() || !(lambda > 0.0) || !lambda.is_finite() {
             return None;
         }
@@ -450,4 +457,59 @@ fn transparency_of(scene: &Prepared, h: &Hit) -> f64 {
             _ => None,
         })
         .map_or(0.0, |m| m.transparency.clamp(0.0, 1.0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testkit::{SceneBuilder, translate};
+
+    /// A row of spheres along x, enough of them for the BVH path.
+    fn row() -> Prepared {
+        let mut b = SceneBuilder::new();
+        for i in 0..24 {
+            b.identity().apply(translate(3.0 * i as f64, 0.0, 0.0));
+            b.shape(sdlc_ir::Shape::Sphere);
+        }
+        let mut diags = Vec::new();
+        let p = crate::prepare::prepare(&b.build(), &mut diags);
+        assert!(p.accel.is_some(), "the test needs the BVH path");
+        p
+    }
+
+    #[test]
+    fn negative_zero_direction_components_still_hit() {
+        let p = row();
+        let mut scratch = Scratch::default();
+        for d in [
+            DVec3::new(1.0, -0.0, -0.0),
+            DVec3::new(1.0, 0.0, -0.0),
+            DVec3::new(1.0, -0.0, 0.0),
+        ] {
+            let hit = closest(
+                &p,
+                DVec3::new(-5.0, 0.0, 0.0),
+                d,
+                0.0,
+                f64::INFINITY,
+                &mut scratch,
+            );
+            let (h, obj) = hit.expect("the ray runs along the row of spheres");
+            assert_eq!(obj, 0);
+            assert!((h.t - 4.0).abs() < 1e-12, "t = {}", h.t);
+        }
+    }
+
+    #[test]
+    fn hits_just_past_the_origin_are_not_culled() {
+        let p = row();
+        let mut scratch = Scratch::default();
+        // From inside sphere 0, 1e-6 before its far side at x = 1: the ray leaves that
+        // sphere's BVH node almost at once, which obvhs would cull.
+        let o = DVec3::new(1.0 - 1e-6, 0.0, 0.0);
+        let hit = closest(&p, o, DVec3::X, 0.0, f64::INFINITY, &mut scratch);
+        let (h, obj) = hit.expect("the far side of sphere 0 is right ahead");
+        assert_eq!(obj, 0);
+        assert!((h.t - 1e-6).abs() < 1e-12, "t = {}", h.t);
+    }
 }
