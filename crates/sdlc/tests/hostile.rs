@@ -252,6 +252,28 @@ fn robust_inputs_render_or_refuse() {
 }
 
 #[test]
+fn expansion_bombs_are_refused_in_under_a_second() {
+    // Refused from the macro table's sizes, before anything is expanded.
+    for bomb in [
+        "bomb-double-40.sdl",
+        "bomb-double-40-empty.sdl",
+        "bomb-double-63-push-pop.sdl",
+        "bomb-double-1000.sdl",
+        "bomb-wide-10-pow-12.sdl",
+        "bomb-provenance-chains.sdl",
+    ] {
+        let run = check(&hostile_dir().join(bomb));
+        assert_eq!(run.status, Some(1), "{bomb}: {}", tail(&run.stderr));
+        assert!(
+            run.stdout.contains("error[SDL1010]") || run.stdout.contains("error[SDL1009]"),
+            "{bomb}: {}",
+            tail(&run.stdout)
+        );
+        assert!(run.secs < 1.0, "{bomb} took {:.2} s", run.secs);
+    }
+}
+
+#[test]
 fn a_1_gib_input_is_refused_quickly() {
     let dir = std::env::temp_dir().join(format!("sdlc-hostile-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
