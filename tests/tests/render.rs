@@ -1116,8 +1116,16 @@ fn total_internal_reflection_inside_a_dense_sphere() {
 
 #[test]
 fn cook_torrance_centre_pixel() {
-    // The geometry of `diffuse_sphere_centre_pixel_is_the_shading_formula`, with
-    // specularFraction 0.4, roughness 0.3 and speed of light 0.5 (index 2).
+    // Speed of light 0.5: Fresnel index 2.
+    cook_torrance_case(0.5, 2.0);
+    // The default speed of light 1 gives no index of its own: glass's 1.5 is used, so the
+    // highlight does not vanish (an index of 1 would make the Fresnel term 0).
+    cook_torrance_case(1.0, 1.5);
+}
+
+/// The geometry of `diffuse_sphere_centre_pixel_is_the_shading_formula`, with
+/// specularFraction 0.4, roughness 0.3 and the given speed of light and Fresnel index.
+fn cook_torrance_case(speed: f64, eta: f64) {
     let mut b = SceneBuilder::new();
     axis_camera(&mut b);
     b.light([3.0, 0.0, 5.0], [0.9, 0.8, 0.7]);
@@ -1127,7 +1135,7 @@ fn cook_torrance_centre_pixel() {
         specular: [0.7, 0.7, 0.7],
         specular_fraction: 0.4,
         surface_roughness: 0.3,
-        speed_of_light: 0.5,
+        speed_of_light: speed,
         ..Material::default()
     };
     b.shape(Shape::Sphere);
@@ -1140,7 +1148,6 @@ fn cook_torrance_centre_pixel() {
     let tan2 = (1.0 - mh * mh) / (mh * mh);
     let d = (-tan2 / (rough * rough)).exp() / (rough * rough * mh.powi(4));
     let g = 1.0f64.min(2.0 * mh * mv / vh).min(2.0 * mh * ms / vh);
-    let eta = 2.0f64;
     let gg = (eta * eta + vh * vh - 1.0).sqrt();
     let f = 0.5
         * ((gg - vh) / (gg + vh)).powi(2)

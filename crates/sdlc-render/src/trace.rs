@@ -200,6 +200,9 @@ pub(crate) fn first_hit(
     Some((s.n, hit.t * d.length()))
 }
 
+/// The Fresnel index of a Cook–Torrance material whose `speedOfLight` is left at 1.
+const DEFAULT_FRESNEL_INDEX: f64 = 1.5;
+
 /// Cook–Torrance specular factor (Cook & Torrance 1982): F·D·G / (π (m·v)), with the
 /// Beckmann distribution of slope `rough`, Torrance–Sparrow masking and the unpolarised
 /// Fresnel term for relative index `eta` (= 1 / speedOfLight).
@@ -330,10 +333,13 @@ fn local<const SHADOWS: bool, const TEXTURES: bool>(
         }
         let term = if mat.fraction > 0.0 {
             let h = (sdir + v).normalize_or_zero();
-            let eta = if mat.speed > 0.0 {
+            // The Fresnel index is 1 / speedOfLight. A material left at the default speed of
+            // 1 has no index of its own, and an index of 1 would give F = 0: no highlight at
+            // all. Such materials take the index of ordinary glass, 1.5 (docs/language.md).
+            let eta = if mat.speed > 0.0 && mat.speed != 1.0 {
                 1.0 / mat.speed
             } else {
-                1.0
+                DEFAULT_FRESNEL_INDEX
             };
             let ct = cook_torrance(m, sdir, v, h, mat.roughness, eta);
             diffuse * ((1.0 - mat.fraction) * ms) + mat.specular * (mat.fraction * ct)
