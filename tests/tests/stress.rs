@@ -554,3 +554,102 @@ fn degenerate_mesh_faces() {
         }
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// Adaptive anti-aliasing end to end: deterministic for any thread count, and closer to a
+// high-sample reference than one sample per pixel at a fraction of the uniform cost.
+
+fn render_whitted(src: &str, w: u32, h: u32, opts: RenderOptions) -> sdlc_render::RenderOutput {
+    let mut sources = SourceMap::new();
+    let id = sources.add("whitted.sdl", src.as_bytes().to_vec());
+    let base = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let (scene, diags) = sdlc_lower::compile(&sources, id, base);
+    assert!(!diags.iter().any(|d| d.is_error()), "whitted.sdl compiles");
+    let opts = RenderOptions {
+        width: w,
+        height: h,
+        ..opts
+    };
+    let out =
+        sdlc_render::render(&scene, &opts, base, &|_| {}).unwrap_or_else(|_| panic!("renders"));
+    assert_eq!(out.nonfinite_samples, 0);
+    out
+}
+
+fn rmse(a: &[f64], b: &[f64]) -> f64 {
+    let s: f64 = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| (x.clamp(0.0, 1.0) - y.clamp(0.0, 1.0)).powi(2))
+        .sum();
+    (s / a.len() as f64).sqrt()
+}
+
+#[test]
+fn adaptive_sampling_is_deterministic_and_converges() {
+    let Some(src) = whitted_source() else { return };
+    let (w, h) = (80, 60);
+    let base = RenderOptions {
+        threads: 1,
+        seed: 3,
+        ..RenderOptions::default()
+    };
+    let reference = render_whitted(
+        &src,
+        w,
+        h,
+        RenderOptions {
+            spp: 16,
+            seed: 99,
+            ..base.clone()
+        },
+    );
+    let one = render_whitted(
+        &src,
+        w,
+        h,
+        RenderOptions {
+            spp: 1,
+            ..base.clone()
+        },
+    );
+    let adaptive = Some(sdlc_render::adaptive::AdaptiveOptions::default());
+    let a1 = render_whitted(
+        &src,
+        w,
+        h,
+        RenderOptions {
+            adaptive,
+            ..base.clone()
+        },
+    );
+    let a2 = render_whitted(
+        &src,
+        w,
+        h,
+        RenderOptions {
+            adaptive,
+            threads: 2,
+            ..base.clone()
+        },
+    );
+    assert_eq!(
+        a1.image.rgb, a2.image.rgb,
+        "thread count changed the adaptive image"
+    );
+    assert_eq!(a1.stats, a2.stats);
+    let e_one = rmse(&one.linear, &reference.linear);
+    let e_adaptive = rmse(&a1.linear, &reference.linear);
+    let rays_per_pixel = a1.stats.primary as f64 / f64::from(w * h);
+    eprintln!(
+        "adaptive: RMSE {e_adaptive:.5} with {rays_per_pixel:.2} camera rays a pixel; 1 spp {e_one:.5}"
+    );
+    assert!(
+        e_adaptive < 0.5 * e_one,
+        "adaptive RMSE {e_adaptive} vs 1 spp {e_one}"
+    );
+    assert!(
+        rays_per_pixel < 16.0,
+        "adaptive used {rays_per_pixel} camera rays a pixel"
+    );
+}

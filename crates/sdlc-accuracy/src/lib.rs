@@ -1,24 +1,31 @@
-//! Accuracy tooling for sdlc: the adaptive anti-aliasing sampler (written here, against a
-//! radiance closure, so that the renderer can adopt it by copying one file), image error
-//! metrics, a dependency-free log–log plotter, and the time-against-error harness behind the
-//! `sdlc-accuracy` binary, which writes `docs/accuracy.md`.
+//! Accuracy tooling for sdlc: image error metrics, a dependency-free log–log plotter, the
+//! time-against-error harness behind the `sdlc-accuracy` binary (which writes
+//! `docs/accuracy.md`), and live numerical-stress figures. The adaptive anti-aliasing sampler
+//! was written here against a radiance closure and now lives in the renderer
+//! (`sdlc_render::adaptive`, re-exported as [`adaptive`]).
 //!
 //! Invariants: every measurement is reproducible from the command line that the report
 //! prints; nothing here panics on bad input (missing scenes, missing `povray`, failed renders
 //! are reported as skipped rows); output order is the order of the settings list.
 
-pub mod adaptive;
+pub use sdlc_render::adaptive;
 pub mod harness;
 pub mod metrics;
 pub mod plot;
 pub mod stress;
 
-/// `base` switched to the adaptive sampling setting `a`, or `None` when this build's renderer
-/// has no adaptive mode (the harness then reports the setting as skipped).
+/// `base` switched to the adaptive sampling setting `a` (regular refinement grid, the
+/// sampler's default jitter).
 pub fn adaptive_options(
     base: &sdlc_render::RenderOptions,
     a: &harness::AdaptiveSetting,
 ) -> Option<sdlc_render::RenderOptions> {
-    let _ = (base, a);
-    None
+    let mut o = base.clone();
+    o.adaptive = Some(adaptive::AdaptiveOptions {
+        threshold: a.threshold,
+        max_depth: a.depth,
+        centre: a.centre,
+        ..adaptive::AdaptiveOptions::default()
+    });
+    Some(o)
 }

@@ -1,7 +1,9 @@
 //! The Whitted ray tracer: renders a validated scene IR to an RGB image.
 //!
 //! Pipeline: `prepare` (check the IR, invert transforms in f64, bounds, CSG plans, BVH) →
-//! per pixel, samples from `sampler` → camera rays (SDL.md §5.1) → the integrator in
+//! per pixel, samples from `sampler` (or, with [`RenderOptions::adaptive`], the [`adaptive`]
+//! sampler: a shared lattice of pixel corners, then contrast-driven refinement) → camera
+//! rays (SDL.md §5.1) → the integrator in
 //! `trace` (scene queries in `accel`, per-object tests and CSG in `intersect`, shapes in
 //! [`shapes`] / [`torus`] / [`geometry`]) → linear f64 colours → bytes round(255·clamp(c)).
 //!
@@ -22,6 +24,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub(crate) mod accel;
+pub mod adaptive;
 pub mod geometry;
 pub mod hit;
 pub(crate) mod intersect;
@@ -55,6 +58,8 @@ pub struct RenderOptions {
     pub look: Option<[f64; 3]>,
     pub up: Option<[f64; 3]>,
     pub fov: Option<f64>,
+    /// Adaptive anti-aliasing (POV-Ray `+AM2`-like, see [`adaptive`]); replaces `spp` when set.
+    pub adaptive: Option<adaptive::AdaptiveOptions>,
 }
 
 impl Default for RenderOptions {
@@ -70,6 +75,7 @@ impl Default for RenderOptions {
             look: None,
             up: None,
             fov: None,
+            adaptive: None,
         }
     }
 }
@@ -137,7 +143,15 @@ pub fn render(
 
     let (w, h) = (options.width, options.height);
     let spp = options.spp.max(1);
-    let total = w as u64 * h as u64 * spp as u64;
+    // Adaptive sampling takes at most (2^d + 1)² samples a pixel; bound the image by that.
+    let per_pixel = match options.adaptive {
+        Some(a) => {
+            let side = (1u64 << a.max_depth.min(adaptive::MAX_DEPTH)) + 1;
+            side * side
+        }
+        None => spp as u64,
+    };
+    let total = w as u64 * h as u64 * per_pixel;
     if total > MAX_SAMPLES || spp > MAX_SPP || w as u64 * h as u64 > MAX_PIXELS {
         return Err(vec![
             Diagnostic::new(
@@ -203,30 +217,60 @@ pub fn render(
 
     let start = std::time::Instant::now();
     let done = AtomicU32::new(0);
-    let row_fn = |scratch: &mut trace::TraceScratch, j: u32| -> (Vec<f64>, trace::Counts, u64) {
-        let r = render_row(&ctx, options, needs, spp, j, scratch);
+    type RowOut = (Vec<f64>, trace::Counts, u64);
+    let pool = pool.ok();
+    // Runs `f` on units 0..n in parallel, results in unit order.
+    let par_map =
+        |n: u32, f: &(dyn Fn(&mut trace::TraceScratch, u32) -> RowOut + Sync)| -> Vec<RowOut> {
+            let run = || -> Vec<RowOut> {
+                (0..n)
+                    .into_par_iter()
+                    .map_init(trace::TraceScratch::default, f)
+                    .collect()
+            };
+            match &pool {
+                Some(pool) => pool.install(run),
+                // No pool (resources exhausted): the same work on this thread gives the same image.
+                None => {
+                    let mut scratch = trace::TraceScratch::default();
+                    (0..n).map(|u| f(&mut scratch, u)).collect()
+                }
+            }
+        };
+    // Adaptive sampling first traces the (W+1)×(H+1) lattice of pixel corners (each shared by
+    // up to four pixels), then refines pixel by pixel.
+    let mut counts = trace::Counts::default();
+    let mut nonfinite_samples = 0;
+    let lattice: Vec<Vec<[f64; 3]>> = match options.adaptive {
+        Some(_) => par_map(h + 1, &|scratch, cy| {
+            render_row(&ctx, options, needs, Unit::Lattice(cy), scratch)
+        })
+        .into_iter()
+        .map(|(row, c, bad)| {
+            counts.add(&c);
+            nonfinite_samples += bad;
+            row.chunks_exact(3).map(|v| [v[0], v[1], v[2]]).collect()
+        })
+        .collect(),
+        None => Vec::new(),
+    };
+    let row_fn = |scratch: &mut trace::TraceScratch, j: u32| -> RowOut {
+        let unit = match (
+            options.adaptive,
+            lattice.get(j as usize),
+            lattice.get(j as usize + 1),
+        ) {
+            (Some(a), Some(upper), Some(lower)) => Unit::Adaptive(a, j, upper, lower),
+            _ => Unit::Row(spp, j),
+        };
+        let r = render_row(&ctx, options, needs, unit, scratch);
         let n = done.fetch_add(1, Ordering::Relaxed) + 1;
         progress(n);
         r
     };
-    let run = || -> Vec<(Vec<f64>, trace::Counts, u64)> {
-        (0..h)
-            .into_par_iter()
-            .map_init(trace::TraceScratch::default, row_fn)
-            .collect()
-    };
-    let rows = match pool {
-        Ok(pool) => pool.install(run),
-        // No pool (resources exhausted): the same work on this thread gives the same image.
-        Err(_) => {
-            let mut scratch = trace::TraceScratch::default();
-            (0..h).map(|j| row_fn(&mut scratch, j)).collect()
-        }
-    };
+    let rows = par_map(h, &row_fn);
     let trace_seconds = start.elapsed().as_secs_f64();
 
-    let mut counts = trace::Counts::default();
-    let mut nonfinite_samples = 0;
     let mut linear = Vec::with_capacity(w as usize * h as usize * 3);
     for (row, c, bad) in rows {
         counts.add(&c);
@@ -283,18 +327,33 @@ fn effective_needs(scene: &sdlc_ir::Scene, p: &prepare::Prepared) -> sdlc_ir::Ne
     n
 }
 
+/// What one call of the render loop covers.
+#[derive(Clone, Copy)]
+enum Unit<'a> {
+    /// Row `j` with `spp` samples a pixel.
+    Row(u32, u32),
+    /// Row `cy` of the adaptive sampler's pixel-corner lattice (`width + 1` colours).
+    Lattice(u32),
+    /// Row `j`, adaptively sampled from its upper and lower lattice rows.
+    Adaptive(
+        adaptive::AdaptiveOptions,
+        u32,
+        &'a [[f64; 3]],
+        &'a [[f64; 3]],
+    ),
+}
+
 fn render_row(
     ctx: &trace::Ctx,
     options: &RenderOptions,
     needs: sdlc_ir::Needs,
-    spp: u32,
-    j: u32,
+    unit: Unit<'_>,
     scratch: &mut trace::TraceScratch,
 ) -> (Vec<f64>, trace::Counts, u64) {
     macro_rules! whitted {
         ($($r:literal $t:literal $s:literal $x:literal),*) => {
             match (needs.reflection, needs.refraction, needs.shadows, needs.textures) {
-                $(($r, $t, $s, $x) => row_loop(ctx, options, spp, j, scratch, |ctx, o, d, scratch, counts| {
+                $(($r, $t, $s, $x) => row_loop(ctx, options, unit, scratch, |ctx, o, d, scratch, counts| {
                     trace::radiance::<$r, $t, $s, $x>(ctx, o, d, scratch, counts)
                 }),)*
             }
@@ -307,37 +366,25 @@ fn render_row(
             true false false false, true false false true, true false true false, true false true true,
             true true false false, true true false true, true true true false, true true true true
         ),
-        Integrator::Normals => row_loop(
-            ctx,
-            options,
-            spp,
-            j,
-            scratch,
-            |ctx, o, d, scratch, counts| {
+        Integrator::Normals => {
+            row_loop(ctx, options, unit, scratch, |ctx, o, d, scratch, counts| {
                 let _ = counts;
                 match trace::first_hit(ctx, o, d, scratch) {
                     Some((n, _)) => (n + glam::DVec3::ONE) * 0.5,
                     None => glam::DVec3::ZERO,
                 }
-            },
-        ),
-        Integrator::Depth => row_loop(
-            ctx,
-            options,
-            spp,
-            j,
-            scratch,
-            |ctx, o, d, scratch, counts| {
-                let _ = counts;
-                match trace::first_hit(ctx, o, d, scratch) {
-                    Some((_, t)) => {
-                        let f = ctx.scene.camera.focus;
-                        glam::DVec3::splat(f / (f + t))
-                    }
-                    None => glam::DVec3::ZERO,
+            })
+        }
+        Integrator::Depth => row_loop(ctx, options, unit, scratch, |ctx, o, d, scratch, counts| {
+            let _ = counts;
+            match trace::first_hit(ctx, o, d, scratch) {
+                Some((_, t)) => {
+                    let f = ctx.scene.camera.focus;
+                    glam::DVec3::splat(f / (f + t))
                 }
-            },
-        ),
+                None => glam::DVec3::ZERO,
+            }
+        }),
     }
 }
 
@@ -345,8 +392,7 @@ fn render_row(
 fn row_loop<F>(
     ctx: &trace::Ctx,
     options: &RenderOptions,
-    spp: u32,
-    j: u32,
+    unit: Unit<'_>,
     scratch: &mut trace::TraceScratch,
     mut shade: F,
 ) -> (Vec<f64>, trace::Counts, u64)
@@ -363,6 +409,33 @@ where
     let cam = ctx.scene.camera;
     let mut counts = trace::Counts::default();
     let mut bad = 0u64;
+    // The adaptive sampler's per-sample closure: a camera ray through image point (px+sx, py+sy).
+    macro_rules! radiance {
+        () => {
+            |px: u32, py: u32, sx: f64, sy: f64| -> [f64; 3] {
+                let d = cam.direction(px as f64 + sx, py as f64 + sy, w as f64, h as f64);
+                counts.primary += 1;
+                let c = shade(ctx, cam.eye, d, scratch, &mut counts);
+                if c.is_finite() {
+                    [c.x, c.y, c.z]
+                } else {
+                    bad += 1;
+                    [0.0; 3]
+                }
+            }
+        };
+    }
+    let (spp, j) = match unit {
+        Unit::Row(spp, j) => (spp, j),
+        Unit::Lattice(cy) => {
+            let row = adaptive::lattice_row(w, cy, &mut radiance!());
+            return (row.into_iter().flatten().collect(), counts, bad);
+        }
+        Unit::Adaptive(a, j, upper, lower) => {
+            let px = adaptive::render_row(&a, options.seed, j, upper, lower, &mut radiance!());
+            return (px.iter().flat_map(|p| p.color).collect(), counts, bad);
+        }
+    };
     let mut row = Vec::with_capacity(w as usize * 3);
     let mut samples = Vec::with_capacity(spp as usize);
     let inv = 1.0 / spp as f64;
