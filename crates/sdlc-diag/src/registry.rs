@@ -126,6 +126,7 @@ codes! {
     MESH_TOO_LARGE          = "SDL2012" "mesh-too-large"           Error   "a mesh with more vertices or faces than the limit";
     CSG_TOO_DEEP            = "SDL2013" "csg-too-deep"             Error   "booleans nested deeper than the limit";
     INVALID_SETTING         = "SDL2014" "invalid-setting"          Error   "a scene setting with no meaning (a negative view angle, a negative cut-off)";
+    TRANSFORM_STACK_TOO_DEEP = "SDL2015" "transform-stack-too-deep" Error  "`push`es nested deeper than the limit";
     // 3xxx: lints
     NON_INTEGRAL            = "SDL3001" "non-integral-number"      Warning "a whole-number argument with a fractional part";
     UNCLOSED_PUSH           = "SDL3002" "unclosed-push"            Warning "a `push` never popped";

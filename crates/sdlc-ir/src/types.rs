@@ -266,7 +266,10 @@ pub struct Origins {
 
 impl Origins {
     pub fn is_empty(&self) -> bool {
-        self.nodes.is_empty() && self.lights.is_empty() && self.materials.is_empty()
+        self.file.is_empty()
+            && self.nodes.is_empty()
+            && self.lights.is_empty()
+            && self.materials.is_empty()
     }
 }
 

@@ -43,6 +43,8 @@ pub struct Options {
     pub mesh: MeshLimits,
     /// Deepest nesting of booleans (pending booleans at once).
     pub max_csg_depth: usize,
+    /// Deepest transform stack (`push`es open at once); real scenes use a few dozen.
+    pub max_push_depth: usize,
 }
 
 impl Default for Options {
@@ -51,6 +53,7 @@ impl Default for Options {
             expand: Limits::default(),
             mesh: MeshLimits::default(),
             max_csg_depth: 256,
+            max_push_depth: 100_000,
         }
     }
 }

@@ -19,10 +19,12 @@ pub struct MeshLimits {
 impl Default for MeshLimits {
     fn default() -> Self {
         MeshLimits {
-            max_bytes: 512 << 20,
-            max_vertices: 10_000_000,
-            max_normals: 10_000_000,
-            max_faces: 10_000_000,
+            // As large as the largest scene file sdlc reads (64 MiB): about two million
+            // vertices written out, and a few hundred MiB once triangulated and indexed.
+            max_bytes: 64 << 20,
+            max_vertices: 4_000_000,
+            max_normals: 4_000_000,
+            max_faces: 4_000_000,
         }
     }
 }

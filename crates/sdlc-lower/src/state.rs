@@ -15,6 +15,7 @@ use sdlc_ir::{
     ExpansionSite, Idx, Interner, Material, Mesh, Node, Origin, Scene, Shape, Transform,
 };
 use sdlc_parser::Keyword;
+use sdlc_parser::MAX_DIAGNOSTICS;
 use sdlc_parser::ast::Command;
 use sdlc_span::{SourceFile, Span};
 use settings::invalid_setting;
@@ -76,6 +77,14 @@ pub struct Lowerer<'s> {
     line_cache: std::cell::Cell<(u32, u32, u32)>,
     /// The 0-based index of the file's last line.
     last_line: usize,
+    /// Diagnostics not recorded because [`MAX_DIAGNOSTICS`] were recorded already.
+    suppressed: u64,
+    /// `push`es beyond [`Options::max_push_depth`]: counted, not stacked (an error was
+    /// reported at the first), so a `pop` first takes one of these back.
+    overflow_pushes: u64,
+    /// Booleans ignored for nesting too deep, and the index of the one report about them.
+    csg_overflow: u64,
+    csg_overflow_report: usize,
 }
 
 impl<'s> Lowerer<'s> {
@@ -105,6 +114,10 @@ impl<'s> Lowerer<'s> {
             repeats: HashMap::new(),
             line_cache: std::cell::Cell::new((1, 0, 0)),
             last_line: src.line_index(u32::MAX),
+            suppressed: 0,
+            overflow_pushes: 0,
+            csg_overflow: 0,
+            csg_overflow_report: 0,
         }
     }
 
@@ -120,6 +133,11 @@ impl<'s> Lowerer<'s> {
     }
 
     fn report(&mut self, d: Diagnostic, frame: Option<FrameId>, frames: &Frames<'_>) {
+        // The same cap as the parser's: a million `union`s must not make a million reports.
+        if self.diags.len() >= MAX_DIAGNOSTICS {
+            self.suppressed += 1;
+            return;
+        }
         if frame.is_some() {
             let key = (d.code, d.primary_span());
             if let Some(seen) = self.repeats.get_mut(&key) {
@@ -282,6 +300,23 @@ impl<'s> Lowerer<'s> {
                 }
             }
             Keyword::IdentityAffine => self.set_ct(Affine::IDENTITY, false),
+            Keyword::Push if self.stack.len() > self.opts.max_push_depth => {
+                if self.overflow_pushes == 0 {
+                    let d = Diagnostic::new(
+                        registry::TRANSFORM_STACK_TOO_DEEP,
+                        s.stmt.span,
+                        format!(
+                            "`push` nests deeper than {} levels",
+                            self.opts.max_push_depth
+                        ),
+                    )
+                    .with_primary_label("the transform stack is full here")
+                    .with_help("every `push` needs a matching `pop`; look for a macro that pushes without popping");
+                    self.report(d, s.frame, frames);
+                }
+                self.overflow_pushes += 1;
+            }
+            Keyword::Pop if self.overflow_pushes > 0 => self.overflow_pushes -= 1,
             Keyword::Push => {
                 let top = self
                     .stack
@@ -377,6 +412,12 @@ impl<'s> Lowerer<'s> {
                     return;
                 };
                 if self.booleans.depth() >= self.opts.max_csg_depth {
+                    // Reported once: every later boolean this deep is ignored the same way.
+                    self.csg_overflow += 1;
+                    if self.csg_overflow > 1 {
+                        return;
+                    }
+                    self.csg_overflow_report = self.diags.len();
                     let d = Diagnostic::new(
                         registry::CSG_TOO_DEEP,
                         cmd.keyword_span,
@@ -550,6 +591,24 @@ impl<'s> Lowerer<'s> {
                     "reported once: other expansions of this statement give the same problem {more} more times"
                 ));
             }
+        }
+        if self.csg_overflow > 1
+            && let Some(d) = self.diags.get_mut(self.csg_overflow_report)
+            && d.code == registry::CSG_TOO_DEEP
+        {
+            d.notes.push(format!(
+                "{} more booleans nested this deep were ignored too",
+                self.csg_overflow - 1
+            ));
+        }
+        if self.suppressed > 0
+            && let Some(last) = self.diags.last_mut()
+        {
+            last.notes.push(format!(
+                "sdlc reports at most {MAX_DIAGNOSTICS} diagnostics per stage and file; \
+                 {} more were found but not reported",
+                self.suppressed
+            ));
         }
         (self.scene, self.diags)
     }
