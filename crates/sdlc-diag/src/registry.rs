@@ -147,3 +147,44 @@ codes! {
     IMAGE_TOO_LARGE         = "SDL5002" "image-too-large"          Error   "an output image (width x height x samples) above the limit";
     PIXMAP_TOO_LARGE        = "SDL5003" "pixmap-too-large"         Error   "a pixmap larger than the limit";
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every code has a page in the shape `sdlc explain` promises, titled with its own code
+    /// and name, and codes and names are unique.
+    #[test]
+    fn every_code_has_a_complete_page() {
+        let mut seen = std::collections::BTreeSet::new();
+        for info in CODES {
+            assert!(seen.insert(info.code), "{} twice", info.code);
+            assert!(seen.insert(info.name), "{} twice", info.name);
+            let title = format!("# {}: {}", info.code, info.name);
+            assert_eq!(info.explanation.lines().next(), Some(title.as_str()));
+            for section in ["## What", "## Why", "## Example", "## Fix"] {
+                assert!(
+                    info.explanation.lines().any(|l| l == section),
+                    "{} has no `{section}` section",
+                    info.code
+                );
+            }
+            assert!(
+                info.explanation.contains("```sdl"),
+                "{}: no SDL example",
+                info.code
+            );
+            assert_eq!(lookup(info.code), lookup(info.name));
+        }
+    }
+
+    #[test]
+    fn code_ranges_follow_the_registry_groups() {
+        for info in CODES {
+            let warning_by_range = info.code.starts_with("SDL3");
+            if warning_by_range {
+                assert_eq!(info.severity, Severity::Warning, "{}", info.code);
+            }
+        }
+    }
+}
