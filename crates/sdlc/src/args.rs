@@ -36,8 +36,56 @@ pub struct Cli {
     /// Print more: a summary even when there is nothing to report.
     #[arg(short, long, global = true)]
     pub verbose: bool,
+    #[command(flatten)]
+    pub limits: Limits,
     #[command(subcommand)]
     pub command: Command,
+}
+
+/// Resource limits. The defaults are far above any real scene; raise one when a generated
+/// scene needs it. Each limit exceeded is a diagnostic, never a crash or a hang.
+#[derive(Debug, Clone, Copy, clap::Args)]
+#[command(next_help_heading = "Limits")]
+pub struct Limits {
+    /// Largest input file, in MiB (SDL0013).
+    #[arg(long, value_name = "MIB", default_value_t = 64, global = true)]
+    pub max_input_mib: u64,
+    /// Most statements macro expansion may produce (SDL1010).
+    #[arg(long, value_name = "N", default_value_t = 10_000_000, global = true)]
+    pub max_expansion: u64,
+    /// Deepest nesting of macro uses (SDL1009).
+    #[arg(long, value_name = "N", default_value_t = 64, global = true)]
+    pub max_macro_depth: u32,
+    /// Deepest nesting of booleans (SDL2013).
+    #[arg(long, value_name = "N", default_value_t = 256, global = true)]
+    pub max_csg_depth: usize,
+    /// Most `push`es open at once (SDL2015).
+    #[arg(long, value_name = "N", default_value_t = 100_000, global = true)]
+    pub max_push_depth: usize,
+    /// Most vertices, normals or faces of one mesh (SDL2012).
+    #[arg(long, value_name = "N", default_value_t = 4_000_000, global = true)]
+    pub max_mesh_size: u64,
+}
+
+impl Limits {
+    pub fn max_input_bytes(&self) -> u64 {
+        self.max_input_mib.saturating_mul(1 << 20)
+    }
+
+    /// The lowering's options with these limits.
+    pub fn lower_options(&self) -> sdlc_lower::Options {
+        let mut o = sdlc_lower::Options::default();
+        o.expand.max_statements = self.max_expansion;
+        o.expand.max_depth = self.max_macro_depth;
+        o.max_csg_depth = self.max_csg_depth;
+        o.max_push_depth = self.max_push_depth;
+        o.mesh.max_vertices = self.max_mesh_size;
+        o.mesh.max_normals = self.max_mesh_size;
+        o.mesh.max_faces = self.max_mesh_size;
+        // A mesh file may be as large as a scene file.
+        o.mesh.max_bytes = self.max_input_bytes().max(o.mesh.max_bytes);
+        o
+    }
 }
 
 #[derive(Subcommand, Debug)]

@@ -26,6 +26,7 @@ fn main() -> ExitCode {
         color: cli.color,
         quiet: cli.quiet,
         verbose: cli.verbose,
+        limits: cli.limits,
     };
     let result = match &cli.command {
         args::Command::Check(a) => commands::check::run(a, &global),

@@ -84,26 +84,24 @@ pub struct Input {
     pub base_dir: PathBuf,
     /// Whether the path ends in `.json` (case-insensitive); `false` for stdin.
     pub json_name: bool,
-    /// The input is larger than [`MAX_INPUT_BYTES`]; `bytes` is then empty.
+    /// The input is larger than the limit; `bytes` is then empty.
     pub too_large: bool,
 }
 
-/// The largest input sdlc reads (64 MiB: real scenes are kilobytes, IR with inlined meshes a
-/// few megabytes). A larger input is reported as `SDL0013` without being read, so the memory
-/// used never depends on the input's size beyond this.
-pub const MAX_INPUT_BYTES: u64 = 64 << 20;
-
-/// Reads at most [`MAX_INPUT_BYTES`]; `None` when there is more.
-fn read_capped(reader: impl Read) -> io::Result<Option<Vec<u8>>> {
+/// Reads at most `max` bytes; `None` when there is more. The largest input sdlc reads is
+/// `--max-input-mib` (64 MiB by default: real scenes are kilobytes, IR with inlined meshes a
+/// few megabytes); a larger input is reported as `SDL0013` without being read, so the memory
+/// used never depends on the input's size beyond the limit.
+fn read_capped(reader: impl Read, max: u64) -> io::Result<Option<Vec<u8>>> {
     let mut bytes = Vec::new();
-    reader.take(MAX_INPUT_BYTES + 1).read_to_end(&mut bytes)?;
-    Ok((bytes.len() as u64 <= MAX_INPUT_BYTES).then_some(bytes))
+    reader.take(max.saturating_add(1)).read_to_end(&mut bytes)?;
+    Ok((bytes.len() as u64 <= max).then_some(bytes))
 }
 
-/// Reads `path`, or stdin for `-`.
-pub fn read_input(path: &Path) -> Result<Input, Failure> {
+/// Reads `path`, or stdin for `-`, up to `max` bytes.
+pub fn read_input(path: &Path, max: u64) -> Result<Input, Failure> {
     if path.as_os_str() == "-" {
-        let bytes = read_capped(io::stdin().lock()).map_err(|e| {
+        let bytes = read_capped(io::stdin().lock(), max).map_err(|e| {
             Failure::Message(format!("cannot read standard input: {}", io_reason(&e)))
         })?;
         return Ok(Input {
@@ -122,7 +120,7 @@ pub fn read_input(path: &Path) -> Result<Input, Failure> {
             "cannot read `{name}`: it is a directory"
         )));
     }
-    let bytes = read_capped(file).map_err(fail)?;
+    let bytes = read_capped(file, max).map_err(fail)?;
     let base_dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),

@@ -145,6 +145,34 @@ snap!(
     ]
 );
 snap!(check_missing_file, ["check", "missing.sdl"]);
+
+// Limits: the defaults accept real scenes; each flag lowers or raises one limit.
+snap!(
+    check_limits_default,
+    ["check", "--format", "short", "nested-booleans.sdl"]
+);
+snap!(
+    check_limit_csg_depth,
+    [
+        "check",
+        "--format",
+        "short",
+        "--max-csg-depth",
+        "2",
+        "nested-booleans.sdl"
+    ]
+);
+snap!(
+    check_limit_input_size,
+    [
+        "check",
+        "--format",
+        "short",
+        "--max-input-mib",
+        "0",
+        "clean.sdl"
+    ]
+);
 snap!(check_no_files_is_a_usage_error, ["check"]);
 
 // IR JSON input: `check` validates it, `lower` rewrites it.

@@ -21,7 +21,7 @@ pub fn run(args: &CheckArgs, g: &Global) -> Result<u8, Failure> {
 
     let mut status = 0u8;
     for path in &args.files {
-        let input = match output::read_input(path) {
+        let input = match output::read_input(path, g.limits.max_input_bytes()) {
             Ok(input) => input,
             Err(Failure::Message(m)) => {
                 // Keep checking the other files; the run still fails with status 2.
@@ -35,7 +35,7 @@ pub fn run(args: &CheckArgs, g: &Global) -> Result<u8, Failure> {
         // A source map per file: nothing refers across files, and memory stays bounded by
         // the largest input rather than growing with the number of files.
         let mut sources = SourceMap::new();
-        let mut compiled = super::compile(&mut sources, input);
+        let mut compiled = super::compile(&mut sources, input, g);
         super::check_pixmaps(&mut compiled, &sources);
         let mut diags = compiled.diags;
         policy.apply(&mut diags);

@@ -6,10 +6,10 @@ use crate::output::{self, Failure};
 use sdlc_span::SourceMap;
 
 pub fn run(args: &LowerArgs, g: &Global) -> Result<u8, Failure> {
-    let input = output::read_input(&args.file)?;
+    let input = output::read_input(&args.file, g.limits.max_input_bytes())?;
     let name = input.name.clone();
     let mut sources = SourceMap::new();
-    let compiled = super::compile(&mut sources, input);
+    let compiled = super::compile(&mut sources, input, g);
     let (mut scene, mut diags) = (compiled.scene, compiled.diags);
     sdlc_diag::sort(&mut diags);
     eprint_diagnostics(g, &diags, &sources);

@@ -18,6 +18,7 @@ pub struct Global {
     pub color: ColorChoice,
     pub quiet: bool,
     pub verbose: bool,
+    pub limits: crate::args::Limits,
 }
 
 /// Exit status: the input has errors.
@@ -122,7 +123,7 @@ pub struct Compiled {
 /// SDL, `sdlc_ir::from_json` (syntax, version, shape, validation) for IR JSON, and for an
 /// input over the size limit the one diagnostic saying so. Every command accepts both kinds
 /// of input, so `check` validates an IR file and `lower` rewrites one.
-pub fn compile(sources: &mut SourceMap, input: output::Input) -> Compiled {
+pub fn compile(sources: &mut SourceMap, input: output::Input, global: &Global) -> Compiled {
     let is_ir = input.json_name || looks_like_json(&input.bytes);
     let base_dir = input.base_dir;
     let too_large = input.too_large;
@@ -132,7 +133,7 @@ pub fn compile(sources: &mut SourceMap, input: output::Input) -> Compiled {
             file,
             base_dir,
             scene: sdlc_ir::Scene::empty(),
-            diags: vec![self::too_large(file)],
+            diags: vec![self::too_large(file, global.limits.max_input_mib)],
             is_ir,
         };
     }
@@ -160,7 +161,8 @@ pub fn compile(sources: &mut SourceMap, input: output::Input) -> Compiled {
             is_ir,
         };
     }
-    let (scene, diags) = sdlc_lower::compile(sources, file, &base_dir);
+    let options = global.limits.lower_options();
+    let (scene, diags) = sdlc_lower::compile_with(sources, file, &base_dir, &options);
     Compiled {
         file,
         base_dir,
@@ -177,18 +179,16 @@ pub fn looks_like_json(bytes: &[u8]) -> bool {
     bytes.iter().find(|b| !b.is_ascii_whitespace()) == Some(&b'{')
 }
 
-/// `SDL0013` for an input over [`output::MAX_INPUT_BYTES`] (reported at its start; the
-/// input itself was not read).
-pub fn too_large(file: FileId) -> Diagnostic {
+/// `SDL0013` for an input over `max_mib` MiB (reported at its start; the input itself was
+/// not read).
+pub fn too_large(file: FileId, max_mib: u64) -> Diagnostic {
     Diagnostic::new(
         registry::INPUT_TOO_LARGE,
         Span::new(file, 0, 0),
-        format!(
-            "the input is larger than {} MiB",
-            output::MAX_INPUT_BYTES >> 20
-        ),
+        format!("the input is larger than {max_mib} MiB"),
     )
     .with_note("sdlc reads scene files and IR of at most this size")
+    .with_help("raise the limit with `--max-input-mib` if the file is meant to be this large")
 }
 
 /// Decodes every pixmap the scene uses, as `render` will, so that `check` reports an image

@@ -12,11 +12,11 @@ pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
     let started = Instant::now();
     // Fail before a long render, not after it, when the image could not be written anyway.
     output::check_output_dir(&args.output)?;
-    let input = output::read_input(&args.file)?;
+    let input = output::read_input(&args.file, g.limits.max_input_bytes())?;
     let name = input.name.clone();
     let base_dir = input.base_dir.clone();
     let mut sources = SourceMap::new();
-    let compiled = super::compile(&mut sources, input);
+    let compiled = super::compile(&mut sources, input, g);
     let (file, scene, mut diags, is_ir) = (
         compiled.file,
         compiled.scene,
