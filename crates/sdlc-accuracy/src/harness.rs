@@ -678,6 +678,32 @@ pub fn markdown(cfg: &Config, reports: &[SceneReport], machine: &str) -> String 
                  trace time; all axes logarithmic.\n"
             );
         }
+        // Where adaptive sampling does not pay: a uniform setting with lower FLIP in no more
+        // trace time.
+        let beaten: Vec<String> = r
+            .rows
+            .iter()
+            .filter(|a| a.kind.starts_with("adaptive"))
+            .filter_map(|a| {
+                r.rows
+                    .iter()
+                    .filter(|u| u.kind == "uniform")
+                    .find(|u| u.errors.flip < a.errors.flip && u.trace_s <= a.trace_s)
+                    .map(|u| format!("{} (by {})", a.setting, u.setting))
+            })
+            .collect();
+        if beaten.is_empty() {
+            let _ = writeln!(
+                md,
+                "No adaptive setting is beaten by a uniform one (lower FLIP in no more trace time).\n"
+            );
+        } else {
+            let _ = writeln!(
+                md,
+                "Adaptive settings beaten by uniform sampling (lower FLIP in no more trace time): {}.\n",
+                beaten.join(", ")
+            );
+        }
         let povs: Vec<&Row> = r.rows.iter().filter(|x| x.kind == "pov").collect();
         if !povs.is_empty() {
             let _ = writeln!(
