@@ -66,6 +66,20 @@ impl Lowerer<'_> {
                     "paths are relative to the scene file's directory, here `{}`",
                     self.base_dir.display()
                 ));
+                let d = match builtin_for_file(word) {
+                    Some(kw) => d
+                        .with_help(format!(
+                            "`{word}` is one of Hill's polyhedron files; sdlc builds that shape \
+                             in: write `{kw}` instead of `mesh {word}`"
+                        ))
+                        .with_fix(
+                            format!("use the built-in `{kw}`"),
+                            kw_span.to(arg_span),
+                            kw,
+                            sdlc_diag::Applicability::MaybeIncorrect,
+                        ),
+                    None => d,
+                };
                 self.report(d, frame, frames);
                 empty
             }
@@ -141,5 +155,39 @@ pub(super) fn io_reason(e: &std::io::Error) -> String {
         std::io::ErrorKind::NotFound => "no such file".to_string(),
         std::io::ErrorKind::PermissionDenied => "permission denied".to_string(),
         _ => e.to_string(),
+    }
+}
+
+/// The built-in shape whose `.3vn` file Hill's code read (`bucky.3vn` for `buckyball`), if
+/// `word` names one of those files (any directory, any case).
+fn builtin_for_file(word: &str) -> Option<&'static str> {
+    let name = word
+        .rsplit(['/', '\\'])
+        .next()
+        .unwrap_or(word)
+        .to_ascii_lowercase();
+    let stem = name.strip_suffix(".3vn")?;
+    Some(match stem {
+        "tetra" | "tetrahedron" => "tetrahedron",
+        "octa" | "octahedron" => "octahedron",
+        "dodeca" | "dodecahedron" => "dodecahedron",
+        "icosa" | "icosahedron" => "icosahedron",
+        "bucky" | "buckyball" => "buckyball",
+        "diamond" => "diamond",
+        _ => return None,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn hills_polyhedron_files_map_to_builtins() {
+        assert_eq!(super::builtin_for_file("bucky.3vn"), Some("buckyball"));
+        assert_eq!(
+            super::builtin_for_file("meshes/Dodeca.3vn"),
+            Some("dodecahedron")
+        );
+        assert_eq!(super::builtin_for_file("pawn.3vn"), None);
+        assert_eq!(super::builtin_for_file("icosa"), None);
     }
 }
