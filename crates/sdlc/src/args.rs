@@ -180,6 +180,14 @@ pub struct RenderArgs {
     /// Samples per pixel (1 = the pixel centre).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
     pub spp: u32,
+    /// Adaptive anti-aliasing (POV-Ray `+A`-like, replaces --spp): refine a pixel while its
+    /// samples differ by more than THRESHOLD in some channel (0.1 is POV-Ray's `+A0.1`).
+    #[arg(long, value_name = "THRESHOLD", value_parser = parse_threshold)]
+    pub adaptive: Option<f64>,
+    /// Subdivision levels of adaptive anti-aliasing below the pixel (POV-Ray's `+R`).
+    #[arg(long, value_name = "N", default_value_t = 3, requires = "adaptive",
+          value_parser = clap::value_parser!(u32).range(0..=4))]
+    pub adaptive_depth: u32,
     /// Seed of the per-pixel samplers (the image does not depend on --threads).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -264,5 +272,13 @@ mod tests {
         assert!(parse_vec3("1,2,inf").is_err());
         assert!(parse_fov("0").is_err());
         assert_eq!(parse_fov("45"), Ok(45.0));
+    }
+}
+
+/// A contrast threshold: a finite number in [0, 1].
+fn parse_threshold(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(t) if (0.0..=1.0).contains(&t) => Ok(t),
+        _ => Err(format!("`{s}` is not a number between 0 and 1")),
     }
 }

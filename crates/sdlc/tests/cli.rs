@@ -392,6 +392,23 @@ fn render_sdl() {
 }
 
 #[test]
+fn render_adaptive() {
+    let (r, png, dir) = render_to(
+        "render-adaptive",
+        "clean.sdl",
+        &["--adaptive", "0.1", "--adaptive-depth", "2"],
+    );
+    check_png(&r, &png, &dir);
+    insta::assert_snapshot!(r.transcript());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+snap!(
+    render_adaptive_threshold_out_of_range,
+    ["render", "clean.sdl", "-o", "never.png", "--adaptive", "2"]
+);
+
+#[test]
 fn render_with_stats_and_camera() {
     let (r, png, dir) = render_to(
         "render-stats",

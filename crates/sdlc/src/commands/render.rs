@@ -50,6 +50,13 @@ pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
         look: args.look,
         up: args.up,
         fov: args.fov,
+        adaptive: args
+            .adaptive
+            .map(|threshold| sdlc_render::adaptive::AdaptiveOptions {
+                threshold,
+                max_depth: args.adaptive_depth,
+                ..Default::default()
+            }),
         // Options the command line does not set (yet) keep the renderer's defaults, so a new
         // option in sdlc-render does not break this literal.
         ..RenderOptions::default()
@@ -181,7 +188,7 @@ fn encode_png(out: &RenderOutput) -> Result<Vec<u8>, String> {
 fn summary_line(args: &RenderArgs, out: &RenderOutput, total: f64) -> String {
     let s = out.stats;
     format!(
-        "rendered {} {}x{} {} spp in {total:.2} s (prepare {:.2} s, trace {:.2} s): {} primary, {} shadow, {} reflected, {} refracted rays",
+        "rendered {} {}x{} {} in {total:.2} s (prepare {:.2} s, trace {:.2} s): {} primary, {} shadow, {} reflected, {} refracted rays",
         if output::is_stdout(&args.output) {
             "<stdout>".to_string()
         } else {
@@ -189,7 +196,14 @@ fn summary_line(args: &RenderArgs, out: &RenderOutput, total: f64) -> String {
         },
         out.image.width,
         out.image.height,
-        args.spp,
+        match args.adaptive {
+            // Primary rays per pixel, averaged: what the adaptive sampler ended up spending.
+            Some(t) => format!(
+                "adaptive {t} ({:.1} spp)",
+                s.primary as f64 / (f64::from(out.image.width) * f64::from(out.image.height))
+            ),
+            None => format!("{} spp", args.spp),
+        },
         out.prepare_seconds,
         out.trace_seconds,
         s.primary,
