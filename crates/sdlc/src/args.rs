@@ -254,6 +254,14 @@ fn parse_fov(s: &str) -> Result<f64, String> {
     }
 }
 
+/// A contrast threshold: a finite number in [0, 1].
+fn parse_threshold(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(t) if (0.0..=1.0).contains(&t) => Ok(t),
+        _ => Err(format!("`{s}` is not a number between 0 and 1")),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -272,13 +280,5 @@ mod tests {
         assert!(parse_vec3("1,2,inf").is_err());
         assert!(parse_fov("0").is_err());
         assert_eq!(parse_fov("45"), Ok(45.0));
-    }
-}
-
-/// A contrast threshold: a finite number in [0, 1].
-fn parse_threshold(s: &str) -> Result<f64, String> {
-    match s.parse::<f64>() {
-        Ok(t) if (0.0..=1.0).contains(&t) => Ok(t),
-        _ => Err(format!("`{s}` is not a number between 0 and 1")),
     }
 }

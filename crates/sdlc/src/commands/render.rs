@@ -57,9 +57,6 @@ pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
                 max_depth: args.adaptive_depth,
                 ..Default::default()
             }),
-        // Options the command line does not set (yet) keep the renderer's defaults, so a new
-        // option in sdlc-render does not break this literal.
-        ..RenderOptions::default()
     };
 
     let bar = (!g.quiet && output::stderr_is_terminal()).then(|| progress_bar(args.height));
