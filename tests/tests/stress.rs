@@ -418,9 +418,9 @@ fn csg_with_coincident_faces() {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Torus: ray sets with 50-digit reference roots (tests/stress/torus/generate.py). The renderer's
-// torus is SDL's generic one (ring 1, tube 0.2), exposed as `shapes::Analytic::Torus`; the sets
-// made for tube 0.2 are checked against it.
+// Torus: ray sets with 50-digit reference roots (tests/stress/torus/generate.py): near, far 1e3,
+// far 1e5 and grazing rays for tubes 0.2 (SDL's torus) and 0.3, and a thin torus (r/R = 1e-3),
+// all through the renderer's solver (`sdlc_render::torus::torus_with_tube`).
 
 struct TorusRay {
     o: [f64; 3],
@@ -458,9 +458,10 @@ fn torus_set(stem: &str) -> Vec<TorusRay> {
     rays
 }
 
-/// First crossing with t > 0 of the renderer's torus along `o + t·d`.
-fn torus_first_hit(o: [f64; 3], d: [f64; 3]) -> Option<f64> {
-    let spans = sdlc_render::shapes::Analytic::Torus.spans(o.into(), d.into());
+/// First crossing with t > 0 along `o + t·d` of the renderer's torus solver with ring 1 and
+/// tube radius `tube` (0.2 is SDL's torus, the one `shapes::Analytic::Torus` renders).
+fn torus_first_hit(o: [f64; 3], d: [f64; 3], tube: f64) -> Option<f64> {
+    let spans = sdlc_render::torus::torus_with_tube(o.into(), d.into(), tube);
     spans
         .as_slice()
         .iter()
@@ -473,13 +474,23 @@ fn torus_first_hit(o: [f64; 3], d: [f64; 3]) -> Option<f64> {
 fn torus_roots_match_the_50_digit_reference() {
     let mut report = Vec::new();
     let mut failed = false;
-    for stem in ["near_r0.2", "far1e3_r0.2", "far1e5_r0.2", "grazing_r0.2"] {
+    for (stem, tube) in [
+        ("near_r0.2", 0.2),
+        ("far1e3_r0.2", 0.2),
+        ("far1e5_r0.2", 0.2),
+        ("grazing_r0.2", 0.2),
+        ("near_r0.3", 0.3),
+        ("far1e3_r0.3", 0.3),
+        ("far1e5_r0.3", 0.3),
+        ("grazing_r0.3", 0.3),
+        ("thin_r1e-3", 1e-3),
+    ] {
         let rays = torus_set(stem);
         assert!(rays.len() >= 200, "{stem}: {} rays", rays.len());
         let (mut missed, mut false_hits) = (0, 0);
         let mut dt = Vec::new();
         for r in &rays {
-            match (r.t, torus_first_hit(r.o, r.d)) {
+            match (r.t, torus_first_hit(r.o, r.d, tube)) {
                 (Some(_), None) => missed += 1,
                 (None, Some(_)) => false_hits += 1,
                 (Some(a), Some(b)) => dt.push((a - b).abs()),

@@ -36,7 +36,7 @@ struct Setup {
 }
 
 #[inline]
-fn setup(o: DVec3, d: DVec3) -> Option<Setup> {
+fn setup(o: DVec3, d: DVec3, tube: f64) -> Option<Setup> {
     let len = d.length();
     if len == 0.0 || !len.is_finite() || !o.is_finite() {
         return None;
@@ -45,16 +45,16 @@ fn setup(o: DVec3, d: DVec3) -> Option<Setup> {
     // Only the slab |z| ≤ tube can hold the tube: clip to it first (cheap, and it shortens
     // the range the root finder searches, most of all for grazing and shadow rays).
     let (mut s0, mut s1) = if dn.z != 0.0 {
-        let z0 = (-TORUS_TUBE - o.z) / dn.z;
-        let z1 = (TORUS_TUBE - o.z) / dn.z;
+        let z0 = (-tube - o.z) / dn.z;
+        let z1 = (tube - o.z) / dn.z;
         if z0 < z1 { (z0, z1) } else { (z1, z0) }
-    } else if o.z.abs() < TORUS_TUBE {
+    } else if o.z.abs() < tube {
         (f64::NEG_INFINITY, f64::INFINITY)
     } else {
         return None;
     };
     // Bounding sphere, robust form (Ray Tracing Gems ch. 7) with a unit direction.
-    let rb = RING + TORUS_TUBE;
+    let rb = RING + tube;
     let b = o.dot(dn);
     let f = o - dn * b;
     let disc = rb * rb - f.length_squared();
@@ -80,7 +80,7 @@ fn setup(o: DVec3, d: DVec3) -> Option<Setup> {
         len,
         s0,
         span,
-        coeffs: quartic_coeffs(os, dn),
+        coeffs: quartic_coeffs_with_tube(os, dn, tube),
     })
 }
 
@@ -99,7 +99,14 @@ impl Setup {
 }
 
 pub(crate) fn torus(o: DVec3, d: DVec3) -> Spans {
-    let Some(su) = setup(o, d) else {
+    torus_with_tube(o, d, TORUS_TUBE)
+}
+
+/// The spans of a torus of ring radius 1 and any tube radius `tube` in (0, 1) along
+/// `o + t·d`. SDL's torus is `tube` = 0.2; the general form lets the stress suite check the
+/// solver on thin and fat tubes too.
+pub fn torus_with_tube(o: DVec3, d: DVec3, tube: f64) -> Spans {
+    let Some(su) = setup(o, d, tube) else {
         return Spans::EMPTY;
     };
     let slack = su.slack();
@@ -131,7 +138,7 @@ pub(crate) fn torus(o: DVec3, d: DVec3) -> Spans {
 /// The first crossing with `tmin < t < tmax` (t in units of `d`), whether it enters the tube,
 /// without finding the roots beyond it. Agrees with [`torus`] (the same tangent rule).
 pub(crate) fn torus_first(o: DVec3, d: DVec3, tmin: f64, tmax: f64) -> Option<(Bound, bool)> {
-    let su = setup(o, d)?;
+    let su = setup(o, d, TORUS_TUBE)?;
     let slack = su.slack();
     let mut lo = (tmin * su.len - su.s0).max(-slack);
     let hi = (tmax * su.len - su.s0).min(su.span + slack);
@@ -166,11 +173,11 @@ fn torus_normal(p: DVec3) -> DVec3 {
 
 /// The torus's implicit function `(|p|² + R² − r²)² − 4R²(x² + y²)` along `o + u·d` with a
 /// unit `d`, as ascending coefficients `c0..c4` (`c4` = 1).
-pub(crate) fn quartic_coeffs(o: DVec3, d: DVec3) -> [f64; 5] {
+fn quartic_coeffs_with_tube(o: DVec3, d: DVec3, tube: f64) -> [f64; 5] {
     let r2 = RING * RING;
     let g = d.length_squared();
     let h = 2.0 * o.dot(d);
-    let k = o.length_squared() + r2 - TORUS_TUBE * TORUS_TUBE;
+    let k = o.length_squared() + r2 - tube * tube;
     let r4 = 4.0 * r2;
     [
         k * k - r4 * (o.x * o.x + o.y * o.y),
