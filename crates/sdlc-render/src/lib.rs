@@ -30,6 +30,7 @@ pub mod hit;
 pub(crate) mod intersect;
 pub(crate) mod mesh_adapter;
 pub(crate) mod prepare;
+pub mod probe;
 pub(crate) mod sampler;
 pub mod shapes;
 pub mod testkit;

@@ -116,7 +116,7 @@ pub(crate) struct Ctx<'a> {
 }
 
 #[inline]
-fn max_abs(v: DVec3) -> f64 {
+pub(crate) fn max_abs(v: DVec3) -> f64 {
     v.abs().max_element()
 }
 
@@ -148,22 +148,27 @@ pub(crate) fn offset_origin(p: DVec3, n: DVec3, err: f64) -> DVec3 {
 
 /// A relative lower bound for `t` on a ray spawned at `o` with direction `d`.
 #[inline]
-fn spawn_tmin(o: DVec3, d: DVec3) -> f64 {
+pub(crate) fn spawn_tmin(o: DVec3, d: DVec3) -> f64 {
     1e-13 * max_abs(o) / d.length().max(f64::MIN_POSITIVE)
 }
 
 /// The shading data of a hit.
-struct Surface<'a> {
+pub(crate) struct Surface<'a> {
     prim: &'a Prim,
     mat: &'a Material,
     /// World hit point.
-    p: DVec3,
+    pub(crate) p: DVec3,
     /// Outward unit world normal (after the CSG flip).
-    n: DVec3,
+    pub(crate) n: DVec3,
 }
 
 #[inline]
-fn surface<'a>(scene: &'a Prepared, hit: &Hit, o: DVec3, d: DVec3) -> Option<Surface<'a>> {
+pub(crate) fn surface<'a>(
+    scene: &'a Prepared,
+    hit: &Hit,
+    o: DVec3,
+    d: DVec3,
+) -> Option<Surface<'a>> {
     let PNode::Prim(prim) = scene.nodes.get(hit.prim as usize)? else {
         return None;
     };
