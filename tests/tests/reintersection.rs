@@ -52,13 +52,10 @@ impl Rng {
     }
 }
 
-/// Every shape with exact or flat-faced normals. The teapot is left out: its smooth shading
-/// normals are interpolated across triangles, the tracer offsets spawned rays along the
-/// shading normal, and where that normal leans away from the triangle's own plane a shadow or
-/// refraction direction can point back into the triangle it left (the "shadow terminator"
-/// problem). Offsetting along the geometric normal would fix it; until then it is a known
-/// limitation (docs/language.md §5).
-const SHAPES: [Shape; 14] = [
+/// Every shape. Directions are drawn about the geometric normal (as pbrt's test does): on a
+/// smooth-shaded mesh (the teapot) a direction above the interpolated normal but below the
+/// triangle's own plane really does enter the surface.
+const SHAPES: [Shape; 15] = [
     Shape::Sphere,
     Shape::Cube,
     Shape::Cylinder,
@@ -73,11 +70,12 @@ const SHAPES: [Shape; 14] = [
     Shape::Icosahedron,
     Shape::Buckyball,
     Shape::Diamond,
+    Shape::Teapot,
 ];
 
 #[test]
 fn spawned_rays_never_re_hit_the_surface_they_left() {
-    // 14 shapes × 200 transforms × 132 primary rays × 3 spawned rays: about a million.
+    // 15 shapes × 200 transforms × 132 primary rays × 3 spawned rays: about a million.
     const TRANSFORMS: usize = 200;
     const RAYS: usize = 132;
     let mut rng = Rng(0x5d1c_0000_0000_0001);
@@ -107,11 +105,12 @@ fn spawned_rays_never_re_hit_the_surface_they_left() {
                 };
                 hits += 1;
                 let dn = (h.point - o).normalize();
-                let reflected = dn - h.normal * (2.0 * dn.dot(h.normal));
+                let g = h.geometric;
+                let reflected = dn - g * (2.0 * dn.dot(g));
                 let rays = [
                     ("reflection", h.front, reflected),
-                    ("shadow", h.front, rng.hemisphere(h.normal)),
-                    ("refraction", h.back, rng.hemisphere(-h.normal)),
+                    ("shadow", h.front, rng.hemisphere(g)),
+                    ("refraction", h.back, rng.hemisphere(-g)),
                 ];
                 for (kind, origin, d) in rays {
                     spawned += 1;

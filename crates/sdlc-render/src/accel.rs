@@ -63,6 +63,7 @@ impl HotPrim {
             .map(|(b, entering)| Hit {
                 t: b.t,
                 n_obj: b.normal,
+                ng_obj: b.normal,
                 uv: glam::DVec2::ZERO,
                 prim: self.node,
                 entering,

@@ -11,6 +11,9 @@ pub struct SurfaceHit {
     /// Outward shading normal in object space (not necessarily unit length). For meshes with
     /// per-vertex normals this is the interpolated normal.
     pub normal: DVec3,
+    /// Outward geometric normal in object space: the face's own for meshes (where `normal`
+    /// may be interpolated), the same as `normal` otherwise. Spawned rays are offset along it.
+    pub geometric: DVec3,
     /// Whether the ray enters the solid here (the geometric normal faces against `d`).
     pub entering: bool,
     /// Surface parameters for image textures, each in [0, 1].

@@ -37,6 +37,8 @@ pub(crate) struct Hit {
     pub t: f64,
     /// Outward normal in the primitive's object space (before the CSG flip).
     pub n_obj: DVec3,
+    /// Outward geometric normal in object space (differs from `n_obj` only on smooth meshes).
+    pub ng_obj: DVec3,
     pub uv: DVec2,
     /// The primitive's node.
     pub prim: u32,
@@ -63,6 +65,7 @@ fn from_surface(h: &SurfaceHit, prim: u32) -> Hit {
     Hit {
         t: h.t,
         n_obj: h.normal,
+        ng_obj: h.geometric,
         uv: h.uv,
         prim,
         entering: h.entering,
@@ -91,6 +94,7 @@ pub(crate) fn prim_closest(
             .map(|(b, entering)| Hit {
                 t: b.t,
                 n_obj: b.normal,
+                ng_obj: b.normal,
                 uv: DVec2::ZERO,
                 prim: id,
                 entering,
@@ -113,6 +117,7 @@ pub(crate) fn prim_closest(
         return Some(Hit {
             t,
             n_obj: DVec3::Z,
+            ng_obj: DVec3::Z,
             uv: DVec2::ZERO,
             prim: id,
             entering: dz < 0.0,
@@ -128,6 +133,7 @@ pub(crate) fn prim_closest(
         PShape::Analytic(a) => a.closest(o, d, tmin, tmax).map(|(b, entering)| Hit {
             t: b.t,
             n_obj: b.normal,
+            ng_obj: b.normal,
             uv: DVec2::ZERO,
             prim: id,
             entering,
@@ -161,6 +167,7 @@ fn prim_crossings(
                 let mk = |t: f64, n: DVec3, entering: bool| Hit {
                     t,
                     n_obj: n,
+                    ng_obj: n,
                     uv: DVec2::ZERO,
                     prim: id,
                     entering,
@@ -358,6 +365,7 @@ mod tests {
         Hit {
             t,
             n_obj: DVec3::Z,
+            ng_obj: DVec3::Z,
             uv: DVec2::ZERO,
             prim: 0,
             entering,

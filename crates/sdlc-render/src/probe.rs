@@ -23,8 +23,11 @@ pub struct ProbeHit {
     pub object: u32,
     pub t: f64,
     pub point: DVec3,
-    /// Unit normal turned to face the incoming ray.
+    /// Unit shading normal turned to face the incoming ray.
     pub normal: DVec3,
+    /// Unit geometric normal turned to face the incoming ray (differs from `normal` only on
+    /// smooth-shaded meshes); the offsets below follow it.
+    pub geometric: DVec3,
     /// Origin of shadow feelers and reflected rays (the side the ray came from).
     pub front: DVec3,
     /// Origin of refracted rays (the other side).
@@ -50,14 +53,16 @@ impl Probe {
         let (hit, object) = closest(&self.scene, o, d, tmin, f64::INFINITY, &mut scratch)?;
         let s = surface(&self.scene, &hit, o, d)?;
         let m = if s.n.dot(d) > 0.0 { -s.n } else { s.n };
+        let mg = if s.ng.dot(d) > 0.0 { -s.ng } else { s.ng };
         let err = max_abs(o) + hit.t * max_abs(d);
         Some(ProbeHit {
             object,
             t: hit.t,
             point: s.p,
             normal: m,
-            front: offset_origin(s.p, m, err),
-            back: offset_origin(s.p, -m, err),
+            geometric: mg,
+            front: offset_origin(s.p, mg, err),
+            back: offset_origin(s.p, -mg, err),
         })
     }
 

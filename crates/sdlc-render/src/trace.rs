@@ -160,6 +160,10 @@ pub(crate) struct Surface<'a> {
     pub(crate) p: DVec3,
     /// Outward unit world normal (after the CSG flip).
     pub(crate) n: DVec3,
+    /// Outward unit world geometric normal (the face's own on smooth meshes, else `n`):
+    /// spawned rays are offset along it, so they leave from the right side of the actual
+    /// surface even where an interpolated normal leans away from it.
+    pub(crate) ng: DVec3,
 }
 
 #[inline]
@@ -185,11 +189,28 @@ pub(crate) fn surface<'a>(
     if n == DVec3::ZERO || !n.is_finite() {
         n = -d.normalize_or_zero();
     }
+    let ng = if hit.ng_obj == hit.n_obj {
+        n
+    } else {
+        let g = if hit.world {
+            hit.ng_obj
+        } else {
+            prim.nmat * hit.ng_obj
+        }
+        .normalize_or_zero();
+        let g = if hit.flip { -g } else { g };
+        if g == DVec3::ZERO || !g.is_finite() {
+            n
+        } else {
+            g
+        }
+    };
     Some(Surface {
         prim: prim.as_ref(),
         mat,
         p,
         n,
+        ng,
     })
 }
 
@@ -421,8 +442,10 @@ pub(crate) fn radiance<
         let m = if s.n.dot(dn) > 0.0 { -s.n } else { s.n };
         let v = -dn;
         let err = max_abs(job.o) + hit.t * max_abs(job.d);
-        // The origin of the feelers and of the reflected ray, on the side the ray came from.
-        let front = offset_origin(s.p, m, err);
+        // The origin of the feelers and of the reflected ray, on the side the ray came from
+        // (of the geometric surface: see `Surface::ng`).
+        let mg = if s.ng.dot(dn) > 0.0 { -s.ng } else { s.ng };
+        let front = offset_origin(s.p, mg, err);
         color +=
             local::<SHADOWS, TEXTURES>(ctx, &s, &hit, m, v, front, scratch, counts) * job.weight;
 
@@ -480,7 +503,7 @@ pub(crate) fn radiance<
                     });
                 } else {
                     let t = dn * ratio + m * (ratio * cos1 - cos2sq.sqrt());
-                    let ro = offset_origin(s.p, -m, err);
+                    let ro = offset_origin(s.p, -mg, err);
                     if !hit.thin {
                         if hit.entering {
                             media.enter(obj, mat.speed);

@@ -328,6 +328,7 @@ impl TriMesh {
             return SurfaceHit {
                 t: h.t,
                 normal: DVec3::Z,
+                geometric: DVec3::Z,
                 entering: h.entering,
                 uv: DVec2::ZERO,
             };
@@ -355,6 +356,7 @@ impl TriMesh {
         SurfaceHit {
             t: h.t,
             normal,
+            geometric: t.geo,
             entering: h.entering,
             uv,
         }
