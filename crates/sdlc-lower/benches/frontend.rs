@@ -20,69 +20,9 @@ use std::hint::black_box;
 use std::path::Path;
 use std::time::Instant;
 
-/// The SDL half of `gen_many.py n m`: n² small spheres (every 7th a mirror) and m tori.
-fn many(n: usize, m: usize) -> Vec<u8> {
-    let mut s = String::with_capacity(n * n * 140 + 4096);
-    let _ = writeln!(s, "! many_{n}.sdl -- generated like gen_many.py {n} {m}");
-    for line in [
-        "camera 0 3 -10 0 1 0 0 1 0 38.5",
-        "background 0.1 0.1 0.3",
-        "globalAmbient 1 1 1",
-        "maxRecursionDepth 5",
-        "minReflectivity 0.0039",
-        "minTransparency 0.0039",
-        "light 10 15 -10 0.8 0.8 0.8",
-        "light -10 10 -5 0.5 0.5 0.5",
-        "defaultMaterials ambient 0.06 0.06 0.06 diffuse 0.48 0.48 0.48 specular 0 0 0",
-        "push rotate -90 1 0 0 plane pop",
-        "ambient 0.01 0.01 0.01 diffuse 0.04 0.04 0.04 specular 0.8 0.8 0.8 specularExponent 200 reflectivity 0.8",
-        "push translate -2 1 0 sphere pop",
-        "ambient 0 0 0 diffuse 0.1 0.1 0.1 reflectivity 0.1 transparency 0.9 speedOfLight 0.67",
-        "push translate 2 1 -1 sphere pop",
-        "reflectivity 0 transparency 0 speedOfLight 1 specular 0.5 0.5 0.5 specularExponent 50",
-    ] {
-        s.push_str(line);
-        s.push('\n');
-    }
-    let rad = 0.18;
-    for i in 0..n {
-        for j in 0..n {
-            let x = -8.0 + 16.0 * (i as f64 + 0.5) / n as f64;
-            let z = 2.0 + 14.0 * (j as f64 + 0.5) / n as f64;
-            let k = i * n + j;
-            let col = [37, 61, 83].map(|p| ((k * p) % 100) as f64 / 100.0);
-            if k.is_multiple_of(7) {
-                s.push_str("ambient 0.01 0.01 0.01 diffuse 0.04 0.04 0.04 reflectivity 0.8\n");
-            } else {
-                let _ = writeln!(
-                    s,
-                    "ambient {:.3} {:.3} {:.3} diffuse {:.3} {:.3} {:.3} reflectivity 0",
-                    0.1 * col[0],
-                    0.1 * col[1],
-                    0.1 * col[2],
-                    0.7 * col[0],
-                    0.7 * col[1],
-                    0.7 * col[2]
-                );
-            }
-            let _ = writeln!(
-                s,
-                "push translate {x:.4} {rad} {z:.4} scale {rad} {rad} {rad} sphere pop"
-            );
-        }
-    }
-    for q in 0..m {
-        let a = 2.0 * std::f64::consts::PI * q as f64 / m as f64;
-        let (x, z) = (6.0 * a.cos(), 9.0 + 6.0 * a.sin());
-        s.push_str("ambient 0.08 0.03 0.08 diffuse 0.56 0.21 0.56 reflectivity 0\n");
-        let _ = writeln!(
-            s,
-            "push translate {x:.4} 0.8 {z:.4} rotate {:.2} 0 1 0 scale 0.5 0.5 0.5 torus pop",
-            a.to_degrees()
-        );
-    }
-    s.into_bytes()
-}
+#[path = "../../sdlc-parser/benches/common/gen_many.rs"]
+mod gen_many;
+use gen_many::many;
 
 /// A macro-heavy scene: `grids` uses of a 32×32 grid of cells, each cell 5 statements, with
 /// a material change between grids: about 6.3k expanded statements per grid.
