@@ -88,22 +88,65 @@ pub struct Input {
     pub too_large: bool,
 }
 
-/// Reads at most `max` bytes; `None` when there is more. The largest input sdlc reads is
-/// `--max-input-mib` (64 MiB by default: real scenes are kilobytes, IR with inlined meshes a
-/// few megabytes); a larger input is reported as `SDL0013` without being read, so the memory
-/// used never depends on the input's size beyond the limit.
-fn read_capped(reader: impl Read, max: u64) -> io::Result<Option<Vec<u8>>> {
-    let mut bytes = Vec::new();
-    reader.take(max.saturating_add(1)).read_to_end(&mut bytes)?;
+/// Reads at most `max` bytes; `None` when there is more (reading stops at `max + 1` bytes).
+/// The largest input sdlc reads is `--max-input-mib` (64 MiB by default: real scenes are
+/// kilobytes, IR with inlined meshes a few megabytes); a larger regular file is reported as
+/// `SDL0013` from its size without being read, and a larger stream (stdin, a device) after
+/// `max + 1` bytes, so the memory used never depends on the input's size beyond the limit.
+fn read_capped(mut reader: impl Read, max: u64) -> io::Result<Option<Vec<u8>>> {
+    // `read_to_end` doubles its buffer, so a stream of `max + 1` bytes would allocate `2 max`;
+    // here the buffer grows the same way but never beyond `max + 1` bytes.
+    let cap = usize::try_from(max.saturating_add(1)).unwrap_or(usize::MAX);
+    let mut bytes: Vec<u8> = Vec::new();
+    let mut chunk = vec![0u8; 64 << 10];
+    while bytes.len() < cap {
+        let want = chunk.len().min(cap - bytes.len());
+        let n = match reader.read(&mut chunk[..want]) {
+            Ok(0) => break,
+            Ok(n) => n,
+            Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
+            Err(e) => return Err(e),
+        };
+        if bytes.capacity() - bytes.len() < n {
+            let grown = bytes.capacity().saturating_mul(2).max(bytes.len() + n);
+            bytes.try_reserve_exact(grown.min(cap) - bytes.len())?;
+        }
+        bytes.extend_from_slice(&chunk[..n]);
+    }
     Ok((bytes.len() as u64 <= max).then_some(bytes))
+}
+
+/// Whether standard input is a regular file (`sdlc check - < scene.sdl`) with more than `max`
+/// bytes left to read: then it is refused from its size, like a named file.
+#[cfg(unix)]
+fn stdin_file_exceeds(max: u64) -> bool {
+    use std::io::Seek;
+    use std::os::fd::AsFd;
+    let Ok(fd) = io::stdin().as_fd().try_clone_to_owned() else {
+        return false;
+    };
+    let mut file = std::fs::File::from(fd);
+    match (file.metadata(), file.stream_position()) {
+        (Ok(meta), Ok(pos)) => meta.is_file() && meta.len().saturating_sub(pos) > max,
+        _ => false,
+    }
+}
+
+#[cfg(not(unix))]
+fn stdin_file_exceeds(_max: u64) -> bool {
+    false
 }
 
 /// Reads `path`, or stdin for `-`, up to `max` bytes.
 pub fn read_input(path: &Path, max: u64) -> Result<Input, Failure> {
     if path.as_os_str() == "-" {
-        let bytes = read_capped(io::stdin().lock(), max).map_err(|e| {
-            Failure::Message(format!("cannot read standard input: {}", io_reason(&e)))
-        })?;
+        let bytes = if stdin_file_exceeds(max) {
+            None
+        } else {
+            read_capped(io::stdin().lock(), max).map_err(|e| {
+                Failure::Message(format!("cannot read standard input: {}", io_reason(&e)))
+            })?
+        };
         return Ok(Input {
             name: "<stdin>".to_string(),
             too_large: bytes.is_none(),
@@ -115,12 +158,20 @@ pub fn read_input(path: &Path, max: u64) -> Result<Input, Failure> {
     let name = path.display().to_string();
     let fail = |e: io::Error| Failure::Message(format!("cannot read `{name}`: {}", io_reason(&e)));
     let file = std::fs::File::open(path).map_err(fail)?;
-    if file.metadata().map_err(fail)?.is_dir() {
+    let meta = file.metadata().map_err(fail)?;
+    if meta.is_dir() {
         return Err(Failure::Message(format!(
             "cannot read `{name}`: it is a directory"
         )));
     }
-    let bytes = read_capped(file, max).map_err(fail)?;
+    // A regular file's size is known before reading: one over the limit is refused without
+    // reading a byte (a 1 GiB file costs a `stat`, not 64 MiB of reading). Devices, pipes and
+    // `/proc` files report no useful size and are read up to the cap.
+    let bytes = if meta.is_file() && meta.len() > max {
+        None
+    } else {
+        read_capped(file, max).map_err(fail)?
+    };
     let base_dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
@@ -255,6 +306,56 @@ mod tests {
         assert_eq!(names, vec![std::ffi::OsString::from("out.txt")]);
         // A directory that does not exist: an error, and nothing is created.
         assert!(write_atomic(&dir.join("missing/x.txt"), b"x").is_err());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn reading_stops_one_byte_past_the_limit() {
+        // An endless stream: only `max + 1` bytes are taken from it, and the buffer never
+        // grows past them.
+        let got = read_capped(io::repeat(b'x'), 100_000).expect("read");
+        assert!(got.is_none());
+        let mut counted = CountingReader(io::repeat(b'x'), 0);
+        assert!(read_capped(&mut counted, 100_000).expect("read").is_none());
+        assert_eq!(counted.1, 100_001);
+        // At the limit exactly: read whole, with no spare capacity beyond `max + 1`.
+        let data = vec![7u8; 200_000];
+        let got = read_capped(&data[..], 200_000)
+            .expect("read")
+            .expect("fits");
+        assert_eq!(got, data);
+        assert!(got.capacity() <= 200_001);
+        assert_eq!(read_capped(&b""[..], 0).expect("read"), Some(Vec::new()));
+        assert_eq!(read_capped(&b"a"[..], 0).expect("read"), None);
+    }
+
+    struct CountingReader<R>(R, u64);
+
+    impl<R: Read> Read for CountingReader<R> {
+        fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+            let n = self.0.read(buf)?;
+            self.1 += n as u64;
+            Ok(n)
+        }
+    }
+
+    #[test]
+    fn a_file_over_the_limit_is_refused_from_its_size() {
+        let dir = std::env::temp_dir().join(format!("sdlc-output-size-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("temp dir");
+        let path = dir.join("big.sdl");
+        let file = std::fs::File::create(&path).expect("create");
+        // Sparse, and over any `usize` buffer a 32-bit reader could allocate.
+        file.set_len(1 << 32).expect("set_len");
+        drop(file);
+        let input = read_input(&path, 64 << 20).expect("read_input");
+        assert!(input.too_large);
+        assert!(input.bytes.is_empty());
+        std::fs::write(&path, b"sphere\n").expect("write");
+        let input = read_input(&path, 7).expect("read_input");
+        assert!(!input.too_large);
+        assert_eq!(input.bytes, b"sphere\n");
+        assert!(read_input(&path, 6).expect("read_input").too_large);
         let _ = std::fs::remove_dir_all(&dir);
     }
 

@@ -44,14 +44,19 @@ fn check(file: &Path) -> Run {
 
 /// `sdlc ARGS…` in a child process under the memory limit and the deadline.
 fn run(args: &[&std::ffi::OsStr]) -> Run {
+    run_within(args, MEMORY_KIB, Stdio::null())
+}
+
+/// `sdlc ARGS…` with `stdin`, under a memory limit of `memory_kib` and the deadline.
+fn run_within(args: &[&std::ffi::OsStr], memory_kib: u64, stdin: Stdio) -> Run {
     let start = Instant::now();
-    let script = format!("ulimit -v {MEMORY_KIB}; exec \"$0\" \"$@\"");
+    let script = format!("ulimit -v {memory_kib}; exec \"$0\" \"$@\"");
     let child = Command::new("sh")
         .arg("-c")
         .arg(script)
         .arg(SDLC)
         .args(args)
-        .stdin(Stdio::null())
+        .stdin(stdin)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn();
@@ -273,6 +278,11 @@ fn expansion_bombs_are_refused_in_under_a_second() {
     }
 }
 
+/// Address space for refusing a huge input, in KiB: the binary and its libraries fit, a
+/// buffer of the 64 MiB the limit allows does not. A refusal under it shows the input was
+/// judged by its size, not read.
+const REFUSAL_KIB: u64 = 48 << 10;
+
 #[test]
 fn a_1_gib_input_is_refused_quickly() {
     let dir = std::env::temp_dir().join(format!("sdlc-hostile-{}", std::process::id()));
@@ -282,8 +292,64 @@ fn a_1_gib_input_is_refused_quickly() {
     let file = std::fs::File::create(&path).unwrap_or_else(|e| panic!("{e}"));
     file.set_len(1 << 30).unwrap_or_else(|e| panic!("{e}"));
     drop(file);
-    let run = check(&path);
+    let check_args = |file: &Path| -> Vec<std::ffi::OsString> {
+        ["--color", "never", "check", "--format", "short"]
+            .iter()
+            .map(|s| s.into())
+            .chain([file.as_os_str().to_owned()])
+            .collect()
+    };
+    let named = check_args(&path);
+    let named: Vec<&std::ffi::OsStr> = named.iter().map(|s| s.as_os_str()).collect();
+    let stdin_args = check_args(Path::new("-"));
+    let stdin_args: Vec<&std::ffi::OsStr> = stdin_args.iter().map(|s| s.as_os_str()).collect();
+    let runs = [
+        ("named", run_within(&named, REFUSAL_KIB, Stdio::null())),
+        (
+            "stdin",
+            run_within(
+                &stdin_args,
+                REFUSAL_KIB,
+                std::fs::File::open(&path)
+                    .unwrap_or_else(|e| panic!("{e}"))
+                    .into(),
+            ),
+        ),
+    ];
     let _ = std::fs::remove_dir_all(&dir);
+    for (how, run) in runs {
+        assert_eq!(run.status, Some(1), "{how}: stderr: {}", run.stderr);
+        assert!(
+            run.stdout.contains("error[SDL0013]"),
+            "{how}: stdout: {}",
+            run.stdout
+        );
+        // Measured at a few milliseconds; the bound only absorbs a loaded machine.
+        assert!(run.secs < 5.0, "{how}: took {:.1} s", run.secs);
+    }
+}
+
+#[test]
+fn an_endless_stdin_stops_at_the_limit() {
+    // A device has no size: it is read up to the limit plus one byte, then refused, and the
+    // buffer never grows past that byte count. With a 32 MiB limit the run needs about
+    // 32 MiB + the binary's ~16 MiB and fits in 64 MiB; a buffer that doubled to 64 MiB
+    // (as `read_to_end` does) would not.
+    let args: Vec<&std::ffi::OsStr> = [
+        "--color",
+        "never",
+        "--max-input-mib",
+        "32",
+        "check",
+        "--format",
+        "short",
+        "-",
+    ]
+    .iter()
+    .map(std::ffi::OsStr::new)
+    .collect();
+    let zero = std::fs::File::open("/dev/zero").unwrap_or_else(|e| panic!("{e}"));
+    let run = run_within(&args, 64 << 10, zero.into());
     assert_eq!(run.status, Some(1), "stderr: {}", run.stderr);
     assert!(
         run.stdout.contains("error[SDL0013]"),
