@@ -41,6 +41,9 @@ pub(crate) struct Accel {
     /// The BVH's coordinates are (world − centre) · inv_scale.
     centre: DVec3,
     inv_scale: f64,
+    /// How far (world units, for a unit direction) the f32 ray starts behind the real
+    /// origin: 1e-3 of the box's half-size (see [`Accel::ray32`]).
+    back: f64,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -169,12 +172,14 @@ impl Accel {
             },
             centre,
             inv_scale,
+            back: 1e-3 / inv_scale,
         })
     }
 
     /// The f32 ray for obvhs in the BVH's normalised coordinates, starting where the f64
     /// ray enters the scene box, with a unit direction; and `(shift, λ)` such that the f64
     /// ray's `t` is `shift + t32 / λ`. `None` when the ray misses the scene box in range.
+    #[inline]
     fn ray32(
         &self,
         o: DVec3,
@@ -184,34 +189,80 @@ impl Accel {
         tmax: f64,
     ) -> Option<(Ray, f64, f64)> {
         // From inside the scene box (every secondary ray, usually) the origin needs no shift.
-        let inside = o.cmpge(self.root.min).all() && o.cmple(self.root.max).all();
+        let inside = (o.cmpge(self.root.min) & o.cmple(self.root.max)).all();
         let (t0, t1) = if inside {
             (0.0, tmax)
         } else {
-            self.root.clip(o, inv_d, tmin, tmax)?
+            // The slab test without `Aabb64::clip`'s per-axis branches (the root box is
+            // finite). A ray lying exactly in a face plane gives 0·∞ = NaN on that axis,
+            // which `f64::min`/`max` drop, so the ray is refused: right, because the root box
+            // is padded beyond every object's own conservative box.
+            let a = (self.root.min - o) * inv_d;
+            let b = (self.root.max - o) * inv_d;
+            let t0 = a.min(b).max_element().max(tmin);
+            let t1 = a.max(b).min_element().min(tmax);
+            if !(t0 <= t1) {
+                return None;
+            }
+            (t0, t1)
         };
         let len = d.length();
+        let inv_len = 1.0 / len;
         let lambda = len * self.inv_scale;
+        if !(lambda > 0.0 && lambda < f64::INFINITY) {
+            return None;
+        }
         // obvhs 0.4's CWBVH culls every node the ray leaves before t = 1e-4 (an absolute
         // epsilon, here in units of the scene box) and ignores `ray.tmin`, so a hit just past
-        // the origin could vanish: start the f32 ray a little behind the real origin. The f64
-        // tests in the callbacks still reject everything at or below `tmin`.
-        let shift = t0.max(0.0) - 1e-3 / lambda;
+        // the origin could vanish: start the f32 ray a little behind the real origin (1e-3 in
+        // box units). The f64 tests in the callbacks still reject everything at or below `tmin`.
+        let shift = t0.max(0.0) - self.back * inv_len;
         let os = (o + d * shift - self.centre) * self.inv_scale;
         // `+ 0.0` turns -0.0 into +0.0: obvhs takes the ray octant from `d < 0` but the inverse
         // direction's sign from the sign bit, and on a -0.0 the two disagree and it skips
         // children the ray passes through.
-        let (o32, d32) = (os.as_vec3a(), (d / len).as_vec3a() + Vec3A::ZERO);
-        if !o32.is_finite() || !d32.is_finite() || !(lambda > 0.0) || !lambda.is_finite() {
+        let (o32, d32) = (os.as_vec3a(), (d * inv_len).as_vec3a() + Vec3A::ZERO);
+        // The origin lies in (or on) the normalised box and the direction is unit, so every
+        // component is small and the sum is finite exactly when all six are: one test for
+        // NaN from a degenerate input.
+        let sum = o32 + d32;
+        if !(sum.x + sum.y + sum.z).is_finite() {
             return None;
         }
-        let far = (t1 - shift) * lambda;
-        let far32 = if far.is_finite() {
-            up(far * (1.0 + 1e-6) + 1e-6)
-        } else {
-            f32::INFINITY
-        };
-        Some((Ray::new(o32, d32, 0.0, far32), shift, lambda))
+        Some((ray_f32(o32, d32, far32(t1 - shift, lambda)), shift, lambda))
+    }
+}
+
+/// The f32 `tmax` for obvhs of an f64 distance `t` along the ray (scaled by `lambda` into
+/// box units), never below it: the relative pad of 1e-6 is far above f32's rounding
+/// (6e-8), so the plain conversion is already conservative. NaN counts as unbounded.
+#[inline(always)]
+fn far32(t: f64, lambda: f64) -> f32 {
+    let far = t * lambda;
+    if far < f64::INFINITY {
+        (far * (1.0 + 1e-6) + 1e-6) as f32
+    } else {
+        f32::INFINITY
+    }
+}
+
+/// `obvhs::ray::Ray::new(o, d, 0, far)` in one SIMD division instead of three scalar ones
+/// with branches: the same `safe_inverse` (components within `f32::EPSILON` of zero get
+/// `signum / EPSILON`, and `signum(+0.0)` is 1).
+#[inline(always)]
+fn ray_f32(origin: Vec3A, direction: Vec3A, far: f32) -> Ray {
+    let tiny = direction.abs().cmple(Vec3A::splat(f32::EPSILON));
+    let inv_direction = Vec3A::select(
+        tiny,
+        direction.signum() * (1.0 / f32::EPSILON),
+        Vec3A::ONE / direction,
+    );
+    Ray {
+        origin,
+        direction,
+        inv_direction,
+        tmin: 0.0,
+        tmax: far,
     }
 }
 
@@ -319,7 +370,7 @@ pub(crate) fn closest_with(
                         Some(h) => {
                             tbest = h.t;
                             best = Some((h, obj));
-                            up((h.t - shift) * lambda * (1.0 + 1e-6) + 1e-6)
+                            far32(h.t - shift, lambda)
                         }
                         None => f32::INFINITY,
                     }
@@ -445,6 +496,7 @@ pub(crate) fn transmission(
         *cache = blocker;
         return 0.0;
     }
+    *cache = u32::MAX;
     light
 }
 
@@ -476,6 +528,27 @@ mod tests {
         let p = crate::prepare::prepare(&b.build(), &mut diags);
         assert!(p.accel.is_some(), "the test needs the BVH path");
         p
+    }
+
+    #[test]
+    fn ray_f32_matches_obvhs_ray_new() {
+        let e = f32::EPSILON;
+        for d in [
+            Vec3A::new(1.0, 0.0, 0.0),
+            Vec3A::new(-0.3, e, -e),
+            Vec3A::new(e * 1.5, -e * 1.5, 0.5),
+            Vec3A::new(1e-30, -1e-30, 2.0),
+            Vec3A::new(-1.0, -2.0, 3.0),
+        ] {
+            let a = ray_f32(Vec3A::ONE, d, 7.0);
+            let b = Ray::new(Vec3A::ONE, d, 0.0, 7.0);
+            assert_eq!(
+                a.inv_direction.to_array(),
+                b.inv_direction.to_array(),
+                "{d}"
+            );
+            assert_eq!((a.tmin, a.tmax), (b.tmin, b.tmax));
+        }
     }
 
     #[test]
