@@ -7,8 +7,9 @@
 //! `trace` (scene queries in `accel`, per-object tests and CSG in `intersect`, shapes in
 //! [`shapes`] / [`torus`] / [`geometry`]) → linear f64 colours → bytes round(255·clamp(c)).
 //!
-//! Limits (each refused with SDL5002 or skipped with a warning, never a crash): at most
-//! [`MAX_PIXELS`] pixels, [`MAX_SAMPLES`] samples and [`MAX_SPP`] per pixel; at most 4096
+//! Limits (each refused with SDL5002/SDL5003 or skipped with a warning, never a crash): by
+//! default at most [`MAX_PIXELS`] pixels, [`MAX_SAMPLES`] samples and [`MAX_SPP`] per pixel
+//! and pixmaps within [`texture::PixmapLimits`] (all set in [`RenderLimits`]); at most 4096
 //! secondary rays per primary ray (a hall of perfect mirrors still finishes); refraction
 //! tracks up to 8 nested objects; the booleans of a scene may reach 2^22 nodes in all.
 //!
@@ -61,6 +62,80 @@ pub struct RenderOptions {
     pub fov: Option<f64>,
     /// Adaptive anti-aliasing (POV-Ray `+AM2`-like, see [`adaptive`]); replaces `spp` when set.
     pub adaptive: Option<adaptive::AdaptiveOptions>,
+    /// The largest image and pixmaps rendered.
+    pub limits: RenderLimits,
+}
+
+/// Resource limits of a render; each exceeded is a diagnostic before any work is done.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RenderLimits {
+    /// Most pixels, width × height (SDL5002; `--max-pixels`). At most [`MAX_PIXELS`] by
+    /// default.
+    pub max_pixels: u64,
+    /// Most camera samples in all, width × height × samples per pixel, counting adaptive
+    /// sampling's worst case (SDL5002; `--max-samples`).
+    pub max_samples: u64,
+    /// Most samples per pixel (SDL5002).
+    pub max_spp: u32,
+    /// Size limits of every pixmap (SDL5003).
+    pub pixmap: texture::PixmapLimits,
+}
+
+impl Default for RenderLimits {
+    fn default() -> Self {
+        RenderLimits {
+            max_pixels: MAX_PIXELS,
+            max_samples: MAX_SAMPLES,
+            max_spp: MAX_SPP,
+            pixmap: texture::PixmapLimits::default(),
+        }
+    }
+}
+
+impl RenderLimits {
+    /// SDL5002 when an image of `w × h` pixels with `per_pixel` samples each (at most; `spp`
+    /// asked) is over a limit, naming the limit and the flag that raises it.
+    fn check_image(&self, w: u32, h: u32, spp: u32, per_pixel: u64) -> Option<Diagnostic> {
+        let pixels = u64::from(w) * u64::from(h);
+        let samples = pixels.saturating_mul(per_pixel);
+        let (message, help) = if pixels > self.max_pixels {
+            (
+                format!(
+                    "an image of {w}×{h} = {pixels} pixels is above the limit of {} pixels",
+                    self.max_pixels
+                ),
+                "lower `--width` or `--height`, or raise `--max-pixels`",
+            )
+        } else if spp > self.max_spp {
+            (
+                format!(
+                    "{spp} samples per pixel is above the limit of {}",
+                    self.max_spp
+                ),
+                "lower `--spp`",
+            )
+        } else if samples > self.max_samples {
+            (
+                format!(
+                    "an image of {w}×{h} pixels with up to {per_pixel} samples each \
+                     ({samples} in all) is above the limit of {} samples",
+                    self.max_samples
+                ),
+                "lower `--width`, `--height`, `--spp` or `--adaptive-depth`, or raise \
+                 `--max-samples`",
+            )
+        } else {
+            return None;
+        };
+        Some(
+            Diagnostic::new(
+                sdlc_diag::registry::IMAGE_TOO_LARGE,
+                sdlc_span::Span::default(),
+                message,
+            )
+            .with_help(help),
+        )
+    }
 }
 
 impl Default for RenderOptions {
@@ -77,6 +152,7 @@ impl Default for RenderOptions {
             up: None,
             fov: None,
             adaptive: None,
+            limits: RenderLimits::default(),
         }
     }
 }
@@ -123,11 +199,11 @@ pub struct RenderOutput {
     pub linear: Vec<f64>,
 }
 
-/// The largest `width × height × spp` rendered (SDL5002 above).
+/// The largest `width × height × spp` rendered by default (SDL5002 above).
 pub const MAX_SAMPLES: u64 = 1 << 32;
-/// The largest number of samples per pixel.
+/// The largest number of samples per pixel by default.
 pub const MAX_SPP: u32 = 1 << 16;
-/// The largest number of pixels (8192 × 4096): the linear output holds 24 bytes per pixel.
+/// The largest number of pixels by default (8192 × 4096): the linear output holds 24 bytes per pixel.
 pub const MAX_PIXELS: u64 = 1 << 25;
 
 /// Renders `scene`. Relative pixmap paths are resolved against `base_dir`. `progress` is
@@ -152,19 +228,8 @@ pub fn render(
         }
         None => spp as u64,
     };
-    let total = w as u64 * h as u64 * per_pixel;
-    if total > MAX_SAMPLES || spp > MAX_SPP || w as u64 * h as u64 > MAX_PIXELS {
-        return Err(vec![
-            Diagnostic::new(
-                sdlc_diag::registry::IMAGE_TOO_LARGE,
-                sdlc_span::Span::default(),
-                format!("an image of {w}x{h} pixels with {spp} samples each is too large"),
-            )
-            .with_note(format!(
-                "the limits are {MAX_PIXELS} pixels, {MAX_SAMPLES} samples in all and {MAX_SPP} per pixel"
-            ))
-            .with_help("lower `--width`, `--height` or `--spp`"),
-        ]);
+    if let Some(d) = options.limits.check_image(w, h, spp, per_pixel) {
+        return Err(vec![d]);
     }
 
     let start = std::time::Instant::now();
@@ -198,7 +263,11 @@ pub fn render(
     }
     let needs = effective_needs(scene, &prepared);
     let tex = if needs.textures {
-        Some(texture_adapter::Tex::load(scene, base_dir)?)
+        Some(texture_adapter::Tex::load(
+            scene,
+            base_dir,
+            &options.limits.pixmap,
+        )?)
     } else {
         None
     };

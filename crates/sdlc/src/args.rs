@@ -65,6 +65,18 @@ pub struct Limits {
     /// Most vertices, normals or faces of one mesh (SDL2012).
     #[arg(long, value_name = "N", default_value_t = 4_000_000, global = true)]
     pub max_mesh_size: u64,
+    /// Most pixels of a rendered image, width × height (SDL5002).
+    #[arg(long, value_name = "N", default_value_t = sdlc_render::MAX_PIXELS, global = true)]
+    pub max_pixels: u64,
+    /// Most camera samples of a render, width × height × samples per pixel (SDL5002).
+    #[arg(long, value_name = "N", default_value_t = sdlc_render::MAX_SAMPLES, global = true)]
+    pub max_samples: u64,
+    /// Largest width or height of a pixmap, in pixels (SDL5003).
+    #[arg(long, value_name = "N", default_value_t = sdlc_render::texture::MAX_SIDE, global = true)]
+    pub max_pixmap_side: u32,
+    /// Most pixels of a pixmap (SDL5003).
+    #[arg(long, value_name = "N", default_value_t = sdlc_render::texture::MAX_PIXELS, global = true)]
+    pub max_pixmap_pixels: u64,
 }
 
 impl Limits {
@@ -85,6 +97,19 @@ impl Limits {
         // A mesh file may be as large as a scene file.
         o.mesh.max_bytes = self.max_input_bytes().max(o.mesh.max_bytes);
         o
+    }
+
+    /// The renderer's limits.
+    pub fn render_limits(&self) -> sdlc_render::RenderLimits {
+        sdlc_render::RenderLimits {
+            max_pixels: self.max_pixels,
+            max_samples: self.max_samples,
+            pixmap: sdlc_render::texture::PixmapLimits {
+                max_side: self.max_pixmap_side,
+                max_pixels: self.max_pixmap_pixels,
+            },
+            ..Default::default()
+        }
     }
 }
 

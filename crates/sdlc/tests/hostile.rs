@@ -324,8 +324,8 @@ fn a_1_gib_input_is_refused_quickly() {
             "{how}: stdout: {}",
             run.stdout
         );
-        // Measured at a few milliseconds; the bound only absorbs a loaded machine.
-        assert!(run.secs < 5.0, "{how}: took {:.1} s", run.secs);
+        // Measured at a few milliseconds (the bound is a second).
+        assert!(run.secs < 1.0, "{how}: took {:.2} s", run.secs);
     }
 }
 
@@ -357,4 +357,126 @@ fn an_endless_stdin_stops_at_the_limit() {
         run.stdout
     );
     assert!(run.secs < 5.0, "took {:.1} s", run.secs);
+}
+
+/// `sdlc ARGS…` with `--color never` first, under the usual limits.
+fn sdlc(args: &[&str]) -> Run {
+    let args: Vec<&std::ffi::OsStr> = ["--color", "never"]
+        .iter()
+        .chain(args)
+        .map(std::ffi::OsStr::new)
+        .collect();
+    run(&args)
+}
+
+#[test]
+fn render_limits_are_flags_with_codes() {
+    let dir = std::env::temp_dir().join(format!("sdlc-limits-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+    let out = dir.join("out.png");
+    let out = out
+        .to_str()
+        .unwrap_or_else(|| panic!("temp path is not UTF-8"));
+    let sphere = dir.join("sphere.sdl");
+    std::fs::write(&sphere, "light 3 3 3 1 1 1\nsphere\n").unwrap_or_else(|e| panic!("{e}"));
+    let sphere = sphere
+        .to_str()
+        .unwrap_or_else(|| panic!("temp path is not UTF-8"));
+    // `ok.ppm` is 2×2 pixels.
+    let ppm = hostile_dir().join("pixmaps").join("ok.ppm");
+    let pixmap = dir.join("pixmap.sdl");
+    let scene = format!("makePixmap 1 {}\ntexture 1\nsphere\n", ppm.display());
+    std::fs::write(&pixmap, scene).unwrap_or_else(|e| panic!("{e}"));
+    let pixmap = pixmap
+        .to_str()
+        .unwrap_or_else(|| panic!("temp path is not UTF-8"));
+    let size = ["--width", "10", "--height", "10"];
+    let cases: [(Vec<&str>, Option<&str>); 8] = [
+        // Within every limit, including ones lowered to the image's exact size.
+        (
+            vec!["--max-pixels", "100", "render", sphere, "-o", out],
+            None,
+        ),
+        (
+            vec!["--max-pixels", "99", "render", sphere, "-o", out],
+            Some("SDL5002"),
+        ),
+        (
+            vec![
+                "--max-samples",
+                "399",
+                "render",
+                sphere,
+                "-o",
+                out,
+                "--spp",
+                "4",
+            ],
+            Some("SDL5002"),
+        ),
+        (
+            vec![
+                "--max-samples",
+                "400",
+                "render",
+                sphere,
+                "-o",
+                out,
+                "--spp",
+                "4",
+            ],
+            None,
+        ),
+        // Adaptive sampling counts its worst case: (2² + 1)² = 25 samples a pixel.
+        (
+            vec![
+                "--max-samples",
+                "2499",
+                "render",
+                sphere,
+                "-o",
+                out,
+                "--adaptive",
+                "0.1",
+                "--adaptive-depth",
+                "2",
+            ],
+            Some("SDL5002"),
+        ),
+        (
+            vec!["--max-pixmap-side", "1", "render", pixmap, "-o", out],
+            Some("SDL5003"),
+        ),
+        (
+            vec!["--max-pixmap-pixels", "3", "check", pixmap],
+            Some("SDL5003"),
+        ),
+        (vec!["--max-pixmap-pixels", "4", "check", pixmap], None),
+    ];
+    let mut failures = Vec::new();
+    for (mut args, code) in cases {
+        if args.contains(&"render") {
+            args.extend(size);
+        }
+        let _ = std::fs::remove_file(out);
+        let run = sdlc(&args);
+        let text = format!("{}{}", run.stdout, run.stderr);
+        let ok = match code {
+            None => run.status == Some(0),
+            Some(code) => {
+                run.status == Some(1)
+                    && text.contains(&format!("error[{code}]"))
+                    && !Path::new(out).exists()
+            }
+        };
+        if !ok {
+            failures.push(format!(
+                "{args:?}: status {:?}: {}",
+                run.status,
+                tail(&text)
+            ));
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }

@@ -10,8 +10,10 @@
 //! Pixmaps are decoded with the `image` crate from their content (not their extension):
 //! 24-bit BMP (Hill's format), PNG and PPM (binary P6 and ASCII P3). Byte values map linearly
 //! to [0, 1] (no sRGB decoding, as in Hill's code). An image wider or taller than
-//! [`MAX_SIDE`] pixels or with more than [`MAX_PIXELS`] pixels is refused (SDL5003) from its
-//! header, before anything is decoded.
+//! [`PixmapLimits::max_side`] pixels or with more than [`PixmapLimits::max_pixels`] pixels
+//! (by default [`MAX_SIDE`] and [`MAX_PIXELS`]; `--max-pixmap-side` and
+//! `--max-pixmap-pixels` on the command line) is refused (SDL5003) from its header, before
+//! anything is decoded.
 
 pub mod solid;
 #[cfg(test)]
@@ -22,10 +24,36 @@ use sdlc_diag::{Diagnostic, registry};
 use sdlc_span::Span;
 use std::path::Path;
 
-/// The largest width or height of a pixmap.
+/// The largest width or height of a pixmap, by default.
 pub const MAX_SIDE: u32 = 16_384;
-/// The most pixels a pixmap may have (2²⁶, 192 MiB as RGB bytes).
+/// The most pixels a pixmap may have, by default (2²⁶, 192 MiB as RGB bytes).
 pub const MAX_PIXELS: u64 = 1 << 26;
+
+/// The size limits of a pixmap (SDL5003 above them), checked from the file's header.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PixmapLimits {
+    /// The largest width or height (`--max-pixmap-side`).
+    pub max_side: u32,
+    /// The most pixels, width × height (`--max-pixmap-pixels`).
+    pub max_pixels: u64,
+}
+
+impl Default for PixmapLimits {
+    fn default() -> Self {
+        PixmapLimits {
+            max_side: MAX_SIDE,
+            max_pixels: MAX_PIXELS,
+        }
+    }
+}
+
+impl PixmapLimits {
+    fn admit(&self, width: u32, height: u32) -> bool {
+        width <= self.max_side
+            && height <= self.max_side
+            && u64::from(width) * u64::from(height) <= self.max_pixels
+    }
+}
 
 /// Every pixmap of a scene, by slot.
 #[derive(Clone, Debug, Default)]
@@ -43,14 +71,23 @@ pub struct Pixmap {
 }
 
 impl Textures {
-    /// Loads every pixmap of `scene` (paths relative to `base_dir`). All failures are
-    /// reported, each naming its file: SDL5001 for a file that cannot be read or decoded,
-    /// SDL5003 for one over the size limit.
+    /// Loads every pixmap of `scene` (paths relative to `base_dir`) under the default
+    /// [`PixmapLimits`]. All failures are reported, each naming its file: SDL5001 for a file
+    /// that cannot be read or decoded, SDL5003 for one over the size limit.
     pub fn load(scene: &sdlc_ir::Scene, base_dir: &Path) -> Result<Textures, Vec<Diagnostic>> {
+        Self::load_within(scene, base_dir, &PixmapLimits::default())
+    }
+
+    /// [`Textures::load`] under `limits`.
+    pub fn load_within(
+        scene: &sdlc_ir::Scene,
+        base_dir: &Path,
+        limits: &PixmapLimits,
+    ) -> Result<Textures, Vec<Diagnostic>> {
         let mut pixmaps: Vec<(u32, Pixmap)> = Vec::new();
         let mut errors = Vec::new();
         for pm in &scene.pixmaps {
-            match Pixmap::load(&base_dir.join(&pm.path), &pm.path) {
+            match Pixmap::load(&base_dir.join(&pm.path), &pm.path, limits) {
                 Ok(img) => {
                     pixmaps.retain(|(slot, _)| *slot != pm.slot);
                     pixmaps.push((pm.slot, img));
@@ -87,14 +124,22 @@ impl Textures {
 
 impl Pixmap {
     /// Builds a pixmap from RGB bytes (row 0 at the top); `None` unless the sizes agree and
-    /// are within the limits.
+    /// are within the default limits.
     pub fn from_rgb(width: u32, height: u32, rgb: Vec<u8>) -> Option<Pixmap> {
+        Self::from_rgb_within(width, height, rgb, &PixmapLimits::default())
+    }
+
+    /// [`Pixmap::from_rgb`] under `limits`.
+    pub fn from_rgb_within(
+        width: u32,
+        height: u32,
+        rgb: Vec<u8>,
+        limits: &PixmapLimits,
+    ) -> Option<Pixmap> {
         let pixels = u64::from(width) * u64::from(height);
         let ok = width > 0
             && height > 0
-            && width <= MAX_SIDE
-            && height <= MAX_SIDE
-            && pixels <= MAX_PIXELS
+            && limits.admit(width, height)
             && rgb.len() as u64 == 3 * pixels;
         ok.then_some(Pixmap { width, height, rgb })
     }
@@ -108,7 +153,7 @@ impl Pixmap {
     }
 
     /// Reads `path` (`shown` is the name used in messages).
-    fn load(path: &Path, shown: &str) -> Result<Pixmap, Box<Diagnostic>> {
+    fn load(path: &Path, shown: &str, limits: &PixmapLimits) -> Result<Pixmap, Box<Diagnostic>> {
         let decode_error = |why: String| {
             Box::new(
                 Diagnostic::new(
@@ -129,32 +174,47 @@ impl Pixmap {
         let (w, h) = open()?
             .into_dimensions()
             .map_err(|e| decode_error(e.to_string()))?;
-        let pixels = u64::from(w) * u64::from(h);
-        if w > MAX_SIDE || h > MAX_SIDE || pixels > MAX_PIXELS {
-            return Err(Box::new(
-                Diagnostic::new(
-                    registry::PIXMAP_TOO_LARGE,
-                    Span::default(),
+        if !limits.admit(w, h) {
+            let pixels = u64::from(w) * u64::from(h);
+            let (message, flag) = if w > limits.max_side || h > limits.max_side {
+                (
                     format!(
-                        "pixmap `{shown}` is {w}×{h} pixels, above the limit of \
-                         {MAX_SIDE} pixels a side and {MAX_PIXELS} pixels in all"
+                        "pixmap `{shown}` is {w}×{h} pixels, above the `--max-pixmap-side` \
+                         limit of {} pixels a side",
+                        limits.max_side
                     ),
+                    "--max-pixmap-side",
                 )
-                .with_note(format!("the file is `{}`", path.display()))
-                .with_help("scale the image down"),
+            } else {
+                (
+                    format!(
+                        "pixmap `{shown}` is {w}×{h} = {pixels} pixels, above the \
+                         `--max-pixmap-pixels` limit of {} pixels",
+                        limits.max_pixels
+                    ),
+                    "--max-pixmap-pixels",
+                )
+            };
+            return Err(Box::new(
+                Diagnostic::new(registry::PIXMAP_TOO_LARGE, Span::default(), message)
+                    .with_note(format!("the file is `{}`", path.display()))
+                    .with_help(format!(
+                        "scale the image down, or raise the limit with `{flag}` if it is \
+                         meant to be this large"
+                    )),
             ));
         }
         let mut reader = open()?;
-        let mut limits = image::Limits::default();
-        limits.max_image_width = Some(MAX_SIDE);
-        limits.max_image_height = Some(MAX_SIDE);
+        let mut decode_limits = image::Limits::default();
+        decode_limits.max_image_width = Some(limits.max_side);
+        decode_limits.max_image_height = Some(limits.max_side);
         // Room for the widest decoded form (16-bit RGBA) of the largest allowed image.
-        limits.max_alloc = Some(8 * MAX_PIXELS);
-        reader.limits(limits);
+        decode_limits.max_alloc = Some(limits.max_pixels.saturating_mul(8));
+        reader.limits(decode_limits);
         let img = reader.decode().map_err(|e| decode_error(e.to_string()))?;
         let rgb = img.into_rgb8();
         let (w, h) = rgb.dimensions();
-        Pixmap::from_rgb(w, h, rgb.into_raw())
+        Pixmap::from_rgb_within(w, h, rgb.into_raw(), limits)
             .ok_or_else(|| decode_error("the decoded size disagrees with the header".into()))
     }
 

@@ -36,7 +36,7 @@ pub fn run(args: &CheckArgs, g: &Global) -> Result<u8, Failure> {
         // the largest input rather than growing with the number of files.
         let mut sources = SourceMap::new();
         let mut compiled = super::compile(&mut sources, input, g);
-        super::check_pixmaps(&mut compiled, &sources);
+        super::check_pixmaps(&mut compiled, &sources, &g.limits.render_limits().pixmap);
         let mut diags = compiled.diags;
         policy.apply(&mut diags);
         sdlc_diag::sort(&mut diags);

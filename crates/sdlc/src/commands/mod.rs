@@ -194,7 +194,11 @@ pub fn too_large(file: FileId, max_mib: u64) -> Diagnostic {
 /// Decodes every pixmap the scene uses, as `render` will, so that `check` reports an image
 /// that is garbage or too large (SDL5001, SDL5003) and not only one that is missing (SDL2009,
 /// reported by the lowering; such paths are not tried again).
-pub fn check_pixmaps(c: &mut Compiled, sources: &SourceMap) {
+pub fn check_pixmaps(
+    c: &mut Compiled,
+    sources: &SourceMap,
+    limits: &sdlc_render::texture::PixmapLimits,
+) {
     // The paths SDL2009 already names (its message quotes the path first), sorted, so the
     // check below stays O(n log n) even for a scene with thousands of missing pixmaps.
     let mut reported: Vec<&str> = c
@@ -219,7 +223,7 @@ pub fn check_pixmaps(c: &mut Compiled, sources: &SourceMap) {
     for pixmap in paths {
         let mut one = sdlc_ir::Scene::empty();
         one.pixmaps = vec![pixmap.clone()];
-        if let Err(diags) = sdlc_render::texture::Textures::load(&one, &c.base_dir) {
+        if let Err(diags) = sdlc_render::texture::Textures::load_within(&one, &c.base_dir, limits) {
             found.extend(
                 diags
                     .into_iter()

@@ -57,6 +57,7 @@ pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
                 max_depth: args.adaptive_depth,
                 ..Default::default()
             }),
+        limits: g.limits.render_limits(),
     };
 
     let bar = (!g.quiet && output::stderr_is_terminal()).then(|| progress_bar(args.height));
