@@ -21,7 +21,7 @@
 //! bottom, v = 1 at the top).
 
 mod polyhedra;
-mod teapot;
+pub mod teapot;
 mod teapot_data;
 #[cfg(test)]
 mod tests;
@@ -201,6 +201,24 @@ impl TriMesh {
     /// The number of triangles.
     pub fn triangle_count(&self) -> usize {
         self.tris.len()
+    }
+
+    /// Bytes the mesh occupies: the struct, its vertex and triangle arrays and its BVH (nodes
+    /// and index arrays), each by capacity. For measurement (the tessellation study).
+    pub fn memory_bytes(&self) -> usize {
+        use std::mem::size_of;
+        let accel = self.accel.as_ref().map_or(0, |a| {
+            a.bvh.nodes.capacity() * size_of::<obvhs::cwbvh::node::CwBvhNode>()
+                + a.bvh.primitive_indices.capacity() * size_of::<u32>()
+                + a.bvh
+                    .exact_node_aabbs
+                    .as_ref()
+                    .map_or(0, |v| v.capacity() * size_of::<Aabb>())
+        });
+        size_of::<TriMesh>()
+            + self.positions.capacity() * size_of::<DVec3>()
+            + self.tris.capacity() * size_of::<Tri>()
+            + accel
     }
 
     /// The closest crossing with `tmin < t < tmax` of the ray `o + t·d` (`d` need not be unit).

@@ -19,6 +19,12 @@
 //! Normals are the exact patch normals ±(S_u × S_v) at the samples (oriented outwards per
 //! patch, see [`FLIP`]); at a collapsed patch corner (lid knob, bottom centre) the normal is
 //! taken a hair inside the patch.
+//!
+//! Public for measurement (the tessellation study of `sdlc-accuracy`): [`ir_mesh`] builds the
+//! same tessellation to any bound in [`MIN_TOLERANCE`]`..` as an IR mesh (per-vertex normals,
+//! no texture coordinates), [`resolutions_for`] gives its per-patch grids and
+//! [`surface_point`] evaluates the exact patches. The built-in `teapot` is
+//! `ir_mesh(tolerance())` plus per-patch (u, v).
 
 use super::teapot_data::{PATCHES, VERTICES};
 use super::{RawTri, TriMesh};
@@ -109,9 +115,35 @@ pub fn tolerance() -> f64 {
     1e-3 * size()
 }
 
+/// The smallest bound [`ir_mesh`] and [`resolutions_for`] accept: 1e-5 of the teapot's size
+/// (about 2 million triangles; the triangle count grows like 1/bound).
+pub const MIN_TOLERANCE: f64 = 3.2625e-5;
+
+/// The number of Bézier patches (Newell's 32).
+pub const PATCH_COUNT: usize = 32;
+
+/// The point S(u, v) of patch `patch` (placed as GLUT places it), for (u, v) in [0, 1]²;
+/// `None` for a patch index out of range or (u, v) outside the unit square or not finite.
+pub fn surface_point(patch: usize, u: f64, v: f64) -> Option<[f64; 3]> {
+    if patch >= PATCHES.len() || !(0.0..=1.0).contains(&u) || !(0.0..=1.0).contains(&v) {
+        return None;
+    }
+    Some(eval(&net(patch), u, v).0.to_array())
+}
+
 /// The (nu, nv) of every patch: the bound of the module docs, unified across shared curves.
 pub(crate) fn resolutions() -> Vec<(usize, usize)> {
-    let tol = tolerance();
+    resolutions_for(tolerance()).unwrap_or_default()
+}
+
+/// The (nu, nv) grid of every patch for the error bound `tol` (object units): patch `p`
+/// is sampled at u = i/nu, v = j/nv and each cell (i, j) split into the triangles
+/// (i,j)(i+1,j)(i+1,j+1) and (i,j)(i+1,j+1)(i,j+1). `None` unless `tol` is finite and at
+/// least [`MIN_TOLERANCE`].
+pub fn resolutions_for(tol: f64) -> Option<Vec<(usize, usize)>> {
+    if !(tol >= MIN_TOLERANCE) || !tol.is_finite() {
+        return None;
+    }
     let nets: Vec<_> = (0..PATCHES.len()).map(net).collect();
     // Variable 2p is patch p's nu (resolution of its v = 0 and v = 1 columns, which run along
     // u); 2p + 1 its nv (its u = 0 and u = 1 rows, along v).
@@ -150,13 +182,15 @@ pub(crate) fn resolutions() -> Vec<(usize, usize)> {
         let r = find(&mut parent, v);
         best[r] = best[r].max(n);
     }
-    (0..nets.len())
-        .map(|p| {
-            let nu = best[find(&mut parent, 2 * p)];
-            let nv = best[find(&mut parent, 2 * p + 1)];
-            (nu, nv)
-        })
-        .collect()
+    Some(
+        (0..nets.len())
+            .map(|p| {
+                let nu = best[find(&mut parent, 2 * p)];
+                let nv = best[find(&mut parent, 2 * p + 1)];
+                (nu, nv)
+            })
+            .collect(),
+    )
 }
 
 fn find(parent: &mut [usize], mut x: usize) -> usize {
@@ -222,7 +256,13 @@ impl Welder {
 /// The tessellated teapot, and for each patch the range of its triangles in the output
 /// order of `TriMesh::build` input (used by the error-bound test).
 pub(crate) fn tessellate() -> (Vec<DVec3>, Vec<RawTri>, Vec<std::ops::Range<usize>>) {
-    let res = resolutions();
+    tessellate_grids(&resolutions())
+}
+
+/// [`tessellate`] on the given per-patch grids.
+fn tessellate_grids(
+    res: &[(usize, usize)],
+) -> (Vec<DVec3>, Vec<RawTri>, Vec<std::ops::Range<usize>>) {
     let mut weld = Welder {
         map: BTreeMap::new(),
         points: Vec::new(),
@@ -270,4 +310,41 @@ pub(crate) fn tessellate() -> (Vec<DVec3>, Vec<RawTri>, Vec<std::ops::Range<usiz
 pub(crate) fn mesh() -> TriMesh {
     let (points, tris, _) = tessellate();
     TriMesh::build(points, tris)
+}
+
+/// The teapot tessellated to the error bound `tol` (see [`resolutions_for`]) as an IR mesh,
+/// as a `.3vn` file with per-vertex normals would give it: welded vertices, one exact patch
+/// normal per triangle corner (a seam between patches keeps each patch's own normal, as the
+/// built-in mesh does), triangles counter-clockwise seen from outside, in patch order.
+/// Degenerate triangles at collapsed patch corners are left in (the renderer drops them).
+/// `None` when `tol` is out of range.
+pub fn ir_mesh(tol: f64) -> Option<sdlc_ir::Mesh> {
+    let (points, tris, _) = tessellate_grids(&resolutions_for(tol)?);
+    // Normals are shared where they are bit-identical (within a patch, every sample's normal
+    // is used by up to six triangles).
+    let mut normals: Vec<[f64; 3]> = Vec::new();
+    let mut index: BTreeMap<[u64; 3], u32> = BTreeMap::new();
+    let mut faces = Vec::with_capacity(tris.len());
+    for t in &tris {
+        let mut ns = Vec::with_capacity(3);
+        for n in t.normals.unwrap_or_default() {
+            let n = n.to_array();
+            let next = u32::try_from(normals.len()).ok()?;
+            let i = *index.entry(n.map(f64::to_bits)).or_insert(next);
+            if i == next {
+                normals.push(n);
+            }
+            ns.push(i);
+        }
+        faces.push(sdlc_ir::Face {
+            vertices: t.v.to_vec(),
+            normals: ns,
+        });
+    }
+    Some(sdlc_ir::Mesh {
+        path: format!("teapot (bound {tol:e})"),
+        vertices: points.iter().map(|p| p.to_array()).collect(),
+        normals,
+        faces,
+    })
 }

@@ -599,3 +599,110 @@ fn axis_aligned_rays_with_negative_zero_components_find_the_mesh() {
         }
     }
 }
+
+/// Worst sampled |S(u, v) - L(u, v)| over every patch, L the linear interpolant on the
+/// triangle of the (nu, nv) grid cell holding (u, v), built from `teapot::surface_point` only
+/// (what a caller outside the renderer sees).
+fn teapot_parametric_deviation(res: &[(usize, usize)], samples: usize, rng: &mut Rng) -> f64 {
+    let at = |p: usize, u: f64, v: f64| {
+        DVec3::from_array(teapot::surface_point(p, u, v).unwrap_or([f64::NAN; 3]))
+    };
+    let mut worst: f64 = 0.0;
+    for (p, &(nu, nv)) in res.iter().enumerate() {
+        for _ in 0..samples {
+            let (u, v) = (rng.next(), rng.next());
+            let (fu, fv) = (u * nu as f64, v * nv as f64);
+            let (i, j) = ((fu as usize).min(nu - 1), (fv as usize).min(nv - 1));
+            let (s, t) = (fu - i as f64, fv - j as f64);
+            let g = |di: usize, dj: usize| {
+                at(p, (i + di) as f64 / nu as f64, (j + dj) as f64 / nv as f64)
+            };
+            // Cell (i, j) is split along its (0,0)-(1,1) diagonal: triangle (a, b, c) where
+            // s ≥ t, (a, c, d) where t > s.
+            let l = if s >= t {
+                g(0, 0) + (g(1, 0) - g(0, 0)) * s + (g(1, 1) - g(1, 0)) * t
+            } else {
+                g(0, 0) + (g(0, 1) - g(0, 0)) * t + (g(1, 1) - g(0, 1)) * s
+            };
+            worst = worst.max((at(p, u, v) - l).length());
+        }
+    }
+    worst
+}
+
+#[test]
+fn teapot_ir_mesh_at_the_default_bound_is_the_builtin_teapot() {
+    let builtin = solid(&Shape::Teapot);
+    let Some(ir) = teapot::ir_mesh(teapot::tolerance()) else {
+        panic!("the default bound is in range");
+    };
+    assert_eq!(ir.faces.len(), teapot::tessellate().1.len());
+    let m = TriMesh::from_ir(&ir);
+    assert_eq!(m.triangle_count(), builtin.triangle_count());
+    assert_eq!(m.bounds(), builtin.bounds());
+    let mut rng = Rng(5);
+    let mut hits = 0;
+    for _ in 0..300 {
+        let o = rng.unit() * 4.0;
+        let target = DVec3::new(
+            rng.range(-1.2, 1.4),
+            rng.range(-0.7, 0.8),
+            rng.range(-0.9, 0.9),
+        );
+        let d = target - o;
+        let (a, b) = (
+            m.intersect(o, d, 0.0, f64::INFINITY),
+            builtin.intersect(o, d, 0.0, f64::INFINITY),
+        );
+        assert_eq!(a.is_some(), b.is_some(), "ray {o} {d}");
+        if let (Some(a), Some(b)) = (a, b) {
+            hits += 1;
+            assert_eq!(a.t, b.t);
+            assert!(
+                a.normal.dot(b.normal) > 1.0 - 1e-9,
+                "{} {}",
+                a.normal,
+                b.normal
+            );
+        }
+    }
+    assert!(hits > 100, "{hits} hits");
+}
+
+#[test]
+fn teapot_error_falls_with_the_bound_and_stays_under_it() {
+    assert!(teapot::resolutions_for(f64::NAN).is_none());
+    assert!(teapot::resolutions_for(teapot::MIN_TOLERANCE * 0.99).is_none());
+    assert!(teapot::ir_mesh(-1.0).is_none());
+    assert!(teapot::surface_point(teapot::PATCH_COUNT, 0.5, 0.5).is_none());
+    assert!(teapot::surface_point(0, 1.5, 0.5).is_none());
+    let mut rng = Rng(21);
+    let mut last: Option<(f64, usize, usize)> = None;
+    for tol in [0.2, 0.05, 0.0125] {
+        let Some(res) = teapot::resolutions_for(tol) else {
+            panic!("{tol} is in range");
+        };
+        let tris: usize = res.iter().map(|&(nu, nv)| 2 * nu * nv).sum();
+        let Some(ir) = teapot::ir_mesh(tol) else {
+            panic!("{tol} is in range");
+        };
+        assert_eq!(ir.faces.len(), tris);
+        let mesh = TriMesh::from_ir(&ir);
+        // Degenerate triangles at collapsed corners are dropped, nothing else.
+        assert!(mesh.triangle_count() <= tris && mesh.triangle_count() * 10 > tris * 9);
+        let bytes = mesh.memory_bytes();
+        assert!(bytes >= mesh.triangle_count() * size_of::<Tri>());
+        let worst = teapot_parametric_deviation(&res, 300, &mut rng);
+        assert!(worst <= tol, "bound {tol}: sampled {worst}");
+        if let Some((prev, prev_tris, prev_bytes)) = last {
+            // A quarter of the bound: about four times the triangles (the grids are rounded
+            // up, so a little less), and a smaller error.
+            assert!(worst < prev, "bound {tol}: {worst} not below {prev}");
+            let ratio = tris as f64 / prev_tris as f64;
+            assert!((2.0..=4.5).contains(&ratio), "triangle ratio {ratio}");
+            let mem_ratio = bytes as f64 / prev_bytes as f64;
+            assert!((1.5..=5.0).contains(&mem_ratio), "memory ratio {mem_ratio}");
+        }
+        last = Some((worst, tris, bytes));
+    }
+}
