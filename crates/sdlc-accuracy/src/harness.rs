@@ -119,13 +119,13 @@ fn base_options(cfg: &Config) -> RenderOptions {
     }
 }
 
-struct Timed {
-    out: RenderOutput,
-    wall: f64,
-    cpu: f64,
+pub(crate) struct Timed {
+    pub(crate) out: RenderOutput,
+    pub(crate) wall: f64,
+    pub(crate) cpu: f64,
 }
 
-fn timed_render(
+pub(crate) fn timed_render(
     scene: &sdlc_ir::Scene,
     opts: &RenderOptions,
     base: &Path,
@@ -171,7 +171,7 @@ fn timed_render(
 
 /// sdlc's frame: linear colours from the renderer's unquantised output (clamped to [0, 1] as
 /// the image is), displayed bytes from its image.
-fn frame_of(out: &RenderOutput) -> Result<Frame, String> {
+pub(crate) fn frame_of(out: &RenderOutput) -> Result<Frame, String> {
     let img = &out.image;
     let linear = if out.linear.len() == img.rgb.len() {
         out.linear.clone()

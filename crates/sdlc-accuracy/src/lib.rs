@@ -1,8 +1,9 @@
 //! Accuracy tooling for sdlc: image error metrics, a dependency-free log–log plotter, the
 //! time-against-error harness behind the `sdlc-accuracy` binary (which writes
-//! `docs/accuracy.md`), and live numerical-stress figures. The adaptive anti-aliasing sampler
-//! was written here against a radiance closure and now lives in the renderer
-//! (`sdlc_render::adaptive`, re-exported as [`adaptive`]).
+//! `docs/accuracy.md`), live numerical-stress figures, and the tessellation study (analytic
+//! shapes against meshes: `docs/tessellation.md` and a section of `docs/accuracy.md`). The
+//! adaptive anti-aliasing sampler was written here against a radiance closure and now lives in
+//! the renderer (`sdlc_render::adaptive`, re-exported as [`adaptive`]).
 //!
 //! Invariants: every measurement is reproducible from the command line that the report
 //! prints; nothing here panics on bad input (missing scenes, missing `povray`, failed renders
@@ -13,6 +14,7 @@ pub mod harness;
 pub mod metrics;
 pub mod plot;
 pub mod stress;
+pub mod tessellation;
 
 /// `base` switched to the adaptive sampling setting `a` (regular refinement grid, the
 /// sampler's default jitter).

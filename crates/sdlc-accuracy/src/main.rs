@@ -1,14 +1,20 @@
 //! `sdlc-accuracy time-vs-error [options]`: measures run time against error and writes
-//! `docs/accuracy.md` with its plots. Run from anywhere; default paths are relative to the
-//! repository this binary was built from.
+//! `docs/accuracy.md` with its plots (keeping the section `tessellation` wrote there).
+//! `sdlc-accuracy tessellation [options]`: analytic shapes against tessellated ones, written
+//! to `docs/tessellation.md`, `docs/tessellation.png` and a section of `docs/accuracy.md`.
+//! Run from anywhere; default paths are relative to the repository this binary was built
+//! from.
 
 use sdlc_accuracy::harness::{self, AdaptiveSetting, Config};
+use sdlc_accuracy::tessellation;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 const USAGE: &str = "usage: sdlc-accuracy time-vs-error [--scenes A.sdl,B.sdl] [--out DIR] \
 [--size WxH] [--ref-spp N] [--spp 1,4,16,64] [--adaptive A:R[:c],...] [--threads N] [--runs N] \
-[--pov-ref-k K] [--no-pov]";
+[--pov-ref-k K] [--no-pov]
+       sdlc-accuracy tessellation [--out DIR] [--size WxH] [--spp N] [--runs N] [--threads N] \
+[--images DIR]";
 
 fn repo_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -56,6 +62,46 @@ fn parse_adaptive(s: &str) -> Result<Vec<AdaptiveSetting>, String> {
             })
         })
         .collect()
+}
+
+fn parse_size(v: &str) -> Result<(u32, u32), String> {
+    let (w, h) = v.split_once('x').ok_or("--size wants WxH")?;
+    let w: u32 = w.parse().map_err(|_| "bad width")?;
+    let h: u32 = h.parse().map_err(|_| "bad height")?;
+    if w == 0 || h == 0 || w > 4096 || h > 4096 {
+        return Err("--size must be between 1x1 and 4096x4096".into());
+    }
+    Ok((w, h))
+}
+
+fn parse_tessellation(args: &[String]) -> Result<tessellation::Config, String> {
+    let mut cfg = tessellation::Config::new(repo_root().join("docs"));
+    let mut it = args.iter().skip(1);
+    while let Some(a) = it.next() {
+        let mut val = || {
+            it.next()
+                .cloned()
+                .ok_or_else(|| format!("`{a}` needs a value\n{USAGE}"))
+        };
+        match a.as_str() {
+            "--out" => cfg.out_dir = PathBuf::from(val()?),
+            "--size" => (cfg.width, cfg.height) = parse_size(&val()?)?,
+            "--spp" => cfg.spp = val()?.parse().map_err(|_| "bad --spp")?,
+            "--runs" => cfg.runs = val()?.parse().map_err(|_| "bad --runs")?,
+            "--threads" => cfg.threads = val()?.parse().map_err(|_| "bad --threads")?,
+            "--images" => cfg.images = Some(PathBuf::from(val()?)),
+            "--help" | "-h" => return Err(USAGE.into()),
+            other => return Err(format!("unknown option `{other}`\n{USAGE}")),
+        }
+    }
+    if cfg.spp == 0 {
+        return Err("--spp must be at least 1".into());
+    }
+    cfg.command = std::iter::once(cfg.command.clone())
+        .chain(args.iter().skip(1).cloned())
+        .collect::<Vec<_>>()
+        .join(" ");
+    Ok(cfg)
 }
 
 fn parse(args: &[String]) -> Result<Config, String> {
@@ -107,12 +153,7 @@ fn parse(args: &[String]) -> Result<Config, String> {
         match a.as_str() {
             "--scenes" => cfg.scenes = val()?.split(',').map(PathBuf::from).collect(),
             "--out" => cfg.out_dir = PathBuf::from(val()?),
-            "--size" => {
-                let v = val()?;
-                let (w, h) = v.split_once('x').ok_or("--size wants WxH")?;
-                cfg.width = w.parse().map_err(|_| "bad width")?;
-                cfg.height = h.parse().map_err(|_| "bad height")?;
-            }
+            "--size" => (cfg.width, cfg.height) = parse_size(&val()?)?,
             "--ref-spp" => cfg.ref_spp = val()?.parse().map_err(|_| "bad --ref-spp")?,
             "--spp" => cfg.spps = parse_list(&val()?)?,
             "--adaptive" => cfg.adaptive = parse_adaptive(&val()?)?,
@@ -130,9 +171,6 @@ fn parse(args: &[String]) -> Result<Config, String> {
             .chain(args.iter().skip(1).cloned())
             .collect::<Vec<_>>()
             .join(" ");
-    if cfg.width == 0 || cfg.height == 0 || cfg.width > 4096 || cfg.height > 4096 {
-        return Err("--size must be between 1x1 and 4096x4096".into());
-    }
     if cfg.pov_ref_k == 0 || cfg.pov_ref_k > 32 {
         return Err("--pov-ref-k must be 1..=32".into());
     }
@@ -150,8 +188,39 @@ fn machine() -> String {
     format!("Machine: {cores} cores, load average {load} when the run ended.")
 }
 
+fn tessellation_main(args: &[String]) -> ExitCode {
+    let cfg = match parse_tessellation(args) {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("{e}");
+            return ExitCode::from(2);
+        }
+    };
+    if let Err(e) = std::fs::create_dir_all(&cfg.out_dir) {
+        eprintln!("cannot create {}: {e}", cfg.out_dir.display());
+        return ExitCode::FAILURE;
+    }
+    if let Some(dir) = &cfg.images
+        && let Err(e) = std::fs::create_dir_all(dir)
+    {
+        eprintln!("cannot create {}: {e}", dir.display());
+        return ExitCode::FAILURE;
+    }
+    let src = repo_root().join("crates/sdlc-render/src");
+    match tessellation::write(&cfg, &machine(), &src) {
+        Ok(_) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("{e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.first().map(String::as_str) == Some("tessellation") {
+        return tessellation_main(&args);
+    }
     let cfg = match parse(&args) {
         Ok(c) => c,
         Err(e) => {
@@ -172,6 +241,11 @@ fn main() -> ExitCode {
         whitted.exists().then_some(whitted.as_path()),
     ));
     let path = cfg.out_dir.join("accuracy.md");
+    // The tessellation section belongs to `sdlc-accuracy tessellation`: keep it as it is.
+    let old = std::fs::read_to_string(&path).unwrap_or_default();
+    if let Some(section) = tessellation::extract_section(&old) {
+        md = tessellation::splice_section(&md, section);
+    }
     if let Err(e) = std::fs::write(&path, md) {
         eprintln!("cannot write {}: {e}", path.display());
         return ExitCode::FAILURE;

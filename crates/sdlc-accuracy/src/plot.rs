@@ -176,7 +176,17 @@ fn decades(vals: impl Iterator<Item = f64>) -> (i32, i32) {
     (a, b.max(a + 1))
 }
 
-/// Draws a log–log panel of `series` into a new canvas.
+/// Where a panel's legend goes (inside the axes).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LegendAt {
+    BottomLeft,
+    TopRight,
+    /// The corner where the legend covers the fewest drawn pixels of the series.
+    Auto,
+}
+
+/// Draws a log–log panel of `series` into a new canvas, legend bottom left (error falls with
+/// time, so that corner stays free).
 pub fn loglog(
     title: &str,
     x_label: &str,
@@ -184,6 +194,19 @@ pub fn loglog(
     series: &[Series],
     w: u32,
     h: u32,
+) -> Canvas {
+    loglog_at(title, x_label, y_label, series, w, h, LegendAt::BottomLeft)
+}
+
+/// [`loglog`] with the legend at `legend`.
+pub fn loglog_at(
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+    w: u32,
+    h: u32,
+    legend: LegendAt,
 ) -> Canvas {
     let mut cv = Canvas::new(w, h);
     let black = [0, 0, 0];
@@ -267,13 +290,50 @@ pub fn loglog(
             cv.text(x + 8, y - 12, label, 1, s.color);
         }
     }
-    // Legend, bottom left inside the axes (error falls with time, so that corner stays free).
+    // Legend, inside the axes.
     let lh = 14i64;
-    let ly0 = bottom - 8 - lh * series.len() as i64;
+    let widest = series
+        .iter()
+        .map(|s| s.name.chars().count() as i64)
+        .max()
+        .unwrap_or(0);
+    let (lw, lhh) = (34 + 8 * widest, 8 + lh * series.len() as i64);
+    let bottom_left = (left, bottom - lhh);
+    let top_right = (right - lw, top + 8);
+    let (lx0, ly0) = match legend {
+        LegendAt::BottomLeft => bottom_left,
+        LegendAt::TopRight => top_right,
+        LegendAt::Auto => {
+            let grid = [[255, 255, 255], grey, [170, 170, 170], black];
+            let covered = |(x0, y0): (i64, i64)| {
+                let mut n = 0usize;
+                for y in y0.max(0)..(y0 + lhh).min(i64::from(cv.height)) {
+                    for x in x0.max(0)..(x0 + lw).min(i64::from(cv.width)) {
+                        let i = (y as usize * cv.width as usize + x as usize) * 3;
+                        if let Some(p) = cv.rgb.get(i..i + 3)
+                            && !grid.iter().any(|g| g == p)
+                        {
+                            n += 1;
+                        }
+                    }
+                }
+                n
+            };
+            [
+                bottom_left,
+                top_right,
+                (left, top + 8),
+                (right - lw, bottom - lhh),
+            ]
+            .into_iter()
+            .min_by_key(|&c| covered(c))
+            .unwrap_or(bottom_left)
+        }
+    };
     for (i, s) in series.iter().enumerate() {
         let y = ly0 + lh * i as i64;
-        cv.marker(left + 14, y + 4, s.marker, s.color);
-        cv.text(left + 26, y, &s.name, 1, black);
+        cv.marker(lx0 + 14, y + 4, s.marker, s.color);
+        cv.text(lx0 + 26, y, &s.name, 1, black);
     }
     cv
 }
@@ -326,6 +386,35 @@ mod tests {
         assert_eq!(png.get(1..4), Some(&b"PNG"[..]));
         let both = side_by_side(&[cv.clone(), cv]);
         assert_eq!((both.width, both.height), (640, 240));
+    }
+
+    #[test]
+    fn auto_legend_avoids_the_data() {
+        // Data crowded into the top right corner (and one point bottom left to span the
+        // axes): a top-right legend covers some of it, the automatic one none.
+        let mut points: Vec<(f64, f64, String)> = (0..40)
+            .map(|k| {
+                (
+                    9.0 - 0.1 * f64::from(k),
+                    9.0 - 0.1 * f64::from(k),
+                    String::new(),
+                )
+            })
+            .collect();
+        points.push((1.0, 1.0, String::new()));
+        let s = Series {
+            name: "a long legend entry".into(),
+            color: [200, 0, 0],
+            marker: Marker::Square,
+            line: true,
+            points,
+        };
+        let red = |at: LegendAt| {
+            let cv = loglog_at("t", "x", "y", std::slice::from_ref(&s), 320, 240, at);
+            cv.rgb.chunks(3).filter(|p| p == &[200, 0, 0]).count()
+        };
+        assert!(red(LegendAt::Auto) > red(LegendAt::TopRight));
+        assert!(red(LegendAt::Auto) >= red(LegendAt::BottomLeft));
     }
 
     #[test]
