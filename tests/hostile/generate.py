@@ -612,6 +612,11 @@ def robust_inputs():
                                      for i in range(5000)),
            "5,000 objects with many distinct materials (interning)")
     robust("coincident-500", "sphere\n" * 500, "500 spheres in the same place: every ray hits all")
+    robust("coincident-20000", "light 3 3 3 1 1 1\n" + "sphere\n" * 20000,
+           "20,000 spheres in one place: obvhs's PLOC BVH builder is quadratic on them (15 s)")
+    robust("row-of-16384-cubes", "light 3 3 3 1 1 1\ndef r0 { translate 2 0 0 cube }\n" + "".join(
+        "def r%d { use r%d use r%d }\n" % (i, i - 1, i - 1) for i in range(1, 15)) + "use r14\n",
+        "cubes at even integers along x: exact ties made obvhs's PLOC builder quadratic (2 s)")
     robust("parameters-fraction", "parameters 2.5 1 2\nsphere\n",
            "a fractional count is truncated with a warning")
     robust("huge-but-finite-colours", "background 1e308 1e308 1e308\nemissive 1e308 0 0\n"

@@ -947,8 +947,14 @@ pub fn f32_uses(src: &Path) -> Vec<(String, usize)> {
     out
 }
 
-/// Where f32 is expected: the two BVH seams (scene BVH, mesh BVH) and the mesh tests.
-const F32_EXPECTED: [&str; 3] = ["accel.rs", "geometry/mod.rs", "geometry/tests.rs"];
+/// Where f32 is expected: the two BVH seams (scene BVH, mesh BVH), the BVH builder (which
+/// only chooses splits from the f32 boxes) and the mesh tests.
+const F32_EXPECTED: [&str; 4] = [
+    "accel.rs",
+    "bvh_build.rs",
+    "geometry/mod.rs",
+    "geometry/tests.rs",
+];
 
 fn f32_section(render_src: &Path) -> String {
     let uses = f32_uses(render_src);
@@ -973,7 +979,9 @@ fn f32_section(render_src: &Path) -> String {
          pads the far distance it hands the traversal; the mesh BVH (`geometry/mod.rs`) builds \
          its boxes in a frame normalised to the mesh box, grown by 1e-5 and rounded outwards, \
          and reports each hit's distance to the traversal rounded up, so a node is never culled \
-         that could hold a closer hit; the f64 test decides every hit. Non-comment lines \
+         that could hold a closer hit; the BVH builder (`bvh_build.rs`) reads the f32 boxes \
+         only to choose splits, and each node's box is the union of its children's; the f64 \
+         test decides every hit. Non-comment lines \
          mentioning `f32` in `crates/sdlc-render/src`, found by this command when it ran: {}.",
         if list.is_empty() { "none".into() } else { list }
     );

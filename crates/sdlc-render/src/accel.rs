@@ -21,7 +21,6 @@
 use crate::intersect::{Hit, Scratch, object_closest};
 use crate::prepare::{Aabb64, Prepared};
 use glam::{DVec3, Vec3A};
-use obvhs::BvhBuildParams;
 use obvhs::aabb::Aabb;
 use obvhs::cwbvh::CwBvh;
 use obvhs::ray::{Ray, RayHit};
@@ -128,14 +127,7 @@ impl Accel {
             .collect();
         // A safety net: should obvhs's builder still fail on some input, the scene is traced
         // without a BVH rather than not at all.
-        let bvh = std::panic::catch_unwind(|| {
-            obvhs::cwbvh::builder::build_cwbvh(
-                &boxes,
-                BvhBuildParams::medium_build(),
-                &mut std::time::Duration::default(),
-            )
-        })
-        .ok()?;
+        let bvh = std::panic::catch_unwind(|| crate::bvh_build::build_cwbvh(&boxes)).ok()?;
         let hot = bvh
             .primitive_indices
             .iter()

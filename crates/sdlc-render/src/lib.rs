@@ -26,6 +26,7 @@
 
 pub(crate) mod accel;
 pub mod adaptive;
+pub(crate) mod bvh_build;
 pub mod geometry;
 pub mod hit;
 pub(crate) mod intersect;

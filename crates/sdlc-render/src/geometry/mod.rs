@@ -29,7 +29,6 @@ mod watertight;
 
 use crate::hit::SurfaceHit;
 use glam::{DVec2, DVec3, Vec3A};
-use obvhs::BvhBuildParams;
 use obvhs::aabb::Aabb;
 use obvhs::cwbvh::CwBvh;
 use obvhs::ray::{Ray, RayHit};
@@ -185,11 +184,7 @@ impl TriMesh {
                 Aabb::new(down(tlo), up(thi))
             })
             .collect();
-        let bvh = obvhs::cwbvh::builder::build_cwbvh(
-            &boxes,
-            BvhBuildParams::medium_build(),
-            &mut std::time::Duration::default(),
-        );
+        let bvh = crate::bvh_build::build_cwbvh(&boxes);
         Accel { bvh, centre, scale }
     }
 
