@@ -6,51 +6,9 @@
 //! origin: a genuine second crossing of a closed shape (or of the non-convex torus and teapot)
 //! is a sizeable fraction of the object away.
 
-use glam::DVec3;
 use sdlc_ir::Shape;
 use sdlc_render::probe::Probe;
-use sdlc_render::testkit::{SceneBuilder, rotate, scale, translate};
-
-/// SplitMix64: a fixed, tiny generator, so the test sees the same rays every run.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1).
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-
-    /// 10^u with u uniform in [lo, hi].
-    fn log_uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        10f64.powf(self.range(lo, hi))
-    }
-
-    /// A uniformly distributed unit vector.
-    fn direction(&mut self) -> DVec3 {
-        let z = self.range(-1.0, 1.0);
-        let phi = self.range(0.0, std::f64::consts::TAU);
-        let r = (1.0 - z * z).max(0.0).sqrt();
-        DVec3::new(r * phi.cos(), r * phi.sin(), z)
-    }
-
-    /// A unit vector in the hemisphere around `n`.
-    fn hemisphere(&mut self, n: DVec3) -> DVec3 {
-        let d = self.direction();
-        if d.dot(n) < 0.0 { -d } else { d }
-    }
-}
+use sdlc_render::testkit::{Rng, SceneBuilder, rotate, scale, translate};
 
 /// Every shape. Directions are drawn about the geometric normal (as pbrt's test does): on a
 /// smooth-shaded mesh (the teapot) a direction above the interpolated normal but below the

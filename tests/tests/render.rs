@@ -751,47 +751,25 @@ fn torus_reference(o: [f64; 3], d: [f64; 3]) -> Result<Option<f64>, ()> {
 fn torus_matches_an_independent_reference_near_far_and_grazing() {
     use glam::DVec3;
     use sdlc_render::shapes::Analytic;
-    // A small deterministic generator (SplitMix64).
-    struct Rng(u64);
-    impl Rng {
-        fn next(&mut self) -> f64 {
-            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-        }
-        fn unit(&mut self) -> DVec3 {
-            loop {
-                let v = DVec3::new(
-                    2.0 * self.next() - 1.0,
-                    2.0 * self.next() - 1.0,
-                    2.0 * self.next() - 1.0,
-                );
-                if v.length_squared() > 1e-3 && v.length_squared() <= 1.0 {
-                    return v.normalize();
-                }
-            }
-        }
-    }
+    use sdlc_render::testkit::Rng;
     let mut rng = Rng(0x1234_5678_9abc_def0);
     let mut rays = Vec::new();
     for dist in [5.0, 1e3, 1e5] {
         for _ in 0..300 {
-            let o = rng.unit() * dist;
-            let target = rng.unit() * DVec3::new(1.2, 1.2, 0.2);
+            let o = rng.direction_in_ball(1e-3f64.sqrt()) * dist;
+            let target = rng.direction_in_ball(1e-3f64.sqrt()) * DVec3::new(1.2, 1.2, 0.2);
             rays.push(("far", o, (target - o).normalize()));
         }
     }
     // Grazing: tangent to the tube within 1e-3 rad.
     for _ in 0..300 {
-        let th = rng.next() * std::f64::consts::TAU;
-        let ph = rng.next() * std::f64::consts::TAU;
+        let th = rng.next_f64() * std::f64::consts::TAU;
+        let ph = rng.next_f64() * std::f64::consts::TAU;
         let c = DVec3::new(th.cos(), th.sin(), 0.0);
         let n = DVec3::new(th.cos() * ph.cos(), th.sin() * ph.cos(), ph.sin());
         let p = c + n * 0.2;
-        let tan = n.cross(rng.unit()).normalize();
-        let ang = (2.0 * rng.next() - 1.0) * 1e-3;
+        let tan = n.cross(rng.direction_in_ball(1e-3f64.sqrt())).normalize();
+        let ang = (2.0 * rng.next_f64() - 1.0) * 1e-3;
         let d = tan * ang.cos() - n * ang.sin();
         rays.push(("grazing", p - d * 5.0, d));
     }

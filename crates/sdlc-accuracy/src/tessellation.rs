@@ -377,21 +377,7 @@ pub fn geometric_error(m: &UvMesh) -> f64 {
     worst
 }
 
-/// SplitMix64: a small deterministic generator for sampling.
-#[derive(Clone, Debug)]
-pub struct Rng(pub u64);
-
-impl Rng {
-    /// Uniform in [0, 1).
-    pub fn next_f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+pub use sdlc_render::testkit::Rng;
 
 /// The largest sampled distance |S(u, v) - L(u, v)| between the teapot's exact patches and
 /// their linear interpolation on the tessellation grid of bound `tol` (what the bound bounds;

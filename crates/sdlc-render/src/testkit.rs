@@ -1,8 +1,69 @@
 //! A small builder of scene IR for tests, examples and benches (not part of the rendering
 //! contract): scenes written directly as IR values, without the front end.
 
+use glam::DVec3;
 use sdlc_ir as ir;
 use sdlc_ir::Idx;
+
+/// SplitMix64: a tiny deterministic generator, so tests and measurements see the same
+/// numbers on every run without a `rand` dependency.
+#[derive(Clone, Debug)]
+pub struct Rng(pub u64);
+
+impl Rng {
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [0, 1).
+    pub fn next_f64(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Uniform in [lo, hi).
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next_f64()
+    }
+
+    /// 10^u with u uniform in [lo, hi).
+    pub fn log_uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        10f64.powf(self.range(lo, hi))
+    }
+
+    /// A uniformly distributed unit vector (from z and an angle).
+    pub fn direction(&mut self) -> DVec3 {
+        let z = self.range(-1.0, 1.0);
+        let phi = self.range(0.0, std::f64::consts::TAU);
+        let r = (1.0 - z * z).max(0.0).sqrt();
+        DVec3::new(r * phi.cos(), r * phi.sin(), z)
+    }
+
+    /// A unit vector in the hemisphere around `n`.
+    pub fn hemisphere(&mut self, n: DVec3) -> DVec3 {
+        let d = self.direction();
+        if d.dot(n) < 0.0 { -d } else { d }
+    }
+
+    /// A uniformly distributed unit vector by rejection: a point of the cube [-1, 1)³ with
+    /// length in (`min_len`, 1], normalised.
+    pub fn direction_in_ball(&mut self, min_len: f64) -> DVec3 {
+        loop {
+            let v = DVec3::new(
+                self.range(-1.0, 1.0),
+                self.range(-1.0, 1.0),
+                self.range(-1.0, 1.0),
+            );
+            let l = v.length();
+            if l > min_len && l <= 1.0 {
+                return v / l;
+            }
+        }
+    }
+}
 
 /// Builds an [`ir::Scene`] statement by statement, like an SDL file with a current
 /// transformation and a current material.

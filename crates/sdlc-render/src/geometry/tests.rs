@@ -2,38 +2,9 @@
 //! `.3vn` conversion, and the teapot's error bound and placement.
 
 use super::*;
+use crate::testkit::Rng;
 use sdlc_ir::Shape;
 use std::collections::BTreeMap;
-
-/// A tiny deterministic generator (splitmix64), so the tests need no `rand`.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-    fn unit(&mut self) -> DVec3 {
-        loop {
-            let v = DVec3::new(
-                self.range(-1., 1.),
-                self.range(-1., 1.),
-                self.range(-1., 1.),
-            );
-            let l = v.length();
-            if l > 1e-3 && l <= 1.0 {
-                return v / l;
-            }
-        }
-    }
-}
 
 const SOLIDS: [Shape; 6] = [
     Shape::Tetrahedron,
@@ -121,7 +92,7 @@ fn random_rays_cross_closed_solids_an_even_number_of_times() {
             _ => 25_000,
         };
         for _ in 0..rays {
-            let o = rng.unit() * 3.0;
+            let o = rng.direction_in_ball(1e-3) * 3.0;
             let target = DVec3::new(rng.range(-1., 1.), rng.range(-1., 1.), rng.range(-1., 1.));
             let d = (target - o) * rng.range(0.1, 10.0);
             all.clear();
@@ -175,10 +146,10 @@ fn rays_through_vertices_and_edges_do_not_slip_through() {
         for &target in &targets {
             for _ in 0..40 {
                 // Some rays along the axes and diagonals (exactly through the points).
-                let o = match rng.next() {
+                let o = match rng.next_f64() {
                     x if x < 0.2 => target + DVec3::X * 4.0,
                     x if x < 0.3 => target + DVec3::ONE * 2.0,
-                    _ => rng.unit() * 3.0,
+                    _ => rng.direction_in_ball(1e-3) * 3.0,
                 };
                 let d = target - o;
                 let step = d.normalize() * 1e-7;
@@ -262,8 +233,8 @@ fn bvh_works_at_any_scale() {
         let c = DVec3::splat(shift);
         let mut hits = 0;
         for i in 0..2000 {
-            let o = c + rng.unit() * 3.0 * scale;
-            let d = (c + rng.unit() * 0.5 * scale) - o;
+            let o = c + rng.direction_in_ball(1e-3) * 3.0 * scale;
+            let d = (c + rng.direction_in_ball(1e-3) * 0.5 * scale) - o;
             let want = brute_from(&m, o, d, 0.0);
             assert_eq!(
                 m.intersect(o, d, 0.0, f64::INFINITY).map(|h| h.t),
@@ -291,8 +262,8 @@ fn bvh_agrees_with_brute_force() {
         for i in 0..rays {
             // Far origins too, where f32 would lose the mesh's precision without re-basing.
             let far = if i % 3 == 0 { 1000.0 } else { 1.5 };
-            let o = c + rng.unit() * r * far;
-            let d = (c + (rng.unit() * 0.5 * r) - o) * rng.range(0.01, 100.0);
+            let o = c + rng.direction_in_ball(1e-3) * r * far;
+            let d = (c + (rng.direction_in_ball(1e-3) * 0.5 * r) - o) * rng.range(0.01, 100.0);
             let want = brute(&m, o, d);
             let got = m.intersect(o, d, 1e-9, f64::INFINITY).map(|h| h.t);
             assert_eq!(got, want, "{s:?}: ray {i}");
@@ -306,7 +277,7 @@ fn bvh_agrees_with_brute_force() {
                 // Secondary rays from the hit point itself (tiny tmin): obvhs culls nodes the
                 // ray leaves before t = 1e-4, which the BVH frame's back-off must undo.
                 let p = o + d * t;
-                let d2 = rng.unit() * rng.range(1e-3, 10.0);
+                let d2 = rng.direction_in_ball(1e-3) * rng.range(1e-3, 10.0);
                 assert_eq!(
                     m.intersect(p, d2, 1e-12, f64::INFINITY).map(|h| h.t),
                     brute_from(&m, p, d2, 1e-12),
@@ -440,8 +411,8 @@ fn hills_dodeca_3vn_matches_the_builtin_dodecahedron() {
     // The same solid: rays agree to the file's 6 digits.
     let mut rng = Rng(5);
     for _ in 0..2000 {
-        let o = rng.unit() * 3.0;
-        let d = rng.unit() * 0.3 - o;
+        let o = rng.direction_in_ball(1e-3) * 3.0;
+        let d = rng.direction_in_ball(1e-3) * 0.3 - o;
         let a = m.intersect(o, d, 0.0, f64::INFINITY).map(|h| h.t);
         let c = b.intersect(o, d, 0.0, f64::INFINITY).map(|h| h.t);
         if let (Some(a), Some(c)) = (a, c) {
@@ -497,7 +468,7 @@ fn teapot_is_within_its_stated_error_bound() {
         let (nu, nv) = res[p];
         assert_eq!(range.len(), 2 * nu * nv);
         for _ in 0..2000 {
-            let (u, v) = (rng.next(), rng.next());
+            let (u, v) = (rng.next_f64(), rng.next_f64());
             let (s, _, _) = teapot::eval(&net, u, v);
             // The two triangles of the grid cell holding (u, v): an upper bound on the
             // distance to the whole mesh.
@@ -610,7 +581,7 @@ fn teapot_parametric_deviation(res: &[(usize, usize)], samples: usize, rng: &mut
     let mut worst: f64 = 0.0;
     for (p, &(nu, nv)) in res.iter().enumerate() {
         for _ in 0..samples {
-            let (u, v) = (rng.next(), rng.next());
+            let (u, v) = (rng.next_f64(), rng.next_f64());
             let (fu, fv) = (u * nu as f64, v * nv as f64);
             let (i, j) = ((fu as usize).min(nu - 1), (fv as usize).min(nv - 1));
             let (s, t) = (fu - i as f64, fv - j as f64);
@@ -643,7 +614,7 @@ fn teapot_ir_mesh_at_the_default_bound_is_the_builtin_teapot() {
     let mut rng = Rng(5);
     let mut hits = 0;
     for _ in 0..300 {
-        let o = rng.unit() * 4.0;
+        let o = rng.direction_in_ball(1e-3) * 4.0;
         let target = DVec3::new(
             rng.range(-1.2, 1.4),
             rng.range(-0.7, 0.8),
