@@ -20,10 +20,11 @@
 
 use crate::intersect::{Hit, Scratch, object_closest};
 use crate::prepare::{Aabb64, Prepared};
+use glam::UVec2;
 use glam::{DVec3, Vec3A};
 use obvhs::aabb::Aabb;
 use obvhs::cwbvh::CwBvh;
-use obvhs::ray::{Ray, RayHit};
+use obvhs::ray::Ray;
 
 /// Below this many finite objects, brute force beats the BVH.
 const MIN_BVH_OBJECTS: usize = 16;
@@ -347,26 +348,32 @@ pub(crate) fn closest_with(
     match &scene.accel {
         Some(acc) => {
             if let Some((ray, shift, lambda)) = acc.ray32(o, d, inv_d, tmin, tbest) {
-                let mut rh = RayHit::none();
-                acc.bvh.ray_traverse(ray, &mut rh, |_, i| {
-                    let Some(hp) = acc.hot.get(i) else {
-                        return f32::INFINITY;
-                    };
-                    let obj = hp.obj;
-                    let hit = if hp.k > 0.0 {
-                        hp.sphere_hit(o, d, tmin, tbest)
-                    } else {
-                        object_closest(scene, obj, o, d, inv_d, tmin, tbest, scratch)
-                    };
-                    match hit {
-                        Some(h) => {
-                            tbest = h.t;
-                            best = Some((h, obj));
-                            far32(h.t - shift, lambda)
+                // obvhs's `ray_traverse` with a reused state (see `TraversalSlot`).
+                let mut state = scratch.traversal.take(ray.direction);
+                let mut ray = ray;
+                let mut node;
+                obvhs::traverse!(
+                    acc.bvh,
+                    node,
+                    *state,
+                    node.intersect_ray(&ray, state.oct_inv4),
+                    {
+                        if let Some(hp) = acc.hot.get(state.primitive_id as usize) {
+                            let obj = hp.obj;
+                            let hit = if hp.k > 0.0 {
+                                hp.sphere_hit(o, d, tmin, tbest)
+                            } else {
+                                object_closest(scene, obj, o, d, inv_d, tmin, tbest, scratch)
+                            };
+                            if let Some(h) = hit {
+                                tbest = h.t;
+                                best = Some((h, obj));
+                                ray.tmax = ray.tmax.min(far32(h.t - shift, lambda));
+                            }
                         }
-                        None => f32::INFINITY,
                     }
-                });
+                );
+                scratch.traversal.put(state);
             }
         }
         None => {
@@ -437,31 +444,38 @@ pub(crate) fn transmission(
         _ if blocked => {}
         Some(acc) => {
             if let Some((ray, _, _)) = acc.ray32(o, d, inv_d, tmin, tmax) {
-                acc.bvh.ray_traverse_miss(ray, |r, i| {
-                    let Some(hp) = acc.hot.get(i) else {
-                        return f32::INFINITY;
-                    };
-                    let pass = if hp.k > 0.0 {
-                        match hp.sphere_hit(o, d, tmin, tmax) {
-                            None => true,
-                            Some(_) => {
-                                light *= hp.transparency;
-                                light > 0.0
+                // obvhs's `ray_traverse_miss` with a reused state (see `TraversalSlot`),
+                // stopping at the first opaque blocker.
+                let mut state = scratch.traversal.take(ray.direction);
+                let mut node;
+                'feeler: {
+                    obvhs::traverse!(
+                        acc.bvh,
+                        node,
+                        *state,
+                        node.intersect_ray(&ray, state.oct_inv4),
+                        {
+                            if let Some(hp) = acc.hot.get(state.primitive_id as usize) {
+                                let pass = if hp.k > 0.0 {
+                                    match hp.sphere_hit(o, d, tmin, tmax) {
+                                        None => true,
+                                        Some(_) => {
+                                            light *= hp.transparency;
+                                            light > 0.0
+                                        }
+                                    }
+                                } else {
+                                    test(hp.obj, scratch, &mut light)
+                                };
+                                if !pass {
+                                    blocker = hp.obj;
+                                    break 'feeler;
+                                }
                             }
                         }
-                    } else {
-                        test(hp.obj, scratch, &mut light)
-                    };
-                    if !pass {
-                        blocker = hp.obj;
-                    }
-                    if pass {
-                        f32::INFINITY
-                    } else {
-                        // Any t below tmax stops the traversal.
-                        r.tmin.max(0.0)
-                    }
-                });
+                    );
+                }
+                scratch.traversal.put(state);
             }
         }
         None => {

@@ -59,6 +59,35 @@ pub(crate) struct Scratch {
     lists: Vec<Vec<Hit>>,
     inside: Vec<bool>,
     mesh: Vec<SurfaceHit>,
+    /// The scene BVH's traversal state (see [`TraversalSlot`]).
+    pub(crate) traversal: TraversalSlot,
+}
+
+/// obvhs's traversal state, kept between queries of a thread: a fresh one zeroes its
+/// 32-entry stack each time, which was 1.5 % of a render. Taken out for a query (so the
+/// primitive tests can borrow the rest of the scratch) and put back after.
+#[derive(Default)]
+pub(crate) struct TraversalSlot(Option<Box<obvhs::cwbvh::Traversal>>);
+
+impl TraversalSlot {
+    /// The state, reinitialised for a ray along `direction`.
+    #[inline]
+    pub(crate) fn take(&mut self, direction: glam::Vec3A) -> Box<obvhs::cwbvh::Traversal> {
+        let mut t = self.0.take().unwrap_or_default();
+        t.reinit(direction);
+        t
+    }
+
+    #[inline]
+    pub(crate) fn put(&mut self, t: Box<obvhs::cwbvh::Traversal>) {
+        self.0 = Some(t);
+    }
+}
+
+impl std::fmt::Debug for TraversalSlot {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("TraversalSlot")
+    }
 }
 
 fn from_surface(h: &SurfaceHit, prim: u32) -> Hit {

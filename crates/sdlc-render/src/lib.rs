@@ -375,7 +375,15 @@ pub fn to_byte(c: f64) -> u8 {
     if c.is_nan() {
         return 0;
     }
-    (255.0 * c.clamp(0.0, 1.0)).round() as u8
+    // `f64::round` without SSE4.1 (the baseline target) is a libm call; this is the same
+    // rounding for v in [0, 255]: `v - trunc(v)` is exact there.
+    let v = 255.0 * c.clamp(0.0, 1.0);
+    let whole = v as u8;
+    if v - f64::from(whole) >= 0.5 {
+        whole + 1
+    } else {
+        whole
+    }
 }
 
 /// The features the render loop must handle: the IR's `needs`, widened by what the prepared

@@ -74,6 +74,15 @@ fn setup(o: DVec3, d: DVec3, tube: f64) -> Option<Setup> {
         return None;
     }
     let os = o + dn * s0;
+    // Through the hole: ρ² is convex along the ray, so on the clipped segment it is largest
+    // at an end; with both ends well inside the hole the segment cannot reach the tube
+    // (whose nearest points to the axis are at ρ = RING − tube). Shadow and primary rays
+    // through the ring skip the quartic.
+    let hole = (RING - tube) * (RING - tube) * (1.0 - 1e-6);
+    let oe = os + dn * span;
+    if tube < RING && os.x * os.x + os.y * os.y < hole && oe.x * oe.x + oe.y * oe.y < hole {
+        return None;
+    }
     Some(Setup {
         os,
         dn,

@@ -375,7 +375,7 @@ fn local<const SHADOWS: bool, const TEXTURES: bool>(
             } else {
                 let mh = m.dot((sdir + v).normalize_or_zero()).max(0.0);
                 if mat.exponent_int {
-                    mh.powi(mat.exponent as i32)
+                    powi(mh, mat.exponent as i32)
                 } else {
                     mh.powf(mat.exponent)
                 }
@@ -385,6 +385,25 @@ fn local<const SHADOWS: bool, const TEXTURES: bool>(
         c += light.color * term * pass;
     }
     c
+}
+
+/// `x.powi(n)` computed as compiler-rt's `__powidf2` computes it (the same products in the
+/// same order, so the same bits), but inline: the library call was 0.8 % of a render.
+#[inline]
+fn powi(mut x: f64, n: i32) -> f64 {
+    let mut b = n.unsigned_abs();
+    let mut r = 1.0;
+    loop {
+        if b & 1 != 0 {
+            r *= x;
+        }
+        b /= 2;
+        if b == 0 {
+            break;
+        }
+        x *= x;
+    }
+    if n < 0 { 1.0 / r } else { r }
 }
 
 /// The colour seen along the primary ray `o + t·d` (Whitted).
@@ -526,4 +545,50 @@ pub(crate) fn radiance<
     }
     scratch.jobs = jobs;
     color
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn powi_has_the_bits_of_the_library_powi() {
+        let mut rng = crate::testkit::Rng(11);
+        for n in (-40..=40).chain([100, 127, 128, 1000, 4096, -4096]) {
+            for _ in 0..200 {
+                let x = rng.range(0.0, 1.0);
+                assert_eq!(powi(x, n).to_bits(), x.powi(n).to_bits(), "{x}^{n}");
+            }
+            for x in [0.0, 1.0, f64::MIN_POSITIVE, 1.0 - f64::EPSILON] {
+                assert_eq!(powi(x, n).to_bits(), x.powi(n).to_bits(), "{x}^{n}");
+            }
+        }
+    }
+
+    #[test]
+    fn bytes_round_halves_up_like_f64_round() {
+        let mut rng = crate::testkit::Rng(12);
+        let exact = |c: f64| (255.0 * c.clamp(0.0, 1.0)).round() as u8;
+        let halves = (0..=255).flat_map(|k| {
+            let v = (k as f64 + 0.5) / 255.0;
+            [v, v.next_up(), v.next_down()]
+        });
+        let edges = [
+            -1.0,
+            0.0,
+            1.0,
+            2.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            1e-300,
+        ];
+        for c in (0..10_000)
+            .map(|_| rng.range(-0.1, 1.1))
+            .chain(halves)
+            .chain(edges)
+        {
+            assert_eq!(crate::to_byte(c), exact(c), "{c}");
+        }
+        assert_eq!(crate::to_byte(f64::NAN), 0);
+    }
 }
