@@ -410,14 +410,18 @@ impl Accel {
         let dir = d * self.scale / len;
         let origin = (o + d * t0 - self.centre) * self.scale - dir * BACK_OFF;
         let far = up1(((t1 - t0) * len + BACK_OFF + PAD) as f32);
-        if !origin.is_finite() || !dir.is_finite() || far.is_nan() {
+        // Finite in f32 too: an origin beyond f32's range (from a part of the ray far outside
+        // the mesh box) would become infinite, which obvhs asserts against (found by the
+        // `ir_render` fuzzer).
+        let origin32 = origin.as_vec3a();
+        if !origin32.is_finite() || !dir.is_finite() || far.is_nan() {
             return None;
         }
         // `+ 0.0` turns -0.0 into +0.0: obvhs 0.4's CWBVH takes the ray octant from `x < 0.0`
         // (false for -0.0) but the inverse direction from the sign bit (-∞), and the mismatch
         // makes it skip the children the ray goes through.
         let ray = Ray::new(
-            origin.as_vec3a(),
+            origin32,
             dir.as_vec3a() + Vec3A::ZERO,
             0.0,
             if far.is_finite() { far } else { f32::MAX },
