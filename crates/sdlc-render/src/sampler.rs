@@ -5,7 +5,7 @@
 
 /// SplitMix64 (Steele, Lea, Flood 2014): tiny, fast, and good enough to jitter samples.
 #[derive(Clone, Debug)]
-pub(crate) struct SplitMix64(u64);
+pub(crate) struct SplitMix64(pub(crate) u64);
 
 impl SplitMix64 {
     pub fn for_pixel(seed: u64, i: u32, j: u32) -> Self {

@@ -11,17 +11,20 @@ use sdlc_ir::Idx;
 pub struct Rng(pub u64);
 
 impl Rng {
+    /// The sampler's generator ([`crate::sampler`]), stepped from this state.
     pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+        let mut s = crate::sampler::SplitMix64(self.0);
+        let v = s.next_u64();
+        self.0 = s.0;
+        v
     }
 
     /// Uniform in [0, 1).
     pub fn next_f64(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+        let mut s = crate::sampler::SplitMix64(self.0);
+        let v = s.next_f64();
+        self.0 = s.0;
+        v
     }
 
     /// Uniform in [lo, hi).
