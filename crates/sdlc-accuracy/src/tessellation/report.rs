@@ -1,0 +1,505 @@
+//! The f32 audit, the markdown report, the delimited `accuracy.md` section and the plot.
+
+use super::*;
+// ---------------------------------------------------------------------------------------
+// The f32 audit.
+
+/// Files of `src` (recursively) with `f32` in a line that is not a comment, with the count of
+/// such lines, sorted by path relative to `src`.
+pub fn f32_uses(src: &Path) -> Vec<(String, usize)> {
+    let mut out = Vec::new();
+    let mut stack = vec![src.to_path_buf()];
+    while let Some(dir) = stack.pop() {
+        let Ok(rd) = std::fs::read_dir(&dir) else {
+            continue;
+        };
+        for e in rd.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "rs") {
+                let text = std::fs::read_to_string(&p).unwrap_or_default();
+                let n = text
+                    .lines()
+                    .map(str::trim_start)
+                    .filter(|l| !l.starts_with("//"))
+                    .filter(|l| {
+                        l.split("//")
+                            .next()
+                            .is_some_and(|code| code.contains("f32"))
+                    })
+                    .count();
+                if n > 0 {
+                    let rel = p.strip_prefix(src).unwrap_or(&p).display().to_string();
+                    out.push((rel, n));
+                }
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// Where f32 is expected: the two BVH seams (scene BVH, mesh BVH), the BVH builder (which
+/// only chooses splits from the f32 boxes) and the mesh tests.
+pub(super) const F32_EXPECTED: [&str; 4] = [
+    "accel.rs",
+    "bvh_build.rs",
+    "geometry/mod.rs",
+    "geometry/tests.rs",
+];
+
+pub(super) fn f32_section(render_src: &Path) -> String {
+    let uses = f32_uses(render_src);
+    let list = uses
+        .iter()
+        .map(|(f, n)| format!("`{f}` ({n} lines)"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let unexpected: Vec<&str> = uses
+        .iter()
+        .map(|(f, _)| f.as_str())
+        .filter(|f| !F32_EXPECTED.contains(f))
+        .collect();
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "**f32 against f64.** There is no f32 fast path in sdlc, so there is nothing f32 to put \
+         on the Pareto front: every primitive test (sphere, cube, cylinders, torus quartic, the \
+         watertight triangle test, CSG spans) and all shading is f64. The only f32 is obvhs's \
+         BVH traversal, which obvhs 0.4 does only in f32 and which only ever over-approximates: \
+         the scene BVH (`accel.rs`) rounds every box outwards to the next f32 (`down`/`up`) and \
+         pads the far distance it hands the traversal; the mesh BVH (`geometry/mod.rs`) builds \
+         its boxes in a frame normalised to the mesh box, grown by 1e-5 and rounded outwards, \
+         and reports each hit's distance to the traversal rounded up, so a node is never culled \
+         that could hold a closer hit; the BVH builder (`bvh_build.rs`) reads the f32 boxes \
+         only to choose splits, and each node's box is the union of its children's; the f64 \
+         test decides every hit. Non-comment lines \
+         mentioning `f32` in `crates/sdlc-render/src`, found by this command when it ran: {}.",
+        if list.is_empty() { "none".into() } else { list }
+    );
+    if !unexpected.is_empty() {
+        let _ = writeln!(
+            s,
+            "\n**Warning:** f32 now also appears in {}: the statement above must be rechecked.",
+            unexpected.join(", ")
+        );
+    }
+    s
+}
+
+// ---------------------------------------------------------------------------------------
+// Report.
+
+pub(super) fn fmt_e(v: f64) -> String {
+    if v == 0.0 {
+        "0".into()
+    } else if v.is_finite() {
+        format!("{v:.2e}")
+    } else {
+        "–".into()
+    }
+}
+
+pub(super) fn mib(bytes: usize) -> f64 {
+    bytes as f64 / (1024.0 * 1024.0)
+}
+
+/// Whether `v` never rises along the rows (allowing `slack` relative).
+pub(super) fn falls(v: &[f64], slack: f64) -> bool {
+    v.windows(2).all(|w| w[1] <= w[0] * (1.0 + slack))
+}
+
+pub(super) fn rises(v: &[f64]) -> bool {
+    v.windows(2).all(|w| w[1] >= w[0])
+}
+
+/// Mesh rows in order of triangle count.
+pub(super) fn meshes(rep: &ShapeReport) -> Vec<&Row> {
+    let mut m: Vec<&Row> = rep
+        .rows
+        .iter()
+        .filter(|r| r.kind == RowKind::Mesh)
+        .collect();
+    m.sort_by_key(|r| r.triangles);
+    m
+}
+
+/// One line per shape on what the numbers show.
+pub(super) fn verdicts(reports: &[ShapeReport], spp: u32) -> Vec<String> {
+    let mut out = Vec::new();
+    for rep in reports {
+        let m = meshes(rep);
+        if m.is_empty() {
+            continue;
+        }
+        let geo: Vec<f64> = m.iter().map(|r| r.geometric).collect();
+        let flip: Vec<f64> = m.iter().map(|r| r.errors.map_or(0.0, |e| e.flip)).collect();
+        let mem: Vec<f64> = m.iter().map(|r| r.memory as f64).collect();
+        let time: Vec<f64> = m.iter().map(|r| r.trace_s).collect();
+        let reference = rep.rows.iter().find(|r| r.kind != RowKind::Mesh);
+        let front: Vec<String> = m
+            .iter()
+            .filter(|r| r.pareto)
+            .map(|r| {
+                format!(
+                    "{} (FLIP {:.5})",
+                    short_count(r.triangles),
+                    r.errors.map_or(0.0, |e| e.flip)
+                )
+            })
+            .collect();
+        let noise = rep.noise.map_or(f64::NAN, |e| e.flip);
+        let hidden: Vec<String> = m
+            .iter()
+            .filter(|r| r.errors.is_some_and(|e| e.flip < noise))
+            .map(|r| short_count(r.triangles))
+            .collect();
+        let refname = match reference.map(|r| r.kind) {
+            Some(RowKind::Analytic) => "the analytic shape",
+            _ => "the reference mesh",
+        };
+        let yes = |b: bool| if b { "yes" } else { "**no**" };
+        out.push(format!(
+            "**{}**: geometric error falls with the triangle count: {}; mean FLIP falls: {}; \
+             memory grows: {}; trace time grows: {} ({:.3} s to {:.3} s from the coarsest to \
+             the finest mesh). On the Pareto front of trace time and FLIP beside {refname} \
+             ({} s): {}. Below the {}-spp sampling noise (FLIP {:.5}): {}.",
+            rep.shape,
+            yes(falls(&geo, 0.0)),
+            yes(falls(&flip, 0.05)),
+            yes(rises(&mem)),
+            yes(rises(&time)),
+            time.first().copied().unwrap_or(f64::NAN),
+            time.last().copied().unwrap_or(f64::NAN),
+            reference.map_or("–".into(), |r| format!("{:.3}", r.trace_s)),
+            if front.is_empty() {
+                "no mesh".into()
+            } else {
+                format!("meshes of {} triangles", front.join(", "))
+            },
+            spp,
+            noise,
+            if hidden.is_empty() {
+                "no mesh".into()
+            } else {
+                format!("meshes of {} triangles", hidden.join(", "))
+            },
+        ));
+    }
+    out
+}
+
+pub(super) fn table(md: &mut String, reports: &[ShapeReport]) {
+    let _ = writeln!(
+        md,
+        "| shape | setting | triangles | geometric error | ÷ size | bound | trace s | prepare s | \
+         memory MiB | RMSE | PSNR dB | mean FLIP | Pareto |"
+    );
+    let _ = writeln!(md, "|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|:-:|");
+    for rep in reports {
+        for r in &rep.rows {
+            let (rmse, psnr, flip) = match r.errors {
+                Some(e) => (
+                    format!("{:.5}", e.rmse),
+                    if e.psnr.is_finite() {
+                        format!("{:.2}", e.psnr)
+                    } else {
+                        "∞".into()
+                    },
+                    format!("{:.5}", e.flip),
+                ),
+                None => ("ref".into(), "ref".into(), "ref".into()),
+            };
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} | {} | {} | {} | {:.3} | {:.3} | {:.2} | {rmse} | {psnr} | {flip} | {} |",
+                rep.shape,
+                r.setting,
+                r.triangles,
+                fmt_e(r.geometric),
+                fmt_e(r.geometric / rep.size),
+                r.bound.map_or("–".into(), fmt_e),
+                r.trace_s,
+                r.prepare_s,
+                mib(r.memory),
+                if r.pareto { "✓" } else { "" }
+            );
+        }
+    }
+}
+
+/// The full report (`tessellation.md`).
+pub fn markdown(cfg: &Config, reports: &[ShapeReport], machine: &str, render_src: &Path) -> String {
+    let mut md = String::new();
+    let _ = writeln!(md, "# Analytic against tessellated shapes\n");
+    let _ = writeln!(
+        md,
+        "Generated by `{}` (do not edit by hand; rerun it). {}×{} pixels, {} spp (stratified \
+         jitter, the same seed, so the same camera rays, for every render of a shape), {} \
+         thread(s), each time the minimum over {} run(s). {machine}\n",
+        cfg.command,
+        cfg.width,
+        cfg.height,
+        cfg.spp,
+        cfg.threads,
+        cfg.runs.max(1)
+    );
+    let _ = writeln!(
+        md,
+        "Each shape is one object (a diffuse and Phong-specular material, a key and a fill \
+         light with shadows, no floor) rendered with its analytic intersector, and as meshes \
+         with per-vertex exact normals (smooth shading). Image errors are against the analytic \
+         render with the same camera rays, so they measure the tessellation only (sampling \
+         noise cancels); the teapot, which has no analytic intersector, is measured against \
+         its finest tessellation. *Geometric error* is the largest distance from the mesh to \
+         the true surface in object units (sphere radius 1; torus ring 1, tube {TORUS_TUBE}; \
+         teapot as GLUT's `glutSolidTeapot(1.0)`): exact for the UV sphere; for the UV torus \
+         the maximum over one grid column (every column is a rotation of it) of a dense \
+         barycentric grid of each triangle refined by a pattern search; for the teapot the \
+         largest of 2000 random samples a patch of the distance between the exact Bézier patch \
+         and its linear interpolation on the grid (what the *bound* guarantees). *÷ size* is \
+         relative to the largest bounding-box extent (teapot: of its control net, as its \
+         bound is). *Memory* is `TriMesh::memory_bytes()`: the renderer's vertices, triangles \
+         (with their three vertex normals) and BVH, by capacity; the IR copy of the mesh and \
+         per-render scratch are not counted, and an analytic shape takes none. *Prepare* is \
+         the render's preparation, mostly the BVH build. *Pareto* marks the rows no other row \
+         of the same shape beats in both trace time and mean FLIP (the reference counting as \
+         FLIP 0). The UV sphere has twice as many longitude segments as latitude bands, the UV \
+         torus five times as many segments around the ring as around the tube.\n"
+    );
+    table(&mut md, reports);
+    let _ = writeln!(md);
+    for rep in reports {
+        if let Some(n) = rep.noise {
+            let _ = writeln!(
+                md,
+                "- {}: sampling noise at {} spp (the reference rendered with another seed, \
+                 against itself): RMSE {:.5}, PSNR {:.2} dB, mean FLIP {:.5}.",
+                rep.shape, cfg.spp, n.rmse, n.psnr, n.flip
+            );
+        }
+        for n in &rep.notes {
+            let _ = writeln!(md, "- {}: {n}", rep.shape);
+        }
+    }
+    let _ = writeln!(md);
+    let _ = writeln!(
+        md,
+        "![tessellation: image error against trace time and memory, geometric error against \
+         triangles, log–log](tessellation.png)\n"
+    );
+    let _ = writeln!(
+        md,
+        "Panels: mean FLIP against trace time (circles joined: meshes, labelled with their \
+         triangle count; squares: the analytic shape, or the teapot's reference mesh, drawn at \
+         the height of its own {}-spp sampling noise since its error against itself is 0); mean \
+         FLIP against the mesh's memory; geometric error relative to the size against the \
+         triangle count (teapot: crosses = its stated bound). Red sphere, green torus, blue \
+         teapot; all axes logarithmic.\n",
+        cfg.spp
+    );
+    for v in verdicts(reports, cfg.spp) {
+        let _ = writeln!(md, "- {v}");
+    }
+    let _ = writeln!(md);
+    md.push_str(&f32_section(render_src));
+    md
+}
+
+/// The short section of `accuracy.md` (with its [`BEGIN`]/[`END`] markers).
+pub fn accuracy_section(cfg: &Config, reports: &[ShapeReport], render_src: &Path) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "{BEGIN}");
+    let _ = writeln!(s, "## Analytic against tessellated shapes\n");
+    let _ = writeln!(
+        s,
+        "Measured by `{}` (this section is rewritten by that command and kept as is by \
+         `time-vs-error`); the full table, with geometric error, image error, trace time and \
+         memory of every mesh, and the method are in [tessellation.md](tessellation.md). \
+         {}×{} pixels, {} spp, the same camera rays for the analytic and the tessellated \
+         renders.\n",
+        cfg.command, cfg.width, cfg.height, cfg.spp
+    );
+    let _ = writeln!(s, "![tessellation trade-offs, log–log](tessellation.png)\n");
+    for v in verdicts(reports, cfg.spp) {
+        let _ = writeln!(s, "- {v}");
+    }
+    let _ = writeln!(s);
+    s.push_str(&f32_section(render_src));
+    let _ = writeln!(s, "{END}");
+    s
+}
+
+/// The section between [`BEGIN`] and [`END`] (markers included), if `md` has one.
+pub fn extract_section(md: &str) -> Option<&str> {
+    let a = md.find(BEGIN)?;
+    let b = md.get(a..)?.find(END)? + a + END.len();
+    md.get(a..b)
+}
+
+/// `md` with its section replaced by `section` (or `section` appended when it has none).
+pub fn splice_section(md: &str, section: &str) -> String {
+    let section = section.trim_end();
+    match extract_section(md) {
+        Some(old) => md.replacen(old, section, 1),
+        None => {
+            let mut out = md.trim_end().to_string();
+            if !out.is_empty() {
+                out.push_str("\n\n");
+            }
+            out.push_str(section);
+            out.push('\n');
+            out
+        }
+    }
+}
+
+/// The plot: FLIP against trace time, FLIP against memory, geometric error against triangles.
+pub fn plot(reports: &[ShapeReport]) -> plot::Canvas {
+    let colours: [(&str, [u8; 3]); 3] = [
+        ("sphere", [200, 30, 30]),
+        ("torus", [0, 140, 60]),
+        ("teapot", [30, 60, 200]),
+    ];
+    let colour = |shape: &str| {
+        colours
+            .iter()
+            .find(|c| c.0 == shape)
+            .map_or([0, 0, 0], |c| c.1)
+    };
+    let mut time_series = Vec::new();
+    let mut mem_series = Vec::new();
+    let mut geo_series = Vec::new();
+    for rep in reports {
+        let c = colour(rep.shape);
+        let m = meshes(rep);
+        let label = |r: &Row| short_count(r.triangles);
+        time_series.push(Series {
+            name: format!("{} meshes", rep.shape),
+            color: c,
+            marker: Marker::Circle,
+            line: true,
+            points: m
+                .iter()
+                .map(|r| (r.trace_s, r.errors.map_or(0.0, |e| e.flip), label(r)))
+                .collect(),
+        });
+        if let (Some(r), Some(n)) = (rep.rows.iter().find(|r| r.kind != RowKind::Mesh), rep.noise) {
+            let (name, lab) = match r.kind {
+                RowKind::Analytic => (format!("{} analytic (at noise)", rep.shape), String::new()),
+                _ => (
+                    format!("{} reference (at noise)", rep.shape),
+                    short_count(r.triangles),
+                ),
+            };
+            time_series.push(Series {
+                name,
+                color: c,
+                marker: Marker::Square,
+                line: false,
+                points: vec![(r.trace_s, n.flip, lab)],
+            });
+        }
+        mem_series.push(Series {
+            name: format!("{} meshes", rep.shape),
+            color: c,
+            marker: Marker::Circle,
+            line: true,
+            points: m
+                .iter()
+                .map(|r| (mib(r.memory), r.errors.map_or(0.0, |e| e.flip), label(r)))
+                .collect(),
+        });
+        geo_series.push(Series {
+            name: format!(
+                "{} {}",
+                rep.shape,
+                if rep.shape == "teapot" {
+                    "sampled"
+                } else {
+                    "max distance"
+                }
+            ),
+            color: c,
+            marker: Marker::Circle,
+            line: true,
+            points: m
+                .iter()
+                .map(|r| (r.triangles as f64, r.geometric / rep.size, String::new()))
+                .collect(),
+        });
+        if m.iter().any(|r| r.bound.is_some()) {
+            geo_series.push(Series {
+                name: format!("{} bound", rep.shape),
+                color: c,
+                marker: Marker::Cross,
+                line: false,
+                points: m
+                    .iter()
+                    .filter_map(|r| {
+                        r.bound
+                            .map(|b| (r.triangles as f64, b / rep.size, String::new()))
+                    })
+                    .collect(),
+            });
+        }
+    }
+    let keep = |v: Vec<Series>| -> Vec<Series> {
+        v.into_iter().filter(|s| !s.points.is_empty()).collect()
+    };
+    plot::side_by_side(&[
+        plot::loglog_at(
+            "FLIP / trace time",
+            "trace time (s)",
+            "mean FLIP",
+            &keep(time_series),
+            560,
+            420,
+            LegendAt::Auto,
+        ),
+        plot::loglog_at(
+            "FLIP / memory",
+            "mesh + BVH (MiB)",
+            "mean FLIP",
+            &keep(mem_series),
+            560,
+            420,
+            LegendAt::Auto,
+        ),
+        plot::loglog_at(
+            "geometric error",
+            "triangles",
+            "error / size",
+            &keep(geo_series),
+            560,
+            420,
+            LegendAt::Auto,
+        ),
+    ])
+}
+
+/// Runs everything and writes `tessellation.md`, `tessellation.png` and the section of
+/// `accuracy.md` into `cfg.out_dir`.
+pub fn write(cfg: &Config, machine: &str, render_src: &Path) -> Result<Vec<ShapeReport>, String> {
+    let reports = run(cfg);
+    let dir = &cfg.out_dir;
+    let w = |name: &str, bytes: &[u8]| {
+        let p = dir.join(name);
+        std::fs::write(&p, bytes).map_err(|e| format!("cannot write {}: {e}", p.display()))?;
+        eprintln!("wrote {}", p.display());
+        Ok::<(), String>(())
+    };
+    w("tessellation.png", &plot(&reports).to_png()?)?;
+    w(
+        "tessellation.md",
+        markdown(cfg, &reports, machine, render_src).as_bytes(),
+    )?;
+    let acc = dir.join("accuracy.md");
+    let old = std::fs::read_to_string(&acc).unwrap_or_default();
+    w(
+        "accuracy.md",
+        splice_section(&old, &accuracy_section(cfg, &reports, render_src)).as_bytes(),
+    )?;
+    Ok(reports)
+}
