@@ -188,23 +188,29 @@ fn machine() -> String {
     format!("Machine: {cores} cores, load average {load} when the run ended.")
 }
 
+/// A bad command line: the message, exit status 2.
+fn usage_error(message: &str) -> ExitCode {
+    eprintln!("{message}");
+    ExitCode::from(2)
+}
+
+/// Creates `dir` (and its parents), or says why not (exit status 1).
+fn create_dir(dir: &Path) -> Result<(), ExitCode> {
+    std::fs::create_dir_all(dir).map_err(|e| {
+        eprintln!("cannot create {}: {e}", dir.display());
+        ExitCode::FAILURE
+    })
+}
+
 fn tessellation_main(args: &[String]) -> ExitCode {
     let cfg = match parse_tessellation(args) {
         Ok(c) => c,
-        Err(e) => {
-            eprintln!("{e}");
-            return ExitCode::from(2);
-        }
+        Err(e) => return usage_error(&e),
     };
-    if let Err(e) = std::fs::create_dir_all(&cfg.out_dir) {
-        eprintln!("cannot create {}: {e}", cfg.out_dir.display());
-        return ExitCode::FAILURE;
-    }
-    if let Some(dir) = &cfg.images
-        && let Err(e) = std::fs::create_dir_all(dir)
-    {
-        eprintln!("cannot create {}: {e}", dir.display());
-        return ExitCode::FAILURE;
+    for dir in std::iter::once(&cfg.out_dir).chain(&cfg.images) {
+        if let Err(code) = create_dir(dir) {
+            return code;
+        }
     }
     let src = repo_root().join("crates/sdlc-render/src");
     match tessellation::write(&cfg, &machine(), &src) {
@@ -223,14 +229,10 @@ fn main() -> ExitCode {
     }
     let cfg = match parse(&args) {
         Ok(c) => c,
-        Err(e) => {
-            eprintln!("{e}");
-            return ExitCode::from(2);
-        }
+        Err(e) => return usage_error(&e),
     };
-    if let Err(e) = std::fs::create_dir_all(&cfg.out_dir) {
-        eprintln!("cannot create {}: {e}", cfg.out_dir.display());
-        return ExitCode::FAILURE;
+    if let Err(code) = create_dir(&cfg.out_dir) {
+        return code;
     }
     let reports = harness::run(&cfg);
     let mut md = harness::markdown(&cfg, &reports, &machine());
