@@ -16,6 +16,12 @@ const W: u32 = 160;
 const H: u32 = 120;
 
 fn render_src(src: &str, integrator: Integrator) -> Result<Image, String> {
+    render_with(src, integrator, &RenderOptions::default())
+}
+
+/// `src` rendered at W × H, 1 spp, with the camera overrides (`eye`, `look`, `up`, `fov`) of
+/// `camera`.
+fn render_with(src: &str, integrator: Integrator, camera: &RenderOptions) -> Result<Image, String> {
     let mut sources = SourceMap::new();
     let id = sources.add("stress.sdl", src.as_bytes().to_vec());
     let base = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -35,6 +41,10 @@ fn render_src(src: &str, integrator: Integrator) -> Result<Image, String> {
         seed: 0,
         threads: 2,
         integrator,
+        eye: camera.eye,
+        look: camera.look,
+        up: camera.up,
+        fov: camera.fov,
         ..RenderOptions::default()
     };
     let out = sdlc_render::render(&scene, &opts, base, &|_| {}).map_err(|d| {
@@ -82,6 +92,11 @@ fn fmt(v: f64) -> String {
 /// moves the rest (lights are in world coordinates and `push`/`pop` only save the CT, so a
 /// single translate at the top of the object section moves every object and nothing else).
 fn translated_whitted(src: &str, d: f64) -> String {
+    translated(src, d, d)
+}
+
+/// `src` with its lights and objects moved by (d, d, d) and its camera by (c, c, c).
+fn translated(src: &str, d: f64, c: f64) -> String {
     let mut out = String::new();
     let mut translated = false;
     for line in src.lines() {
@@ -96,7 +111,7 @@ fn translated_whitted(src: &str, d: f64) -> String {
                 let v: Vec<String> = nums
                     .iter()
                     .enumerate()
-                    .map(|(i, &x)| if i < 6 { fmt(x + d) } else { fmt(x) })
+                    .map(|(i, &x)| if i < 6 { fmt(x + c) } else { fmt(x) })
                     .collect();
                 out.push_str(&format!("camera {}\n", v.join(" ")));
             }
@@ -151,7 +166,7 @@ fn translation_sweep_keeps_the_image() {
         covered(&base, [26, 26, 77]) > (W * H / 2) as usize,
         "the scene fills the view"
     );
-    for d in [1e3, 1e5, 1e7, 1e8] {
+    for d in [1e3, 1e5, 1e7, 1e8, 1e9, 1e10, 1e12] {
         let moved = translated_whitted(&src, d);
         let img =
             render_src(&moved, Integrator::Whitted).unwrap_or_else(|e| panic!("D = {d:e}: {e}"));
@@ -161,11 +176,77 @@ fn translation_sweep_keeps_the_image() {
             agree * 100.0
         );
         assert!(
-            agree >= 0.999,
+            agree >= if d > 1e10 { 0.99 } else { 0.999 },
             "D = {d:e}: only {:.3} % of pixels within 2/255 of D = 0",
             agree * 100.0
         );
         assert_eq!(black_pixels(&img), 0, "D = {d:e}: NaN (black) pixels");
+    }
+}
+
+/// The eye and look-at point of `src`'s camera statement.
+fn camera_of(src: &str) -> Option<([f64; 3], [f64; 3])> {
+    let line = src
+        .lines()
+        .find(|l| l.trim_start().starts_with("camera "))?;
+    let n: Vec<f64> = line
+        .split_whitespace()
+        .skip(1)
+        .map(str::parse)
+        .collect::<Result<_, _>>()
+        .ok()?;
+    Some(([*n.first()?, n[1], n[2]], [*n.get(3)?, n[4], *n.get(5)?]))
+}
+
+/// The render frame follows the *effective* camera: the scene's own camera stays where it was
+/// (far from the objects, which are moved by D) and `--eye`/`--look` put it back with them.
+/// Tracing in the file camera's frame would be tracing in the world frame here.
+#[test]
+fn camera_overrides_far_from_the_origin_keep_the_image() {
+    let Some(src) = whitted_source() else { return };
+    let base = render_src(&src, Integrator::Whitted).unwrap_or_else(|e| panic!("D = 0: {e}"));
+    let Some((eye, look)) = camera_of(&src) else {
+        panic!("whitted.sdl has no camera statement")
+    };
+    for d in [1e8, 1e10, 1e12] {
+        let moved = translated(&src, d, 0.0);
+        let at = |p: [f64; 3]| Some(p.map(|x| x + d));
+        let camera = RenderOptions {
+            eye: at(eye),
+            look: at(look),
+            ..RenderOptions::default()
+        };
+        let img = render_with(&moved, Integrator::Whitted, &camera)
+            .unwrap_or_else(|e| panic!("D = {d:e}: {e}"));
+        let agree = agreement(&base, &img, 2);
+        eprintln!(
+            "overrides D = {d:e}: {:.3} % of pixels within 2/255 of D = 0",
+            agree * 100.0
+        );
+        assert!(
+            agree >= if d > 1e10 { 0.99 } else { 0.999 },
+            "D = {d:e}: only {:.3} % of pixels within 2/255 of D = 0",
+            agree * 100.0
+        );
+        assert_eq!(black_pixels(&img), 0, "D = {d:e}: NaN (black) pixels");
+    }
+}
+
+/// The normals and depth integrators read the hit point and the camera: the render frame must
+/// not move them either.
+#[test]
+fn debug_integrators_far_from_the_origin_keep_the_image() {
+    let Some(src) = whitted_source() else { return };
+    for integrator in [Integrator::Normals, Integrator::Depth] {
+        let base = render_src(&src, integrator).unwrap_or_else(|e| panic!("D = 0: {e}"));
+        let img = render_src(&translated_whitted(&src, 1e10), integrator)
+            .unwrap_or_else(|e| panic!("D = 1e10: {e}"));
+        let agree = agreement(&base, &img, 2);
+        assert!(
+            agree >= 0.999,
+            "{integrator:?} at D = 1e10: only {:.3} % of pixels within 2/255 of D = 0",
+            agree * 100.0
+        );
     }
 }
 

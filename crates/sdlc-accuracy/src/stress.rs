@@ -170,7 +170,7 @@ pub fn translation_rows(whitted: &Path, w: u32, h: u32) -> Result<Vec<(f64, f64,
         std::fs::read_to_string(whitted).map_err(|e| format!("{}: {e}", whitted.display()))?;
     let base = render_text(&src, w, h)?;
     let mut rows = Vec::new();
-    for d in [1e3, 1e5, 1e7, 1e8] {
+    for d in [1e3, 1e5, 1e7, 1e8, 1e9, 1e10, 1e12] {
         let moved = translated_whitted(&src, d).ok_or("no object section in whitted.sdl")?;
         let img = render_text(&moved, w, h)?;
         let same = base
@@ -223,8 +223,9 @@ pub fn markdown(torus_dir: &Path, whitted: Option<&Path>) -> String {
     }
     md.push_str(
         "**Translation sweep** (`whitted.sdl` at 160×120, 1 spp, camera, lights and objects moved by \
-         (D, D, D); bound ≥ 99.9 % of pixels within 2/255 of D = 0; POV-Ray changes 2.4 % of its \
-         pixels at 1e7 and 24.6 % at 1e8):\n\n",
+         (D, D, D); bound ≥ 99.9 % of pixels within 2/255 of D = 0, ≥ 99 % at 1e12; sdlc traces in \
+         a frame centred on the eye once the eye is 2^20 from the origin; POV-Ray changes 2.4 % of \
+         its pixels at 1e7 and 24.6 % at 1e8):\n\n",
     );
     match whitted.map(|p| translation_rows(p, 160, 120)) {
         Some(Ok(rows)) => {
@@ -232,6 +233,11 @@ pub fn markdown(torus_dir: &Path, whitted: Option<&Path>) -> String {
             for (d, share, bad) in rows {
                 let _ = writeln!(md, "| {d:e} | {:.3} % | {bad} |", share * 100.0);
             }
+            md.push_str(
+                "\nThe stress suite also moves only the lights and objects and gives the camera \
+                 by `--eye`/`--look` (the frame follows the effective camera), and renders the \
+                 normals and depth integrators at 1e10, with the same bounds.\n",
+            );
             md.push('\n');
         }
         Some(Err(e)) => {

@@ -531,7 +531,9 @@ mod tests {
             b.shape(sdlc_ir::Shape::Sphere);
         }
         let mut diags = Vec::new();
-        let p = crate::prepare::prepare(&b.build(), &mut diags);
+        let scene = b.build();
+        let camera = crate::prepare::CameraSpec::of(&scene);
+        let p = crate::prepare::prepare(&scene, &camera, &mut diags);
         assert!(p.accel.is_some(), "the test needs the BVH path");
         p
     }

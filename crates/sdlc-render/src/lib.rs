@@ -139,6 +139,20 @@ impl RenderLimits {
     }
 }
 
+impl RenderOptions {
+    /// The scene's camera with this render's overrides applied.
+    fn camera(&self, scene: &sdlc_ir::Scene) -> prepare::CameraSpec {
+        let c = prepare::CameraSpec::of(scene);
+        let v = |o: Option<[f64; 3]>, d: glam::DVec3| o.map_or(d, glam::DVec3::from_array);
+        prepare::CameraSpec {
+            eye: v(self.eye, c.eye),
+            look: v(self.look, c.look),
+            up: v(self.up, c.up),
+            view_angle: self.fov.unwrap_or(c.view_angle),
+        }
+    }
+}
+
 impl Default for RenderOptions {
     fn default() -> Self {
         RenderOptions {
@@ -247,21 +261,7 @@ pub fn render(
         return Err(errors);
     }
     let mut diagnostics = Vec::new();
-    let mut prepared = prepare::prepare(scene, &mut diagnostics);
-    if options.eye.is_some()
-        || options.look.is_some()
-        || options.up.is_some()
-        || options.fov.is_some()
-    {
-        let c = &scene.settings.camera;
-        prepared.camera = prepare::Camera::new(
-            glam::DVec3::from_array(options.eye.unwrap_or(c.eye)),
-            glam::DVec3::from_array(options.look.unwrap_or(c.look)),
-            glam::DVec3::from_array(options.up.unwrap_or(c.up)),
-            options.fov.unwrap_or(c.view_angle),
-        );
-        prepared.build_cones();
-    }
+    let prepared = prepare::prepare(scene, &options.camera(scene), &mut diagnostics);
     let needs = effective_needs(scene, &prepared);
     let tex = if needs.textures {
         Some(texture_adapter::Tex::load(

@@ -7,6 +7,10 @@
 //! - Each top-level boolean gets a [`CsgPlan`]: the nodes it reaches in ascending order, so it
 //!   is evaluated bottom-up with no recursion (the IR's booleans point backwards).
 //! - The IR is checked before anything is indexed: no IR can make this module panic.
+//! - Everything is placed in the *render frame*: world coordinates minus [`render_origin`] of
+//!   the effective eye, subtracted once here in f64 (translations, lights, the camera), so a
+//!   scene far from the world origin is traced with rays that start near zero. Only the
+//!   translation moves: directions, normals, object space and textures are unchanged.
 
 use crate::mesh_adapter::{self, MeshRef};
 use crate::shapes::Analytic;
@@ -245,7 +249,11 @@ pub(crate) struct Prepared {
     pub min_reflectivity: f64,
     pub min_transparency: f64,
     pub max_depth: u32,
+    /// The camera, in the render frame.
     pub camera: Camera,
+    /// The render frame's origin in world coordinates (see [`render_origin`]): every position
+    /// above is world minus this.
+    pub origin: DVec3,
 }
 
 fn v3(a: ir::Vec3) -> DVec3 {
@@ -369,14 +377,58 @@ pub(crate) fn check(scene: &ir::Scene) -> Vec<Diagnostic> {
     out
 }
 
-/// The affine map of an IR transform and its inverse, or `None` when it is singular.
-pub(crate) fn affine_pair(t: &ir::Transform) -> Option<(DAffine3, DAffine3)> {
+/// Where the render frame's origin lies in world coordinates, for an effective eye `eye`.
+///
+/// A camera within [`NEAR_ORIGIN`] of the world origin keeps the world frame: subtracting
+/// zero changes no bit, so such scenes (all of the committed ones) render exactly as they did
+/// before the frame existed. Farther out the frame is centred on the eye itself: the
+/// subtraction `x - eye` is exact for every coordinate within a factor of two of the eye's
+/// (Sterbenz), primary rays start at exactly zero, and what is left of a coordinate's size is
+/// its distance from the camera, the only size that matters for what a pixel shows.
+pub(crate) fn render_origin(eye: DVec3) -> DVec3 {
+    if eye.is_finite() && eye.abs().max_element() >= NEAR_ORIGIN {
+        eye
+    } else {
+        DVec3::ZERO
+    }
+}
+
+/// Below this distance from the world origin (in every coordinate) the eye keeps the world
+/// frame: 2^20, where the translation sweep still keeps 100 % of whitted.sdl's pixels.
+pub(crate) const NEAR_ORIGIN: f64 = 1_048_576.0;
+
+/// The camera a render uses: the scene's, with any command-line overrides applied, in world
+/// coordinates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct CameraSpec {
+    pub eye: DVec3,
+    pub look: DVec3,
+    pub up: DVec3,
+    pub view_angle: f64,
+}
+
+impl CameraSpec {
+    /// The scene's own camera.
+    pub(crate) fn of(scene: &ir::Scene) -> CameraSpec {
+        let c = &scene.settings.camera;
+        CameraSpec {
+            eye: v3(c.eye),
+            look: v3(c.look),
+            up: v3(c.up),
+            view_angle: c.view_angle,
+        }
+    }
+}
+
+/// The affine map of an IR transform and its inverse in the render frame whose origin is
+/// `origin` (world coordinates), or `None` when it is singular.
+pub(crate) fn affine_pair(t: &ir::Transform, origin: DVec3) -> Option<(DAffine3, DAffine3)> {
     let m = DMat3::from_cols(
         DVec3::new(t.at(0, 0), t.at(1, 0), t.at(2, 0)),
         DVec3::new(t.at(0, 1), t.at(1, 1), t.at(2, 1)),
         DVec3::new(t.at(0, 2), t.at(1, 2), t.at(2, 2)),
     );
-    let tr = DVec3::new(t.at(0, 3), t.at(1, 3), t.at(2, 3));
+    let tr = DVec3::new(t.at(0, 3), t.at(1, 3), t.at(2, 3)) - origin;
     // Normalise by the largest entry first, so a uniformly tiny (1e-150) or huge scale does
     // not underflow or overflow the determinant (1e-450 would round to 0).
     let big = m.abs().to_cols_array().into_iter().fold(0.0f64, f64::max);
@@ -426,9 +478,29 @@ fn transform_box(fwd: &DAffine3, b: [DVec3; 2]) -> Aabb64 {
     out
 }
 
-/// Builds the prepared scene. `scene` must have passed [`check`]. Diagnostics for skipped
-/// objects go to `diags` (as warnings: the rest of the scene still renders).
-pub(crate) fn prepare(scene: &ir::Scene, diags: &mut Vec<Diagnostic>) -> Prepared {
+/// Builds the prepared scene as seen by `camera`, in the render frame of its eye
+/// ([`render_origin`]). `scene` must have passed [`check`]. Diagnostics for skipped objects go
+/// to `diags` (as warnings: the rest of the scene still renders).
+pub(crate) fn prepare(
+    scene: &ir::Scene,
+    camera: &CameraSpec,
+    diags: &mut Vec<Diagnostic>,
+) -> Prepared {
+    let origin = render_origin(camera.eye);
+    // A frame whose shift overflows some position (an eye near -f64::MAX and a light near
+    // +f64::MAX) would turn it infinite: keep the world frame for such a scene.
+    let fits = |p: DVec3| (p - origin).is_finite();
+    let origin = if fits(camera.look)
+        && scene.lights.iter().all(|l| fits(v3(l.position)))
+        && scene
+            .transforms
+            .iter()
+            .all(|t| fits(DVec3::new(t.at(0, 3), t.at(1, 3), t.at(2, 3))))
+    {
+        origin
+    } else {
+        DVec3::ZERO
+    };
     let mut nodes = Vec::with_capacity(scene.nodes.len());
     let mut node_bounds = Vec::with_capacity(scene.nodes.len());
     let mut meshes = mesh_adapter::MeshCache::new(scene);
@@ -444,7 +516,7 @@ pub(crate) fn prepare(scene: &ir::Scene, diags: &mut Vec<Diagnostic>) -> Prepare
                     node_bounds.push(Aabb64::EMPTY);
                     continue;
                 };
-                let Some((fwd, inv)) = affine_pair(t) else {
+                let Some((fwd, inv)) = affine_pair(t, origin) else {
                     diags.push(
                         Diagnostic::new(
                             registry::IR_INVALID_VALUE,
@@ -614,12 +686,11 @@ pub(crate) fn prepare(scene: &ir::Scene, diags: &mut Vec<Diagnostic>) -> Prepare
         .lights
         .iter()
         .map(|l| Light {
-            position: v3(l.position),
+            position: v3(l.position) - origin,
             color: v3(l.color),
         })
         .collect();
     let s = &scene.settings;
-    let c = &s.camera;
     let mut prepared = Prepared {
         nodes,
         node_bounds,
@@ -636,7 +707,13 @@ pub(crate) fn prepare(scene: &ir::Scene, diags: &mut Vec<Diagnostic>) -> Prepare
         min_reflectivity: s.min_reflectivity,
         min_transparency: s.min_transparency,
         max_depth: s.max_recursion_depth,
-        camera: Camera::new(v3(c.eye), v3(c.look), v3(c.up), c.view_angle),
+        camera: Camera::new(
+            camera.eye - origin,
+            camera.look - origin,
+            camera.up,
+            camera.view_angle,
+        ),
+        origin,
     };
     prepared.accel = crate::accel::Accel::build(&prepared);
     prepared.build_cones();
@@ -644,8 +721,8 @@ pub(crate) fn prepare(scene: &ir::Scene, diags: &mut Vec<Diagnostic>) -> Prepare
 }
 
 impl Prepared {
-    /// (Re)builds the eye and light cones; call after changing the camera.
-    pub(crate) fn build_cones(&mut self) {
+    /// Builds the eye and light cones.
+    fn build_cones(&mut self) {
         self.eye_cones = crate::accel::cones(self, self.camera.eye);
         self.light_cones = self
             .lights
@@ -695,5 +772,63 @@ fn csg_plan(scene: &ir::Scene, root: usize, seen: &mut [bool], budget: usize) ->
     CsgPlan {
         order: reached,
         operands,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testkit::{SceneBuilder, translate};
+
+    fn prepared(b: &SceneBuilder) -> Prepared {
+        let scene = b.build();
+        prepare(&scene, &CameraSpec::of(&scene), &mut Vec::new())
+    }
+
+    #[test]
+    fn the_frame_is_the_world_near_the_origin_and_the_eye_far_from_it() {
+        assert_eq!(render_origin(DVec3::new(0.0, 3.0, -10.0)), DVec3::ZERO);
+        assert_eq!(render_origin(DVec3::splat(NEAR_ORIGIN * 0.99)), DVec3::ZERO);
+        let far = DVec3::new(1e10, 3.0, -10.0);
+        assert_eq!(render_origin(far), far);
+        assert_eq!(render_origin(DVec3::splat(f64::NAN)), DVec3::ZERO);
+    }
+
+    #[test]
+    fn a_far_scene_is_shifted_by_the_eye_exactly() {
+        let d = 1e10;
+        let mut b = SceneBuilder::new();
+        b.camera(
+            [d, d + 3.0, d - 10.0],
+            [d, d + 1.0, d],
+            [0.0, 1.0, 0.0],
+            40.0,
+        )
+        .light([d + 10.0, d + 15.0, d - 10.0], [1.0, 1.0, 1.0])
+        .apply(translate(d - 2.0, d + 1.0, d))
+        .shape(ir::Shape::Sphere);
+        let p = prepared(&b);
+        assert_eq!(p.origin, DVec3::new(d, d + 3.0, d - 10.0));
+        assert_eq!(p.camera.eye, DVec3::ZERO);
+        assert_eq!(p.lights[0].position, DVec3::new(10.0, 12.0, 0.0));
+        let Some(PNode::Prim(prim)) = p.nodes.first() else {
+            panic!("the sphere is prepared")
+        };
+        assert_eq!(
+            prim.world_sphere.map(|s| s.0),
+            Some(DVec3::new(-2.0, -2.0, 10.0))
+        );
+    }
+
+    #[test]
+    fn a_shift_that_would_overflow_keeps_the_world_frame() {
+        let big = f64::MAX / 1.5;
+        let mut b = SceneBuilder::new();
+        b.camera([-big, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 1.0, 0.0], 40.0)
+            .light([big, 0.0, 0.0], [1.0, 1.0, 1.0])
+            .shape(ir::Shape::Sphere);
+        let p = prepared(&b);
+        assert_eq!(p.origin, DVec3::ZERO);
+        assert!(p.lights[0].position.is_finite());
     }
 }

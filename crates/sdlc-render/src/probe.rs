@@ -5,7 +5,7 @@
 
 use crate::accel::closest;
 use crate::intersect::Scratch;
-use crate::prepare::{Prepared, prepare};
+use crate::prepare::{CameraSpec, Prepared, prepare};
 use crate::trace::{max_abs, offset_origin, spawn_tmin, surface};
 use glam::DVec3;
 use sdlc_diag::Diagnostic;
@@ -43,12 +43,17 @@ impl Probe {
         }
         let mut diags = Vec::new();
         Ok(Probe {
-            scene: prepare(scene, &mut diags),
+            scene: prepare(scene, &CameraSpec::of(scene), &mut diags),
         })
     }
 
-    /// The closest hit of `o + t·d` with `t > tmin`, as the tracer finds it.
+    /// The closest hit of `o + t·d` with `t > tmin`, as the tracer finds it. Positions in and
+    /// out are world coordinates; the tracer's own are in its render frame (the same for every
+    /// scene whose camera is near the world origin, as the re-intersection test's are).
     pub fn hit(&self, o: DVec3, d: DVec3, tmin: f64) -> Option<ProbeHit> {
+        let origin = self.scene.origin;
+        let world = |p: DVec3| p + origin;
+        let o = o - origin;
         let mut scratch = Scratch::default();
         let (hit, object) = closest(&self.scene, o, d, tmin, f64::INFINITY, &mut scratch)?;
         let s = surface(&self.scene, &hit, o, d)?;
@@ -58,11 +63,11 @@ impl Probe {
         Some(ProbeHit {
             object,
             t: hit.t,
-            point: s.p,
+            point: world(s.p),
             normal: m,
             geometric: mg,
-            front: offset_origin(s.p, mg, err),
-            back: offset_origin(s.p, -mg, err),
+            front: world(offset_origin(s.p, mg, err)),
+            back: world(offset_origin(s.p, -mg, err)),
         })
     }
 
