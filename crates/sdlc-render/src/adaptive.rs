@@ -338,7 +338,17 @@ pub fn lattice_row<F>(width: u32, cy: u32, radiance: &mut F) -> Vec<[f64; 3]>
 where
     F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
 {
-    (0..=width)
+    lattice_span(0, width, cy, radiance)
+}
+
+/// The corners `cx ∈ x0..=x1` of lattice row `cy`: what the pixels `x0..x1` of a region need
+/// (see [`render_row_from`]). Each corner is a function of its global position only, so a
+/// region's corners are exactly the whole image's.
+pub fn lattice_span<F>(x0: u32, x1: u32, cy: u32, radiance: &mut F) -> Vec<[f64; 3]>
+where
+    F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
+{
+    (x0..=x1)
         .map(|cx| sanitize(radiance(cx, cy, 0.0, 0.0)))
         .collect()
 }
@@ -357,8 +367,25 @@ pub fn render_row<F>(
 where
     F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
 {
+    render_row_from(options, seed, 0, py, upper, lower, radiance)
+}
+
+/// [`render_row`] for the pixels from column `x0` on, whose lattice rows start at corner `x0`
+/// ([`lattice_span`]): the same pixels, bit for bit, as the whole row's.
+pub fn render_row_from<F>(
+    options: &AdaptiveOptions,
+    seed: u64,
+    x0: u32,
+    py: u32,
+    upper: &[[f64; 3]],
+    lower: &[[f64; 3]],
+    radiance: &mut F,
+) -> Vec<PixelResult>
+where
+    F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
+{
     let mut pixels = Vec::with_capacity(upper.len().saturating_sub(1));
-    for (px, (top, bottom)) in (0u32..).zip(upper.windows(2).zip(lower.windows(2))) {
+    for (px, (top, bottom)) in (x0..).zip(upper.windows(2).zip(lower.windows(2))) {
         let (Some(&tl), Some(&tr), Some(&bl), Some(&br)) =
             (top.first(), top.get(1), bottom.first(), bottom.get(1))
         else {

@@ -65,6 +65,82 @@ pub struct RenderOptions {
     pub adaptive: Option<adaptive::AdaptiveOptions>,
     /// The largest image and pixmaps rendered.
     pub limits: RenderLimits,
+    /// Render only this rectangle of the `width × height` image (clipped to it); the output
+    /// is the rectangle's size. Every pixel is a function of its position in the whole image,
+    /// the scene, the options and the seed, so the regions of a partition put together give
+    /// the whole image bit for bit.
+    pub region: Option<Region>,
+}
+
+/// A half-open rectangle of pixels, `x0..x1` × `y0..y1`, in whole-image coordinates (row 0 at
+/// the top).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Region {
+    pub x0: u32,
+    pub y0: u32,
+    pub x1: u32,
+    pub y1: u32,
+}
+
+impl Region {
+    /// The whole `w × h` image.
+    pub fn full(w: u32, h: u32) -> Region {
+        Region {
+            x0: 0,
+            y0: 0,
+            x1: w,
+            y1: h,
+        }
+    }
+
+    pub fn width(&self) -> u32 {
+        self.x1.saturating_sub(self.x0)
+    }
+
+    pub fn height(&self) -> u32 {
+        self.y1.saturating_sub(self.y0)
+    }
+
+    /// Tile `k` (0-based) of `n` of a `w × h` image: `n` horizontal bands of whole rows, band
+    /// `k` holding rows `⌊k·h/n⌋..⌊(k+1)·h/n⌋`, so the bands partition the image and differ in
+    /// height by at most one row. `None` when `k ≥ n`, when `n > h` (some band would be empty)
+    /// or when the image has no columns.
+    /// Bands, not a grid: each band is one contiguous run of the image's rows, which keeps a
+    /// part's bytes contiguous in the assembled file and balances well because neighbouring
+    /// rows cost about the same.
+    pub fn tile(k: u32, n: u32, w: u32, h: u32) -> Option<Region> {
+        // More bands than rows is refused as a whole, whichever band is asked for, so that a
+        // split either works for every `k` or for none.
+        if k >= n || n > h || w == 0 {
+            return None;
+        }
+        let row = |i: u32| (u64::from(i) * u64::from(h) / u64::from(n)) as u32;
+        let r = Region {
+            x0: 0,
+            y0: row(k),
+            x1: w,
+            y1: row(k + 1),
+        };
+        (!r.is_empty()).then_some(r)
+    }
+
+    /// True when the rectangle holds no pixel.
+    pub fn is_empty(&self) -> bool {
+        self.width() == 0 || self.height() == 0
+    }
+
+    /// This rectangle clipped to the `w × h` image (empty, at the image's corner, when they do
+    /// not meet).
+    pub fn clip(&self, w: u32, h: u32) -> Region {
+        let x1 = self.x1.min(w);
+        let y1 = self.y1.min(h);
+        Region {
+            x0: self.x0.min(x1),
+            y0: self.y0.min(y1),
+            x1,
+            y1,
+        }
+    }
 }
 
 /// Resource limits of a render; each exceeded is a diagnostic before any work is done.
@@ -168,6 +244,7 @@ impl Default for RenderOptions {
             fov: None,
             adaptive: None,
             limits: RenderLimits::default(),
+            region: None,
         }
     }
 }
@@ -234,6 +311,8 @@ pub fn render(
     use std::sync::atomic::{AtomicU32, Ordering};
 
     let (w, h) = (options.width, options.height);
+    let region = options.region.unwrap_or(Region::full(w, h)).clip(w, h);
+    let (rw, rh) = (region.width(), region.height());
     let spp = options.spp.max(1);
     // Adaptive sampling takes at most (2^d + 1)² samples a pixel; bound the image by that.
     let per_pixel = match options.adaptive {
@@ -243,7 +322,8 @@ pub fn render(
         }
         None => spp as u64,
     };
-    if let Some(d) = options.limits.check_image(w, h, spp, per_pixel) {
+    // The limits bound the work and memory of this render: the region's pixels.
+    if let Some(d) = options.limits.check_image(rw, rh, spp, per_pixel) {
         return Err(vec![d]);
     }
 
@@ -313,8 +393,9 @@ pub fn render(
     let mut counts = trace::Counts::default();
     let mut nonfinite_samples = 0;
     let lattice: Vec<Vec<[f64; 3]>> = match options.adaptive {
-        Some(_) => par_map(h + 1, &|scratch, cy| {
-            render_row(&ctx, options, needs, Unit::Lattice(cy), scratch)
+        Some(_) if !region.is_empty() => par_map(rh + 1, &|scratch, cy| {
+            let unit = Unit::Lattice(region, region.y0 + cy);
+            render_row(&ctx, options, needs, unit, scratch)
         })
         .into_iter()
         .map(|(row, c, bad)| {
@@ -323,26 +404,31 @@ pub fn render(
             row.chunks_exact(3).map(|v| [v[0], v[1], v[2]]).collect()
         })
         .collect(),
-        None => Vec::new(),
+        _ => Vec::new(),
     };
-    let row_fn = |scratch: &mut trace::TraceScratch, j: u32| -> RowOut {
+    let row_fn = |scratch: &mut trace::TraceScratch, r: u32| -> RowOut {
+        let j = region.y0 + r;
         let unit = match (
             options.adaptive,
-            lattice.get(j as usize),
-            lattice.get(j as usize + 1),
+            lattice.get(r as usize),
+            lattice.get(r as usize + 1),
         ) {
-            (Some(a), Some(upper), Some(lower)) => Unit::Adaptive(a, j, upper, lower),
-            _ => Unit::Row(spp, j),
+            (Some(a), Some(upper), Some(lower)) => Unit::Adaptive(a, region, j, upper, lower),
+            _ => Unit::Row(spp, region, j),
         };
         let r = render_row(&ctx, options, needs, unit, scratch);
         let n = done.fetch_add(1, Ordering::Relaxed) + 1;
         progress(n);
         r
     };
-    let rows = par_map(h, &row_fn);
+    let rows = if region.is_empty() {
+        Vec::new()
+    } else {
+        par_map(rh, &row_fn)
+    };
     let trace_seconds = start.elapsed().as_secs_f64();
 
-    let mut linear = Vec::with_capacity(w as usize * h as usize * 3);
+    let mut linear = Vec::with_capacity(rw as usize * rh as usize * 3);
     for (row, c, bad) in rows {
         counts.add(&c);
         nonfinite_samples += bad;
@@ -351,8 +437,8 @@ pub fn render(
     let rgb = linear.iter().map(|&c| to_byte(c)).collect();
     Ok(RenderOutput {
         image: Image {
-            width: w,
-            height: h,
+            width: rw,
+            height: rh,
             rgb,
         },
         stats: Stats {
@@ -409,13 +495,15 @@ fn effective_needs(scene: &sdlc_ir::Scene, p: &prepare::Prepared) -> sdlc_ir::Ne
 /// What one call of the render loop covers.
 #[derive(Clone, Copy)]
 enum Unit<'a> {
-    /// Row `j` with `spp` samples a pixel.
-    Row(u32, u32),
-    /// Row `cy` of the adaptive sampler's pixel-corner lattice (`width + 1` colours).
-    Lattice(u32),
-    /// Row `j`, adaptively sampled from its upper and lower lattice rows.
+    /// The region's pixels of row `j` with `spp` samples a pixel.
+    Row(u32, Region, u32),
+    /// Row `cy` of the adaptive sampler's pixel-corner lattice: the region's corners
+    /// (`width + 1` colours).
+    Lattice(Region, u32),
+    /// The region's pixels of row `j`, adaptively sampled from its upper and lower lattice rows.
     Adaptive(
         adaptive::AdaptiveOptions,
+        Region,
         u32,
         &'a [[f64; 3]],
         &'a [[f64; 3]],
@@ -504,21 +592,29 @@ where
             }
         };
     }
-    let (spp, j) = match unit {
-        Unit::Row(spp, j) => (spp, j),
-        Unit::Lattice(cy) => {
-            let row = adaptive::lattice_row(w, cy, &mut radiance!());
+    let (spp, region, j) = match unit {
+        Unit::Row(spp, region, j) => (spp, region, j),
+        Unit::Lattice(region, cy) => {
+            let row = adaptive::lattice_span(region.x0, region.x1, cy, &mut radiance!());
             return (row.into_iter().flatten().collect(), counts, bad);
         }
-        Unit::Adaptive(a, j, upper, lower) => {
-            let px = adaptive::render_row(&a, options.seed, j, upper, lower, &mut radiance!());
+        Unit::Adaptive(a, region, j, upper, lower) => {
+            let px = adaptive::render_row_from(
+                &a,
+                options.seed,
+                region.x0,
+                j,
+                upper,
+                lower,
+                &mut radiance!(),
+            );
             return (px.iter().flat_map(|p| p.color).collect(), counts, bad);
         }
     };
-    let mut row = Vec::with_capacity(w as usize * 3);
+    let mut row = Vec::with_capacity(region.width() as usize * 3);
     let mut samples = Vec::with_capacity(spp as usize);
     let inv = 1.0 / spp as f64;
-    for i in 0..w {
+    for i in region.x0..region.x1 {
         sampler::pixel_samples(spp, options.seed, i, j, &mut samples);
         let mut sum = glam::DVec3::ZERO;
         for &(sx, sy) in &samples {

@@ -58,6 +58,7 @@ pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
                 ..Default::default()
             }),
         limits: g.limits.render_limits(),
+        region: None,
     };
 
     let bar = (!g.quiet && output::stderr_is_terminal()).then(|| progress_bar(args.height));
