@@ -123,6 +123,8 @@ pub enum Command {
     Render(RenderArgs),
     /// Explain a diagnostic code (`SDL0004` or its name, `unknown-keyword`), or list them all.
     Explain(ExplainArgs),
+    /// Put the parts of one frame (`render --tile`/`--region`) together into the whole image.
+    Assemble(AssembleArgs),
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -234,9 +236,36 @@ pub struct RenderArgs {
     /// What to compute per pixel.
     #[arg(long, value_enum, default_value_t = IntegratorArg::Whitted)]
     pub integrator: IntegratorArg,
-    /// Print a table of ray counts and times.
-    #[arg(long)]
-    pub stats: bool,
+    /// Print ray counts and times: a table, or (`--stats json`) one JSON object on stderr,
+    /// also with `-q`, with the part's region for tile and region renders.
+    #[arg(long, value_enum, value_name = "FORMAT", num_args = 0..=1,
+          default_missing_value = "table", require_equals = false)]
+    pub stats: Option<StatsFormat>,
+    /// Render tile K (from 0) of N: the image split into N bands of whole rows, band K
+    /// holding rows ⌊K·H/N⌋ to ⌊(K+1)·H/N⌋. Written as a PNG part for `sdlc assemble`.
+    #[arg(long, value_name = "K/N", value_parser = crate::tiles::parse_tile,
+          conflicts_with = "region")]
+    pub tile: Option<(u32, u32)>,
+    /// Render only the half-open pixel rectangle X0..X1 × Y0..Y1 of the image (row 0 at the
+    /// top). Written as a PNG part for `sdlc assemble`.
+    #[arg(long, value_name = "X0,Y0,X1,Y1", value_parser = crate::tiles::parse_region)]
+    pub region: Option<sdlc_render::Region>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum StatsFormat {
+    Table,
+    Json,
+}
+
+#[derive(Args, Debug)]
+pub struct AssembleArgs {
+    /// The whole image to write (PNG); nothing is written unless every part fits.
+    #[arg(short, long, value_name = "OUT.png")]
+    pub output: PathBuf,
+    /// The parts written by `sdlc render --tile` or `--region`, in any order.
+    #[arg(value_name = "PART", required = true)]
+    pub parts: Vec<PathBuf>,
 }
 
 #[derive(Args, Debug)]

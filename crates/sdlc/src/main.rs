@@ -14,6 +14,7 @@
 mod args;
 mod commands;
 mod output;
+mod tiles;
 
 use clap::{CommandFactory, FromArgMatches};
 use output::Failure;
@@ -33,6 +34,7 @@ fn main() -> ExitCode {
         args::Command::Lower(a) => commands::lower::run(a, &global),
         args::Command::Render(a) => commands::render::run(a, &global),
         args::Command::Explain(a) => commands::explain::run(a, &global),
+        args::Command::Assemble(a) => commands::assemble::run(a, &global),
     };
     match result {
         Ok(status) => ExitCode::from(status),

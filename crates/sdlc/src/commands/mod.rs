@@ -1,6 +1,7 @@
 //! One module per subcommand; each `run` returns the exit status (0 or 1, or 2 for a
 //! failure it reported itself) or a [`crate::output::Failure`].
 
+pub mod assemble;
 pub mod check;
 pub mod explain;
 pub mod lower;

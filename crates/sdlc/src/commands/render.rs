@@ -1,8 +1,9 @@
 //! `sdlc render FILE|- -o OUT.png …`: compile (or read IR JSON), ray trace, write a PNG.
 
 use super::{Counts, FAILED, Global, INPUT_ERRORS, eprint_diagnostics, summary};
-use crate::args::{IntegratorArg, RenderArgs};
+use crate::args::{IntegratorArg, RenderArgs, StatsFormat};
 use crate::output::{self, Failure};
+use crate::tiles;
 use sdlc_render::{Integrator, RenderOptions, RenderOutput};
 use sdlc_span::SourceMap;
 use std::sync::atomic::{AtomicU32, Ordering};
@@ -10,6 +11,15 @@ use std::time::Instant;
 
 pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
     let started = Instant::now();
+    // A tile or region outside the image is a usage error, found before any work.
+    let region = tiles::part_region(args.tile, args.region, args.width, args.height)
+        .map_err(Failure::Message)?;
+    if region.is_some() && !output::is_stdout(&args.output) && !is_png_name(&args.output) {
+        return Err(Failure::Message(format!(
+            "`{}`: a tile or region is written as PNG, which carries where it goes: name it `.png`",
+            args.output.display()
+        )));
+    }
     // Fail before a long render, not after it, when the image could not be written anyway.
     output::check_output_dir(&args.output)?;
     let input = output::read_input(&args.file, g.limits.max_input_bytes())?;
@@ -58,10 +68,19 @@ pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
                 ..Default::default()
             }),
         limits: g.limits.render_limits(),
-        region: None,
+        region,
     };
+    let part = region.map(|region| tiles::PartInfo {
+        width: args.width,
+        height: args.height,
+        region,
+        tile: args.tile,
+        digest: tiles::digest(&scene, &options, &base_dir),
+        version: tiles::VERSION.to_string(),
+    });
 
-    let bar = (!g.quiet && output::stderr_is_terminal()).then(|| progress_bar(args.height));
+    let rows = region.map_or(args.height, |r| r.height());
+    let bar = (!g.quiet && output::stderr_is_terminal()).then(|| progress_bar(rows));
     // Rows may be reported out of order by worker threads; the bar only moves forward.
     let done = AtomicU32::new(0);
     let progress = |rows: u32| {
@@ -111,7 +130,11 @@ pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
         }
     };
 
-    let png = match encode_png(&out) {
+    let encoded = match &part {
+        Some(info) => tiles::encode_part(&out.image.rgb, info),
+        None => encode_png(&out),
+    };
+    let png = match encoded {
         Ok(png) => png,
         Err(m) => {
             output::eprintln(&format!("internal error: {m}"));
@@ -124,10 +147,50 @@ pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
     if !g.quiet {
         output::eprintln(&summary_line(args, &out, total));
     }
-    if args.stats {
-        output::eprint(&stats_table(&out, total));
+    match args.stats {
+        Some(StatsFormat::Table) => output::eprint(&stats_table(&out, total)),
+        Some(StatsFormat::Json) => output::eprintln(&stats_json(&out, total, args, region)),
+        None => {}
     }
     Ok(0)
+}
+
+fn is_png_name(path: &std::path::Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"))
+}
+
+/// `--stats json`: one object on one line, with the part's region when there is one, so a
+/// driver of many parts can add up rays and times.
+fn stats_json(
+    out: &RenderOutput,
+    total: f64,
+    args: &RenderArgs,
+    region: Option<sdlc_render::Region>,
+) -> String {
+    let s = out.stats;
+    let mut v = serde_json::json!({
+        "image": { "width": args.width, "height": args.height },
+        "rays": {
+            "primary": s.primary,
+            "shadow": s.shadow,
+            "reflected": s.reflected,
+            "refracted": s.refracted,
+        },
+        "time": {
+            "prepare": out.prepare_seconds,
+            "trace": out.trace_seconds,
+            "total": total,
+        },
+    });
+    if let Some(r) = region {
+        v["region"] = serde_json::json!({ "x0": r.x0, "y0": r.y0, "x1": r.x1, "y1": r.y1 });
+    }
+    if let Some((k, n)) = args.tile {
+        v["tile"] = serde_json::json!({ "index": k, "count": n });
+    }
+    v.to_string()
 }
 
 /// The files render-time diagnostics of an IR scene point into. Their spans come from the
@@ -161,25 +224,23 @@ fn progress_bar(height: u32) -> indicatif::ProgressBar {
 }
 
 fn encode_png(out: &RenderOutput) -> Result<Vec<u8>, String> {
-    use image::ImageEncoder;
     let img = &out.image;
-    let expected = u64::from(img.width) * u64::from(img.height) * 3;
-    if img.rgb.len() as u64 != expected {
+    encode_rgb_png(&img.rgb, img.width, img.height)
+}
+
+/// RGB8 pixels, row 0 at the top, as a PNG.
+pub(crate) fn encode_rgb_png(rgb: &[u8], width: u32, height: u32) -> Result<Vec<u8>, String> {
+    use image::ImageEncoder;
+    let expected = u64::from(width) * u64::from(height) * 3;
+    if rgb.len() as u64 != expected {
         return Err(format!(
-            "renderer returned {} bytes for a {}x{} image",
-            img.rgb.len(),
-            img.width,
-            img.height
+            "renderer returned {} bytes for a {width}x{height} image",
+            rgb.len(),
         ));
     }
     let mut png = Vec::new();
     image::codecs::png::PngEncoder::new(&mut png)
-        .write_image(
-            &img.rgb,
-            img.width,
-            img.height,
-            image::ExtendedColorType::Rgb8,
-        )
+        .write_image(rgb, width, height, image::ExtendedColorType::Rgb8)
         .map_err(|e| format!("cannot encode the PNG: {e}"))?;
     Ok(png)
 }
