@@ -7,7 +7,7 @@
 //! is a sizeable fraction of the object away.
 
 use sdlc_ir::Shape;
-use sdlc_render::probe::Probe;
+use sdlc_render::integrator::probe::Probe;
 use sdlc_render::testkit::{Rng, SceneBuilder, rotate, scale, translate};
 
 /// Every shape. Directions are drawn about the geometric normal (as pbrt's test does): on a

@@ -750,7 +750,7 @@ fn torus_reference(o: [f64; 3], d: [f64; 3]) -> Result<Option<f64>, ()> {
 #[test]
 fn torus_matches_an_independent_reference_near_far_and_grazing() {
     use glam::DVec3;
-    use sdlc_render::shapes::Analytic;
+    use sdlc_render::geometry::shapes::Analytic;
     use sdlc_render::testkit::Rng;
     let mut rng = Rng(0x1234_5678_9abc_def0);
     let mut rays = Vec::new();

@@ -420,7 +420,7 @@ fn csg_with_coincident_faces() {
 // ---------------------------------------------------------------------------------------------
 // Torus: ray sets with 50-digit reference roots (tests/stress/torus/generate.py): near, far 1e3,
 // far 1e5 and grazing rays for tubes 0.2 (SDL's torus) and 0.3, and a thin torus (r/R = 1e-3),
-// all through the renderer's solver (`sdlc_render::torus::torus_with_tube`).
+// all through the renderer's solver (`sdlc_render::geometry::torus::torus_with_tube`).
 
 struct TorusRay {
     o: [f64; 3],
@@ -461,7 +461,7 @@ fn torus_set(stem: &str) -> Vec<TorusRay> {
 /// First crossing with t > 0 along `o + t·d` of the renderer's torus solver with ring 1 and
 /// tube radius `tube` (0.2 is SDL's torus, the one `shapes::Analytic::Torus` renders).
 fn torus_first_hit(o: [f64; 3], d: [f64; 3], tube: f64) -> Option<f64> {
-    let spans = sdlc_render::torus::torus_with_tube(o.into(), d.into(), tube);
+    let spans = sdlc_render::geometry::torus::torus_with_tube(o.into(), d.into(), tube);
     spans
         .as_slice()
         .iter()
@@ -624,7 +624,7 @@ fn adaptive_sampling_is_deterministic_and_converges() {
             ..base.clone()
         },
     );
-    let adaptive = Some(sdlc_render::adaptive::AdaptiveOptions::default());
+    let adaptive = Some(sdlc_render::film::adaptive::AdaptiveOptions::default());
     let a1 = render_whitted(
         &src,
         w,

@@ -3,13 +3,13 @@
 //! `docs/accuracy.md`), live numerical-stress figures, and the tessellation study (analytic
 //! shapes against meshes: `docs/tessellation.md` and a section of `docs/accuracy.md`). The
 //! adaptive anti-aliasing sampler was written here against a radiance closure and now lives in
-//! the renderer (`sdlc_render::adaptive`, re-exported as [`adaptive`]).
+//! the renderer (`sdlc_render::film::adaptive`, re-exported as [`adaptive`]).
 //!
 //! Invariants: every measurement is reproducible from the command line that the report
 //! prints; nothing here panics on bad input (missing scenes, missing `povray`, failed renders
 //! are reported as skipped rows); output order is the order of the settings list.
 
-pub use sdlc_render::adaptive;
+pub use sdlc_render::film::adaptive;
 pub mod harness;
 pub mod metrics;
 pub mod plot;

@@ -52,7 +52,7 @@ pub fn parse_torus_csv(text: &str) -> Result<Vec<TorusRay>, String> {
 
 /// First crossing with t > 0 of the renderer's generic torus along `o + t·d`.
 pub fn torus_first_hit(o: [f64; 3], d: [f64; 3]) -> Option<f64> {
-    let spans = sdlc_render::shapes::Analytic::Torus.spans(o.into(), d.into());
+    let spans = sdlc_render::geometry::shapes::Analytic::Torus.spans(o.into(), d.into());
     spans
         .as_slice()
         .iter()

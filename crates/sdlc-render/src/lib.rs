@@ -1,11 +1,12 @@
 //! The Whitted ray tracer: renders a validated scene IR to an RGB image.
 //!
-//! Pipeline: `prepare` (check the IR, invert transforms in f64, bounds, CSG plans, BVH) →
-//! per pixel, samples from `sampler` (or, with [`RenderOptions::adaptive`], the [`adaptive`]
-//! sampler: a shared lattice of pixel corners, then contrast-driven refinement) → camera
-//! rays (SDL.md §5.1) → the integrator in
-//! `trace` (scene queries in `accel`, per-object tests and CSG in `intersect`, shapes in
-//! [`shapes`] / [`torus`] / [`geometry`]) → linear f64 colours → bytes round(255·clamp(c)).
+//! Pipeline, one folder per stage: `scene::prepare` (check the IR, invert transforms in f64,
+//! bounds, CSG plans, BVH) → per pixel, samples from `film::sampler` (or, with
+//! [`RenderOptions::adaptive`], the [`film::adaptive`] sampler: a shared lattice of pixel
+//! corners, then contrast-driven refinement) → camera rays (SDL.md §5.1) → the integrator in
+//! `integrator::trace` (scene queries in `accel::query`, per-object tests and CSG in
+//! `geometry::intersect`, shapes in [`geometry::shapes`] / [`geometry::torus`] /
+//! [`geometry::mesh`]) → linear f64 colours → bytes round(255·clamp(c)).
 //!
 //! Limits (each refused with SDL5002/SDL5003 or skipped with a warning, never a crash): by
 //! default at most [`MAX_PIXELS`] pixels, [`MAX_SAMPLES`] samples and [`MAX_SPP`] per pixel
@@ -25,22 +26,16 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub(crate) mod accel;
-pub mod adaptive;
-pub(crate) mod bvh_build;
+pub mod film;
 pub mod geometry;
-pub mod hit;
-pub(crate) mod intersect;
-pub(crate) mod mesh_adapter;
-pub(crate) mod prepare;
-pub mod probe;
-pub(crate) mod sampler;
-pub mod shapes;
+pub mod integrator;
+pub(crate) mod scene;
 pub mod testkit;
 pub mod texture;
-pub(crate) mod texture_adapter;
-pub mod torus;
-pub(crate) mod trace;
 
+use film::{adaptive, sampler};
+use integrator::trace;
+use scene::prepare;
 use sdlc_diag::Diagnostic;
 use std::path::Path;
 
@@ -264,7 +259,7 @@ pub fn render(
     }
     let needs = effective_needs(scene, &prepared);
     let tex = if needs.textures {
-        Some(texture_adapter::Tex::load(
+        Some(texture::adapter::Tex::load(
             scene,
             base_dir,
             &options.limits.pixmap,

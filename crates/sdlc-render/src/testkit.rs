@@ -11,9 +11,9 @@ use sdlc_ir::Idx;
 pub struct Rng(pub u64);
 
 impl Rng {
-    /// The sampler's generator ([`crate::sampler`]), stepped from this state.
+    /// The sampler's generator ([`crate::film::sampler`]), stepped from this state.
     pub fn next_u64(&mut self) -> u64 {
-        let mut s = crate::sampler::SplitMix64(self.0);
+        let mut s = crate::film::sampler::SplitMix64(self.0);
         let v = s.next_u64();
         self.0 = s.0;
         v
@@ -21,7 +21,7 @@ impl Rng {
 
     /// Uniform in [0, 1).
     pub fn next_f64(&mut self) -> f64 {
-        let mut s = crate::sampler::SplitMix64(self.0);
+        let mut s = crate::film::sampler::SplitMix64(self.0);
         let v = s.next_f64();
         self.0 = s.0;
         v

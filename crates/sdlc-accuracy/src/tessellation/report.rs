@@ -43,10 +43,10 @@ pub fn f32_uses(src: &Path) -> Vec<(String, usize)> {
 /// Where f32 is expected: the two BVH seams (scene BVH, mesh BVH), the BVH builder (which
 /// only chooses splits from the f32 boxes) and the mesh tests.
 pub(super) const F32_EXPECTED: [&str; 4] = [
-    "accel.rs",
-    "bvh_build.rs",
-    "geometry/mod.rs",
-    "geometry/tests.rs",
+    "accel/bvh_build.rs",
+    "accel/query.rs",
+    "geometry/mesh/mod.rs",
+    "geometry/mesh/tests.rs",
 ];
 
 pub(super) fn f32_section(render_src: &Path) -> String {
@@ -68,11 +68,11 @@ pub(super) fn f32_section(render_src: &Path) -> String {
          on the Pareto front: every primitive test (sphere, cube, cylinders, torus quartic, the \
          watertight triangle test, CSG spans) and all shading is f64. The only f32 is obvhs's \
          BVH traversal, which obvhs 0.4 does only in f32 and which only ever over-approximates: \
-         the scene BVH (`accel.rs`) rounds every box outwards to the next f32 (`down`/`up`) and \
-         pads the far distance it hands the traversal; the mesh BVH (`geometry/mod.rs`) builds \
+         the scene BVH (`accel/query.rs`) rounds every box outwards to the next f32 (`down`/`up`) and \
+         pads the far distance it hands the traversal; the mesh BVH (`geometry/mesh/mod.rs`) builds \
          its boxes in a frame normalised to the mesh box, grown by 1e-5 and rounded outwards, \
          and reports each hit's distance to the traversal rounded up, so a node is never culled \
-         that could hold a closer hit; the BVH builder (`bvh_build.rs`) reads the f32 boxes \
+         that could hold a closer hit; the BVH builder (`accel/bvh_build.rs`) reads the f32 boxes \
          only to choose splits, and each node's box is the union of its children's; the f64 \
          test decides every hit. Non-comment lines \
          mentioning `f32` in `crates/sdlc-render/src`, found by this command when it ran: {}.",

@@ -15,6 +15,7 @@
 //! `--max-pixmap-pixels` on the command line) is refused (SDL5003) from its header, before
 //! anything is decoded.
 
+pub(crate) mod adapter;
 pub mod solid;
 #[cfg(test)]
 mod tests;

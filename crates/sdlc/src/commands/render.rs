@@ -52,7 +52,7 @@ pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
         fov: args.fov,
         adaptive: args
             .adaptive
-            .map(|threshold| sdlc_render::adaptive::AdaptiveOptions {
+            .map(|threshold| sdlc_render::film::adaptive::AdaptiveOptions {
                 threshold,
                 max_depth: args.adaptive_depth,
                 ..Default::default()

@@ -104,7 +104,7 @@ impl Analytic {
             Analytic::Sphere => sphere(o, d),
             Analytic::Cube => cube(o, d),
             Analytic::Tapered(s) => tapered(o, d, s),
-            Analytic::Torus => crate::torus::torus(o, d),
+            Analytic::Torus => crate::geometry::torus::torus(o, d),
             Analytic::Plane => plane(o, d),
             Analytic::Square => square(o, d),
         }
@@ -117,7 +117,7 @@ impl Analytic {
     pub fn closest(self, o: DVec3, d: DVec3, tmin: f64, tmax: f64) -> Option<(Bound, bool)> {
         match self {
             Analytic::Sphere => sphere_closest(o, d, tmin, tmax),
-            Analytic::Torus => crate::torus::torus_first(o, d, tmin, tmax),
+            Analytic::Torus => crate::geometry::torus::torus_first(o, d, tmin, tmax),
             Analytic::Plane | Analytic::Square => {
                 if d.z == 0.0 || !d.z.is_finite() {
                     return None;

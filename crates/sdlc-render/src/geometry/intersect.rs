@@ -25,9 +25,9 @@
 //! the same `t`, so it shows inside a union, and inside an intersection where the other
 //! operand holds it.
 
-use crate::hit::SurfaceHit;
-use crate::prepare::{Aabb64, CsgPlan, PNode, PShape, Prepared, Prim};
-use crate::shapes::Analytic;
+use crate::geometry::hit::SurfaceHit;
+use crate::geometry::shapes::Analytic;
+use crate::scene::prepare::{Aabb64, CsgPlan, PNode, PShape, Prepared, Prim};
 use glam::{DVec2, DVec3};
 use sdlc_ir::BoolOp;
 

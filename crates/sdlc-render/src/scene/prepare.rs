@@ -8,8 +8,8 @@
 //!   is evaluated bottom-up with no recursion (the IR's booleans point backwards).
 //! - The IR is checked before anything is indexed: no IR can make this module panic.
 
-use crate::mesh_adapter::{self, MeshRef};
-use crate::shapes::Analytic;
+use crate::geometry::mesh_adapter::{self, MeshRef};
+use crate::geometry::shapes::Analytic;
 use glam::{DAffine3, DMat3, DVec3};
 use sdlc_diag::{Diagnostic, registry};
 use sdlc_ir as ir;
@@ -234,10 +234,10 @@ pub(crate) struct Prepared {
     pub finite: Vec<u32>,
     /// Objects with infinite bounds (planes and booleans that keep one), always tested.
     pub unbounded: Vec<u32>,
-    pub accel: Option<crate::accel::Accel>,
-    /// Cones from the eye and from each light (see [`crate::accel::Cone`]); empty with a BVH.
-    pub eye_cones: Vec<crate::accel::Cone>,
-    pub light_cones: Vec<Vec<crate::accel::Cone>>,
+    pub accel: Option<crate::accel::query::Accel>,
+    /// Cones from the eye and from each light (see [`crate::accel::query::Cone`]); empty with a BVH.
+    pub eye_cones: Vec<crate::accel::query::Cone>,
+    pub light_cones: Vec<Vec<crate::accel::query::Cone>>,
     pub materials: Vec<Material>,
     pub lights: Vec<Light>,
     pub background: DVec3,
@@ -638,7 +638,7 @@ pub(crate) fn prepare(scene: &ir::Scene, diags: &mut Vec<Diagnostic>) -> Prepare
         max_depth: s.max_recursion_depth,
         camera: Camera::new(v3(c.eye), v3(c.look), v3(c.up), c.view_angle),
     };
-    prepared.accel = crate::accel::Accel::build(&prepared);
+    prepared.accel = crate::accel::query::Accel::build(&prepared);
     prepared.build_cones();
     prepared
 }
@@ -646,11 +646,11 @@ pub(crate) fn prepare(scene: &ir::Scene, diags: &mut Vec<Diagnostic>) -> Prepare
 impl Prepared {
     /// (Re)builds the eye and light cones; call after changing the camera.
     pub(crate) fn build_cones(&mut self) {
-        self.eye_cones = crate::accel::cones(self, self.camera.eye);
+        self.eye_cones = crate::accel::query::cones(self, self.camera.eye);
         self.light_cones = self
             .lights
             .iter()
-            .map(|l| crate::accel::cones(self, l.position))
+            .map(|l| crate::accel::query::cones(self, l.position))
             .collect();
     }
 }

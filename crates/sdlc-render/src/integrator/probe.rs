@@ -3,10 +3,10 @@
 //! same intersection, surface normal, origin offset and `tmin`), so a test of self-intersection
 //! tests the real thing.
 
-use crate::accel::closest;
-use crate::intersect::Scratch;
-use crate::prepare::{Prepared, prepare};
-use crate::trace::{max_abs, offset_origin, spawn_tmin, surface};
+use crate::accel::query::closest;
+use crate::geometry::intersect::Scratch;
+use crate::integrator::trace::{max_abs, offset_origin, spawn_tmin, surface};
+use crate::scene::prepare::{Prepared, prepare};
 use glam::DVec3;
 use sdlc_diag::Diagnostic;
 

@@ -1,8 +1,8 @@
-//! The seam between the tracer and [`crate::geometry`] (triangle meshes): each mesh is built
-//! once per render however many objects use it, and shared through an `Arc`.
+//! The seam between the tracer and [`crate::geometry::mesh`] (triangle meshes): each mesh is
+//! built once per render however many objects use it, and shared through an `Arc`.
 
-use crate::geometry::{self, TriMesh};
-use crate::hit::SurfaceHit;
+use crate::geometry::hit::SurfaceHit;
+use crate::geometry::mesh::{self as geometry, TriMesh};
 use glam::DVec3;
 use sdlc_ir as ir;
 use std::sync::Arc;

@@ -15,7 +15,7 @@
 //!
 //! A tangent (the polynomial touches zero without changing sign) is a miss.
 
-use crate::shapes::{Bound, Interval, Spans, TORUS_TUBE};
+use crate::geometry::shapes::{Bound, Interval, Spans, TORUS_TUBE};
 use glam::DVec3;
 
 const RING: f64 = 1.0;

@@ -27,7 +27,7 @@ mod teapot_data;
 mod tests;
 mod watertight;
 
-use crate::hit::SurfaceHit;
+use crate::geometry::hit::SurfaceHit;
 use glam::{DVec2, DVec3, Vec3A};
 use obvhs::aabb::Aabb;
 use obvhs::cwbvh::CwBvh;
@@ -184,7 +184,7 @@ impl TriMesh {
                 Aabb::new(down(tlo), up(thi))
             })
             .collect();
-        let bvh = crate::bvh_build::build_cwbvh(&boxes);
+        let bvh = crate::accel::bvh_build::build_cwbvh(&boxes);
         Accel { bvh, centre, scale }
     }
 

@@ -15,11 +15,11 @@
 //! point (the parent ray's origin and length); nothing is a fixed world-space epsilon, so
 //! scenes behave the same at any scale.
 
-use crate::accel::{closest, closest_with, transmission};
-use crate::intersect::{Hit, Scratch};
-use crate::prepare::{Material, PNode, PShape, Prepared, Prim};
-use crate::shapes::Analytic;
-use crate::texture_adapter::Tex;
+use crate::accel::query::{closest, closest_with, transmission};
+use crate::geometry::intersect::{Hit, Scratch};
+use crate::geometry::shapes::Analytic;
+use crate::scene::prepare::{Material, PNode, PShape, Prepared, Prim};
+use crate::texture::adapter::Tex;
 use glam::DVec3;
 use sdlc_ir as ir;
 
@@ -434,7 +434,7 @@ pub(crate) fn radiance<
     let mut spawned = 0usize;
     while let Some(job) = jobs.pop() {
         // Primary rays start at the eye: its cones cull objects for a few flops each.
-        let cones: &[crate::accel::Cone] = if job.depth == 0 && job.o == scene.camera.eye {
+        let cones: &[crate::accel::query::Cone] = if job.depth == 0 && job.o == scene.camera.eye {
             &scene.eye_cones
         } else {
             &[]

@@ -18,8 +18,8 @@
 //! Every primitive test is f64 on the original ray; obvhs's callback index goes through
 //! `primitive_indices`, and `tmin` is checked here, not by obvhs.
 
-use crate::intersect::{Hit, Scratch, object_closest};
-use crate::prepare::{Aabb64, Prepared};
+use crate::geometry::intersect::{Hit, Scratch, object_closest};
+use crate::scene::prepare::{Aabb64, Prepared};
 use glam::UVec2;
 use glam::{DVec3, Vec3A};
 use obvhs::aabb::Aabb;
@@ -61,7 +61,7 @@ impl HotPrim {
     #[inline(always)]
     fn sphere_hit(&self, o: DVec3, d: DVec3, tmin: f64, tmax: f64) -> Option<Hit> {
         let (os, ds) = ((o - self.centre) * self.k, d * self.k);
-        crate::shapes::Analytic::Sphere
+        crate::geometry::shapes::Analytic::Sphere
             .closest(os, ds, tmin, tmax)
             .map(|(b, entering)| Hit {
                 t: b.t,
@@ -128,7 +128,7 @@ impl Accel {
             .collect();
         // A safety net: should obvhs's builder still fail on some input, the scene is traced
         // without a BVH rather than not at all.
-        let bvh = std::panic::catch_unwind(|| crate::bvh_build::build_cwbvh(&boxes)).ok()?;
+        let bvh = std::panic::catch_unwind(|| crate::accel::bvh_build::build_cwbvh(&boxes)).ok()?;
         let hot = bvh
             .primitive_indices
             .iter()
@@ -137,7 +137,9 @@ impl Accel {
                 let object = scene.objects.get(obj as usize);
                 let node = object.map_or(u32::MAX, |o| o.node);
                 let prim = match (object, scene.nodes.get(node as usize)) {
-                    (Some(o), Some(crate::prepare::PNode::Prim(p))) if o.plan.is_none() => Some(p),
+                    (Some(o), Some(crate::scene::prepare::PNode::Prim(p))) if o.plan.is_none() => {
+                        Some(p)
+                    }
                     _ => None,
                 };
                 let (centre, k) = prim
@@ -512,7 +514,7 @@ fn transparency_of(scene: &Prepared, h: &Hit) -> f64 {
         .nodes
         .get(h.prim as usize)
         .and_then(|n| match n {
-            crate::prepare::PNode::Prim(p) => scene.materials.get(p.material as usize),
+            crate::scene::prepare::PNode::Prim(p) => scene.materials.get(p.material as usize),
             _ => None,
         })
         .map_or(0.0, |m| m.transparency.clamp(0.0, 1.0))
@@ -531,7 +533,7 @@ mod tests {
             b.shape(sdlc_ir::Shape::Sphere);
         }
         let mut diags = Vec::new();
-        let p = crate::prepare::prepare(&b.build(), &mut diags);
+        let p = crate::scene::prepare::prepare(&b.build(), &mut diags);
         assert!(p.accel.is_some(), "the test needs the BVH path");
         p
     }
