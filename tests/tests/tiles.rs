@@ -3,7 +3,7 @@
 //! bit for bit — the linear colours, not only the bytes — because every sample is a function
 //! of the pixel's position in the whole image and the seed only.
 
-use sdlc_render::adaptive::AdaptiveOptions;
+use sdlc_render::film::adaptive::AdaptiveOptions;
 use sdlc_render::{Region, RenderOptions, RenderOutput};
 use sdlc_span::SourceMap;
 use std::path::{Path, PathBuf};

@@ -12,8 +12,8 @@
 //!   scene far from the world origin is traced with rays that start near zero. Only the
 //!   translation moves: directions, normals, object space and textures are unchanged.
 
-use crate::mesh_adapter::{self, MeshRef};
-use crate::shapes::Analytic;
+use crate::geometry::mesh_adapter::{self, MeshRef};
+use crate::geometry::shapes::Analytic;
 use glam::{DAffine3, DMat3, DVec3};
 use sdlc_diag::{Diagnostic, registry};
 use sdlc_ir as ir;
@@ -238,10 +238,10 @@ pub(crate) struct Prepared {
     pub finite: Vec<u32>,
     /// Objects with infinite bounds (planes and booleans that keep one), always tested.
     pub unbounded: Vec<u32>,
-    pub accel: Option<crate::accel::Accel>,
-    /// Cones from the eye and from each light (see [`crate::accel::Cone`]); empty with a BVH.
-    pub eye_cones: Vec<crate::accel::Cone>,
-    pub light_cones: Vec<Vec<crate::accel::Cone>>,
+    pub accel: Option<crate::accel::query::Accel>,
+    /// Cones from the eye and from each light (see [`crate::accel::query::Cone`]); empty with a BVH.
+    pub eye_cones: Vec<crate::accel::query::Cone>,
+    pub light_cones: Vec<Vec<crate::accel::query::Cone>>,
     pub materials: Vec<Material>,
     pub lights: Vec<Light>,
     pub background: DVec3,
@@ -715,7 +715,7 @@ pub(crate) fn prepare(
         ),
         origin,
     };
-    prepared.accel = crate::accel::Accel::build(&prepared);
+    prepared.accel = crate::accel::query::Accel::build(&prepared);
     prepared.build_cones();
     prepared
 }
@@ -723,11 +723,11 @@ pub(crate) fn prepare(
 impl Prepared {
     /// Builds the eye and light cones.
     fn build_cones(&mut self) {
-        self.eye_cones = crate::accel::cones(self, self.camera.eye);
+        self.eye_cones = crate::accel::query::cones(self, self.camera.eye);
         self.light_cones = self
             .lights
             .iter()
-            .map(|l| crate::accel::cones(self, l.position))
+            .map(|l| crate::accel::query::cones(self, l.position))
             .collect();
     }
 }
