@@ -1,6 +1,8 @@
 //! The real scene files of Hill's book and his students (`../shared/hill_sdl_corpus`, read in
-//! place, never copied; the test skips silently when the folder is absent): the front end
-//! parses every one without panicking, and reports what SDL.md says about the known cases.
+//! place, never copied: their licence is unknown). The tests skip when the folder is absent,
+//! except under `CI=true`, where its absence fails them. The front end parses every file
+//! without panicking and reports what docs/language.md says about the known cases, and each
+//! file's outcome with and without `--dialect` and `--allow-missing` is a snapshot.
 
 use sdlc_diag::{Applicability, Diagnostic, registry};
 use sdlc_parser::ast::{Scene, StmtKind};
@@ -10,7 +12,15 @@ use std::path::{Path, PathBuf};
 
 fn corpus() -> Option<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/hill_sdl_corpus");
-    dir.is_dir().then_some(dir)
+    if dir.is_dir() {
+        return Some(dir);
+    }
+    assert!(
+        std::env::var("CI").as_deref() != Ok("true"),
+        "CI=true but the real-world corpus {} is missing",
+        dir.display()
+    );
+    None
 }
 
 fn parse_file(dir: &Path, rel: &str) -> (Vec<u8>, Scene, Vec<Diagnostic>) {
@@ -204,4 +214,102 @@ fn hill_scene_parses_cleanly() {
     );
     assert!(diags.is_empty(), "{diags:#?}");
     assert!(scene.stmts.len() > 20);
+}
+
+const YUZHIDI: &str = "yuzhidi__ComputerGraphicsUsingOpenGL3rdEdition";
+
+/// One line per (file, flags): the diagnostic codes by severity and what the IR holds, and
+/// for a scene without errors whether it renders (a 16 x 12 image with no error).
+#[test]
+fn every_file_with_and_without_the_flags() {
+    let Some(dir) = corpus() else { return };
+    let files = [
+        format!("{YUZHIDI}/HLSCENE1.DAT"),
+        format!("{YUZHIDI}/bookScene.dat"),
+        format!("{YUZHIDI}/stacked_cubes.dat"),
+        format!("{YUZHIDI}/stacked_cubes2.dat"),
+        format!("{YUZHIDI}/room2.dat"),
+        format!("{YUZHIDI}/testscene2.dat"),
+        format!("{YUZHIDI}/hlArch.dat"),
+        "jared11asden__computer_graphics/myScene.dat".to_string(),
+    ];
+    let flag_sets = [
+        (sdlc_parser::Dialect::Hill, false),
+        (sdlc_parser::Dialect::Hill, true),
+        (sdlc_parser::Dialect::Ece660, false),
+        (sdlc_parser::Dialect::Ece660, true),
+        (sdlc_parser::Dialect::Ece661, false),
+        (sdlc_parser::Dialect::Ece661, true),
+    ];
+    let mut out = String::new();
+    for rel in &files {
+        let path = dir.join(rel);
+        let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{rel}: {e}"));
+        let base = path.parent().expect("a directory");
+        for (dialect, allow_missing) in flag_sets {
+            let mut sources = sdlc_span::SourceMap::new();
+            let file = sources.add(rel.clone(), bytes.clone());
+            let opts = sdlc_lower::Options {
+                dialect,
+                allow_missing,
+                ..Default::default()
+            };
+            let (scene, diags) = sdlc_lower::compile_with(&sources, file, base, &opts);
+            let codes = |error: bool| {
+                let mut c: Vec<&str> = diags
+                    .iter()
+                    .filter(|d| d.is_error() == error)
+                    .map(|d| d.code.as_str())
+                    .collect();
+                c.sort_unstable();
+                let mut counted: Vec<String> = Vec::new();
+                for code in c {
+                    match counted.last_mut() {
+                        Some(last) if last.starts_with(code) => {
+                            let n: usize = last
+                                .split('x')
+                                .nth(1)
+                                .and_then(|n| n.parse().ok())
+                                .unwrap_or(1);
+                            *last = format!("{code}x{}", n + 1);
+                        }
+                        _ => counted.push(code.to_string()),
+                    }
+                }
+                counted.join(" ")
+            };
+            let errors = codes(true);
+            let rendered = if errors.is_empty() {
+                let o = sdlc_render::RenderOptions {
+                    width: 16,
+                    height: 12,
+                    ..Default::default()
+                };
+                match sdlc_render::render(&scene, &o, base, &|_| {}) {
+                    Ok(_) => "renders",
+                    Err(_) => "RENDER FAILED",
+                }
+            } else {
+                "-"
+            };
+            let flags = format!(
+                "--dialect {}{}",
+                dialect.flag(),
+                if allow_missing {
+                    " --allow-missing"
+                } else {
+                    ""
+                }
+            );
+            let name = rel.rsplit('/').next().unwrap_or(rel);
+            out.push_str(&format!(
+                "{name} {flags}: errors [{errors}] warnings [{}] objects {} meshes {} missing pixmaps {}: {rendered}\n",
+                codes(false),
+                scene.objects.len(),
+                scene.meshes.len(),
+                scene.pixmaps.iter().filter(|p| p.missing).count(),
+            ));
+        }
+    }
+    insta::assert_snapshot!(out);
 }

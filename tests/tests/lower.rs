@@ -268,34 +268,39 @@ fn hill_corpus_hlscene1() {
     };
     let (s, d, _) = compile_path(&path);
     assert_eq!(s.objects.len(), 25);
+    // Hill's polyhedron files are missing: the built-in shapes stand in, each a warning
+    // (docs/language.md §2.4); the other two meshes are empty, each an error.
     let meshes = (0..s.nodes.len())
         .filter(|&i| shape(&s, i).starts_with("Mesh"))
         .count();
-    assert_eq!(meshes, 5);
+    assert_eq!(meshes, 2);
+    for builtin in ["Buckyball", "Diamond", "Icosahedron"] {
+        assert!(
+            (0..s.nodes.len()).any(|i| shape(&s, i) == builtin),
+            "{builtin}"
+        );
+    }
     let spheres = (0..s.nodes.len())
         .filter(|&i| shape(&s, i) == "Sphere")
         .count();
     assert_eq!(spheres, 18);
-    let errs = errors(&d);
-    assert_eq!(errs.len(), 5, "{d:?}");
-    assert!(
-        errs.iter()
-            .all(|e| e.code == sdlc_diag::registry::MESH_FILE_UNREADABLE)
-    );
-    let mut named: Vec<&str> = errs
-        .iter()
-        .filter_map(|e| e.message.split('`').nth(1))
-        .collect();
-    named.sort_unstable();
+    let named = |code| {
+        let mut v: Vec<&str> = d
+            .iter()
+            .filter(|e| e.code == code)
+            .filter_map(|e| e.message.split('`').nth(1))
+            .collect();
+        v.sort_unstable();
+        v
+    };
+    assert_eq!(errors(&d).len(), 2, "{d:?}");
     assert_eq!(
-        named,
-        [
-            "barnsimp.3vn",
-            "bucky.3vn",
-            "diamond.3vn",
-            "icosa.3vn",
-            "pawn.3vn"
-        ]
+        named(sdlc_diag::registry::MESH_FILE_UNREADABLE),
+        ["barnsimp.3vn", "pawn.3vn"]
+    );
+    assert_eq!(
+        named(sdlc_diag::registry::BUILTIN_FOR_MISSING_MESH),
+        ["bucky.3vn", "diamond.3vn", "icosa.3vn"]
     );
     assert_eq!(s.settings.max_recursion_depth, 6);
     assert_eq!(s.lights.len(), 1);

@@ -127,6 +127,8 @@ codes! {
     CSG_TOO_DEEP            = "SDL2013" "csg-too-deep"             Error   "booleans nested deeper than the limit";
     INVALID_SETTING         = "SDL2014" "invalid-setting"          Error   "a scene setting with no meaning (a negative view angle, a negative cut-off)";
     TRANSFORM_STACK_TOO_DEEP = "SDL2015" "transform-stack-too-deep" Error  "`push`es nested deeper than the limit";
+    EXTRUDE_PROFILE         = "SDL2016" "extrude-profile"          Error   "an `extrude` profile file that is missing, unreadable or malformed";
+    INVALID_SHAPE_ARGUMENT  = "SDL2017" "invalid-shape-argument"   Error   "a shape argument with no meaning (a `taperedTube` wall thicker than the tube)";
     // 3xxx: lints
     NON_INTEGRAL            = "SDL3001" "non-integral-number"      Warning "a whole-number argument with a fractional part";
     UNCLOSED_PUSH           = "SDL3002" "unclosed-push"            Warning "a `push` never popped";
@@ -136,6 +138,9 @@ codes! {
     UNUSED_DEF              = "SDL3006" "unused-def"               Warning "a macro that is never used";
     UNUSED_PIXMAP           = "SDL3007" "unused-pixmap"            Warning "a pixmap that no object uses";
     DEGENERATE_FACE         = "SDL3008" "degenerate-mesh-face"     Warning "a mesh face with no area";
+    BUILTIN_FOR_MISSING_MESH = "SDL3009" "builtin-for-missing-mesh" Warning "a missing `.3vn` file of one of Hill's polyhedra, replaced by the built-in shape";
+    MISSING_FILE_ALLOWED    = "SDL3010" "missing-file-allowed"     Warning "a missing external file passed over under `--allow-missing`";
+    EXTENSION_PARTLY_SUPPORTED = "SDL3011" "extension-partly-supported" Warning "a student extension that sdlc reads but does not draw in full";
     // 4xxx: IR input
     IR_SYNTAX               = "SDL4001" "ir-syntax"                Error   "IR input that is not valid JSON of the IR's shape";
     IR_VERSION              = "SDL4002" "ir-unknown-version"       Error   "IR of a format or major version this sdlc does not read";

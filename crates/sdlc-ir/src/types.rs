@@ -229,6 +229,10 @@ pub struct Pixmap {
     pub slot: u32,
     /// The path as written in the scene, relative to the scene file's directory.
     pub path: String,
+    /// The file was missing when the scene was lowered with `--allow-missing`: a back end
+    /// shows a placeholder (sdlc's renderer: a magenta and black checker) and reads nothing.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub missing: bool,
 }
 
 /// The renderer features a scene uses; a back end may skip everything marked `false`.

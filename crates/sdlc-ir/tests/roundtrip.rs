@@ -75,6 +75,7 @@ fn scene(seed: u64) -> Scene {
         s.pixmaps.push(Pixmap {
             slot: k as u32 + 1,
             path: format!("p{k}.bmp"),
+            missing: k == 1,
         });
     }
     for _ in 0..1 + g.below(4) {

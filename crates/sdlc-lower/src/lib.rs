@@ -20,6 +20,7 @@
 
 mod affine;
 mod booleans;
+pub mod extrude;
 mod material;
 pub mod mesh3vn;
 mod needs;
@@ -45,6 +46,11 @@ pub struct Options {
     pub max_csg_depth: usize,
     /// Deepest transform stack (`push`es open at once); real scenes use a few dozen.
     pub max_push_depth: usize,
+    /// The SDL dialect of the scene (docs/language.md §6).
+    pub dialect: sdlc_parser::Dialect,
+    /// `--allow-missing`: a missing external file is a warning (SDL3010), not an error: its
+    /// object is left out, a pixmap becomes a placeholder checker.
+    pub allow_missing: bool,
 }
 
 impl Default for Options {
@@ -54,6 +60,8 @@ impl Default for Options {
             mesh: MeshLimits::default(),
             max_csg_depth: 256,
             max_push_depth: 100_000,
+            dialect: sdlc_parser::Dialect::Hill,
+            allow_missing: false,
         }
     }
 }
@@ -78,7 +86,7 @@ pub fn compile_with(
     let Some(src) = sources.get(file) else {
         return (sdlc_ir::Scene::empty(), Vec::new());
     };
-    let (ast, mut diags) = sdlc_parser::parse(file, src.bytes());
+    let (ast, mut diags) = sdlc_parser::parse_in(file, src.bytes(), opts.dialect);
     let (scene, more) = lower_ast(&ast, src, base_dir, opts);
     diags.extend(more);
     sdlc_diag::sort(&mut diags);

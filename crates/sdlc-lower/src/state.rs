@@ -1,6 +1,7 @@
 //! The lowering state machine of SDL.md §2: the CT stack, the current material, the settings,
 //! and the objects, fed one expanded statement at a time.
 
+mod dialects;
 mod meshes;
 mod pixmaps;
 mod settings;
@@ -33,6 +34,8 @@ struct Site {
 struct PixmapDef {
     path: String,
     site: Site,
+    /// Missing under `--allow-missing`: the IR marks it for a placeholder.
+    missing: bool,
 }
 
 /// Singular-value ratio below which a transform is reported as nearly singular (SDL.md §6).
@@ -63,7 +66,7 @@ pub struct Lowerer<'s> {
     texture_site: Option<Site>,
     camera: Option<Span>,
     booleans: Booleans,
-    meshes: HashMap<PathBuf, Idx<Mesh>>,
+    meshes: HashMap<PathBuf, meshes::MeshUse>,
     pixmaps: BTreeMap<i32, PixmapDef>,
     /// For each pixmap slot an object uses, the first `texture` statement that asked for it.
     texture_sites: BTreeMap<i32, Site>,
@@ -381,9 +384,22 @@ impl<'s> Lowerer<'s> {
                 let Some(word) = arg.word() else {
                     return;
                 };
-                let mesh = self.mesh(word, cmd.keyword_span, arg.span, s.frame, frames);
-                self.primitive(Shape::Mesh(mesh), site, frames);
+                self.mesh_object(word, cmd.keyword_span, arg.span, site, frames);
             }
+            Keyword::Pawn => {
+                self.mesh_object("pawn.3vn", cmd.keyword_span, cmd.keyword_span, site, frames)
+            }
+            Keyword::Wineglass => self.mesh_object(
+                "wineglass.3vn",
+                cmd.keyword_span,
+                cmd.keyword_span,
+                site,
+                frames,
+            ),
+            Keyword::Extrude => self.extrude(cmd, site, frames),
+            Keyword::TaperedTube => self.tapered_tube(cmd, site, frames),
+            Keyword::TexturedCube => self.textured_cube(cmd, site, frames),
+            Keyword::BackgroundImage => self.background_image(cmd, site, frames),
             Keyword::TaperedCylinder => {
                 if let Some([r]) = numbers::<1>(cmd) {
                     self.primitive(Shape::TaperedCylinder(r), site, frames);
@@ -475,6 +491,38 @@ impl<'s> Lowerer<'s> {
             self.report(d, site.frame, frames);
         }
         self.set_ct(new, bad);
+    }
+
+    /// An object whose geometry is the mesh file `word` (`mesh`, `pawn`, `wineglass`).
+    fn mesh_object(
+        &mut self,
+        word: &str,
+        kw_span: Span,
+        arg_span: Span,
+        site: Site,
+        frames: &Frames<'_>,
+    ) {
+        match self.mesh(word, kw_span, arg_span, site.frame, frames) {
+            meshes::MeshUse::Mesh(i) => self.primitive(Shape::Mesh(i), site, frames),
+            meshes::MeshUse::Builtin(shape) => self.primitive(shape, site, frames),
+            meshes::MeshUse::Missing => self.missing_object(word, site, frames),
+        }
+    }
+
+    /// An object whose file is missing under `--allow-missing`: left out, unless a boolean
+    /// waits for it, which then gets an empty mesh so that its operands stay the same.
+    fn missing_object(&mut self, word: &str, site: Site, frames: &Frames<'_>) {
+        if self.booleans.depth() == 0 {
+            return;
+        }
+        let idx = Idx::next(&self.scene.meshes);
+        self.scene.meshes.push(Mesh {
+            path: word.to_string(),
+            vertices: Vec::new(),
+            normals: Vec::new(),
+            faces: Vec::new(),
+        });
+        self.primitive(Shape::Mesh(idx), site, frames);
     }
 
     fn primitive(&mut self, shape: Shape, site: Site, frames: &Frames<'_>) {

@@ -27,7 +27,7 @@
 //! ```
 
 use crate::ast::{Arg, ArgValue, Command, Def, Name, Stmt, StmtKind};
-use crate::keywords::{ArgKind, KEYWORDS, Keyword};
+use crate::keywords::{ArgKind, Dialect, KEYWORDS, Keyword};
 use crate::tokens::{Kind, Tok};
 use chumsky::error::EmptyErr;
 use chumsky::input::{Checkpoint, Cursor, InputRef};
@@ -57,6 +57,8 @@ pub(crate) struct State<'s> {
     pub nested_def_seen: bool,
     /// Did-you-mean searches left for resynchronisation (see `looks_like_keyword`).
     suggest_budget: u32,
+    /// The dialect being parsed: its keywords are the only ones suggested.
+    pub dialect: Dialect,
 }
 
 impl<'s> State<'s> {
@@ -70,6 +72,7 @@ impl<'s> State<'s> {
             stmt_hint: 0,
             nested_def_seen: false,
             suggest_budget: SUGGEST_BUDGET,
+            dialect: Dialect::Hill,
         }
     }
 
@@ -603,7 +606,15 @@ fn looks_like_keyword(st: &mut State, t: &Tok) -> bool {
         return false;
     }
     st.suggest_budget -= 1;
-    sdlc_diag::suggest::suggest(st.text(t), KEYWORDS.iter().map(|k| k.name)).is_some()
+    sdlc_diag::suggest::suggest(st.text(t), keyword_names(st.dialect)).is_some()
+}
+
+/// The spellings of the keywords of `dialect`, for did-you-mean.
+fn keyword_names(dialect: Dialect) -> impl Iterator<Item = &'static str> + Clone {
+    KEYWORDS
+        .iter()
+        .filter(move |k| k.in_dialect(dialect))
+        .map(|k| k.name)
 }
 
 /// How many did-you-mean searches resynchronisation may make in one file.
@@ -986,7 +997,22 @@ fn build_unknown(st: &mut State, word: Tok, end: Option<u32>) -> Stmt {
         format!("unknown keyword `{}`", clip(text)),
     )
     .with_primary_label("not an SDL keyword");
-    if let Some(best) = sdlc_diag::suggest::suggest(text, KEYWORDS.iter().map(|k| k.name)) {
+    let other_dialect =
+        Keyword::from_bytes(text.as_bytes()).and_then(|k| k.info().dialect.map(|dl| (k, dl)));
+    if let Some((k, dl)) = other_dialect {
+        // docs/language.md §6: a student keyword outside its dialect.
+        d = d
+            .with_primary_label(format!(
+                "not a keyword of the {} dialect",
+                st.dialect.title()
+            ))
+            .with_help(format!(
+                "`{}` is an {} extension: use `--dialect {}`",
+                k.name(),
+                dl.title(),
+                dl.flag()
+            ));
+    } else if let Some(best) = sdlc_diag::suggest::suggest(text, keyword_names(st.dialect)) {
         d = d.with_help(format!("did you mean `{best}`?")).with_fix(
             format!("replace with `{best}`"),
             span,

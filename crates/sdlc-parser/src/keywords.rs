@@ -31,6 +31,42 @@ pub enum Group {
     Macro,
 }
 
+/// The SDL a scene is written in: Hill's own, or one of his students' extensions
+/// (docs/language.md §6). A dialect adds keywords; it never changes Hill's.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Dialect {
+    /// Hill's SDL with sdlc's own additions (`camera`, `textureType`): the default.
+    #[default]
+    Hill,
+    /// The ECE 660 student parser (`SDL_arch.cpp`): `extrude`, `texturedCube`, `pawn`.
+    Ece660,
+    /// The ECE 661 student ray tracer (`SDL.cpp` of `docahedron 3vn`): `taperedTube`,
+    /// `wineglass`, `backgroundImage`.
+    Ece661,
+}
+
+impl Dialect {
+    pub const ALL: [Dialect; 3] = [Dialect::Hill, Dialect::Ece660, Dialect::Ece661];
+
+    /// The value of `--dialect`.
+    pub fn flag(self) -> &'static str {
+        match self {
+            Dialect::Hill => "hill",
+            Dialect::Ece660 => "ece660",
+            Dialect::Ece661 => "ece661",
+        }
+    }
+
+    /// The name people use for it.
+    pub fn title(self) -> &'static str {
+        match self {
+            Dialect::Hill => "Hill",
+            Dialect::Ece660 => "ECE 660",
+            Dialect::Ece661 => "ECE 661",
+        }
+    }
+}
+
 /// A row of the table.
 #[derive(Debug)]
 pub struct KeywordInfo {
@@ -38,11 +74,22 @@ pub struct KeywordInfo {
     pub name: &'static str,
     pub args: &'static [ArgKind],
     pub group: Group,
+    /// `Some` for a student extension: the keyword exists only under that dialect.
+    pub dialect: Option<Dialect>,
     pub doc: &'static str,
 }
 
+impl KeywordInfo {
+    /// Whether the keyword exists in `dialect`.
+    pub fn in_dialect(&self, dialect: Dialect) -> bool {
+        self.dialect.is_none_or(|d| d == dialect)
+    }
+}
+
 macro_rules! keywords {
-    ($( $variant:ident $name:literal [$($arg:ident),*] $group:ident $doc:literal; )*) => {
+    (@dialect) => { None };
+    (@dialect $d:ident) => { Some(Dialect::$d) };
+    ($( $variant:ident $name:literal [$($arg:ident),*] $group:ident $(in $dialect:ident)? $doc:literal; )*) => {
         /// Every SDL keyword. The discriminant is the row in [`KEYWORDS`].
         #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
         pub enum Keyword { $( $variant, )* }
@@ -54,6 +101,7 @@ macro_rules! keywords {
                 name: $name,
                 args: &[$(ArgKind::$arg),*],
                 group: Group::$group,
+                dialect: keywords!(@dialect $($dialect)?),
                 doc: $doc,
             }, )*
         ];
@@ -113,6 +161,13 @@ keywords! {
     Diamond           "diamond"           []          Shape     "built-in faceted gem (crown and pavilion), bounding box [-1, 1]^3";
     Teapot            "teapot"            []          Shape     "the Newell teapot, placed and sized as glutSolidTeapot(1.0)";
     Mesh              "mesh"              [W]         Shape     "a polygon mesh read from a .3vn file, relative to the scene file";
+    // 9 student dialects (only under `--dialect`)
+    Extrude           "extrude"           [W]         Shape in Ece660 "a prism: the profile file W (a count, then x y pairs, taken two by two) swept 3 along +z";
+    TexturedCube      "texturedCube"      [N, N, N, N, N, N] Shape in Ece660 "the cube [-1, 1]^3; the six OpenGL texture names of its faces are read and ignored";
+    Pawn              "pawn"              []          Shape in Ece660 "the mesh file pawn.3vn";
+    TaperedTube       "taperedTube"       [F, F]      Shape in Ece661 "a hollow taperedCylinder s: the wall (radius 1 to s) t thick, open at both ends";
+    Wineglass         "wineglass"         []          Shape in Ece661 "the mesh file wineglass.3vn";
+    BackgroundImage   "backgroundImage"   [W]         Setting in Ece661 "the image file W behind the scene (checked; not drawn yet: the background colour shows)";
     // 2.5 booleans
     Union             "union"             []          Boolean   "the next two objects, joined";
     Intersection      "intersection"      []          Boolean   "what the next two objects have in common";
@@ -136,7 +191,15 @@ impl Keyword {
         Self::from_bytes(name.as_bytes())
     }
 
-    /// Finds a keyword by its exact spelling, given as bytes (the lexer's words are bytes).
+    /// Finds a keyword of `dialect` by its exact spelling: a student keyword is an ordinary
+    /// word in every other dialect.
+    #[inline]
+    pub fn from_bytes_in(word: &[u8], dialect: Dialect) -> Option<Keyword> {
+        Self::from_bytes(word).filter(|k| k.info().in_dialect(dialect))
+    }
+
+    /// Finds a keyword by its exact spelling, given as bytes (the lexer's words are bytes),
+    /// whatever its dialect.
     ///
     /// Every word of a scene goes through this, so it is a hash lookup: a perfect-enough
     /// hash of (length, first byte, last byte) into a 256-slot open-addressing table built

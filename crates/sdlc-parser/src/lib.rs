@@ -24,7 +24,7 @@ pub mod keywords;
 mod tokens;
 
 pub use grammar::{MAX_DIAGNOSTICS, MAX_PARAMETER_COUNT};
-pub use keywords::{ArgKind, Group, KEYWORDS, Keyword, KeywordInfo};
+pub use keywords::{ArgKind, Dialect, Group, KEYWORDS, Keyword, KeywordInfo};
 pub use sdlc_lexer::lex_for_display;
 pub use tokens::MAX_DEPTH;
 
@@ -32,11 +32,18 @@ use chumsky::Parser;
 use sdlc_diag::Diagnostic;
 use sdlc_span::FileId;
 
-/// Lexes and parses one file.
+/// Lexes and parses one file in Hill's dialect.
 pub fn parse(file: FileId, src: &[u8]) -> (ast::Scene, Vec<Diagnostic>) {
+    parse_in(file, src, Dialect::Hill)
+}
+
+/// Lexes and parses one file written in `dialect` (docs/language.md §6): only that dialect's
+/// keywords are keywords.
+pub fn parse_in(file: FileId, src: &[u8], dialect: Dialect) -> (ast::Scene, Vec<Diagnostic>) {
     let mut diags = Vec::new();
-    let toks = tokens::tokens(file, src, &mut diags);
+    let toks = tokens::tokens(file, src, dialect, &mut diags);
     let mut state = grammar::State::new(file, src);
+    state.dialect = dialect;
     // At most one statement per two tokens is typical; the cap keeps a pathological input
     // (millions of one-byte tokens) from reserving gigabytes up front.
     state.stmt_hint = (toks.len() / 2 + 1).min(1 << 22);

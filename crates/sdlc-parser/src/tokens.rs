@@ -8,7 +8,7 @@
 //! [`Kind::Bad`] token, so no input can nest deeper than the cap.
 
 use crate::grammar::MAX_DIAGNOSTICS;
-use crate::keywords::Keyword;
+use crate::keywords::{Dialect, Keyword};
 use sdlc_diag::{Applicability, Diagnostic, registry};
 use sdlc_lexer::{LexError, Token};
 use sdlc_span::{FileId, Span};
@@ -43,7 +43,13 @@ pub(crate) struct Tok {
 }
 
 /// Lexes `src` and prepares the tokens for the grammar, pushing lexer diagnostics to `diags`.
-pub(crate) fn tokens(file: FileId, src: &[u8], diags: &mut Vec<Diagnostic>) -> Vec<Tok> {
+/// Only the keywords of `dialect` are keywords; other words are [`Kind::Word`].
+pub(crate) fn tokens(
+    file: FileId,
+    src: &[u8],
+    dialect: Dialect,
+    diags: &mut Vec<Diagnostic>,
+) -> Vec<Tok> {
     let mut out = Vec::with_capacity(src.len() / 5 + 1);
     let mut depth = 0u32;
     // While cutting an over-deep region: (start of its `{`, depth inside the region).
@@ -72,7 +78,7 @@ pub(crate) fn tokens(file: FileId, src: &[u8], diags: &mut Vec<Diagnostic>) -> V
         }
         let kind = match tok {
             Token::Word => match src.get(start as usize..end as usize) {
-                Some(word) => Keyword::from_bytes(word).map_or(Kind::Word, Kind::Kw),
+                Some(word) => Keyword::from_bytes_in(word, dialect).map_or(Kind::Word, Kind::Kw),
                 None => Kind::Word,
             },
             Token::Number { dash, .. } => {

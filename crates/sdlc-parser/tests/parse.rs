@@ -4,7 +4,7 @@
 
 use sdlc_diag::registry;
 use sdlc_parser::ast::{ArgValue, StmtKind};
-use sdlc_parser::{ArgKind, KEYWORDS, Keyword, MAX_DEPTH, parse};
+use sdlc_parser::{ArgKind, Dialect, KEYWORDS, Keyword, MAX_DEPTH, parse, parse_in};
 use sdlc_span::FileId;
 use std::time::{Duration, Instant};
 
@@ -93,6 +93,8 @@ fn huge_counts_allocate_nothing() {
 #[test]
 fn every_keyword_checks_its_signature() {
     for info in KEYWORDS {
+        let dialect = info.dialect.unwrap_or(Dialect::Hill);
+        let parse = |f, b: &[u8]| parse_in(f, b, dialect);
         let mut good = String::from(info.name);
         let mut short = String::from(info.name);
         for (i, a) in info.args.iter().enumerate() {
@@ -143,6 +145,52 @@ fn every_keyword_checks_its_signature() {
             assert_eq!(got, vec![want], "{short}");
         }
     }
+}
+
+/// A student keyword is a keyword only under its dialect (docs/language.md §6): elsewhere it
+/// is an ordinary word, so a macro may take its name, and as a statement its error's help
+/// names the dialect.
+#[test]
+fn dialect_keywords_exist_only_under_their_dialect() {
+    let src = b"def pawn { sphere } use pawn";
+    let (_, diags) = parse(FileId(0), src);
+    assert!(diags.is_empty(), "{diags:?}");
+    let (_, diags) = parse_in(FileId(0), src, Dialect::Ece660);
+    assert!(
+        diags.iter().any(|d| d.is_error()),
+        "`pawn` is a keyword in ECE 660"
+    );
+    for info in KEYWORDS {
+        let Some(dialect) = info.dialect else {
+            continue;
+        };
+        for other in Dialect::ALL.into_iter().filter(|d| *d != dialect) {
+            let (_, diags) = parse_in(FileId(0), info.name.as_bytes(), other);
+            let [d] = diags.as_slice() else {
+                panic!("{} in {other:?}: {diags:?}", info.name)
+            };
+            assert_eq!(d.code, registry::UNKNOWN_KEYWORD);
+            let want = format!(
+                "`{}` is an {} extension: use `--dialect {}`",
+                info.name,
+                dialect.title(),
+                dialect.flag()
+            );
+            assert_eq!(d.help, vec![want]);
+            assert!(d.fixes.is_empty(), "no did-you-mean for {}", info.name);
+        }
+    }
+    // Did-you-mean offers only the dialect's keywords.
+    let (_, diags) = parse(FileId(0), b"extrud");
+    assert!(
+        diags[0].help.iter().all(|h| !h.contains("extrude")),
+        "{diags:?}"
+    );
+    let (_, diags) = parse_in(FileId(0), b"extrud x", Dialect::Ece660);
+    assert!(
+        diags[0].help.iter().any(|h| h.contains("`extrude`")),
+        "{diags:?}"
+    );
 }
 
 #[test]

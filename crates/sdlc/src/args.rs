@@ -38,6 +38,8 @@ pub struct Cli {
     pub verbose: bool,
     #[command(flatten)]
     pub limits: Limits,
+    #[command(flatten)]
+    pub scene: SceneOptions,
     #[command(subcommand)]
     pub command: Command,
 }
@@ -77,6 +79,41 @@ pub struct Limits {
     /// Most pixels of a pixmap (SDL5003).
     #[arg(long, value_name = "N", default_value_t = sdlc_render::texture::MAX_PIXELS, global = true)]
     pub max_pixmap_pixels: u64,
+}
+
+/// How SDL input is read (docs/language.md §6): by `check`, `lower` and `render`.
+#[derive(Debug, Clone, Copy, clap::Args)]
+#[command(next_help_heading = "Scene input")]
+pub struct SceneOptions {
+    /// The SDL dialect: Hill's, or a student extension that adds keywords.
+    #[arg(long, value_enum, default_value_t = DialectArg::Hill, global = true)]
+    pub dialect: DialectArg,
+    /// A missing mesh, `extrude` profile or background image leaves its object out, and a
+    /// missing pixmap shows a magenta and black checker: each a warning, not an error.
+    #[arg(long, global = true)]
+    pub allow_missing: bool,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum DialectArg {
+    /// Hill's SDL (with sdlc's `camera` and `textureType`).
+    Hill,
+    /// ECE 660 student extensions: `extrude`, `texturedCube`, `pawn`.
+    #[value(name = "ece660")]
+    Ece660,
+    /// ECE 661 student extensions: `taperedTube`, `wineglass`, `backgroundImage`.
+    #[value(name = "ece661")]
+    Ece661,
+}
+
+impl From<DialectArg> for sdlc_parser::Dialect {
+    fn from(d: DialectArg) -> Self {
+        match d {
+            DialectArg::Hill => sdlc_parser::Dialect::Hill,
+            DialectArg::Ece660 => sdlc_parser::Dialect::Ece660,
+            DialectArg::Ece661 => sdlc_parser::Dialect::Ece661,
+        }
+    }
 }
 
 impl Limits {

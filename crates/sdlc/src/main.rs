@@ -28,6 +28,7 @@ fn main() -> ExitCode {
         quiet: cli.quiet,
         verbose: cli.verbose,
         limits: cli.limits,
+        scene: cli.scene,
     };
     let result = match &cli.command {
         args::Command::Check(a) => commands::check::run(a, &global),

@@ -1,13 +1,27 @@
 //! `mesh FILE`: each `.3vn` file read once (regular files only, capped at the size limit),
-//! parsed, and inlined; an unreadable or malformed file leaves an empty mesh.
+//! parsed, and inlined; an unreadable or malformed file leaves an empty mesh. A missing file
+//! of one of Hill's polyhedra is the built-in shape (SDL3009); any other missing file, under
+//! `--allow-missing`, leaves its objects out (SDL3010).
 
 use super::Lowerer;
 use crate::mesh3vn::{self, MeshError};
 use sdlc_diag::{Diagnostic, registry};
 use sdlc_expand::{FrameId, Frames};
-use sdlc_ir::{Idx, Mesh};
+use sdlc_ir::{Idx, Mesh, Shape};
+use sdlc_parser::Keyword;
 use sdlc_span::Span;
 use std::path::Path;
+
+/// What a mesh file gives the objects that name it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum MeshUse {
+    /// The mesh (empty when the file was unreadable: that was an error).
+    Mesh(Idx<Mesh>),
+    /// The file is missing and is one of Hill's polyhedra: the built-in shape.
+    Builtin(Shape),
+    /// The file is missing and `--allow-missing` was given: the objects are left out.
+    Missing,
+}
 
 impl Lowerer<'_> {
     pub(super) fn mesh(
@@ -17,10 +31,59 @@ impl Lowerer<'_> {
         arg_span: Span,
         frame: Option<FrameId>,
         frames: &Frames<'_>,
-    ) -> Idx<Mesh> {
+    ) -> MeshUse {
         let path = self.base_dir.join(word);
-        if let Some(&idx) = self.meshes.get(&path) {
-            return idx;
+        if let Some(&used) = self.meshes.get(&path) {
+            return used;
+        }
+        let meta = std::fs::metadata(&path);
+        if matches!(&meta, Err(e) if e.kind() == std::io::ErrorKind::NotFound) {
+            let builtin = builtin_for_file(word)
+                .and_then(Keyword::from_name)
+                .and_then(crate::shapes::builtin);
+            let used = if let (Some(shape), Some(kw)) = (builtin, builtin_for_file(word)) {
+                let d = Diagnostic::new(
+                    registry::BUILTIN_FOR_MISSING_MESH,
+                    arg_span,
+                    format!("mesh file `{word}` is missing: the built-in `{kw}` is used"),
+                )
+                .with_primary_label("no such file")
+                .with_note(format!(
+                    "paths are relative to the scene file's directory, here `{}`",
+                    self.base_dir.display()
+                ))
+                .with_help(format!("write `{kw}` to say so"))
+                .with_fix(
+                    format!("use the built-in `{kw}`"),
+                    kw_span.to(arg_span),
+                    kw,
+                    sdlc_diag::Applicability::MachineApplicable,
+                );
+                self.report(d, frame, frames);
+                Some(MeshUse::Builtin(shape))
+            } else if self.opts.allow_missing {
+                let d = Diagnostic::new(
+                    registry::MISSING_FILE_ALLOWED,
+                    arg_span,
+                    format!("mesh file `{word}` is missing: its objects are left out"),
+                )
+                .with_primary_label("no such file")
+                .with_note(format!(
+                    "paths are relative to the scene file's directory, here `{}`",
+                    self.base_dir.display()
+                ))
+                .with_note(
+                    "`--allow-missing` makes this a warning; without it, it is an error (SDL2007)",
+                );
+                self.report(d, frame, frames);
+                Some(MeshUse::Missing)
+            } else {
+                None
+            };
+            if let Some(used) = used {
+                self.meshes.insert(path, used);
+                return used;
+            }
         }
         let idx = Idx::next(&self.scene.meshes);
         let empty = Mesh {
@@ -30,7 +93,7 @@ impl Lowerer<'_> {
             faces: Vec::new(),
         };
         let limits = self.opts.mesh;
-        let bytes = match std::fs::metadata(&path) {
+        let bytes = match meta {
             Ok(m) if m.is_dir() => Err("it is a directory".to_string()),
             // Devices and pipes can be endless or block: only regular files are read.
             Ok(m) if !m.is_file() => Err("it is not a regular file".to_string()),
@@ -47,8 +110,8 @@ impl Lowerer<'_> {
                 .with_primary_label("not read");
                 self.report(d, frame, frames);
                 self.scene.meshes.push(empty);
-                self.meshes.insert(path, idx);
-                return idx;
+                self.meshes.insert(path, MeshUse::Mesh(idx));
+                return MeshUse::Mesh(idx);
             }
             Ok(_) => read_capped(&path, limits.max_bytes),
             Err(e) => Err(io_reason(&e)),
@@ -79,6 +142,13 @@ impl Lowerer<'_> {
                             sdlc_diag::Applicability::MaybeIncorrect,
                         ),
                     None => d,
+                };
+                let d = if matches!(why.as_str(), "no such file") {
+                    d.with_help(
+                        "`--allow-missing` leaves objects with missing files out, with a warning",
+                    )
+                } else {
+                    d
                 };
                 self.report(d, frame, frames);
                 empty
@@ -128,14 +198,14 @@ impl Lowerer<'_> {
             },
         };
         self.scene.meshes.push(mesh);
-        self.meshes.insert(path, idx);
-        idx
+        self.meshes.insert(path, MeshUse::Mesh(idx));
+        MeshUse::Mesh(idx)
     }
 }
 
 /// Reads a file, refusing to hold more than `max` bytes (a file may grow after its size was
 /// checked); a file that is too large reads as an error.
-fn read_capped(path: &Path, max: u64) -> Result<Vec<u8>, String> {
+pub(super) fn read_capped(path: &Path, max: u64) -> Result<Vec<u8>, String> {
     use std::io::Read;
     let file = std::fs::File::open(path).map_err(|e| io_reason(&e))?;
     let mut bytes = Vec::new();

@@ -32,8 +32,28 @@ impl Lowerer<'_> {
             return;
         }
         let path = self.base_dir.join(word);
+        let mut missing = false;
         match std::fs::metadata(&path) {
             Ok(m) if m.is_file() => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound && self.opts.allow_missing => {
+                missing = true;
+                let d = Diagnostic::new(
+                    registry::MISSING_FILE_ALLOWED,
+                    arg.span,
+                    format!(
+                        "pixmap file `{word}` is missing: a magenta and black checker stands in"
+                    ),
+                )
+                .with_primary_label("no such file")
+                .with_note(format!(
+                    "paths are relative to the scene file's directory, here `{}`",
+                    self.base_dir.display()
+                ))
+                .with_note(
+                    "`--allow-missing` makes this a warning; without it, it is an error (SDL2009)",
+                );
+                self.report(d, site.frame, frames);
+            }
             res => {
                 let why = match res {
                     Ok(m) if m.is_dir() => "it is a directory".to_string(),
@@ -50,12 +70,18 @@ impl Lowerer<'_> {
                     "paths are relative to the scene file's directory, here `{}`",
                     self.base_dir.display()
                 ));
+                let d = if why == "no such file" {
+                    d.with_help("`--allow-missing` shows a missing pixmap as a magenta and black checker, with a warning")
+                } else {
+                    d
+                };
                 self.report(d, site.frame, frames);
             }
         }
         self.pixmaps.insert(
             slot,
             PixmapDef {
+                missing,
                 path: word.to_string(),
                 site: Site {
                     span: cmd.keyword_span,
@@ -80,6 +106,7 @@ impl Lowerer<'_> {
                 Some(p) => self.scene.pixmaps.push(Pixmap {
                     slot: slot as u32,
                     path: p.path.clone(),
+                    missing: p.missing,
                 }),
                 None => {
                     let site = self.texture_sites.get(&slot).copied().unwrap_or(Site {

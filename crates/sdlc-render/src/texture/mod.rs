@@ -88,7 +88,12 @@ impl Textures {
         let mut pixmaps: Vec<(u32, Pixmap)> = Vec::new();
         let mut errors = Vec::new();
         for pm in &scene.pixmaps {
-            match Pixmap::load(&base_dir.join(&pm.path), &pm.path, limits) {
+            let loaded = if pm.missing {
+                Ok(Pixmap::placeholder())
+            } else {
+                Pixmap::load(&base_dir.join(&pm.path), &pm.path, limits)
+            };
+            match loaded {
                 Ok(img) => {
                     pixmaps.retain(|(slot, _)| *slot != pm.slot);
                     pixmaps.push((pm.slot, img));
@@ -124,6 +129,24 @@ impl Textures {
 }
 
 impl Pixmap {
+    /// The stand-in for a pixmap file that was missing under `--allow-missing`: a checker of
+    /// 8 by 8 magenta and black squares (Blender's convention), conspicuous on purpose.
+    pub fn placeholder() -> Pixmap {
+        const SIDE: u32 = 64;
+        let mut rgb = Vec::with_capacity((SIDE * SIDE * 3) as usize);
+        for y in 0..SIDE {
+            for x in 0..SIDE {
+                let on = ((x / 8) + (y / 8)) % 2 == 0;
+                rgb.extend_from_slice(if on { &[255, 0, 255] } else { &[0, 0, 0] });
+            }
+        }
+        Pixmap {
+            width: SIDE,
+            height: SIDE,
+            rgb,
+        }
+    }
+
     /// Builds a pixmap from RGB bytes (row 0 at the top); `None` unless the sizes agree and
     /// are within the default limits.
     pub fn from_rgb(width: u32, height: u32, rgb: Vec<u8>) -> Option<Pixmap> {

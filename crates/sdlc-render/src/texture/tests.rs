@@ -139,9 +139,22 @@ fn scene_with(pixmaps: &[(u32, &str)]) -> sdlc_ir::Scene {
         .map(|&(slot, path)| sdlc_ir::Pixmap {
             slot,
             path: path.to_string(),
+            missing: false,
         })
         .collect();
     s
+}
+
+#[test]
+fn a_missing_pixmap_is_a_magenta_and_black_checker_and_no_file_is_read() {
+    let mut s = scene_with(&[(1, "no-such-file.bmp")]);
+    s.pixmaps[0].missing = true;
+    let t = Textures::load(&s, Path::new("/nonexistent")).expect("no file is read");
+    let p = t.pixmap(1).expect("a placeholder");
+    let magenta = DVec3::new(1.0, 0.0, 1.0);
+    let corners = [p.texel(0, 0), p.texel(p.width() - 1, 0)];
+    assert!(corners.contains(&magenta), "{corners:?}");
+    assert!(corners.contains(&DVec3::ZERO), "{corners:?}");
 }
 
 /// 2×2: top row red, green; bottom row blue, white.

@@ -20,6 +20,7 @@ pub struct Global {
     pub quiet: bool,
     pub verbose: bool,
     pub limits: crate::args::Limits,
+    pub scene: crate::args::SceneOptions,
 }
 
 /// Exit status: the input has errors.
@@ -162,7 +163,9 @@ pub fn compile(sources: &mut SourceMap, input: output::Input, global: &Global) -
             is_ir,
         };
     }
-    let options = global.limits.lower_options();
+    let mut options = global.limits.lower_options();
+    options.dialect = global.scene.dialect.into();
+    options.allow_missing = global.scene.allow_missing;
     let (scene, diags) = sdlc_lower::compile_with(sources, file, &base_dir, &options);
     Compiled {
         file,

@@ -1,0 +1,219 @@
+//! The student dialects' statements (docs/language.md §6), lowered to today's IR shapes and
+//! meshes: the renderer knows no dialects.
+
+use super::meshes::{io_reason, read_capped};
+use super::{Lowerer, Site};
+use crate::affine::Affine;
+use crate::extrude::{self, ProfileError};
+use crate::material::numbers;
+use sdlc_diag::{Diagnostic, registry};
+use sdlc_expand::Frames;
+use sdlc_ir::{BoolOp, Idx, Shape};
+use sdlc_parser::ast::Command;
+
+impl Lowerer<'_> {
+    /// `extrude FILE` (ECE 660): the profile's prism as a mesh, one per file.
+    pub(super) fn extrude(&mut self, cmd: &Command, site: Site, frames: &Frames<'_>) {
+        let Some(arg) = cmd.args.first() else {
+            return;
+        };
+        let Some(word) = arg.word() else {
+            return;
+        };
+        let path = self.base_dir.join(word);
+        let key = path.with_extension(format!(
+            "{}#extrude",
+            path.extension().and_then(|e| e.to_str()).unwrap_or("")
+        ));
+        if let Some(&used) = self.meshes.get(&key) {
+            if let super::meshes::MeshUse::Mesh(i) = used {
+                self.primitive(Shape::Mesh(i), site, frames);
+            } else {
+                self.missing_object(word, site, frames);
+            }
+            return;
+        }
+        let limits = self.opts.mesh;
+        let bytes = match std::fs::metadata(&path) {
+            Ok(m) if m.is_dir() => Err("it is a directory".to_string()),
+            Ok(m) if !m.is_file() => Err("it is not a regular file".to_string()),
+            Ok(_) => read_capped(&path, limits.max_bytes),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound && self.opts.allow_missing => {
+                let d = Diagnostic::new(
+                    registry::MISSING_FILE_ALLOWED,
+                    arg.span,
+                    format!("extrude profile `{word}` is missing: its objects are left out"),
+                )
+                .with_primary_label("no such file")
+                .with_note(format!(
+                    "paths are relative to the scene file's directory, here `{}`",
+                    self.base_dir.display()
+                ))
+                .with_note(
+                    "`--allow-missing` makes this a warning; without it, it is an error (SDL2016)",
+                );
+                self.report(d, site.frame, frames);
+                self.meshes.insert(key, super::meshes::MeshUse::Missing);
+                self.missing_object(word, site, frames);
+                return;
+            }
+            Err(e) => Err(io_reason(&e)),
+        };
+        let built = bytes.map_err(|why| {
+            let help = (why == "no such file").then_some(
+                "`--allow-missing` leaves objects with missing files out, with a warning",
+            );
+            (format!("cannot read extrude profile `{word}`: {why}"), help)
+        });
+        let built = built.and_then(|b| {
+            extrude::mesh(word, &b, limits.max_vertices).map_err(|e| match e {
+                ProfileError::Format(m) => {
+                    (format!("malformed extrude profile `{word}`: {m}"), None)
+                }
+                ProfileError::TooLarge(m) => {
+                    (format!("extrude profile `{word}` is too large: {m}"), None)
+                }
+            })
+        });
+        match built {
+            Ok(mesh) => {
+                let idx = Idx::next(&self.scene.meshes);
+                self.scene.meshes.push(mesh);
+                self.meshes.insert(key, super::meshes::MeshUse::Mesh(idx));
+                self.primitive(Shape::Mesh(idx), site, frames);
+            }
+            Err((message, help)) => {
+                let mut d = Diagnostic::new(registry::EXTRUDE_PROFILE, arg.span, message)
+                    .with_primary_label("no prism is made from this file")
+                    .with_note("a profile holds a whole-number count n, then n points `x y`; points 2k and 2k+1 are swept along z by 3 into one cross-section")
+                    .with_note(format!(
+                        "paths are relative to the scene file's directory, here `{}`",
+                        self.base_dir.display()
+                    ));
+                if let Some(h) = help {
+                    d = d.with_help(h);
+                }
+                self.report(d, site.frame, frames);
+            }
+        }
+    }
+
+    /// `taperedTube s t` (ECE 661): the tapered cylinder `s` minus a bore `t` narrower all
+    /// along, open at both ends: `difference` of two tapered cylinders.
+    pub(super) fn tapered_tube(&mut self, cmd: &Command, site: Site, frames: &Frames<'_>) {
+        let Some([s, t]) = numbers::<2>(cmd) else {
+            return;
+        };
+        let valid = s >= 0.0 && t > 0.0 && t < 1.0 && t < s;
+        if !valid {
+            let span = match (cmd.args.first(), cmd.args.get(1)) {
+                (Some(a), Some(b)) => a.span.to(b.span),
+                _ => cmd.keyword_span,
+            };
+            let d = Diagnostic::new(
+                registry::INVALID_SHAPE_ARGUMENT,
+                span,
+                format!("`taperedTube {s} {t}` describes no tube"),
+            )
+            .with_primary_label("the wall thickness must be above 0 and below both radii (1 and s)")
+            .with_note("the statement makes no object")
+            .with_help("for a solid tapered cylinder, write `taperedCylinder s`");
+            self.report(d, site.frame, frames);
+            return;
+        }
+        if self.booleans.depth() >= self.opts.max_csg_depth {
+            // Too deep for one more boolean (reported at the booleans themselves): the outer
+            // wall alone.
+            self.primitive(Shape::TaperedCylinder(s), site, frames);
+            return;
+        }
+        // The bore's wall runs parallel to the outer one, `t` inside it: radius 1 - t at z = 0
+        // to s - t at z = 1, extended a little past both ends so that no surface of the
+        // difference coincides with the outer caps.
+        let slope = s - 1.0;
+        let delta = 0.01 * (1.0f64).min(s - t).min(1.0 - t) / slope.abs().max(1.0);
+        let r0 = (1.0 - t) - slope * delta;
+        let r1 = (s - t) + slope * delta;
+        let bore =
+            Affine::translation(0.0, 0.0, -delta).then(&Affine::scaling(r0, r0, 1.0 + 2.0 * delta));
+        self.booleans
+            .open(BoolOp::Difference, cmd.keyword_span, site.frame);
+        self.primitive(Shape::TaperedCylinder(s), site, frames);
+        let (saved, saved_idx) = (self.stack.last().copied(), self.ct_idx);
+        let inner = self.ct().then(&bore);
+        self.set_ct(inner, false);
+        self.primitive(Shape::TaperedCylinder(r1 / r0), site, frames);
+        if let (Some(top), Some(level)) = (saved, self.stack.last_mut()) {
+            *level = top;
+        }
+        self.ct_idx = saved_idx;
+    }
+
+    /// `texturedCube a b c d e f` (ECE 660): the cube, with the current material; the six
+    /// OpenGL texture names mean nothing outside the student program (SDL3011).
+    pub(super) fn textured_cube(&mut self, cmd: &Command, site: Site, frames: &Frames<'_>) {
+        let d = Diagnostic::new(
+            registry::EXTENSION_PARTLY_SUPPORTED,
+            cmd.keyword_span,
+            "`texturedCube` is drawn as a plain `cube`",
+        )
+        .with_primary_label("its six texture names are ignored")
+        .with_note("they are OpenGL texture names bound by the student program; the cube takes the current material, texture included");
+        self.report(d, site.frame, frames);
+        self.primitive(Shape::Cube, site, frames);
+    }
+
+    /// `backgroundImage FILE` (ECE 661): the file is checked; the image is not drawn yet.
+    pub(super) fn background_image(&mut self, cmd: &Command, site: Site, frames: &Frames<'_>) {
+        let Some(arg) = cmd.args.first() else {
+            return;
+        };
+        let Some(word) = arg.word() else {
+            return;
+        };
+        let path = self.base_dir.join(word);
+        match std::fs::metadata(&path) {
+            Ok(m) if m.is_file() => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound && self.opts.allow_missing => {
+                let d = Diagnostic::new(
+                    registry::MISSING_FILE_ALLOWED,
+                    arg.span,
+                    format!("background image `{word}` is missing: it is ignored"),
+                )
+                .with_primary_label("no such file")
+                .with_note(
+                    "`--allow-missing` makes this a warning; without it, it is an error (SDL2009)",
+                );
+                self.report(d, site.frame, frames);
+                return;
+            }
+            res => {
+                let why = match res {
+                    Ok(m) if m.is_dir() => "it is a directory".to_string(),
+                    Ok(_) => "it is not a regular file".to_string(),
+                    Err(e) => io_reason(&e),
+                };
+                let d = Diagnostic::new(
+                    registry::PIXMAP_FILE_UNREADABLE,
+                    arg.span,
+                    format!("cannot read background image `{word}`: {why}"),
+                )
+                .with_primary_label("cannot be read")
+                .with_note(format!(
+                    "paths are relative to the scene file's directory, here `{}`",
+                    self.base_dir.display()
+                ));
+                self.report(d, site.frame, frames);
+                return;
+            }
+        }
+        let d = Diagnostic::new(
+            registry::EXTENSION_PARTLY_SUPPORTED,
+            cmd.keyword_span,
+            format!("`backgroundImage {word}` is not drawn yet"),
+        )
+        .with_primary_label("the background colour shows instead")
+        .with_note("the ECE 661 program showed the image's pixel (column, row) behind each primary ray that hits nothing; sdlc's IR has no background image yet");
+        self.report(d, site.frame, frames);
+    }
+}
