@@ -65,6 +65,10 @@ pub struct RenderOptions {
     /// the scene, the options and the seed, so the regions of a partition put together give
     /// the whole image bit for bit.
     pub region: Option<Region>,
+    /// Move the camera so that every finite object is in view: keep its view direction, up
+    /// vector and angle, look at the centre of the objects' bounding sphere and back off until
+    /// that sphere just fits the frame (planes, which have no bounds, are ignored).
+    pub fit: bool,
 }
 
 /// A half-open rectangle of pixels, `x0..x1` × `y0..y1`, in whole-image coordinates (row 0 at
@@ -240,6 +244,7 @@ impl Default for RenderOptions {
             adaptive: None,
             limits: RenderLimits::default(),
             region: None,
+            fit: false,
         }
     }
 }
@@ -284,6 +289,16 @@ pub struct RenderOutput {
     /// The pixel colours before clamping and quantisation: `width * height` RGB triples,
     /// row 0 at the top (the average of the pixel's samples).
     pub linear: Vec<f64>,
+    /// With [`RenderOptions::fit`]: the camera the image was rendered with; `None` when fitting
+    /// was not asked for or the scene has no finite object to fit.
+    pub fitted: Option<FittedCamera>,
+}
+
+/// The eye and look-at point `--fit` chose, in world coordinates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FittedCamera {
+    pub eye: [f64; 3],
+    pub look: [f64; 3],
 }
 
 /// The largest `width × height × spp` rendered by default (SDL5002 above).
@@ -336,7 +351,25 @@ pub fn render(
         return Err(errors);
     }
     let mut diagnostics = Vec::new();
-    let prepared = prepare::prepare(scene, &options.camera(scene), &mut diagnostics);
+    let mut camera = options.camera(scene);
+    let mut prepared = prepare::prepare(scene, &camera, &mut diagnostics);
+    let mut fitted = None;
+    if options.fit
+        && let Some(fit) = prepare::fit_camera(&prepared, &camera, f64::from(w) / f64::from(h))
+    {
+        camera = fit;
+        fitted = Some(FittedCamera {
+            eye: fit.eye.to_array(),
+            look: fit.look.to_array(),
+        });
+        // The render frame follows the eye: prepare again only when the fitted eye moves it.
+        if prepare::render_origin(camera.eye) == prepared.origin {
+            prepared.set_camera(&camera);
+        } else {
+            diagnostics.clear();
+            prepared = prepare::prepare(scene, &camera, &mut diagnostics);
+        }
+    }
     let needs = effective_needs(scene, &prepared);
     let tex = if needs.textures {
         Some(texture::adapter::Tex::load(
@@ -447,6 +480,7 @@ pub fn render(
         diagnostics,
         nonfinite_samples,
         linear,
+        fitted,
     })
 }
 

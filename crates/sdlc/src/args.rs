@@ -233,6 +233,11 @@ pub struct RenderArgs {
     /// Full vertical view angle in degrees.
     #[arg(long, value_name = "DEG", value_parser = parse_fov)]
     pub fov: Option<f64>,
+    /// Move the camera so that every finite object is in view: keep the view direction (the
+    /// scene's camera, Hill's default or --eye/--look), look at the objects' bounding sphere
+    /// and back off until it fills the frame; planes are ignored. `-v` prints the camera.
+    #[arg(long)]
+    pub fit: bool,
     /// What to compute per pixel.
     #[arg(long, value_enum, default_value_t = IntegratorArg::Whitted)]
     pub integrator: IntegratorArg,

@@ -112,8 +112,18 @@ pub fn digest(scene: &sdlc_ir::Scene, options: &RenderOptions, base_dir: &Path) 
     // the limits. `{:?}` of f64 is its shortest round-trip form: the same on every machine.
     let o = options;
     let opts = format!(
-        "\0options\0{}x{} spp={} seed={} integrator={:?} eye={:?} look={:?} up={:?} fov={:?} adaptive={:?} encoding=png-rgb8",
-        o.width, o.height, o.spp, o.seed, o.integrator, o.eye, o.look, o.up, o.fov, o.adaptive
+        "\0options\0{}x{} spp={} seed={} integrator={:?} eye={:?} look={:?} up={:?} fov={:?} fit={} adaptive={:?} encoding=png-rgb8",
+        o.width,
+        o.height,
+        o.spp,
+        o.seed,
+        o.integrator,
+        o.eye,
+        o.look,
+        o.up,
+        o.fov,
+        o.fit,
+        o.adaptive
     );
     h.update(opts.as_bytes());
     let mut hex = String::with_capacity(64);

@@ -720,7 +720,61 @@ pub(crate) fn prepare(
     prepared
 }
 
+/// The camera `--fit` makes of `camera` for an image of aspect `aspect` (width / height): the
+/// same view direction, up vector and angle, looking at the centre of the bounding sphere of
+/// every finite object (the sphere around their bounding box) from the distance at which that
+/// sphere touches the nearer pair of frame edges, plus 5 %. `None` when there is no finite
+/// object or the result would not be finite.
+pub(crate) fn fit_camera(p: &Prepared, camera: &CameraSpec, aspect: f64) -> Option<CameraSpec> {
+    let mut bounds = Aabb64::EMPTY;
+    for o in &p.objects {
+        if o.bounds.is_finite() && !o.bounds.is_empty() {
+            bounds = bounds.union(&o.bounds);
+        }
+    }
+    if bounds.is_empty() || !bounds.is_finite() {
+        return None;
+    }
+    // In the render frame, then back to world coordinates.
+    let centre = (bounds.min + bounds.max) * 0.5;
+    let radius = ((bounds.max - bounds.min) * 0.5)
+        .length()
+        .max(f64::MIN_POSITIVE);
+    // The same view direction and angle rules as `Camera::new`.
+    let mut n = (camera.eye - camera.look).normalize_or_zero();
+    if n == DVec3::ZERO {
+        n = DVec3::Z;
+    }
+    let angle = if camera.view_angle.is_finite() {
+        camera.view_angle.clamp(1e-6, 179.999)
+    } else {
+        45.0
+    };
+    let tan_v = (angle.to_radians() * 0.5).tan();
+    let half = tan_v.atan().min((tan_v * aspect).atan());
+    let distance = 1.05 * radius / half.sin();
+    let look = centre + p.origin;
+    let eye = look + n * distance;
+    (eye.is_finite() && look.is_finite() && eye != look).then_some(CameraSpec {
+        eye,
+        look,
+        ..*camera
+    })
+}
+
 impl Prepared {
+    /// Points the camera elsewhere, keeping the render frame: `camera` is in world
+    /// coordinates.
+    pub(crate) fn set_camera(&mut self, camera: &CameraSpec) {
+        self.camera = Camera::new(
+            camera.eye - self.origin,
+            camera.look - self.origin,
+            camera.up,
+            camera.view_angle,
+        );
+        self.build_cones();
+    }
+
     /// Builds the eye and light cones.
     fn build_cones(&mut self) {
         self.eye_cones = crate::accel::query::cones(self, self.camera.eye);

@@ -69,6 +69,7 @@ pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
             }),
         limits: g.limits.render_limits(),
         region,
+        fit: args.fit,
     };
     let part = region.map(|region| tiles::PartInfo {
         width: args.width,
@@ -144,6 +145,19 @@ pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
     output::write_output(&args.output, &png)?;
 
     let total = started.elapsed().as_secs_f64();
+    if args.fit && !g.quiet {
+        match out.fitted {
+            Some(c) if g.verbose => output::eprintln(&format!(
+                "fitted the camera: --eye {} --look {}",
+                vec3_arg(c.eye),
+                vec3_arg(c.look)
+            )),
+            Some(_) => {}
+            None => output::eprintln(
+                "warning: --fit: the scene has no object with finite bounds; the camera is unchanged",
+            ),
+        }
+    }
     if !g.quiet {
         output::eprintln(&summary_line(args, &out, total));
     }
@@ -153,6 +167,11 @@ pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
         None => {}
     }
     Ok(0)
+}
+
+/// `X,Y,Z` as the camera flags take it, each number in its shortest exact form.
+fn vec3_arg(v: [f64; 3]) -> String {
+    format!("{:?},{:?},{:?}", v[0], v[1], v[2])
 }
 
 fn is_png_name(path: &std::path::Path) -> bool {
