@@ -249,7 +249,14 @@ fn stats_json_of_a_part_has_its_region() {
         v["region"],
         serde_json::json!({"x0": 0, "y0": 9, "x1": 36, "y1": 18})
     );
-    assert_eq!(v["image"], serde_json::json!({"width": 36, "height": 27}));
+    assert_eq!(
+        (v["width"].as_u64(), v["height"].as_u64()),
+        (Some(36), Some(27))
+    );
+    for key in ["prepare_seconds", "trace_seconds", "total_seconds"] {
+        assert!(v[key].as_f64().is_some_and(f64::is_finite), "{key}");
+    }
+    assert_eq!(v["samples"], 36 * 9);
     let rays = v["rays"].as_object().expect("rays");
     let keys: Vec<&str> = rays.keys().map(String::as_str).collect();
     assert_eq!(keys, ["primary", "reflected", "refracted", "shadow"]);

@@ -180,8 +180,8 @@ fn is_png_name(path: &std::path::Path) -> bool {
         .is_some_and(|e| e.eq_ignore_ascii_case("png"))
 }
 
-/// `--stats json`: one object on one line, with the part's region when there is one, so a
-/// driver of many parts can add up rays and times.
+/// `--stats json`: one object on one line (the last of stderr), with the part's region when
+/// there is one, so a driver of many parts can add up rays and times.
 fn stats_json(
     out: &RenderOutput,
     total: f64,
@@ -189,19 +189,25 @@ fn stats_json(
     region: Option<sdlc_render::Region>,
 ) -> String {
     let s = out.stats;
+    // The keys benchmarks and drivers read; `width`/`height` are the whole image's.
+    let threads = match args.threads {
+        0 => std::thread::available_parallelism().map_or(1, usize::from),
+        n => n,
+    };
     let mut v = serde_json::json!({
-        "image": { "width": args.width, "height": args.height },
+        "width": args.width,
+        "height": args.height,
+        "threads": threads,
+        "samples": s.primary,
         "rays": {
             "primary": s.primary,
             "shadow": s.shadow,
             "reflected": s.reflected,
             "refracted": s.refracted,
         },
-        "time": {
-            "prepare": out.prepare_seconds,
-            "trace": out.trace_seconds,
-            "total": total,
-        },
+        "prepare_seconds": out.prepare_seconds,
+        "trace_seconds": out.trace_seconds,
+        "total_seconds": total,
     });
     if let Some(r) = region {
         v["region"] = serde_json::json!({ "x0": r.x0, "y0": r.y0, "x1": r.x1, "y1": r.y1 });
