@@ -136,6 +136,8 @@ codes! {
     UNUSED_DEF              = "SDL3006" "unused-def"               Warning "a macro that is never used";
     UNUSED_PIXMAP           = "SDL3007" "unused-pixmap"            Warning "a pixmap that no object uses";
     DEGENERATE_FACE         = "SDL3008" "degenerate-mesh-face"     Warning "a mesh face with no area";
+    NO_OBJECTS              = "SDL3009" "no-objects"               Warning "a scene with no objects: the image shows only the background";
+    NO_LIGHTS               = "SDL3010" "no-lights"                Warning "a scene with no light that shows its objects";
     // 4xxx: IR input
     IR_SYNTAX               = "SDL4001" "ir-syntax"                Error   "IR input that is not valid JSON of the IR's shape";
     IR_VERSION              = "SDL4002" "ir-unknown-version"       Error   "IR of a format or major version this sdlc does not read";

@@ -60,19 +60,35 @@ pub fn render(diags: &[Diagnostic], sources: &SourceMap, config: &Config) -> Str
     out
 }
 
-/// One diagnostic as `file:line:col: error[SDL0003]: message` (no trailing newline).
+/// One diagnostic as `file:line:col: error[SDL0003]: message` (no trailing newline), followed
+/// by the secondary labels that say something, as ` (line:col: label; …)`, so the line keeps
+/// the context a snippet would show (the statement left incomplete, the first definition).
 pub fn short(d: &Diagnostic, sources: &SourceMap) -> String {
-    let span = clamp(sources, d.primary_span());
+    let primary = d.primary_span();
+    let span = clamp(sources, primary);
     let (name, lc) = locate(sources, span.file, span.start);
     let name = printable(name);
-    format!(
+    let mut line = format!(
         "{name}:{}:{}: {}[{}]: {}",
         lc.line,
         lc.column,
         d.severity.as_str(),
         d.code.as_str(),
         printable(&d.message)
-    )
+    );
+    let context: Vec<String> = d
+        .labels
+        .iter()
+        .filter(|l| !l.primary && !l.message.is_empty())
+        .map(|l| {
+            let at = describe_location(sources, clamp(sources, l.span), span);
+            format!("{at}: {}", printable(&l.message))
+        })
+        .collect();
+    if !context.is_empty() {
+        line.push_str(&format!(" ({})", context.join("; ")));
+    }
+    line
 }
 
 /// The file name and 1-based line and column of byte `offset` (clamped to the file); an

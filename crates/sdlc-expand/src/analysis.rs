@@ -26,6 +26,9 @@ pub(crate) struct MacroDef<'a> {
     /// Index of the `def` among the top-level statements.
     pub pos: usize,
     pub items: Vec<Item<'a>>,
+    /// The body has no `}` (SDL1006): it ran to the end of the file, so the `use`s in it were
+    /// probably meant for the top level, and a cycle through it is not reported.
+    pub unterminated: bool,
 }
 
 #[derive(Debug, Default)]
@@ -84,6 +87,7 @@ pub(crate) fn analyse<'a>(scene: &'a Scene, diags: &mut Vec<Diagnostic>) -> Anal
             name_span: def.name.span,
             pos,
             items: Vec::new(),
+            unterminated: def.close.is_none(),
         });
         bodies.push(&def.body);
     }
@@ -213,7 +217,10 @@ fn complete(an: &mut Analysis<'_>, members: &[u32], diags: &mut Vec<Diagnostic>)
         for &m in members {
             an.poisoned[m as usize] = true;
         }
-        diags.push(cycle_diagnostic(an, members));
+        // A body with no `}` already has its error, which explains the "cycle" too.
+        if !members.iter().any(|&m| an.defs[m as usize].unterminated) {
+            diags.push(cycle_diagnostic(an, members));
+        }
         return;
     }
     let mut size = 0u64;

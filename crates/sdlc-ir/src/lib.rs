@@ -15,6 +15,7 @@
 //!   validation does not require it);
 //! - serialisation is deterministic: the same scene gives the same bytes.
 
+mod camera;
 mod idx;
 mod intern;
 pub mod json;

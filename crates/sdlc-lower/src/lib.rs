@@ -20,6 +20,7 @@
 
 mod affine;
 mod booleans;
+mod empty_scene;
 mod material;
 pub mod mesh3vn;
 mod needs;
@@ -27,6 +28,7 @@ mod shapes;
 mod state;
 
 pub use affine::{Affine, sin_cos_degrees};
+pub use empty_scene::empty_scene;
 pub use mesh3vn::MeshLimits;
 pub use needs::needs;
 pub use state::Lowerer;

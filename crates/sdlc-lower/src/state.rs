@@ -370,6 +370,12 @@ impl<'s> Lowerer<'s> {
                     if matches!(kw, Keyword::Texture | Keyword::TextureType) {
                         let span = cmd.args.first().map_or(site.span, |a| a.span);
                         self.texture_site = Some(Site { span, ..site });
+                        // Checked at the end even if no object takes this texture (SDL2010).
+                        if self.cm.texture > 0 {
+                            self.texture_sites
+                                .entry(self.cm.texture)
+                                .or_insert(Site { span, ..site });
+                        }
                     }
                 }
             }

@@ -139,6 +139,25 @@ impl RenderLimits {
     }
 }
 
+impl RenderOptions {
+    /// SDL5002 when the image these options ask for is over [`RenderOptions::limits`]
+    /// ([`render`] checks this first; the command line checks it before reading the scene,
+    /// since only its flags can cause it).
+    pub fn check_limits(&self) -> Option<Diagnostic> {
+        let spp = self.spp.max(1);
+        // Adaptive sampling takes at most (2^d + 1)² samples a pixel; bound the image by that.
+        let per_pixel = match self.adaptive {
+            Some(a) => {
+                let side = (1u64 << a.max_depth.min(adaptive::MAX_DEPTH)) + 1;
+                side * side
+            }
+            None => spp as u64,
+        };
+        self.limits
+            .check_image(self.width, self.height, spp, per_pixel)
+    }
+}
+
 impl Default for RenderOptions {
     fn default() -> Self {
         RenderOptions {
@@ -221,15 +240,7 @@ pub fn render(
 
     let (w, h) = (options.width, options.height);
     let spp = options.spp.max(1);
-    // Adaptive sampling takes at most (2^d + 1)² samples a pixel; bound the image by that.
-    let per_pixel = match options.adaptive {
-        Some(a) => {
-            let side = (1u64 << a.max_depth.min(adaptive::MAX_DEPTH)) + 1;
-            side * side
-        }
-        None => spp as u64,
-    };
-    if let Some(d) = options.limits.check_image(w, h, spp, per_pixel) {
+    if let Some(d) = options.check_limits() {
         return Err(vec![d]);
     }
 

@@ -11,6 +11,8 @@ Examples:
   sdlc lower scene.sdl -o scene.json      the scene IR as JSON
   sdlc check scene.json                   validate IR (references, numbers, ranges)
   sdlc render scene.sdl -o out.png --width 320 --height 240 --spp 4
+  sdlc render scene.sdl                   write scene.png in the current directory
+  sdlc render scene.sdl -o out.pfm        linear floating-point colours (also .ppm, .bmp)
   sdlc render scene.json -o out.png       render IR written by `sdlc lower`
   sdlc explain SDL0004                    what a diagnostic code means (or: explain unknown-keyword)
   sdlc explain                            list every diagnostic code
@@ -36,64 +38,120 @@ pub struct Cli {
     /// Print more: a summary even when there is nothing to report.
     #[arg(short, long, global = true)]
     pub verbose: bool,
-    #[command(flatten)]
-    pub limits: Limits,
     #[command(subcommand)]
     pub command: Command,
 }
 
-/// Resource limits. The defaults are far above any real scene; raise one when a generated
-/// scene needs it. Each limit exceeded is a diagnostic, never a crash or a hang.
+/// The front end's resource limits (every subcommand that reads a scene). The defaults are
+/// far above any real scene; raise one when a generated scene needs it. Each limit exceeded is
+/// a diagnostic, never a crash or a hang.
 #[derive(Debug, Clone, Copy, clap::Args)]
 #[command(next_help_heading = "Limits")]
-pub struct Limits {
+pub struct FrontLimits {
     /// Largest input file, in MiB (SDL0013).
-    #[arg(long, value_name = "MIB", default_value_t = 64, global = true)]
+    #[arg(long, value_name = "MIB", default_value_t = 64)]
     pub max_input_mib: u64,
     /// Most statements macro expansion may produce (SDL1010).
-    #[arg(long, value_name = "N", default_value_t = 10_000_000, global = true)]
+    #[arg(long, value_name = "N", default_value_t = 10_000_000)]
     pub max_expansion: u64,
     /// Deepest nesting of macro uses (SDL1009).
-    #[arg(long, value_name = "N", default_value_t = 64, global = true)]
+    #[arg(long, value_name = "N", default_value_t = 64)]
     pub max_macro_depth: u32,
     /// Deepest nesting of booleans (SDL2013).
-    #[arg(long, value_name = "N", default_value_t = 256, global = true)]
+    #[arg(long, value_name = "N", default_value_t = 256)]
     pub max_csg_depth: usize,
     /// Most `push`es open at once (SDL2015).
-    #[arg(long, value_name = "N", default_value_t = 100_000, global = true)]
+    #[arg(long, value_name = "N", default_value_t = 100_000)]
     pub max_push_depth: usize,
     /// Most vertices, normals or faces of one mesh (SDL2012).
-    #[arg(long, value_name = "N", default_value_t = 4_000_000, global = true)]
+    #[arg(long, value_name = "N", default_value_t = 4_000_000)]
     pub max_mesh_size: u64,
-    /// Most pixels of a rendered image, width × height (SDL5002).
-    #[arg(long, value_name = "N", default_value_t = sdlc_render::MAX_PIXELS, global = true)]
-    pub max_pixels: u64,
-    /// Most camera samples of a render, width × height × samples per pixel (SDL5002).
-    #[arg(long, value_name = "N", default_value_t = sdlc_render::MAX_SAMPLES, global = true)]
-    pub max_samples: u64,
+}
+
+impl Default for FrontLimits {
+    fn default() -> Self {
+        FrontLimits {
+            max_input_mib: 64,
+            max_expansion: 10_000_000,
+            max_macro_depth: 64,
+            max_csg_depth: 256,
+            max_push_depth: 100_000,
+            max_mesh_size: 4_000_000,
+        }
+    }
+}
+
+/// The limits of pixmaps (`check` and `render` decode them).
+#[derive(Debug, Clone, Copy, clap::Args)]
+#[command(next_help_heading = "Limits")]
+pub struct PixmapLimits {
     /// Largest width or height of a pixmap, in pixels (SDL5003).
-    #[arg(long, value_name = "N", default_value_t = sdlc_render::texture::MAX_SIDE, global = true)]
+    #[arg(long, value_name = "N", default_value_t = sdlc_render::texture::MAX_SIDE)]
     pub max_pixmap_side: u32,
     /// Most pixels of a pixmap (SDL5003).
-    #[arg(long, value_name = "N", default_value_t = sdlc_render::texture::MAX_PIXELS, global = true)]
+    #[arg(long, value_name = "N", default_value_t = sdlc_render::texture::MAX_PIXELS)]
     pub max_pixmap_pixels: u64,
+}
+
+impl Default for PixmapLimits {
+    fn default() -> Self {
+        PixmapLimits {
+            max_pixmap_side: sdlc_render::texture::MAX_SIDE,
+            max_pixmap_pixels: sdlc_render::texture::MAX_PIXELS,
+        }
+    }
+}
+
+/// The limits of a rendered image (`render` only).
+#[derive(Debug, Clone, Copy, clap::Args)]
+#[command(next_help_heading = "Limits")]
+pub struct ImageLimits {
+    /// Most pixels of a rendered image, width × height (SDL5002).
+    #[arg(long, value_name = "N", default_value_t = sdlc_render::MAX_PIXELS)]
+    pub max_pixels: u64,
+    /// Most camera samples of a render, width × height × samples per pixel (SDL5002).
+    #[arg(long, value_name = "N", default_value_t = sdlc_render::MAX_SAMPLES)]
+    pub max_samples: u64,
+}
+
+impl Default for ImageLimits {
+    fn default() -> Self {
+        ImageLimits {
+            max_pixels: sdlc_render::MAX_PIXELS,
+            max_samples: sdlc_render::MAX_SAMPLES,
+        }
+    }
+}
+
+/// Every limit a command runs under: the ones its subcommand takes as flags, the defaults
+/// for the rest.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Limits {
+    pub front: FrontLimits,
+    pub pixmap: PixmapLimits,
+    pub image: ImageLimits,
 }
 
 impl Limits {
     pub fn max_input_bytes(&self) -> u64 {
-        self.max_input_mib.saturating_mul(1 << 20)
+        self.front.max_input_mib.saturating_mul(1 << 20)
+    }
+
+    pub fn max_input_mib(&self) -> u64 {
+        self.front.max_input_mib
     }
 
     /// The lowering's options with these limits.
     pub fn lower_options(&self) -> sdlc_lower::Options {
+        let f = &self.front;
         let mut o = sdlc_lower::Options::default();
-        o.expand.max_statements = self.max_expansion;
-        o.expand.max_depth = self.max_macro_depth;
-        o.max_csg_depth = self.max_csg_depth;
-        o.max_push_depth = self.max_push_depth;
-        o.mesh.max_vertices = self.max_mesh_size;
-        o.mesh.max_normals = self.max_mesh_size;
-        o.mesh.max_faces = self.max_mesh_size;
+        o.expand.max_statements = f.max_expansion;
+        o.expand.max_depth = f.max_macro_depth;
+        o.max_csg_depth = f.max_csg_depth;
+        o.max_push_depth = f.max_push_depth;
+        o.mesh.max_vertices = f.max_mesh_size;
+        o.mesh.max_normals = f.max_mesh_size;
+        o.mesh.max_faces = f.max_mesh_size;
         // A mesh file may be as large as a scene file.
         o.mesh.max_bytes = self.max_input_bytes().max(o.mesh.max_bytes);
         o
@@ -102,15 +160,31 @@ impl Limits {
     /// The renderer's limits.
     pub fn render_limits(&self) -> sdlc_render::RenderLimits {
         sdlc_render::RenderLimits {
-            max_pixels: self.max_pixels,
-            max_samples: self.max_samples,
+            max_pixels: self.image.max_pixels,
+            max_samples: self.image.max_samples,
             pixmap: sdlc_render::texture::PixmapLimits {
-                max_side: self.max_pixmap_side,
-                max_pixels: self.max_pixmap_pixels,
+                max_side: self.pixmap.max_pixmap_side,
+                max_pixels: self.pixmap.max_pixmap_pixels,
             },
             ..Default::default()
         }
     }
+}
+
+/// How diagnostics are printed and which count: every subcommand that prints them.
+#[derive(Args, Debug, Clone)]
+#[command(next_help_heading = "Diagnostics")]
+pub struct DiagArgs {
+    /// Output format of the diagnostics.
+    #[arg(long, value_enum, default_value_t = FormatArg::Human)]
+    pub format: FormatArg,
+    /// Deny: `warnings` makes every warning an error; a lint's code or name makes that one an
+    /// error.
+    #[arg(short = 'D', long = "deny", value_name = "LINT")]
+    pub deny: Vec<String>,
+    /// Allow: drop the diagnostics of this lint (`SDL3006` or `unused-def`).
+    #[arg(short = 'A', long = "allow", value_name = "LINT")]
+    pub allow: Vec<String>,
 }
 
 #[derive(Subcommand, Debug)]
@@ -119,7 +193,7 @@ pub enum Command {
     Check(CheckArgs),
     /// Compile a scene to the scene IR (JSON).
     Lower(LowerArgs),
-    /// Render a scene (SDL or IR JSON) to a PNG image.
+    /// Render a scene (SDL or IR JSON) to an image (PNG, PPM, BMP or PFM).
     Render(RenderArgs),
     /// Explain a diagnostic code (`SDL0004` or its name, `unknown-keyword`), or list them all.
     Explain(ExplainArgs),
@@ -148,16 +222,12 @@ pub struct CheckArgs {
     /// validated; `-` reads standard input.
     #[arg(required = true, value_name = "FILE")]
     pub files: Vec<PathBuf>,
-    /// Output format of the diagnostics.
-    #[arg(long, value_enum, default_value_t = FormatArg::Human)]
-    pub format: FormatArg,
-    /// Deny: `warnings` makes every warning an error; a lint's code or name makes that one an
-    /// error.
-    #[arg(short = 'D', long = "deny", value_name = "LINT")]
-    pub deny: Vec<String>,
-    /// Allow: drop the diagnostics of this lint (`SDL3006` or `unused-def`).
-    #[arg(short = 'A', long = "allow", value_name = "LINT")]
-    pub allow: Vec<String>,
+    #[command(flatten)]
+    pub diag: DiagArgs,
+    #[command(flatten)]
+    pub front: FrontLimits,
+    #[command(flatten)]
+    pub pixmap: PixmapLimits,
 }
 
 #[derive(Args, Debug)]
@@ -175,6 +245,10 @@ pub struct LowerArgs {
     /// Leave out the source locations (`origins`).
     #[arg(long)]
     pub strip_spans: bool,
+    #[command(flatten)]
+    pub diag: DiagArgs,
+    #[command(flatten)]
+    pub front: FrontLimits,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -183,7 +257,8 @@ pub enum IntegratorArg {
     Whitted,
     /// The surface normal of the first hit as a colour.
     Normals,
-    /// The distance to the first hit as grey.
+    /// The distance to the first hit as grey: white at the nearest visible point, dark grey
+    /// at the farthest, black where nothing is hit.
     Depth,
 }
 
@@ -193,9 +268,16 @@ pub struct RenderArgs {
     /// standard input.
     #[arg(value_name = "FILE")]
     pub file: PathBuf,
-    /// The PNG file to write (whole or not at all); `-` writes it to standard output.
-    #[arg(short, long, value_name = "OUT.png")]
-    pub output: PathBuf,
+    /// The image to write (whole or not at all), in the format its extension names: `.png`,
+    /// `.ppm`/`.pnm` (binary P6), `.bmp`, or `.pfm` (linear floating point, unclamped); `-`
+    /// writes to standard output. Without it: `STEM.png` in the current directory, STEM
+    /// being the scene file's name without its extension.
+    #[arg(short, long, value_name = "OUT")]
+    pub output: Option<PathBuf>,
+    /// The image format on standard output (`-o -`) or a device or FIFO without an image
+    /// extension (PNG by default); a file's format is its extension's.
+    #[arg(long, value_enum, value_name = "FORMAT")]
+    pub image_format: Option<ImageFormatArg>,
     /// Image width in pixels.
     #[arg(long, default_value_t = 640, value_parser = clap::value_parser!(u32).range(1..))]
     pub width: u32,
@@ -216,7 +298,7 @@ pub struct RenderArgs {
     /// Seed of the per-pixel samplers (the image does not depend on --threads).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Worker threads (0 = all cores).
+    /// Worker threads (0 = all cores; at most 4 per core, more is capped with a warning).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
     /// Camera position, overriding the scene's.
@@ -237,11 +319,27 @@ pub struct RenderArgs {
     /// Print a table of ray counts and times.
     #[arg(long)]
     pub stats: bool,
+    #[command(flatten)]
+    pub diag: DiagArgs,
+    #[command(flatten)]
+    pub front: FrontLimits,
+    #[command(flatten)]
+    pub pixmap: PixmapLimits,
+    #[command(flatten)]
+    pub image: ImageLimits,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ImageFormatArg {
+    Png,
+    /// Binary PPM (P6).
+    Ppm,
+    Bmp,
 }
 
 #[derive(Args, Debug)]
 pub struct ExplainArgs {
-    /// `SDLnnnn` (any case, or just the digits) or the code's kebab-case name; without it,
+    /// `SDLnnnn` (any case, or just the number: `4` is `SDL0004`) or the code's kebab-case name; without it,
     /// the list of every code.
     #[arg(value_name = "CODE")]
     pub code: Option<String>,

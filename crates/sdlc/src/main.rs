@@ -22,11 +22,28 @@ use std::process::ExitCode;
 fn main() -> ExitCode {
     install_panic_hook();
     let cli = parse_args();
+    let limits = match &cli.command {
+        args::Command::Check(a) => args::Limits {
+            front: a.front,
+            pixmap: a.pixmap,
+            ..Default::default()
+        },
+        args::Command::Lower(a) => args::Limits {
+            front: a.front,
+            ..Default::default()
+        },
+        args::Command::Render(a) => args::Limits {
+            front: a.front,
+            pixmap: a.pixmap,
+            image: a.image,
+        },
+        args::Command::Explain(_) => args::Limits::default(),
+    };
     let global = commands::Global {
         color: cli.color,
         quiet: cli.quiet,
         verbose: cli.verbose,
-        limits: cli.limits,
+        limits,
     };
     let result = match &cli.command {
         args::Command::Check(a) => commands::check::run(a, &global),

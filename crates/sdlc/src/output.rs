@@ -209,24 +209,48 @@ pub fn io_reason(e: &io::Error) -> String {
     }
 }
 
-/// Fails unless `path`'s directory exists (checked early, before work whose result would be
-/// lost; [`write_atomic`] reports any other problem).
+/// `cannot write `PATH`: REASON`, the one wording of every output failure.
+pub fn cannot_write(path: &Path, reason: &str) -> Failure {
+    Failure::Message(format!("cannot write `{}`: {reason}", path.display()))
+}
+
+/// Why writing `path` failed with `e`: a missing directory is named as such.
+fn write_reason(path: &Path, e: &io::Error) -> String {
+    let dir = parent_dir(path);
+    if e.kind() == io::ErrorKind::NotFound && !dir.is_dir() {
+        format!("no such directory `{}`", dir.display())
+    } else {
+        io_reason(e)
+    }
+}
+
+/// The directory a relative or absolute file name is in (`.` for a bare name).
+fn parent_dir(path: &Path) -> &Path {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    }
+}
+
+/// Fails unless `path` can be written as far as can be told without writing: its directory
+/// exists and it is not a directory (checked early, before work whose result would be lost;
+/// [`write_output`] reports any other problem the same way).
 pub fn check_output_dir(path: &Path) -> Result<(), Failure> {
     if is_stdout(path) {
         return Ok(());
     }
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
+    if path.is_dir() {
+        return Err(cannot_write(path, "it is a directory"));
+    }
+    let target = resolve_symlinks(path).map_err(|e| cannot_write(path, &io_reason(&e)))?;
+    let dir = parent_dir(&target);
     if dir.is_dir() {
         Ok(())
     } else {
-        Err(Failure::Message(format!(
-            "cannot write `{}`: no such directory `{}`",
-            path.display(),
-            dir.display()
-        )))
+        Err(cannot_write(
+            path,
+            &format!("no such directory `{}`", dir.display()),
+        ))
     }
 }
 
@@ -235,31 +259,68 @@ pub fn is_stdout(path: &Path) -> bool {
     path.as_os_str() == "-"
 }
 
-/// Writes `bytes` to `path`, or to stdout when `path` is `-`.
+/// Writes `bytes` to `path`, or to stdout when `path` is `-`. The rule (so that `-o` never
+/// turns a device, a pipe or a link into a regular file):
+/// - an existing file that is not a regular file (a device such as `/dev/null`, a FIFO,
+///   `/dev/stdout`) is written through, directly;
+/// - a symbolic link is followed, and its target replaced atomically (a temporary file beside
+///   the target, then renamed over it), so the link stays a link;
+/// - a regular file, or a name that does not exist yet, is replaced atomically.
 pub fn write_output(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
     if is_stdout(path) {
-        print_bytes(bytes)
-    } else {
-        write_atomic(path, bytes)
+        return print_bytes(bytes);
     }
+    match std::fs::metadata(path) {
+        Ok(m) if m.is_dir() => Err(cannot_write(path, "it is a directory")),
+        Ok(m) if !m.is_file() => write_through(path, bytes),
+        _ => {
+            let target = resolve_symlinks(path).map_err(|e| cannot_write(path, &io_reason(&e)))?;
+            write_atomic(&target, bytes).map_err(|e| cannot_write(path, &write_reason(&target, &e)))
+        }
+    }
+}
+
+/// Writes `bytes` into an existing file that is not a regular one (a device, a FIFO),
+/// without creating, truncating or renaming anything.
+fn write_through(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
+    let result = std::fs::OpenOptions::new()
+        .write(true)
+        .open(path)
+        .and_then(|mut f| f.write_all(bytes).and_then(|()| f.flush()));
+    result.map_err(|e| cannot_write(path, &write_reason(path, &e)))
+}
+
+/// The path a chain of symbolic links at `path` ends in (which may not exist yet: a
+/// dangling link names the file to create); `path` itself when it is not a link.
+fn resolve_symlinks(path: &Path) -> io::Result<PathBuf> {
+    // Linux's own limit on links followed in one lookup.
+    const MAX_LINKS: usize = 40;
+    let mut p = path.to_path_buf();
+    for _ in 0..MAX_LINKS {
+        match std::fs::symlink_metadata(&p) {
+            Ok(m) if m.file_type().is_symlink() => {
+                let link = std::fs::read_link(&p)?;
+                p = if link.is_absolute() {
+                    link
+                } else {
+                    parent_dir(&p).join(link)
+                };
+            }
+            _ => return Ok(p),
+        }
+    }
+    Err(io::Error::other("too many levels of symbolic links"))
 }
 
 /// Writes `bytes` to `path` whole or not at all: into a new temporary file in the same
 /// directory (so the rename cannot cross file systems), flushed to disk, then renamed over
 /// `path`. On any failure the temporary file is removed and `path` is left untouched.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
     static COUNTER: AtomicU32 = AtomicU32::new(0);
-    let shown = path.display().to_string();
-    let fail =
-        |e: io::Error| Failure::Message(format!("cannot write `{shown}`: {}", io_reason(&e)));
-
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
+    let dir = parent_dir(path);
     let file_name = path
         .file_name()
-        .ok_or_else(|| Failure::Message(format!("cannot write `{shown}`: not a file name")))?;
+        .ok_or_else(|| io::Error::other("not a file name"))?;
     let mut tmp_name = std::ffi::OsString::from(".");
     tmp_name.push(file_name);
     tmp_name.push(format!(
@@ -279,11 +340,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
         drop(f);
         std::fs::rename(&tmp, path)
     })();
-    if let Err(e) = result {
+    if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
-        return Err(fail(e));
     }
-    Ok(())
+    result
 }
 
 #[cfg(test)]
@@ -357,6 +417,22 @@ mod tests {
         assert_eq!(input.bytes, b"sphere\n");
         assert!(read_input(&path, 6).expect("read_input").too_large);
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn write_errors_have_one_wording() {
+        let missing = Path::new("/nonexistent-sdlc-dir/x/out.png");
+        let Failure::Message(early) = check_output_dir(missing).expect_err("no directory") else {
+            panic!("not a message");
+        };
+        let Failure::Message(late) = write_output(missing, b"x").expect_err("no directory") else {
+            panic!("not a message");
+        };
+        assert_eq!(early, late);
+        assert_eq!(
+            early,
+            "cannot write `/nonexistent-sdlc-dir/x/out.png`: no such directory `/nonexistent-sdlc-dir/x`"
+        );
     }
 
     #[test]

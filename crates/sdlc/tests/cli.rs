@@ -245,7 +245,7 @@ snap!(explain_code, ["explain", "SDL0002"]);
 fn explain_accepts_every_spelling() {
     let page = run(&["explain", "SDL0002"]);
     assert_eq!(page.status, 0);
-    for key in ["typographic-minus", "sdl0002", "0002"] {
+    for key in ["typographic-minus", "sdl0002", "0002", "2"] {
         let r = run(&["explain", key]);
         assert_eq!((r.status, &r.stdout), (0, &page.stdout), "explain {key}");
     }
@@ -608,4 +608,651 @@ fn render_png_to_stdout() {
     let img = image::load_from_memory(&out.stdout).expect("stdout is a PNG");
     assert_eq!((img.width(), img.height()), (32, 24));
     assert!(!cli_dir().join("-").exists());
+}
+
+// Issue 16: command-line robustness.
+
+/// `sdlc --color never ARGS…` run in `dir`.
+fn run_in(dir: &Path, args: &[&str], stdin: Option<&[u8]>) -> Run {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_sdlc"));
+    cmd.args(["--color", "never"])
+        .args(args)
+        .current_dir(dir)
+        .env("NO_COLOR", "1")
+        .stdin(if stdin.is_some() {
+            Stdio::piped()
+        } else {
+            Stdio::null()
+        })
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped());
+    let mut child = cmd.spawn().expect("spawn sdlc");
+    if let Some(bytes) = stdin {
+        let mut pipe = child.stdin.take().expect("stdin pipe");
+        pipe.write_all(bytes).expect("write stdin");
+    }
+    let out = child.wait_with_output().expect("wait for sdlc");
+    Run {
+        status: out.status.code().unwrap_or(-1),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
+
+/// Runs a system tool (`mknod`, `mkfifo`) that the output tests need.
+fn tool(name: &str, args: &[&str]) {
+    let status = Command::new(name)
+        .args(args)
+        .status()
+        .unwrap_or_else(|e| panic!("run {name}: {e}"));
+    assert!(status.success(), "{name} {args:?} failed");
+}
+
+fn file_type(path: &Path) -> std::fs::FileType {
+    std::fs::symlink_metadata(path)
+        .expect("the path still exists")
+        .file_type()
+}
+
+/// `-o` onto a private character device (a copy of /dev/null made with `mknod` in a temporary
+/// directory, never the machine's own): written through, and still a device afterwards.
+/// A copy of /dev/full reports the write error, with exit status 2.
+#[cfg(unix)]
+#[test]
+fn output_to_a_device_writes_through() {
+    use std::os::unix::fs::FileTypeExt;
+    let dir = scratch("out-device");
+    let null = dir.join("null");
+    let full = dir.join("full");
+    tool("mknod", &[null.to_str().expect("utf-8"), "c", "1", "3"]);
+    tool("mknod", &[full.to_str().expect("utf-8"), "c", "1", "7"]);
+    for args in [
+        &[
+            "render",
+            "clean.sdl",
+            "-o",
+            "DEV",
+            "--width",
+            "8",
+            "--height",
+            "6",
+        ][..],
+        &["lower", "clean.sdl", "-o", "DEV"][..],
+    ] {
+        let with = |dev: &Path| -> Vec<String> {
+            args.iter()
+                .map(|a| {
+                    if *a == "DEV" {
+                        dev.display().to_string()
+                    } else {
+                        a.to_string()
+                    }
+                })
+                .collect()
+        };
+        let a = with(&null);
+        let r = run(&a.iter().map(String::as_str).collect::<Vec<_>>());
+        assert_eq!(r.status, 0, "{}", r.stderr);
+        assert!(
+            file_type(&null).is_char_device(),
+            "{args:?} replaced the device"
+        );
+        let a = with(&full);
+        let mut r = run(&a.iter().map(String::as_str).collect::<Vec<_>>());
+        assert!(file_type(&full).is_char_device());
+        r.stderr = r.stderr.replace(dir.to_str().expect("utf-8"), "DIR");
+        assert_eq!(
+            (r.status, r.stderr.lines().last()),
+            (
+                2,
+                Some("error: cannot write `DIR/full`: no space left on device")
+            ),
+            "{}",
+            r.stderr
+        );
+    }
+    let names: Vec<_> = std::fs::read_dir(&dir)
+        .expect("list")
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name())
+        .collect();
+    assert_eq!(names.len(), 2, "temporary files left: {names:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `-o` onto a FIFO: the reader gets the bytes, and the FIFO stays a FIFO.
+#[cfg(target_os = "linux")]
+#[test]
+fn output_to_a_fifo_writes_through() {
+    use std::io::Read;
+    use std::os::unix::fs::{FileTypeExt, OpenOptionsExt};
+    const O_NONBLOCK: i32 = 0o4000;
+    let dir = scratch("out-fifo");
+    let fifo = dir.join("pipe.json");
+    tool("mkfifo", &[fifo.to_str().expect("utf-8")]);
+    // Opened for reading without blocking, so sdlc's open for writing finds a reader; the IR
+    // of `clean.sdl` fits in the pipe's buffer, so sdlc never waits for this test to read.
+    let mut reader = std::fs::OpenOptions::new()
+        .read(true)
+        .custom_flags(O_NONBLOCK)
+        .open(&fifo)
+        .expect("open the FIFO");
+    let r = run(&["lower", "clean.sdl", "-o", fifo.to_str().expect("utf-8")]);
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    let mut got = String::new();
+    reader.read_to_string(&mut got).expect("read the FIFO");
+    assert_eq!(got, run(&["lower", "clean.sdl"]).stdout);
+    assert!(file_type(&fifo).is_fifo());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `-o` onto a symbolic link: the link stays, its target gets the image (replaced whole).
+#[cfg(unix)]
+#[test]
+fn output_through_a_symlink_replaces_its_target() {
+    let dir = scratch("out-symlink");
+    std::fs::create_dir(dir.join("real")).expect("mkdir");
+    let target = dir.join("real/image.png");
+    std::fs::write(&target, b"old").expect("write");
+    let link = dir.join("link.png");
+    std::os::unix::fs::symlink("real/image.png", &link).expect("symlink");
+    // And a dangling link: its target is created.
+    let dangling = dir.join("dangling.png");
+    std::os::unix::fs::symlink("real/new.png", &dangling).expect("symlink");
+    for l in [&link, &dangling] {
+        let r = run(&[
+            "render",
+            "clean.sdl",
+            "-o",
+            l.to_str().expect("utf-8"),
+            "--width",
+            "8",
+            "--height",
+            "6",
+        ]);
+        assert_eq!(r.status, 0, "{}", r.stderr);
+        assert!(file_type(l).is_symlink(), "the link was replaced");
+    }
+    for t in [&target, &dir.join("real/new.png")] {
+        let img = image::open(t).expect("the target is a PNG");
+        assert_eq!((img.width(), img.height()), (8, 6));
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+snap!(
+    render_degenerate_camera_from_flags,
+    [
+        "render",
+        "clean.sdl",
+        "-o",
+        "never.png",
+        "--eye",
+        "0,0,0",
+        "--look",
+        "0,0,0"
+    ]
+);
+snap!(
+    render_zero_up_from_flags,
+    ["render", "clean.sdl", "-o", "never.png", "--up", "0,0,0"]
+);
+// `clean.sdl` looks at the origin: an eye straight above it makes up (0, 1, 0) parallel.
+snap!(
+    render_up_along_the_view_from_flags,
+    ["render", "clean.sdl", "-o", "never.png", "--eye", "0,5,0"]
+);
+
+#[test]
+fn camera_flags_that_fix_the_view_are_fine() {
+    let (r, png, dir) = render_to(
+        "camera-ok",
+        "clean.sdl",
+        &["--eye", "0,5,0", "--up", "0,0,-1"],
+    );
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    check_png(&r, &png, &dir);
+    assert!(!cli_dir().join("never.png").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The image format follows the extension; each file decodes as that format.
+#[test]
+fn image_formats_by_extension() {
+    let dir = scratch("formats");
+    for (name, format) in [
+        ("a.png", Some(image::ImageFormat::Png)),
+        ("a.ppm", Some(image::ImageFormat::Pnm)),
+        ("a.PNM", Some(image::ImageFormat::Pnm)),
+        ("a.bmp", Some(image::ImageFormat::Bmp)),
+        ("a.pfm", None),
+    ] {
+        let path = dir.join(name);
+        let r = run(&[
+            "render",
+            "clean.sdl",
+            "-o",
+            path.to_str().expect("utf-8"),
+            "--width",
+            "8",
+            "--height",
+            "6",
+        ]);
+        assert_eq!(r.status, 0, "{name}: {}", r.stderr);
+        let bytes = std::fs::read(&path).expect("written");
+        match format {
+            Some(f) => {
+                assert_eq!(image::guess_format(&bytes).ok(), Some(f), "{name}");
+                let img = image::load_from_memory_with_format(&bytes, f).expect("decodes");
+                assert_eq!((img.width(), img.height()), (8, 6));
+            }
+            None => {
+                let header = b"PF\n8 6\n-1.0\n";
+                assert_eq!(&bytes[..header.len()], header);
+                assert_eq!(bytes.len(), header.len() + 8 * 6 * 3 * 4);
+            }
+        }
+    }
+    // The PPM holds the same pixels as the PNG.
+    let png = image::open(dir.join("a.png")).expect("png").to_rgb8();
+    let ppm = image::open(dir.join("a.ppm")).expect("ppm").to_rgb8();
+    assert!(png.as_raw() == ppm.as_raw());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn unknown_image_extension_writes_nothing() {
+    let dir = scratch("format-unknown");
+    for name in ["out.jpg", "out"] {
+        let path = dir.join(name);
+        let mut r = run(&["render", "clean.sdl", "-o", path.to_str().expect("utf-8")]);
+        r.stderr = r.stderr.replace(dir.to_str().expect("utf-8"), "DIR");
+        assert_eq!(r.status, 2);
+        insta::assert_snapshot!(
+            format!("image_format_{}", name.replace('.', "_")),
+            r.transcript()
+        );
+    }
+    assert_eq!(std::fs::read_dir(&dir).expect("list").count(), 0);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+snap!(
+    image_format_flag_disagrees_with_the_extension,
+    [
+        "render",
+        "clean.sdl",
+        "-o",
+        "never.png",
+        "--image-format",
+        "bmp"
+    ]
+);
+
+#[test]
+fn image_format_on_stdout() {
+    for (flag, magic) in [
+        (None, &b"\x89PNG"[..]),
+        (Some("ppm"), b"P6\n"),
+        (Some("bmp"), b"BM"),
+    ] {
+        let mut args = vec![
+            "--color",
+            "never",
+            "render",
+            "clean.sdl",
+            "-o",
+            "-",
+            "--width",
+            "4",
+            "--height",
+            "3",
+        ];
+        if let Some(f) = flag {
+            args.extend(["--image-format", f]);
+        }
+        let out = Command::new(env!("CARGO_BIN_EXE_sdlc"))
+            .args(&args)
+            .current_dir(cli_dir())
+            .stdin(Stdio::null())
+            .output()
+            .expect("run sdlc");
+        assert_eq!(out.status.code(), Some(0));
+        assert!(out.stdout.starts_with(magic), "{flag:?}");
+        let img = image::load_from_memory(&out.stdout).expect("decodes");
+        assert_eq!((img.width(), img.height()), (4, 3));
+    }
+}
+
+/// An IR file with a pixmap renders from any directory: `lower -o` writes the pixmap's path
+/// relative to the IR file, `lower` to stdout writes it absolute. A missing pixmap at render
+/// time is SDL2009 ("cannot read"), not SDL5001 ("cannot decode").
+#[test]
+fn ir_with_pixmaps_renders_from_anywhere() {
+    let dir = scratch("ir-pixmap");
+    let scene = dir.join("scene");
+    std::fs::create_dir_all(scene.join("tex")).expect("mkdir");
+    std::fs::create_dir_all(dir.join("elsewhere")).expect("mkdir");
+    image::save_buffer(
+        scene.join("tex/red.png"),
+        &[255, 0, 0, 0, 255, 0, 0, 0, 255, 255, 255, 255],
+        2,
+        2,
+        image::ExtendedColorType::Rgb8,
+    )
+    .expect("write the pixmap");
+    std::fs::write(
+        scene.join("good.sdl"),
+        "light 4 4 4 1 1 1\nmakePixmap 1 tex/red.png\ntexture 1\nsphere\n",
+    )
+    .expect("write the scene");
+    let lowered = run_in(
+        &dir,
+        &["lower", "scene/good.sdl", "-o", "scene/sub/good.json"],
+        None,
+    );
+    assert_eq!(lowered.status, 2, "the directory does not exist yet");
+    std::fs::create_dir(scene.join("sub")).expect("mkdir");
+    let lowered = run_in(
+        &dir,
+        &["lower", "scene/good.sdl", "-o", "scene/sub/good.json"],
+        None,
+    );
+    assert_eq!(lowered.status, 0, "{}", lowered.stderr);
+    let ir: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(scene.join("sub/good.json")).expect("read IR"),
+    )
+    .expect("JSON");
+    assert_eq!(ir["pixmaps"][0]["path"], "../tex/red.png");
+    let stdout = run_in(&dir, &["lower", "scene/good.sdl"], None);
+    let abs: serde_json::Value = serde_json::from_str(&stdout.stdout).expect("JSON");
+    let abs_path = abs["pixmaps"][0]["path"].as_str().expect("a path");
+    assert!(Path::new(abs_path).is_absolute(), "{abs_path}");
+    std::fs::write(dir.join("abs.json"), &stdout.stdout).expect("write");
+    // Rendered from another directory, both give the SDL render's pixels.
+    let render = |cwd: &Path, input: &Path, out: &str| {
+        let r = run_in(
+            cwd,
+            &[
+                "render",
+                input.to_str().expect("utf-8"),
+                "-o",
+                out,
+                "--width",
+                "8",
+                "--height",
+                "6",
+            ],
+            None,
+        );
+        assert_eq!(r.status, 0, "{}", r.stderr);
+        image::open(cwd.join(out)).expect("decodes").to_rgb8()
+    };
+    let elsewhere = dir.join("elsewhere");
+    let from_sdl = render(&elsewhere, &scene.join("good.sdl"), "sdl.png");
+    let from_ir = render(&elsewhere, &scene.join("sub/good.json"), "ir.png");
+    let from_abs = render(&elsewhere, &dir.join("abs.json"), "abs.png");
+    assert!(from_sdl.as_raw() == from_ir.as_raw());
+    assert!(from_sdl.as_raw() == from_abs.as_raw());
+    // The pixmap gone: "cannot read", not "cannot decode".
+    std::fs::remove_file(scene.join("tex/red.png")).expect("remove");
+    let r = run_in(
+        &elsewhere,
+        &[
+            "render",
+            "../scene/sub/good.json",
+            "-o",
+            "x.png",
+            "--width",
+            "8",
+            "--height",
+            "6",
+        ],
+        None,
+    );
+    assert_eq!(r.status, 1);
+    assert!(
+        r.stderr.contains(
+            "error[SDL2009]: cannot read pixmap file `../tex/red.png`: no such file or directory"
+        ),
+        "{}",
+        r.stderr
+    );
+    assert!(!elsewhere.join("x.png").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+snap!(
+    render_samples_over_the_limit_is_a_usage_error,
+    ["render", "clean.sdl", "-o", "never.png", "--spp", "100000"]
+);
+snap!(
+    render_pixels_over_the_limit_is_a_usage_error,
+    [
+        "render",
+        "clean.sdl",
+        "-o",
+        "never.png",
+        "--width",
+        "100000",
+        "--height",
+        "100000"
+    ]
+);
+snap!(check_missing_mesh, ["check", "missing-mesh.sdl"]);
+snap!(
+    check_short_names_the_incomplete_statement,
+    ["check", "--format", "short", "incomplete-statement.sdl"]
+);
+
+/// `--integrator depth` spans the visible depth range: the nearest hit is white, the
+/// farthest 0.2 grey (51), the background black.
+#[test]
+fn depth_uses_the_visible_range() {
+    let (r, png, dir) = render_to("depth", "clean.sdl", &["--integrator", "depth"]);
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    let img = image::open(&png).expect("decodes").to_rgb8();
+    let greys: Vec<u8> = img.pixels().map(|p| p[0]).collect();
+    let hits: Vec<u8> = greys.iter().copied().filter(|&g| g > 0).collect();
+    assert_eq!(hits.iter().max(), Some(&255));
+    assert_eq!(hits.iter().min(), Some(&51));
+    assert!(greys.contains(&0), "the background stays black");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn docs_state_the_flag_defaults() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let language = std::fs::read_to_string(root.join("docs/language.md")).expect("language.md");
+    let help = run(&["check", "--help"]).stdout;
+    assert!(help.contains("--max-mesh-size <N>"), "{help}");
+    assert!(help.contains("[default: 4000000]"), "{help}");
+    assert!(language.contains("at most 4 million vertices"));
+    assert!(!language.contains("10 million vertices"));
+    assert!(
+        language.contains("`maxRecursionDepth`\n  outside 0 to 64")
+            || language.contains("outside 0 to 64")
+    );
+    for page in ["SDL0001", "SDL0004", "SDL2014"] {
+        let text = run(&["explain", page]).stdout;
+        assert!(!text.is_empty());
+    }
+}
+
+/// Each subcommand's `--help` lists only its own options.
+#[test]
+fn help_shows_each_subcommand_its_own_options() {
+    let help = |sub: &str| run(&[sub, "--help"]).stdout;
+    let explain = help("explain");
+    assert!(!explain.contains("--max-"), "{explain}");
+    assert!(!explain.contains("--format"), "{explain}");
+    let lower = help("lower");
+    for flag in [
+        "--max-input-mib",
+        "--max-mesh-size",
+        "--format",
+        "--deny",
+        "--allow",
+    ] {
+        assert!(lower.contains(flag), "lower: {flag}");
+    }
+    for flag in [
+        "--max-pixels",
+        "--max-samples",
+        "--max-pixmap-side",
+        "--width",
+    ] {
+        assert!(!lower.contains(flag), "lower: {flag}");
+    }
+    let check = help("check");
+    assert!(check.contains("--max-pixmap-side") && !check.contains("--max-pixels"));
+    let render = help("render");
+    for flag in [
+        "--max-pixels",
+        "--max-pixmap-side",
+        "--max-mesh-size",
+        "--format",
+        "--deny",
+    ] {
+        assert!(render.contains(flag), "render: {flag}");
+    }
+}
+
+snap!(
+    lower_format_short,
+    [
+        "lower",
+        "--format",
+        "short",
+        "--compact",
+        "--strip-spans",
+        "typographic-minus.sdl"
+    ]
+);
+snap!(
+    lower_allow_a_lint,
+    [
+        "lower",
+        "-A",
+        "typographic-minus",
+        "--compact",
+        "--strip-spans",
+        "typographic-minus.sdl"
+    ]
+);
+
+#[test]
+fn render_denies_warnings_and_prints_json() {
+    let (r, png, dir) = render_to("render-deny", "typographic-minus.sdl", &["-D", "warnings"]);
+    assert_eq!(r.status, 1, "{}", r.stderr);
+    check_png(&r, &png, &dir);
+    insta::assert_snapshot!(r.transcript());
+    let (r, png, dir2) = render_to(
+        "render-json",
+        "typographic-minus.sdl",
+        &["--format", "json", "-q"],
+    );
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    check_png(&r, &png, &dir2);
+    let v: serde_json::Value = serde_json::from_str(r.stderr.trim()).expect("one JSON line");
+    assert_eq!(v["code"]["code"], "SDL0002");
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&dir2);
+}
+
+#[test]
+fn too_many_threads_are_capped_with_a_warning() {
+    let (r, png, dir) = render_to("threads", "clean.sdl", &["--threads", "1000"]);
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    check_png(&r, &png, &dir);
+    let first = r.stderr.lines().next().unwrap_or_default();
+    assert!(
+        first.starts_with("warning: `--threads 1000` is more than 4 per core on ")
+            && first.contains(": using "),
+        "{}",
+        r.stderr
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+snap!(check_empty_file, ["check", "empty.sdl"]);
+snap!(check_no_lights, ["check", "no-lights.sdl"]);
+snap!(
+    check_emissive_only_is_lit,
+    ["check", "-v", "emissive-only.sdl"]
+);
+snap!(
+    check_allow_no_lights,
+    ["check", "-v", "-A", "no-lights", "no-lights.sdl"]
+);
+
+/// `render` and `lower` word a missing output directory the same way.
+#[test]
+fn write_errors_have_one_wording() {
+    let dir = scratch("write-errors");
+    let missing = dir.join("no/such");
+    let lower = run(&[
+        "lower",
+        "clean.sdl",
+        "-o",
+        missing.join("a.json").to_str().expect("utf-8"),
+    ]);
+    let render = run(&[
+        "render",
+        "clean.sdl",
+        "-o",
+        missing.join("a.png").to_str().expect("utf-8"),
+    ]);
+    let d = dir.to_str().expect("utf-8");
+    assert_eq!(
+        (lower.status, lower.stderr.replace(d, "DIR")),
+        (
+            2,
+            "error: cannot write `DIR/no/such/a.json`: no such directory `DIR/no/such`\n"
+                .to_string()
+        )
+    );
+    assert_eq!(
+        (render.status, render.stderr.replace(d, "DIR")),
+        (
+            2,
+            "error: cannot write `DIR/no/such/a.png`: no such directory `DIR/no/such`\n"
+                .to_string()
+        )
+    );
+    // A directory given as the output.
+    let r = run(&["lower", "clean.sdl", "-o", d]);
+    assert_eq!(
+        r.stderr.replace(d, "DIR"),
+        "error: cannot write `DIR`: it is a directory\n"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Without `-o`, `render` writes `STEM.png` in the current directory and names it; from
+/// standard input it needs `-o`.
+#[test]
+fn render_without_output_writes_stem_png_here() {
+    let dir = scratch("no-output");
+    std::fs::create_dir(dir.join("here")).expect("mkdir");
+    std::fs::copy(cli_dir().join("clean.sdl"), dir.join("clean.sdl")).expect("copy");
+    let r = run_in(
+        &dir.join("here"),
+        &["render", "../clean.sdl", "--width", "8", "--height", "6"],
+        None,
+    );
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    assert!(
+        r.stderr.starts_with("rendered clean.png 8x6"),
+        "{}",
+        r.stderr
+    );
+    let img = image::open(dir.join("here/clean.png")).expect("written here");
+    assert_eq!((img.width(), img.height()), (8, 6));
+    assert!(!dir.join("clean.png").exists());
+    let src = std::fs::read(dir.join("clean.sdl")).expect("read");
+    let r = run_in(&dir, &["render", "-"], Some(&src));
+    insta::assert_snapshot!(r.transcript());
+    assert_eq!(std::fs::read_dir(&dir).expect("list").count(), 2);
+    let _ = std::fs::remove_dir_all(&dir);
 }

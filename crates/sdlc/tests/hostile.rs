@@ -338,9 +338,9 @@ fn an_endless_stdin_stops_at_the_limit() {
     let args: Vec<&std::ffi::OsStr> = [
         "--color",
         "never",
+        "check",
         "--max-input-mib",
         "32",
-        "check",
         "--format",
         "short",
         "-",
@@ -391,34 +391,38 @@ fn render_limits_are_flags_with_codes() {
         .to_str()
         .unwrap_or_else(|| panic!("temp path is not UTF-8"));
     let size = ["--width", "10", "--height", "10"];
+    // The limits of the image come from flags only, so overrunning one is a usage error
+    // (status 2, naming the flags, no scene snippet: `USAGE`); a pixmap over its limit is the
+    // scene's problem (status 1 and its code).
+    const USAGE: &str = "usage";
     let cases: [(Vec<&str>, Option<&str>); 8] = [
         // Within every limit, including ones lowered to the image's exact size.
         (
-            vec!["--max-pixels", "100", "render", sphere, "-o", out],
+            vec!["render", "--max-pixels", "100", sphere, "-o", out],
             None,
         ),
         (
-            vec!["--max-pixels", "99", "render", sphere, "-o", out],
-            Some("SDL5002"),
+            vec!["render", "--max-pixels", "99", sphere, "-o", out],
+            Some(USAGE),
         ),
         (
             vec![
+                "render",
                 "--max-samples",
                 "399",
-                "render",
                 sphere,
                 "-o",
                 out,
                 "--spp",
                 "4",
             ],
-            Some("SDL5002"),
+            Some(USAGE),
         ),
         (
             vec![
+                "render",
                 "--max-samples",
                 "400",
-                "render",
                 sphere,
                 "-o",
                 out,
@@ -430,9 +434,9 @@ fn render_limits_are_flags_with_codes() {
         // Adaptive sampling counts its worst case: (2² + 1)² = 25 samples a pixel.
         (
             vec![
+                "render",
                 "--max-samples",
                 "2499",
-                "render",
                 sphere,
                 "-o",
                 out,
@@ -441,17 +445,17 @@ fn render_limits_are_flags_with_codes() {
                 "--adaptive-depth",
                 "2",
             ],
-            Some("SDL5002"),
+            Some(USAGE),
         ),
         (
-            vec!["--max-pixmap-side", "1", "render", pixmap, "-o", out],
+            vec!["render", "--max-pixmap-side", "1", pixmap, "-o", out],
             Some("SDL5003"),
         ),
         (
-            vec!["--max-pixmap-pixels", "3", "check", pixmap],
+            vec!["check", "--max-pixmap-pixels", "3", pixmap],
             Some("SDL5003"),
         ),
-        (vec!["--max-pixmap-pixels", "4", "check", pixmap], None),
+        (vec!["check", "--max-pixmap-pixels", "4", pixmap], None),
     ];
     let mut failures = Vec::new();
     for (mut args, code) in cases {
@@ -463,6 +467,13 @@ fn render_limits_are_flags_with_codes() {
         let text = format!("{}{}", run.stdout, run.stderr);
         let ok = match code {
             None => run.status == Some(0),
+            Some(USAGE) => {
+                run.status == Some(2)
+                    && text.contains("is above the limit")
+                    && text.contains("`--width 10 --height 10")
+                    && !text.contains(",-[")
+                    && !Path::new(out).exists()
+            }
             Some(code) => {
                 run.status == Some(1)
                     && text.contains(&format!("error[{code}]"))

@@ -60,7 +60,7 @@ impl Lowerer<'_> {
                     kw_span,
                     format!("cannot read mesh file `{word}`: {why}"),
                 )
-                .with_primary_label("this mesh is empty")
+                .with_primary_label("this object has no geometry")
                 .with_label(arg_span, "this file")
                 .with_note(format!(
                     "paths are relative to the scene file's directory, here `{}`",

@@ -75,12 +75,22 @@ impl Lowerer<'_> {
             .collect();
         used.sort_unstable();
         used.dedup();
-        for &slot in &used {
+        // Every slot a `texture` statement names needs a pixmap, whether or not an object
+        // ends up with that texture; only the slots objects use go into the IR.
+        let mut named: Vec<i32> = used
+            .iter()
+            .copied()
+            .chain(self.texture_sites.keys().copied())
+            .collect();
+        named.sort_unstable();
+        named.dedup();
+        for &slot in &named {
             match self.pixmaps.get(&slot) {
-                Some(p) => self.scene.pixmaps.push(Pixmap {
+                Some(p) if used.binary_search(&slot).is_ok() => self.scene.pixmaps.push(Pixmap {
                     slot: slot as u32,
                     path: p.path.clone(),
                 }),
+                Some(_) => {}
                 None => {
                     let site = self.texture_sites.get(&slot).copied().unwrap_or(Site {
                         span: Span::default(),

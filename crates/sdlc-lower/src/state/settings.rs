@@ -56,12 +56,12 @@ impl Lowerer<'_> {
         let look = [v[3], v[4], v[5]];
         let up = [v[6], v[7], v[8]];
         let angle = v[9];
-        let n = [eye[0] - look[0], eye[1] - look[1], eye[2] - look[2]];
-        let cross = [
-            up[1] * n[2] - up[2] * n[1],
-            up[2] * n[0] - up[0] * n[2],
-            up[0] * n[1] - up[1] * n[0],
-        ];
+        let camera = Camera {
+            eye,
+            look,
+            up,
+            view_angle: angle,
+        };
         let mut ok = true;
         if !(angle > 0.0 && angle < 180.0) {
             ok = false;
@@ -73,14 +73,7 @@ impl Lowerer<'_> {
             .with_primary_label("expected an angle in degrees between 0 and 180");
             self.report(d, site.frame, frames);
         }
-        let problem = if n == [0.0; 3] {
-            Some("the eye and the look-at point are the same point")
-        } else if cross == [0.0; 3] {
-            Some("the up vector is zero or parallel to the viewing direction")
-        } else {
-            None
-        };
-        if let Some(p) = problem {
+        if let Some(p) = camera.degeneracy() {
             ok = false;
             let d = Diagnostic::new(registry::DEGENERATE_CAMERA, site.span, "degenerate camera")
                 .with_primary_label(p)
@@ -89,12 +82,7 @@ impl Lowerer<'_> {
             self.report(d, site.frame, frames);
         }
         if ok {
-            self.scene.settings.camera = Camera {
-                eye,
-                look,
-                up,
-                view_angle: angle,
-            };
+            self.scene.settings.camera = camera;
         }
     }
 }

@@ -72,8 +72,9 @@ pub struct Pixmap {
 
 impl Textures {
     /// Loads every pixmap of `scene` (paths relative to `base_dir`) under the default
-    /// [`PixmapLimits`]. All failures are reported, each naming its file: SDL5001 for a file
-    /// that cannot be read or decoded, SDL5003 for one over the size limit.
+    /// [`PixmapLimits`]. All failures are reported, each naming its file: SDL2009 for a file
+    /// that cannot be read, SDL5001 for one that cannot be decoded, SDL5003 for one over the
+    /// size limit.
     pub fn load(scene: &sdlc_ir::Scene, base_dir: &Path) -> Result<Textures, Vec<Diagnostic>> {
         Self::load_within(scene, base_dir, &PixmapLimits::default())
     }
@@ -159,7 +160,7 @@ impl Pixmap {
                 Diagnostic::new(
                     registry::PIXMAP_DECODE,
                     Span::default(),
-                    format!("cannot decode pixmap `{shown}`: {why}"),
+                    format!("cannot decode pixmap `{shown}`: {}", diagnostic_style(&why)),
                 )
                 .with_note(format!("the file is `{}`", path.display()))
                 .with_help("`makePixmap` reads 24-bit BMP, PNG and PPM (P3 or P6) images"),
@@ -168,7 +169,7 @@ impl Pixmap {
         let open = || {
             image::ImageReader::open(path)
                 .and_then(|r| r.with_guessed_format())
-                .map_err(|e| decode_error(e.to_string()))
+                .map_err(|e| unreadable(path, shown, &e))
         };
         // The header first: refuse a huge image before allocating for it.
         let (w, h) = open()?
@@ -245,5 +246,38 @@ impl Pixmap {
             Some(&[r, g, b]) => DVec3::new(f64::from(r), f64::from(g), f64::from(b)) / 255.0,
             _ => DVec3::ZERO,
         }
+    }
+}
+
+/// SDL2009 for a pixmap file that cannot be opened or read (missing, a directory, no
+/// permission): the same code as the lowering's, not SDL5001's "cannot decode".
+fn unreadable(path: &Path, shown: &str, e: &std::io::Error) -> Box<Diagnostic> {
+    let why = match e.kind() {
+        std::io::ErrorKind::NotFound => "no such file or directory".to_string(),
+        std::io::ErrorKind::PermissionDenied => "permission denied".to_string(),
+        _ => diagnostic_style(&e.to_string()),
+    };
+    Box::new(
+        Diagnostic::new(
+            registry::PIXMAP_FILE_UNREADABLE,
+            Span::default(),
+            format!("cannot read pixmap file `{shown}`: {why}"),
+        )
+        .with_note(format!("the file is `{}`", path.display())),
+    )
+}
+
+/// A decoder's or the OS's message in the diagnostic style: lowercase first letter, no
+/// `(os error N)`, no full stop.
+fn diagnostic_style(why: &str) -> String {
+    let why = why.find(" (os error").map_or(why, |i| &why[..i]).trim();
+    let why = why.strip_suffix('.').unwrap_or(why);
+    let mut chars = why.chars();
+    match chars.next() {
+        // Keep an acronym (`BMP`, `PNG`) as it is.
+        Some(c) if !chars.clone().next().is_some_and(char::is_uppercase) => {
+            c.to_lowercase().chain(chars).collect()
+        }
+        _ => why.to_string(),
     }
 }

@@ -278,7 +278,7 @@ fn unreadable_and_oversized_pixmaps_are_diagnosed() {
         [
             ("SDL5001", true),
             ("SDL5001", true),
-            ("SDL5001", true),
+            ("SDL2009", true),
             ("SDL5003", true),
             ("SDL5003", true)
         ]
@@ -292,6 +292,20 @@ fn unreadable_and_oversized_pixmaps_are_diagnosed() {
     ]) {
         assert!(d.message.contains(&format!("`{name}`")), "{}", d.message);
         assert!(d.is_error());
+    }
+    assert!(
+        diags[2].message.ends_with("no such file or directory"),
+        "{}",
+        diags[2].message
+    );
+    // Decoder messages in the diagnostic style: lowercase, no full stop.
+    for d in &diags[..2] {
+        let why = d.message.split("`: ").nth(1).unwrap_or_default();
+        let mut chars = why.chars();
+        let capitalised = chars.next().is_some_and(char::is_uppercase)
+            && chars.next().is_some_and(char::is_lowercase);
+        assert!(!capitalised, "{}", d.message);
+        assert!(!why.ends_with('.'), "{}", d.message);
     }
     assert!(
         diags[3].message.contains("100000×100000"),

@@ -1,7 +1,7 @@
 //! `sdlc explain CODE`: print a diagnostic code's page.
 
 use super::{FAILED, Global};
-use crate::commands::check::{lookup_code, suggest_code};
+use crate::commands::report::{lookup_code, suggest_code};
 use crate::output::{self, Failure};
 
 pub fn run(args: &crate::args::ExplainArgs, g: &Global) -> Result<u8, Failure> {

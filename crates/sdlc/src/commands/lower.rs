@@ -1,18 +1,26 @@
 //! `sdlc lower FILE|- [-o FILE] [--compact] [--strip-spans]`: the scene IR as JSON.
 
-use super::{Counts, Global, INPUT_ERRORS, eprint_diagnostics, summary};
+use super::report::Reporter;
+use super::{Counts, Global, INPUT_ERRORS, summary};
 use crate::args::LowerArgs;
 use crate::output::{self, Failure};
 use sdlc_span::SourceMap;
+use std::path::{Component, Path, PathBuf};
 
 pub fn run(args: &LowerArgs, g: &Global) -> Result<u8, Failure> {
+    let reporter = Reporter::new(&args.diag)?;
+    let output_path = args.output.as_deref().filter(|p| !output::is_stdout(p));
+    if let Some(path) = output_path {
+        // Fail before the work, not after it, when the IR could not be written anyway.
+        output::check_output_dir(path)?;
+    }
     let input = output::read_input(&args.file, g.limits.max_input_bytes())?;
     let name = input.name.clone();
     let mut sources = SourceMap::new();
     let compiled = super::compile(&mut sources, input, g);
     let (mut scene, mut diags) = (compiled.scene, compiled.diags);
-    sdlc_diag::sort(&mut diags);
-    eprint_diagnostics(g, &diags, &sources);
+    reporter.apply(&mut diags);
+    reporter.eprint(g, &diags, &sources);
 
     let counts = Counts::of(&diags);
     if !g.quiet
@@ -27,6 +35,7 @@ pub fn run(args: &LowerArgs, g: &Global) -> Result<u8, Failure> {
     if args.strip_spans {
         scene.origins = sdlc_ir::Origins::default();
     }
+    relocate_pixmaps(&mut scene, &compiled.base_dir, output_path);
     let mut json = sdlc_ir::to_json(&scene, !args.compact);
     if !json.ends_with('\n') {
         json.push('\n');
@@ -41,4 +50,64 @@ pub fn run(args: &LowerArgs, g: &Global) -> Result<u8, Failure> {
         None => output::print(&json)?,
     }
     Ok(0)
+}
+
+/// Makes the IR's pixmap paths self-locating (docs/language.md §2.3, ARCHITECTURE.md "The
+/// scene IR"): relative to the directory of the IR file written (`-o FILE`), or absolute
+/// when the IR goes to standard output, whose reader's location is unknown. The paths of
+/// the input are relative to `base_dir` (the scene file's directory, or an IR input's).
+/// A path that cannot be resolved (not UTF-8) is left as it was.
+fn relocate_pixmaps(scene: &mut sdlc_ir::Scene, base_dir: &Path, out: Option<&Path>) {
+    let out_dir = out.and_then(|p| {
+        let parent = match p.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        std::fs::canonicalize(parent).ok()
+    });
+    for pixmap in &mut scene.pixmaps {
+        let joined = base_dir.join(&pixmap.path);
+        let Ok(file) = std::fs::canonicalize(&joined).or_else(|_| std::path::absolute(&joined))
+        else {
+            continue;
+        };
+        let located = match &out_dir {
+            Some(dir) => relative_to(&file, dir),
+            None => file,
+        };
+        if let Some(s) = located.to_str() {
+            pixmap.path = s.to_string();
+        }
+    }
+}
+
+/// `file` relative to `dir` (both absolute): `..` for each component of `dir` past the
+/// common prefix, then the rest of `file`.
+fn relative_to(file: &Path, dir: &Path) -> PathBuf {
+    let f: Vec<Component> = file.components().collect();
+    let d: Vec<Component> = dir.components().collect();
+    let common = f.iter().zip(&d).take_while(|(a, b)| a == b).count();
+    let mut out = PathBuf::new();
+    for _ in common..d.len() {
+        out.push("..");
+    }
+    for c in &f[common..] {
+        out.push(c);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::relative_to;
+    use std::path::Path;
+
+    #[test]
+    fn relative_paths() {
+        let r = |f: &str, d: &str| relative_to(Path::new(f), Path::new(d));
+        assert_eq!(r("/a/b/t.bmp", "/a/b"), Path::new("t.bmp"));
+        assert_eq!(r("/a/b/t.bmp", "/a/b/sub"), Path::new("../t.bmp"));
+        assert_eq!(r("/a/t.bmp", "/x/y"), Path::new("../../a/t.bmp"));
+        assert_eq!(r("/a/b/c/t.bmp", "/a"), Path::new("b/c/t.bmp"));
+    }
 }

@@ -5,10 +5,10 @@ pub mod check;
 pub mod explain;
 pub mod lower;
 pub mod render;
+pub mod report;
 
 use crate::args::ColorChoice;
 use crate::output;
-use sdlc_diag::render::{Config, Format};
 use sdlc_diag::{Diagnostic, Severity, registry};
 use sdlc_span::{FileId, SourceMap, Span};
 
@@ -67,19 +67,6 @@ pub fn level(g: &Global, severity: Severity) -> String {
     }
 }
 
-/// Prints `diags` to stderr in the human format (for `lower` and `render`, whose stdout or
-/// output file is the product).
-pub fn eprint_diagnostics(g: &Global, diags: &[Diagnostic], sources: &SourceMap) {
-    if diags.is_empty() {
-        return;
-    }
-    let config = Config {
-        format: Format::Human,
-        color: output::use_color(g.color, output::stderr_is_terminal()),
-    };
-    output::eprint(&sdlc_diag::render::render(diags, sources, &config));
-}
-
 /// The rustc-style summary after diagnostics, e.g.
 /// ``error: could not lower `x.sdl` due to 2 previous errors; 1 warning emitted``; `None` when
 /// there is nothing to say.
@@ -133,7 +120,7 @@ pub fn compile(sources: &mut SourceMap, input: output::Input, global: &Global) -
             file,
             base_dir,
             scene: sdlc_ir::Scene::empty(),
-            diags: vec![self::too_large(file, global.limits.max_input_mib)],
+            diags: vec![self::too_large(file, global.limits.max_input_mib())],
             is_ir,
         };
     }
