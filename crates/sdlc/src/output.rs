@@ -421,18 +421,24 @@ mod tests {
 
     #[test]
     fn write_errors_have_one_wording() {
-        let missing = Path::new("/nonexistent-sdlc-dir/x/out.png");
-        let Failure::Message(early) = check_output_dir(missing).expect_err("no directory") else {
-            panic!("not a message");
+        let dir = std::env::temp_dir().join(format!("sdlc-output-wording-{}", std::process::id()));
+        let missing = dir.join("x/out.png");
+        let Err(Failure::Message(early)) = check_output_dir(&missing) else {
+            panic!("a missing directory is an error");
         };
-        let Failure::Message(late) = write_output(missing, b"x").expect_err("no directory") else {
-            panic!("not a message");
+        let Err(Failure::Message(late)) = write_output(&missing, b"x") else {
+            panic!("a missing directory is an error");
         };
         assert_eq!(early, late);
         assert_eq!(
             early,
-            "cannot write `/nonexistent-sdlc-dir/x/out.png`: no such directory `/nonexistent-sdlc-dir/x`"
+            format!(
+                "cannot write `{}`: no such directory `{}`",
+                missing.display(),
+                dir.join("x").display()
+            )
         );
+        assert!(!dir.exists());
     }
 
     #[test]
