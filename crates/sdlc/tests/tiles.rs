@@ -311,3 +311,73 @@ fn gnu_parallel_script_renders_the_one_shot_image() {
     assert!(pixels(&dir.join("tiled.png")) == pixels(&dir.join("whole.png")));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Without `-o` a part is named after the scene and its place, never the whole image's name;
+/// `assemble` writes the format its output's extension names.
+#[test]
+fn parts_default_names_and_assembled_formats() {
+    let dir = scratch("names");
+    let scene = scenes().remove(0);
+    std::fs::copy(&scene, dir.join("s.sdl")).expect("copy the scene");
+    for tile in ["0/2", "1/2"] {
+        let r = sdlc(
+            &dir,
+            &[&["render", "s.sdl", "--tile", tile], &SIZE[..]].concat(),
+        );
+        assert_eq!(r.status, 0, "{}", r.stderr);
+    }
+    let r = sdlc(
+        &dir,
+        &[&["render", "s.sdl", "--region", "0,0,3,4"], &SIZE[..]].concat(),
+    );
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    for name in [
+        "s.tile-0-of-2.png",
+        "s.tile-1-of-2.png",
+        "s.region-0-0-3-4.png",
+    ] {
+        assert!(dir.join(name).exists(), "{name} was not written");
+    }
+    assert!(!dir.join("s.png").exists());
+    let r = sdlc(
+        &dir,
+        &[
+            "assemble",
+            "-o",
+            "s.ppm",
+            "s.tile-0-of-2.png",
+            "s.tile-1-of-2.png",
+        ],
+    );
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    let ppm = std::fs::read(dir.join("s.ppm")).expect("s.ppm");
+    assert!(ppm.starts_with(b"P6"), "a binary PPM");
+    let r = sdlc(
+        &dir,
+        &[&["render", "s.sdl", "-o", "s.png"], &SIZE[..]].concat(),
+    );
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    assert!(pixels(&dir.join("s.ppm")) == pixels(&dir.join("s.png")));
+    let r = sdlc(
+        &dir,
+        &[
+            "assemble",
+            "-o",
+            "s.pfm",
+            "s.tile-0-of-2.png",
+            "s.tile-1-of-2.png",
+        ],
+    );
+    assert_eq!(r.status, 2, "{}", r.stderr);
+    let r = sdlc(
+        &dir,
+        &[
+            &["render", "s.sdl", "--tile", "0/2", "--integrator", "depth"],
+            &SIZE[..],
+        ]
+        .concat(),
+    );
+    assert_eq!(r.status, 2, "{}", r.stderr);
+    assert!(r.stderr.contains("depth"), "{}", r.stderr);
+    let _ = std::fs::remove_dir_all(&dir);
+}
