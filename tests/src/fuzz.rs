@@ -67,7 +67,12 @@ pub fn pipeline_in(data: &[u8], base_dir: &Path) {
     check_diagnostics(&diags, &sources);
     if !diags.iter().any(Diagnostic::is_error) {
         check_ir(&scene, data.len());
-        let problems = sdlc_ir::validate(&scene);
+        // Warnings are allowed: a scale too small to invert (`scale 1e-320 1 1`, which the
+        // front end warns about as SDL3003) is a singular transform to the IR.
+        let problems: Vec<_> = sdlc_ir::validate(&scene)
+            .into_iter()
+            .filter(Diagnostic::is_error)
+            .collect();
         assert!(
             problems.is_empty(),
             "an error-free compile gave IR that fails validation: {:?}",

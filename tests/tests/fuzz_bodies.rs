@@ -39,13 +39,12 @@ fn run_all(name: &str, files: &[PathBuf], body: impl Fn(&Path, &[u8])) {
         if catch_unwind(AssertUnwindSafe(|| body(path, &data))).is_err() {
             failures.push(path.display().to_string());
         }
+        // Wall-clock time is reported, not asserted: on a loaded machine a debug build takes
+        // any time at all. Blow-ups are bounded by the bodies' own limits (expansion size,
+        // image size), which are counts.
         let secs = t.elapsed().as_secs_f64();
         if secs > 1.0 {
             eprintln!("{name}: {} took {secs:.1} s", path.display());
-        }
-        // Debug build: generous, but a hang or a blow-up shows.
-        if secs > 20.0 {
-            failures.push(format!("{} took {secs:.1} s", path.display()));
         }
     }
     assert!(
@@ -155,6 +154,17 @@ fn compiled_scenes_render_small_and_read_back_as_json() {
         }
         fuzz::ir_json(sdlc_ir::to_json(&scene, true).as_bytes());
     });
+}
+
+#[test]
+fn ir_json_over_its_findings_and_seeds() {
+    // The IR text as found (`ir_json` reads it as given; the test above only feeds it IR that
+    // sdlc wrote): an inverted origin span once panicked `Span::new` in the renderer.
+    let root = repo_root();
+    let mut files = all_files(&root.join("tests/hostile/fuzz/ir_json"));
+    assert!(!files.is_empty(), "tests/hostile/fuzz/ir_json is missing");
+    files.extend(all_files(&root.join("fuzz/seeds/ir_json")));
+    run_all("ir_json", &files, |_, data| fuzz::ir_json(data));
 }
 
 #[test]

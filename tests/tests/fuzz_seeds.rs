@@ -134,8 +134,19 @@ fn json_seeds(bytes: &[(String, Vec<u8>)]) -> Vec<(String, Vec<u8>)> {
             out.push((format!("{name}.json"), json.into_bytes()));
         }
     }
+    // The fuzzer's own IR findings, which the reader must refuse.
+    for path in all_files(&root.join(FINDINGS)) {
+        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+        let data = std::fs::read(&path).unwrap_or_default();
+        out.push((format!("{FINDING_PREFIX}{name}"), data));
+    }
     out
 }
+
+/// IR inputs the fuzzer found (`tests/hostile/fuzz/ir_json`), copied into the seeds under
+/// this prefix: the only seeds that are not readable IR.
+const FINDINGS: &str = "tests/hostile/fuzz/ir_json";
+const FINDING_PREFIX: &str = "finding-";
 
 fn write_dir(dir: &Path, seeds: &[(String, Vec<u8>)]) {
     if dir.exists() {
@@ -193,13 +204,31 @@ fn seed_corpora_exist_and_are_usable() {
             assert!(len <= MAX_LEN, "{} is longer than -max_len", f.display());
         }
     }
-    // The IR seeds are IR this version reads.
+    // The IR seeds are IR this version reads, except the findings, which it refuses.
     for f in all_files(&seeds.join("ir_json")) {
         let data = std::fs::read(&f).unwrap_or_default();
-        assert!(
+        let finding = f
+            .file_name()
+            .and_then(|n| n.to_str())
+            .is_some_and(|n| n.starts_with(FINDING_PREFIX));
+        assert_eq!(
             sdlc_ir::from_json(sdlc_span::FileId(0), &data).is_ok(),
-            "{} is not readable IR",
+            !finding,
+            "{}: readable IR is a seed, refused IR a finding",
             f.display()
         );
     }
+    let findings = all_files(&repo_root().join(FINDINGS)).len();
+    let copied = all_files(&seeds.join("ir_json"))
+        .iter()
+        .filter(|f| {
+            f.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with(FINDING_PREFIX))
+        })
+        .count();
+    assert_eq!(
+        copied, findings,
+        "run SDLC_WRITE_SEEDS=1 to copy the findings into the seeds"
+    );
 }

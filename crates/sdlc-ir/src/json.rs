@@ -170,8 +170,15 @@ impl serde_json::ser::Formatter for Pretty {
     }
 }
 
-/// Reads a scene from JSON bytes and validates it. Diagnostics point into `file`.
+/// Reads a scene from JSON bytes and validates it. Diagnostics point into `file`; validation
+/// warnings are dropped (see [`read`]).
 pub fn from_json(file: FileId, bytes: &[u8]) -> Result<Scene, Vec<Diagnostic>> {
+    read(file, bytes).map(|(scene, _)| scene)
+}
+
+/// Reads a scene from JSON bytes and validates it: the scene with the validation warnings
+/// (a singular transform), or the errors. Diagnostics point at the offending value in `file`.
+pub fn read(file: FileId, bytes: &[u8]) -> Result<(Scene, Vec<Diagnostic>), Vec<Diagnostic>> {
     // A first pass reads only `format` and `version` (serde skips every other field without
     // building it), so a large IR is not held twice.
     let header: Header = match serde_json::from_slice(bytes) {
@@ -224,11 +231,11 @@ pub fn from_json(file: FileId, bytes: &[u8]) -> Result<Scene, Vec<Diagnostic>> {
             )]);
         }
     };
-    let diags = validate::validate_in(&scene, file);
+    let diags = validate::validate_text(&scene, file, bytes);
     if diags.iter().any(|d| d.is_error()) {
         return Err(diags);
     }
-    Ok(scene)
+    Ok((scene, diags))
 }
 
 /// The fields checked before the shape; anything else in the object is skipped.

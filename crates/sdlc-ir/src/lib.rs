@@ -18,6 +18,7 @@
 mod idx;
 mod intern;
 pub mod json;
+mod locate;
 pub mod schema;
 mod types;
 pub mod validate;
@@ -27,7 +28,7 @@ pub use intern::Interner;
 pub use json::{from_json, to_json};
 pub use schema::schema_json;
 pub use types::*;
-pub use validate::validate;
+pub use validate::{Validated, validate, validated};
 
 /// The value of the `format` field.
 pub const FORMAT: &str = "sdlc-scene-ir";

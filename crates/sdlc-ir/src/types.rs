@@ -151,6 +151,56 @@ impl Transform {
     pub fn at(&self, row: usize, col: usize) -> f64 {
         self.0[row * 4 + col]
     }
+
+    /// The inverse map, or `None` when the transform is singular: the only definition of
+    /// "singular" in sdlc (validation warns with it, the renderer inverts with it).
+    ///
+    /// The 3×3 part is first divided by its largest entry, so a uniformly tiny (1e-150) or
+    /// huge scale neither underflows nor overflows the determinant; singular means that this
+    /// determinant is 0 or not finite, or that the inverse has an entry that is not finite.
+    /// The arithmetic is glam's `DMat3::inverse` and `DMat3 * DVec3`, operation for
+    /// operation, so the renderer's inverse is bit for bit what it computed with glam.
+    pub fn inverse(&self) -> Option<Transform> {
+        type V = [f64; 3];
+        let col = |j: usize| [self.at(0, j), self.at(1, j), self.at(2, j)];
+        let m = [col(0), col(1), col(2)];
+        let tr = col(3);
+        let big = m.iter().flatten().map(|v| v.abs()).fold(0.0f64, f64::max);
+        // `f64::max` skips NaN, so `big` is a number: 0 only for a zero matrix.
+        if big == 0.0 || !big.is_finite() {
+            return None;
+        }
+        let s = 1.0 / big;
+        let [x, y, z] = m.map(|c| c.map(|v| v * s));
+        let cross = |a: V, b: V| -> V {
+            [
+                a[1] * b[2] - b[1] * a[2],
+                a[2] * b[0] - b[2] * a[0],
+                a[0] * b[1] - b[0] * a[1],
+            ]
+        };
+        let dot = |a: V, b: V| (a[0] * b[0]) + (a[1] * b[1]) + (a[2] * b[2]);
+        let rows = [cross(y, z), cross(z, x), cross(x, y)];
+        let det = dot(x, rows[0]);
+        if det == 0.0 || !det.is_finite() {
+            return None;
+        }
+        let inv_det = 1.0 / det;
+        // Row r of the inverse is the r-th cofactor vector over the determinant.
+        let inv = rows.map(|r| r.map(|v| (v * inv_det) * s));
+        if !inv.iter().flatten().all(|v| v.is_finite()) {
+            return None;
+        }
+        let t = inv.map(|r| -(((r[0] * tr[0]) + r[1] * tr[1]) + r[2] * tr[2]));
+        if !t.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        Some(Transform([
+            inv[0][0], inv[0][1], inv[0][2], t[0], //
+            inv[1][0], inv[1][1], inv[1][2], t[1], //
+            inv[2][0], inv[2][1], inv[2][2], t[2],
+        ]))
+    }
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]

@@ -1,16 +1,58 @@
 //! Validation: after it passes, back ends may index the arenas without checks.
 //!
 //! Checks, each with its own code: references in range and booleans pointing backwards
-//! (SDL4003), finite numbers (SDL4004), and values in their meaningful ranges (SDL4005). The
-//! IR has no source positions of its own, so every diagnostic sits at offset 0 of the IR file
-//! and names the offending field by its JSON path.
+//! (SDL4003), finite numbers (SDL4004), and values in their meaningful ranges (SDL4005: among
+//! them origin spans that start after they end). A transform that a primitive uses and that
+//! is singular ([`Transform::inverse`]) is an SDL4005 *warning*: the object is left out of
+//! the image. Every diagnostic names the offending field by its JSON path; given the IR's
+//! text ([`validate_text`]), it also points at that value, otherwise at offset 0.
+//!
+//! A back end takes a [`Validated`] scene, which only this module can make: the one check of
+//! the IR that every back end trusts.
 
-use crate::{FORMAT, MAX_RECURSION_DEPTH, Node, Scene, Shape, VERSION, Vec3};
-use sdlc_diag::{Code, Diagnostic, registry};
+use crate::{FORMAT, MAX_RECURSION_DEPTH, Node, Scene, Shape, Transform, VERSION, Vec3};
+use sdlc_diag::{Code, Diagnostic, Severity, registry};
 use sdlc_span::{FileId, Span};
 
 /// Stop after this many problems: a broken file needs no more to be understood.
 const MAX_REPORTS: usize = 100;
+
+/// A scene that passed validation with no errors (warnings allowed): every index is in
+/// range, every boolean points backwards, every number is finite and in range, every origin
+/// span is ordered. Only [`validated`] (and [`Validated::new`]) make one.
+#[derive(Clone, Copy, Debug)]
+pub struct Validated<'a> {
+    scene: &'a Scene,
+}
+
+impl<'a> Validated<'a> {
+    /// Validates `scene`: the scene, or its errors (warnings are dropped; see [`validated`]).
+    pub fn new(scene: &'a Scene) -> Result<Self, Vec<Diagnostic>> {
+        match validated(scene, FileId::default()) {
+            (Some(v), _) => Ok(v),
+            (None, diags) => Err(diags),
+        }
+    }
+
+    pub fn scene(&self) -> &'a Scene {
+        self.scene
+    }
+}
+
+impl std::ops::Deref for Validated<'_> {
+    type Target = Scene;
+    fn deref(&self) -> &Scene {
+        self.scene
+    }
+}
+
+/// Validates a scene: the validated scene when there are no errors, and every diagnostic
+/// (errors and warnings, in file `file` at offset 0).
+pub fn validated(scene: &Scene, file: FileId) -> (Option<Validated<'_>>, Vec<Diagnostic>) {
+    let diags = validate_in(scene, file);
+    let ok = !diags.iter().any(Diagnostic::is_error);
+    (ok.then_some(Validated { scene }), diags)
+}
 
 /// Validates a scene (diagnostics in file 0).
 pub fn validate(scene: &Scene) -> Vec<Diagnostic> {
@@ -19,6 +61,29 @@ pub fn validate(scene: &Scene) -> Vec<Diagnostic> {
 
 /// Validates a scene, with diagnostics at the start of `file`.
 pub fn validate_in(scene: &Scene, file: FileId) -> Vec<Diagnostic> {
+    run(scene, file).into_iter().map(|(d, _)| d).collect()
+}
+
+/// Validates a scene read from `text` (the JSON it was parsed from, file `file`): each
+/// diagnostic points at the offending value, or at the innermost part of its path that the
+/// text has (a missing field's object).
+pub fn validate_text(scene: &Scene, file: FileId, text: &[u8]) -> Vec<Diagnostic> {
+    run(scene, file)
+        .into_iter()
+        .map(|(mut d, path)| {
+            if let Some(range) = crate::locate::locate(text, &path) {
+                let span = Span::from_range(file, range);
+                if let Some(label) = d.labels.iter_mut().find(|l| l.primary) {
+                    label.span = span;
+                }
+                d = d.with_primary_label("this value");
+            }
+            d
+        })
+        .collect()
+}
+
+fn run(scene: &Scene, file: FileId) -> Vec<(Diagnostic, String)> {
     let mut v = Validator {
         span: Span::new(file, 0, 0),
         diags: Vec::new(),
@@ -29,19 +94,83 @@ pub fn validate_in(scene: &Scene, file: FileId) -> Vec<Diagnostic> {
 
 struct Validator {
     span: Span,
-    diags: Vec<Diagnostic>,
+    /// Each problem with the JSON path of the value it is about.
+    diags: Vec<(Diagnostic, String)>,
 }
 
 impl Validator {
-    fn report(&mut self, code: Code, msg: String) {
+    /// SDL4005 warnings for the singular transforms that primitives use, once per transform.
+    fn singular(&mut self, s: &Scene) {
+        let mut used = vec![false; s.transforms.len()];
+        for n in &s.nodes {
+            if let Node::Primitive { transform, .. } = n
+                && let Some(u) = used.get_mut(transform.index())
+            {
+                *u = true;
+            }
+        }
+        for (i, t) in s.transforms.iter().enumerate() {
+            if used[i] && t.0.iter().all(|v| v.is_finite()) && Transform::inverse(t).is_none() {
+                let d = Diagnostic::new(
+                    registry::IR_INVALID_VALUE,
+                    self.span,
+                    format!("`transforms[{i}]` is singular: it has no inverse"),
+                )
+                .with_severity(Severity::Warning)
+                .with_note("the objects that use it are left out of the image");
+                self.push(d, format!("transforms[{i}]"));
+            }
+        }
+    }
+
+    /// SDL4005 for origin spans that start after they end.
+    fn origins(&mut self, s: &Scene) {
+        let o = &s.origins;
+        for (name, list) in [
+            ("nodes", &o.nodes),
+            ("lights", &o.lights),
+            ("materials", &o.materials),
+        ] {
+            for (i, origin) in list.iter().enumerate() {
+                self.span_pair(format!("origins.{name}[{i}].span"), origin.span);
+                for (k, site) in origin.expansion.iter().enumerate() {
+                    self.span_pair(
+                        format!("origins.{name}[{i}].expansion[{k}].span"),
+                        site.span,
+                    );
+                }
+            }
+        }
+    }
+
+    fn span_pair(&mut self, path: String, [start, end]: [u32; 2]) {
+        if Span::checked(self.span.file, start, end).is_none() {
+            self.report(
+                registry::IR_INVALID_VALUE,
+                path.clone(),
+                format!("`{path}` is [{start}, {end}]: it starts after it ends"),
+            );
+        }
+    }
+
+    fn report(&mut self, code: Code, path: String, msg: String) {
+        self.push(Diagnostic::new(code, self.span, msg), path);
+    }
+
+    fn push(&mut self, d: Diagnostic, path: String) {
         if self.diags.len() < MAX_REPORTS {
-            self.diags.push(Diagnostic::new(code, self.span, msg));
+            self.diags.push((d, path));
         }
     }
 
     fn finite(&mut self, path: &dyn Fn() -> String, v: f64) {
         if !v.is_finite() {
-            self.report(registry::IR_NON_FINITE, format!("`{}` is {v}", path()));
+            let path = path();
+            self.report(
+                registry::IR_NON_FINITE,
+                path.clone(),
+                format!("`{path}` is {v}"),
+            );
         }
     }
 
@@ -53,18 +182,22 @@ impl Validator {
 
     fn non_negative(&mut self, path: &dyn Fn() -> String, v: &Vec3) {
         if v.iter().any(|c| *c < 0.0) {
+            let path = path();
             self.report(
                 registry::IR_INVALID_VALUE,
-                format!("`{}` has a negative component", path()),
+                path.clone(),
+                format!("`{path}` has a negative component"),
             );
         }
     }
 
     fn index(&mut self, path: &dyn Fn() -> String, idx: usize, len: usize, what: &str) {
         if idx >= len {
+            let path = path();
             self.report(
                 registry::IR_BAD_REFERENCE,
-                format!("`{}` is {idx}, but there are {len} {what}", path()),
+                path.clone(),
+                format!("`{path}` is {idx}, but there are {len} {what}"),
             );
         }
     }
@@ -73,6 +206,7 @@ impl Validator {
         if s.format != FORMAT || s.version != VERSION {
             self.report(
                 registry::IR_VERSION,
+                "format".into(),
                 format!(
                     "format `{}` version {} is not `{FORMAT}` version {VERSION}",
                     s.format, s.version
@@ -87,6 +221,7 @@ impl Validator {
         if st.max_recursion_depth > MAX_RECURSION_DEPTH {
             self.report(
                 registry::IR_INVALID_VALUE,
+                "settings.max_recursion_depth".into(),
                 format!(
                     "`settings.max_recursion_depth` is {}, the most is {MAX_RECURSION_DEPTH}",
                     st.max_recursion_depth
@@ -101,6 +236,7 @@ impl Validator {
         if !(c.view_angle > 0.0 && c.view_angle < 180.0) && c.view_angle.is_finite() {
             self.report(
                 registry::IR_INVALID_VALUE,
+                "settings.camera.view_angle".into(),
                 format!(
                     "`settings.camera.view_angle` is {}, expected between 0 and 180",
                     c.view_angle
@@ -138,6 +274,7 @@ impl Validator {
             if m.speed_of_light <= 0.0 {
                 self.report(
                     registry::IR_INVALID_VALUE,
+                    p("speed_of_light"),
                     format!(
                         "`{}` is {}, it must be positive",
                         p("speed_of_light"),
@@ -148,12 +285,14 @@ impl Validator {
             if m.specular_exponent < 0.0 {
                 self.report(
                     registry::IR_INVALID_VALUE,
+                    p("specular_exponent"),
                     format!("`{}` is negative", p("specular_exponent")),
                 );
             }
             if m.texture > 0 && !s.pixmaps.iter().any(|px| px.slot == m.texture as u32) {
                 self.report(
                     registry::IR_BAD_REFERENCE,
+                    p("texture"),
                     format!(
                         "`{}` is {}, but no pixmap has that slot",
                         p("texture"),
@@ -202,6 +341,7 @@ impl Validator {
                         if idx.index() >= i {
                             self.report(
                                 registry::IR_BAD_REFERENCE,
+                                format!("nodes[{i}].boolean.{side}"),
                                 format!(
                                     "`nodes[{i}].boolean.{side}` is {}, but a boolean may only refer to earlier nodes",
                                     idx.index()
@@ -232,12 +372,14 @@ impl Validator {
                 if face.vertices.len() < 3 {
                     self.report(
                         registry::IR_INVALID_VALUE,
+                        format!("{p}.vertices"),
                         format!("`{p}` has {} vertices, a face needs 3", face.vertices.len()),
                     );
                 }
                 if face.normals.len() != face.vertices.len() {
                     self.report(
                         registry::IR_INVALID_VALUE,
+                        format!("{p}.normals"),
                         format!(
                             "`{p}` has {} vertices but {} normals",
                             face.vertices.len(),
@@ -252,6 +394,7 @@ impl Validator {
                 {
                     self.report(
                         registry::IR_INVALID_VALUE,
+                        format!("{p}.vertices"),
                         format!(
                             "`{p}` uses vertex {v}, but the mesh has {}",
                             m.vertices.len()
@@ -265,6 +408,7 @@ impl Validator {
                 {
                     self.report(
                         registry::IR_INVALID_VALUE,
+                        format!("{p}.normals"),
                         format!(
                             "`{p}` uses normal {v}, but the mesh has {}",
                             m.normals.len()
@@ -277,10 +421,13 @@ impl Validator {
             if px.slot == 0 {
                 self.report(
                     registry::IR_INVALID_VALUE,
+                    format!("pixmaps[{i}].slot"),
                     format!("`pixmaps[{i}].slot` is 0; slots start at 1"),
                 );
             }
         }
+        self.singular(s);
+        self.origins(s);
         let o = &s.origins;
         for (name, got, want) in [
             ("nodes", o.nodes.len(), s.nodes.len()),
@@ -290,6 +437,7 @@ impl Validator {
             if got != 0 && got != want {
                 self.report(
                     registry::IR_BAD_REFERENCE,
+                    format!("origins.{name}"),
                     format!("`origins.{name}` has {got} entries for {want} {name}"),
                 );
             }

@@ -199,7 +199,8 @@ proptest! {
     #[test]
     fn json_round_trip_is_exact(seed in any::<u64>(), pretty in any::<bool>()) {
         let s = scene(seed);
-        prop_assert!(validate(&s).is_empty(), "{:?}", validate(&s));
+        // Random transforms may be singular: a warning, never an error.
+        prop_assert!(!validate(&s).iter().any(|d| d.is_error()), "{:?}", validate(&s));
         let json = to_json(&s, pretty);
         let back = from_json(FileId(0), json.as_bytes());
         prop_assert!(back.is_ok(), "{:?}", back.err());

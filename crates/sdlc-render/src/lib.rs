@@ -229,20 +229,13 @@ pub fn render(
     }
 
     let start = std::time::Instant::now();
-    // The IR's own validation first (ranges, references, finiteness); the renderer's check
-    // covers what it indexes, so even an IR that validation lets through cannot panic it.
-    let mut errors: Vec<Diagnostic> = sdlc_ir::validate(scene)
-        .into_iter()
-        .filter(|d| d.is_error())
-        .collect();
-    if errors.is_empty() {
-        errors = prepare::check(scene);
-    }
-    if !errors.is_empty() {
-        return Err(errors);
-    }
+    // The one validation of the IR (sdlc-ir): preparation takes only a validated scene.
+    let (validated, diagnostics) = sdlc_ir::validated(scene, sdlc_span::FileId::default());
+    let Some(validated) = validated else {
+        return Err(diagnostics.into_iter().filter(|d| d.is_error()).collect());
+    };
     let mut diagnostics = Vec::new();
-    let mut prepared = prepare::prepare(scene, &mut diagnostics);
+    let mut prepared = prepare::prepare(validated, &mut diagnostics);
     if options.eye.is_some()
         || options.look.is_some()
         || options.up.is_some()

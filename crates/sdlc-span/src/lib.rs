@@ -27,9 +27,18 @@ pub struct Span {
 }
 
 impl Span {
+    /// A span from offsets the caller computed itself, with `start <= end` by construction
+    /// (token boundaries, a statement's first and last token). Numbers read from input (the
+    /// IR's `origins`) go through [`Span::checked`] instead, so this assertion cannot be
+    /// reached from any input.
     pub fn new(file: FileId, start: u32, end: u32) -> Self {
         debug_assert!(start <= end);
         Span { file, start, end }
+    }
+
+    /// A span from offsets that come from input: `None` when `start > end`.
+    pub fn checked(file: FileId, start: u32, end: u32) -> Option<Self> {
+        (start <= end).then_some(Span { file, start, end })
     }
 
     /// Builds a span from a `usize` range, saturating offsets that do not fit in `u32`
@@ -49,8 +58,9 @@ impl Span {
         }
     }
 
+    /// The length in bytes; 0 for a span built inverted through the public fields.
     pub fn len(self) -> u32 {
-        self.end - self.start
+        self.end.saturating_sub(self.start)
     }
 
     pub fn is_empty(self) -> bool {

@@ -180,6 +180,53 @@ snap!(
     check_bad_ir,
     ["check", "--format", "short", "bad-reference.json"]
 );
+// An IR transform of twelve zeros: a warning that points at the transform (SDL4005).
+snap!(
+    check_singular_ir_transform,
+    ["check", "singular-transform.json"]
+);
+// Compact IR: the diagnostic points at the offending value, not at `{`.
+snap!(
+    check_compact_ir_points_at_the_value,
+    ["check", "--format", "short", "compact-bad-reference.json"]
+);
+// An origin span that starts after it ends (issue 20's fuzz finding).
+snap!(
+    check_inverted_origin_span,
+    [
+        "check",
+        "--format",
+        "short",
+        "../../../../tests/hostile/fuzz/ir_json/inverted-origin-span.json"
+    ]
+);
+
+/// `render` agrees with `check` on a singular transform: the same warning, and the image
+/// without the object (the floor alone), exit 0.
+#[test]
+fn render_leaves_out_an_object_with_a_singular_transform() {
+    let dir = scratch("render-singular");
+    let out = dir.join("out.png");
+    let out = out.to_str().unwrap_or("out.png");
+    let r = run(&[
+        "render",
+        "singular-transform.json",
+        "-o",
+        out,
+        "--width",
+        "8",
+        "--height",
+        "6",
+    ]);
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    assert!(
+        r.stderr
+            .contains("warning[SDL4005]: `transforms[0]` is singular"),
+        "{}",
+        r.stderr
+    );
+    assert!(dir.join("out.png").is_file());
+}
 
 #[test]
 fn check_and_lower_accept_ir_json() {

@@ -533,7 +533,9 @@ mod tests {
             b.shape(sdlc_ir::Shape::Sphere);
         }
         let mut diags = Vec::new();
-        let p = crate::scene::prepare::prepare(&b.build(), &mut diags);
+        let scene = b.build();
+        let scene = sdlc_ir::Validated::new(&scene).expect("a valid scene");
+        let p = crate::scene::prepare::prepare(scene, &mut diags);
         assert!(p.accel.is_some(), "the test needs the BVH path");
         p
     }

@@ -37,13 +37,10 @@ pub struct ProbeHit {
 impl Probe {
     /// Validates and prepares `scene` as `render` does.
     pub fn new(scene: &sdlc_ir::Scene) -> Result<Probe, Vec<Diagnostic>> {
-        let diags = sdlc_ir::validate(scene);
-        if diags.iter().any(Diagnostic::is_error) {
-            return Err(diags);
-        }
+        let validated = sdlc_ir::Validated::new(scene)?;
         let mut diags = Vec::new();
         Ok(Probe {
-            scene: prepare(scene, &mut diags),
+            scene: prepare(validated, &mut diags),
         })
     }
 

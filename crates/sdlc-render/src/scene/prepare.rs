@@ -6,7 +6,8 @@
 //!   intersection the overlap, difference the left operand's).
 //! - Each top-level boolean gets a [`CsgPlan`]: the nodes it reaches in ascending order, so it
 //!   is evaluated bottom-up with no recursion (the IR's booleans point backwards).
-//! - The IR is checked before anything is indexed: no IR can make this module panic.
+//! - It takes only an [`ir::Validated`] scene (sdlc-ir's validation, the one check of the
+//!   IR); lookups stay checked (`get`), so even so no IR can make this module panic.
 
 use crate::geometry::mesh_adapter::{self, MeshRef};
 use crate::geometry::shapes::Analytic;
@@ -257,147 +258,25 @@ fn node_span(scene: &ir::Scene, node: usize) -> Span {
         .origins
         .nodes
         .get(node)
-        .map(|o| Span::new(FileId(0), o.span[0], o.span[1]))
+        .and_then(|o| Span::checked(FileId(0), o.span[0], o.span[1]))
         .unwrap_or_default()
 }
 
-/// Checks every index and number the renderer reads. Returns the errors; an IR with errors is
-/// not rendered.
-pub(crate) fn check(scene: &ir::Scene) -> Vec<Diagnostic> {
-    let mut out = Vec::new();
-    let bad = |what: String| Diagnostic::new(registry::IR_BAD_REFERENCE, Span::default(), what);
-    let nonfinite = |what: String| Diagnostic::new(registry::IR_NON_FINITE, Span::default(), what);
-    for (i, node) in scene.nodes.iter().enumerate() {
-        match node {
-            ir::Node::Primitive {
-                shape,
-                transform,
-                material,
-            } => {
-                if transform.index() >= scene.transforms.len() {
-                    out.push(bad(format!(
-                        "node {i} refers to transform {}, which does not exist",
-                        transform.raw()
-                    )));
-                }
-                if material.index() >= scene.materials.len() {
-                    out.push(bad(format!(
-                        "node {i} refers to material {}, which does not exist",
-                        material.raw()
-                    )));
-                }
-                match shape {
-                    ir::Shape::Mesh(m) if m.index() >= scene.meshes.len() => {
-                        out.push(bad(format!(
-                            "node {i} refers to mesh {}, which does not exist",
-                            m.raw()
-                        )));
-                    }
-                    ir::Shape::TaperedCylinder(s) if !s.is_finite() => {
-                        out.push(nonfinite(format!(
-                            "node {i} has a non-finite tapered cylinder radius"
-                        )));
-                    }
-                    _ => {}
-                }
-            }
-            ir::Node::Boolean { left, right, .. } => {
-                if left.index() >= i || right.index() >= i {
-                    out.push(bad(format!(
-                        "boolean node {i} must refer to earlier nodes only"
-                    )));
-                }
-            }
-        }
-    }
-    for (i, o) in scene.objects.iter().enumerate() {
-        if o.index() >= scene.nodes.len() {
-            out.push(bad(format!(
-                "object {i} refers to node {}, which does not exist",
-                o.raw()
-            )));
-        }
-    }
-    for (i, t) in scene.transforms.iter().enumerate() {
-        if t.0.iter().any(|x| !x.is_finite()) {
-            out.push(nonfinite(format!("transform {i} has a non-finite entry")));
-        }
-    }
-    for (i, m) in scene.materials.iter().enumerate() {
-        let colours = [m.ambient, m.diffuse, m.specular, m.emissive];
-        let scalars = [
-            m.specular_exponent,
-            m.specular_fraction,
-            m.surface_roughness,
-            m.speed_of_light,
-            m.transparency,
-            m.reflectivity,
-        ];
-        if colours
-            .iter()
-            .flatten()
-            .chain(scalars.iter())
-            .any(|x| !x.is_finite())
-        {
-            out.push(nonfinite(format!("material {i} has a non-finite value")));
-        }
-    }
-    for (i, l) in scene.lights.iter().enumerate() {
-        if l.position
-            .iter()
-            .chain(l.color.iter())
-            .any(|x| !x.is_finite())
-        {
-            out.push(nonfinite(format!("light {i} has a non-finite value")));
-        }
-    }
-    let s = &scene.settings;
-    let c = &s.camera;
-    if s.background
-        .iter()
-        .chain(s.global_ambient.iter())
-        .chain(c.eye.iter())
-        .chain(c.look.iter())
-        .chain(c.up.iter())
-        .chain([s.min_reflectivity, s.min_transparency, c.view_angle].iter())
-        .any(|x| !x.is_finite())
-    {
-        out.push(nonfinite(
-            "the scene settings hold a non-finite value".to_string(),
-        ));
-    }
-    out
-}
-
-/// The affine map of an IR transform and its inverse, or `None` when it is singular.
+/// The affine map of an IR transform and its inverse ([`ir::Transform::inverse`]), or `None`
+/// when it is singular.
 pub(crate) fn affine_pair(t: &ir::Transform) -> Option<(DAffine3, DAffine3)> {
-    let m = DMat3::from_cols(
-        DVec3::new(t.at(0, 0), t.at(1, 0), t.at(2, 0)),
-        DVec3::new(t.at(0, 1), t.at(1, 1), t.at(2, 1)),
-        DVec3::new(t.at(0, 2), t.at(1, 2), t.at(2, 2)),
-    );
-    let tr = DVec3::new(t.at(0, 3), t.at(1, 3), t.at(2, 3));
-    // Normalise by the largest entry first, so a uniformly tiny (1e-150) or huge scale does
-    // not underflow or overflow the determinant (1e-450 would round to 0).
-    let big = m.abs().to_cols_array().into_iter().fold(0.0f64, f64::max);
-    if !(big > 0.0) || !big.is_finite() {
-        return None;
-    }
-    let unit = m * (1.0 / big);
-    let det = unit.determinant();
-    if det == 0.0 || !det.is_finite() {
-        return None;
-    }
-    let inv_m = unit.inverse() * (1.0 / big);
-    if !inv_m.is_finite() {
-        return None;
-    }
-    let fwd = DAffine3::from_mat3_translation(m, tr);
-    let inv = DAffine3::from_mat3_translation(inv_m, -(inv_m * tr));
-    if !inv.translation.is_finite() {
-        return None;
-    }
-    Some((fwd, inv))
+    let i = t.inverse()?;
+    let affine = |t: &ir::Transform| {
+        DAffine3::from_mat3_translation(
+            DMat3::from_cols(
+                DVec3::new(t.at(0, 0), t.at(1, 0), t.at(2, 0)),
+                DVec3::new(t.at(0, 1), t.at(1, 1), t.at(2, 1)),
+                DVec3::new(t.at(0, 2), t.at(1, 2), t.at(2, 2)),
+            ),
+            DVec3::new(t.at(0, 3), t.at(1, 3), t.at(2, 3)),
+        )
+    };
+    Some((affine(t), affine(&i)))
 }
 
 /// The scale factor of a similarity (orthogonal columns of equal length, to 1e-12), else
@@ -426,9 +305,11 @@ fn transform_box(fwd: &DAffine3, b: [DVec3; 2]) -> Aabb64 {
     out
 }
 
-/// Builds the prepared scene. `scene` must have passed [`check`]. Diagnostics for skipped
-/// objects go to `diags` (as warnings: the rest of the scene still renders).
-pub(crate) fn prepare(scene: &ir::Scene, diags: &mut Vec<Diagnostic>) -> Prepared {
+/// Builds the prepared scene from a validated one (so indices are in range and numbers
+/// finite). Diagnostics for skipped objects go to `diags` (as warnings: the rest of the scene
+/// still renders).
+pub(crate) fn prepare(scene: ir::Validated<'_>, diags: &mut Vec<Diagnostic>) -> Prepared {
+    let scene = scene.scene();
     let mut nodes = Vec::with_capacity(scene.nodes.len());
     let mut node_bounds = Vec::with_capacity(scene.nodes.len());
     let mut meshes = mesh_adapter::MeshCache::new(scene);
@@ -695,5 +576,78 @@ fn csg_plan(scene: &ir::Scene, root: usize, seen: &mut [bool], budget: usize) ->
     CsgPlan {
         order: reached,
         operands,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The inversion as the renderer did it with glam before `ir::Transform::inverse`.
+    fn glam_pair(t: &ir::Transform) -> Option<(DAffine3, DAffine3)> {
+        let m = DMat3::from_cols(
+            DVec3::new(t.at(0, 0), t.at(1, 0), t.at(2, 0)),
+            DVec3::new(t.at(0, 1), t.at(1, 1), t.at(2, 1)),
+            DVec3::new(t.at(0, 2), t.at(1, 2), t.at(2, 2)),
+        );
+        let tr = DVec3::new(t.at(0, 3), t.at(1, 3), t.at(2, 3));
+        let big = m.abs().to_cols_array().into_iter().fold(0.0f64, f64::max);
+        if !(big > 0.0) || !big.is_finite() {
+            return None;
+        }
+        let unit = m * (1.0 / big);
+        let det = unit.determinant();
+        if det == 0.0 || !det.is_finite() {
+            return None;
+        }
+        let inv_m = unit.inverse() * (1.0 / big);
+        if !inv_m.is_finite() {
+            return None;
+        }
+        let inv = DAffine3::from_mat3_translation(inv_m, -(inv_m * tr));
+        if !inv.translation.is_finite() {
+            return None;
+        }
+        Some((DAffine3::from_mat3_translation(m, tr), inv))
+    }
+
+    #[test]
+    fn the_ir_inverse_is_glams_bit_for_bit() {
+        let mut rng = crate::testkit::Rng(7);
+        let mut cases: Vec<ir::Transform> = vec![
+            ir::Transform::IDENTITY,
+            ir::Transform([0.0; 12]),
+            ir::Transform([
+                1e-320, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0,
+            ]),
+            ir::Transform([
+                1e-200, 0.0, 0.0, 1e300, 0.0, 1e-200, 0.0, 0.0, 0.0, 0.0, 1e-200, 0.0,
+            ]),
+            ir::Transform([1.0, 2.0, 3.0, 0.0, 2.0, 4.0, 6.0, 0.0, 0.0, 0.0, 1.0, 0.0]),
+        ];
+        for _ in 0..20_000 {
+            let mut t = [0.0; 12];
+            for v in &mut t {
+                // Log-uniform magnitudes from 1e-8 to 1e8, either sign, some exact zeros.
+                *v = if rng.next_f64() < 0.1 {
+                    0.0
+                } else {
+                    rng.log_uniform(1e-8, 1e8)
+                };
+                if rng.next_f64() < 0.5 {
+                    *v = -*v;
+                }
+            }
+            cases.push(ir::Transform(t));
+        }
+        let bits = |a: &DAffine3| a.to_cols_array().map(f64::to_bits);
+        for t in &cases {
+            let (ours, theirs) = (affine_pair(t), glam_pair(t));
+            assert_eq!(ours.is_some(), theirs.is_some(), "{t:?}");
+            if let (Some(a), Some(b)) = (ours, theirs) {
+                assert_eq!(bits(&a.0), bits(&b.0), "{t:?}");
+                assert_eq!(bits(&a.1), bits(&b.1), "{t:?}");
+            }
+        }
     }
 }

@@ -139,8 +139,8 @@ pub fn compile(sources: &mut SourceMap, input: output::Input, global: &Global) -
     }
     if is_ir {
         let bytes = sources.get(file).map_or(&[][..], |f| f.bytes());
-        let (scene, diags) = match sdlc_ir::from_json(file, bytes) {
-            Ok(scene) => (scene, Vec::new()),
+        let (scene, diags) = match sdlc_ir::json::read(file, bytes) {
+            Ok(read) => read,
             Err(mut diags) => {
                 if !diags.iter().any(Diagnostic::is_error) {
                     // The reader promises errors with its `Err`; never render a non-scene.
