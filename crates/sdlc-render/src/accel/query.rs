@@ -534,8 +534,9 @@ mod tests {
         }
         let mut diags = Vec::new();
         let scene = b.build();
+        let camera = crate::scene::prepare::CameraSpec::of(&scene);
         let scene = sdlc_ir::Validated::new(&scene).expect("a valid scene");
-        let p = crate::scene::prepare::prepare(scene, &mut diags);
+        let p = crate::scene::prepare::prepare(scene, &camera, &mut diags);
         assert!(p.accel.is_some(), "the test needs the BVH path");
         p
     }

@@ -8,6 +8,10 @@
 //!   is evaluated bottom-up with no recursion (the IR's booleans point backwards).
 //! - It takes only an [`ir::Validated`] scene (sdlc-ir's validation, the one check of the
 //!   IR); lookups stay checked (`get`), so even so no IR can make this module panic.
+//! - Everything is placed in the *render frame*: world coordinates minus [`render_origin`] of
+//!   the effective eye, subtracted once here in f64 (translations, lights, the camera), so a
+//!   scene far from the world origin is traced with rays that start near zero. Only the
+//!   translation moves: directions, normals, object space and textures are unchanged.
 
 use crate::geometry::mesh_adapter::{self, MeshRef};
 use crate::geometry::shapes::Analytic;
@@ -246,7 +250,11 @@ pub(crate) struct Prepared {
     pub min_reflectivity: f64,
     pub min_transparency: f64,
     pub max_depth: u32,
+    /// The camera, in the render frame.
     pub camera: Camera,
+    /// The render frame's origin in world coordinates (see [`render_origin`]): every position
+    /// above is world minus this.
+    pub origin: DVec3,
 }
 
 fn v3(a: ir::Vec3) -> DVec3 {
@@ -262,10 +270,57 @@ fn node_span(scene: &ir::Scene, node: usize) -> Span {
         .unwrap_or_default()
 }
 
-/// The affine map of an IR transform and its inverse ([`ir::Transform::inverse`]), or `None`
-/// when it is singular.
-pub(crate) fn affine_pair(t: &ir::Transform) -> Option<(DAffine3, DAffine3)> {
-    let i = t.inverse()?;
+/// Where the render frame's origin lies in world coordinates, for an effective eye `eye`.
+///
+/// A camera within [`NEAR_ORIGIN`] of the world origin keeps the world frame: subtracting
+/// zero changes no bit, so such scenes (all of the committed ones) render exactly as they did
+/// before the frame existed. Farther out the frame is centred on the eye itself: the
+/// subtraction `x - eye` is exact for every coordinate within a factor of two of the eye's
+/// (Sterbenz), primary rays start at exactly zero, and what is left of a coordinate's size is
+/// its distance from the camera, the only size that matters for what a pixel shows.
+pub(crate) fn render_origin(eye: DVec3) -> DVec3 {
+    if eye.is_finite() && eye.abs().max_element() >= NEAR_ORIGIN {
+        eye
+    } else {
+        DVec3::ZERO
+    }
+}
+
+/// Below this distance from the world origin (in every coordinate) the eye keeps the world
+/// frame: 2^20, where the translation sweep still keeps 100 % of whitted.sdl's pixels.
+pub(crate) const NEAR_ORIGIN: f64 = 1_048_576.0;
+
+/// The camera a render uses: the scene's, with any command-line overrides applied, in world
+/// coordinates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct CameraSpec {
+    pub eye: DVec3,
+    pub look: DVec3,
+    pub up: DVec3,
+    pub view_angle: f64,
+}
+
+impl CameraSpec {
+    /// The scene's own camera.
+    pub(crate) fn of(scene: &ir::Scene) -> CameraSpec {
+        let c = &scene.settings.camera;
+        CameraSpec {
+            eye: v3(c.eye),
+            look: v3(c.look),
+            up: v3(c.up),
+            view_angle: c.view_angle,
+        }
+    }
+}
+
+/// The affine map of an IR transform and its inverse ([`ir::Transform::inverse`]) in the
+/// render frame whose origin is `origin` (world coordinates), or `None` when it is singular.
+pub(crate) fn affine_pair(t: &ir::Transform, origin: DVec3) -> Option<(DAffine3, DAffine3)> {
+    let mut shifted = *t;
+    shifted.0[3] -= origin.x;
+    shifted.0[7] -= origin.y;
+    shifted.0[11] -= origin.z;
+    let i = shifted.inverse()?;
     let affine = |t: &ir::Transform| {
         DAffine3::from_mat3_translation(
             DMat3::from_cols(
@@ -276,7 +331,7 @@ pub(crate) fn affine_pair(t: &ir::Transform) -> Option<(DAffine3, DAffine3)> {
             DVec3::new(t.at(0, 3), t.at(1, 3), t.at(2, 3)),
         )
     };
-    Some((affine(t), affine(&i)))
+    Some((affine(&shifted), affine(&i)))
 }
 
 /// The scale factor of a similarity (orthogonal columns of equal length, to 1e-12), else
@@ -305,11 +360,31 @@ fn transform_box(fwd: &DAffine3, b: [DVec3; 2]) -> Aabb64 {
     out
 }
 
-/// Builds the prepared scene from a validated one (so indices are in range and numbers
-/// finite). Diagnostics for skipped objects go to `diags` (as warnings: the rest of the scene
-/// still renders).
-pub(crate) fn prepare(scene: ir::Validated<'_>, diags: &mut Vec<Diagnostic>) -> Prepared {
+/// Builds the prepared scene as seen by `camera`, in the render frame of its eye
+/// ([`render_origin`]), from a validated scene (so indices are in range and numbers finite).
+/// Diagnostics for skipped objects go to `diags` (as warnings: the rest of the scene still
+/// renders).
+pub(crate) fn prepare(
+    scene: ir::Validated<'_>,
+    camera: &CameraSpec,
+    diags: &mut Vec<Diagnostic>,
+) -> Prepared {
     let scene = scene.scene();
+    let origin = render_origin(camera.eye);
+    // A frame whose shift overflows some position (an eye near -f64::MAX and a light near
+    // +f64::MAX) would turn it infinite: keep the world frame for such a scene.
+    let fits = |p: DVec3| (p - origin).is_finite();
+    let origin = if fits(camera.look)
+        && scene.lights.iter().all(|l| fits(v3(l.position)))
+        && scene
+            .transforms
+            .iter()
+            .all(|t| fits(DVec3::new(t.at(0, 3), t.at(1, 3), t.at(2, 3))))
+    {
+        origin
+    } else {
+        DVec3::ZERO
+    };
     let mut nodes = Vec::with_capacity(scene.nodes.len());
     let mut node_bounds = Vec::with_capacity(scene.nodes.len());
     let mut meshes = mesh_adapter::MeshCache::new(scene);
@@ -325,7 +400,7 @@ pub(crate) fn prepare(scene: ir::Validated<'_>, diags: &mut Vec<Diagnostic>) -> 
                     node_bounds.push(Aabb64::EMPTY);
                     continue;
                 };
-                let Some((fwd, inv)) = affine_pair(t) else {
+                let Some((fwd, inv)) = affine_pair(t, origin) else {
                     diags.push(
                         Diagnostic::new(
                             registry::IR_INVALID_VALUE,
@@ -495,12 +570,11 @@ pub(crate) fn prepare(scene: ir::Validated<'_>, diags: &mut Vec<Diagnostic>) -> 
         .lights
         .iter()
         .map(|l| Light {
-            position: v3(l.position),
+            position: v3(l.position) - origin,
             color: v3(l.color),
         })
         .collect();
     let s = &scene.settings;
-    let c = &s.camera;
     let mut prepared = Prepared {
         nodes,
         node_bounds,
@@ -517,16 +591,76 @@ pub(crate) fn prepare(scene: ir::Validated<'_>, diags: &mut Vec<Diagnostic>) -> 
         min_reflectivity: s.min_reflectivity,
         min_transparency: s.min_transparency,
         max_depth: s.max_recursion_depth,
-        camera: Camera::new(v3(c.eye), v3(c.look), v3(c.up), c.view_angle),
+        camera: Camera::new(
+            camera.eye - origin,
+            camera.look - origin,
+            camera.up,
+            camera.view_angle,
+        ),
+        origin,
     };
     prepared.accel = crate::accel::query::Accel::build(&prepared);
     prepared.build_cones();
     prepared
 }
 
+/// The camera `--fit` makes of `camera` for an image of aspect `aspect` (width / height): the
+/// same view direction, up vector and angle, looking at the centre of the bounding sphere of
+/// every finite object (the sphere around their bounding box) from the distance at which that
+/// sphere touches the nearer pair of frame edges, plus 5 %. `None` when there is no finite
+/// object or the result would not be finite.
+pub(crate) fn fit_camera(p: &Prepared, camera: &CameraSpec, aspect: f64) -> Option<CameraSpec> {
+    let mut bounds = Aabb64::EMPTY;
+    for o in &p.objects {
+        if o.bounds.is_finite() && !o.bounds.is_empty() {
+            bounds = bounds.union(&o.bounds);
+        }
+    }
+    if bounds.is_empty() || !bounds.is_finite() {
+        return None;
+    }
+    // In the render frame, then back to world coordinates.
+    let centre = (bounds.min + bounds.max) * 0.5;
+    let radius = ((bounds.max - bounds.min) * 0.5)
+        .length()
+        .max(f64::MIN_POSITIVE);
+    // The same view direction and angle rules as `Camera::new`.
+    let mut n = (camera.eye - camera.look).normalize_or_zero();
+    if n == DVec3::ZERO {
+        n = DVec3::Z;
+    }
+    let angle = if camera.view_angle.is_finite() {
+        camera.view_angle.clamp(1e-6, 179.999)
+    } else {
+        45.0
+    };
+    let tan_v = (angle.to_radians() * 0.5).tan();
+    let half = tan_v.atan().min((tan_v * aspect).atan());
+    let distance = 1.05 * radius / half.sin();
+    let look = centre + p.origin;
+    let eye = look + n * distance;
+    (eye.is_finite() && look.is_finite() && eye != look).then_some(CameraSpec {
+        eye,
+        look,
+        ..*camera
+    })
+}
+
 impl Prepared {
-    /// (Re)builds the eye and light cones; call after changing the camera.
-    pub(crate) fn build_cones(&mut self) {
+    /// Points the camera elsewhere, keeping the render frame: `camera` is in world
+    /// coordinates.
+    pub(crate) fn set_camera(&mut self, camera: &CameraSpec) {
+        self.camera = Camera::new(
+            camera.eye - self.origin,
+            camera.look - self.origin,
+            camera.up,
+            camera.view_angle,
+        );
+        self.build_cones();
+    }
+
+    /// Builds the eye and light cones.
+    fn build_cones(&mut self) {
         self.eye_cones = crate::accel::query::cones(self, self.camera.eye);
         self.light_cones = self
             .lights
@@ -582,15 +716,16 @@ fn csg_plan(scene: &ir::Scene, root: usize, seen: &mut [bool], budget: usize) ->
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::testkit::{SceneBuilder, translate};
 
     /// The inversion as the renderer did it with glam before `ir::Transform::inverse`.
-    fn glam_pair(t: &ir::Transform) -> Option<(DAffine3, DAffine3)> {
+    fn glam_pair(t: &ir::Transform, origin: DVec3) -> Option<(DAffine3, DAffine3)> {
         let m = DMat3::from_cols(
             DVec3::new(t.at(0, 0), t.at(1, 0), t.at(2, 0)),
             DVec3::new(t.at(0, 1), t.at(1, 1), t.at(2, 1)),
             DVec3::new(t.at(0, 2), t.at(1, 2), t.at(2, 2)),
         );
-        let tr = DVec3::new(t.at(0, 3), t.at(1, 3), t.at(2, 3));
+        let tr = DVec3::new(t.at(0, 3), t.at(1, 3), t.at(2, 3)) - origin;
         let big = m.abs().to_cols_array().into_iter().fold(0.0f64, f64::max);
         if !(big > 0.0) || !big.is_finite() {
             return None;
@@ -641,13 +776,68 @@ mod tests {
             cases.push(ir::Transform(t));
         }
         let bits = |a: &DAffine3| a.to_cols_array().map(f64::to_bits);
-        for t in &cases {
-            let (ours, theirs) = (affine_pair(t), glam_pair(t));
-            assert_eq!(ours.is_some(), theirs.is_some(), "{t:?}");
-            if let (Some(a), Some(b)) = (ours, theirs) {
-                assert_eq!(bits(&a.0), bits(&b.0), "{t:?}");
-                assert_eq!(bits(&a.1), bits(&b.1), "{t:?}");
+        for origin in [DVec3::ZERO, DVec3::new(1e10, -3e7, 2.5)] {
+            for t in &cases {
+                let (ours, theirs) = (affine_pair(t, origin), glam_pair(t, origin));
+                assert_eq!(ours.is_some(), theirs.is_some(), "{t:?}");
+                if let (Some(a), Some(b)) = (ours, theirs) {
+                    assert_eq!(bits(&a.0), bits(&b.0), "{t:?}");
+                    assert_eq!(bits(&a.1), bits(&b.1), "{t:?}");
+                }
             }
         }
+    }
+
+    fn prepared(b: &SceneBuilder) -> Prepared {
+        let scene = b.build();
+        let valid = ir::Validated::new(&scene).expect("a valid scene");
+        prepare(valid, &CameraSpec::of(&scene), &mut Vec::new())
+    }
+
+    #[test]
+    fn the_frame_is_the_world_near_the_origin_and_the_eye_far_from_it() {
+        assert_eq!(render_origin(DVec3::new(0.0, 3.0, -10.0)), DVec3::ZERO);
+        assert_eq!(render_origin(DVec3::splat(NEAR_ORIGIN * 0.99)), DVec3::ZERO);
+        let far = DVec3::new(1e10, 3.0, -10.0);
+        assert_eq!(render_origin(far), far);
+        assert_eq!(render_origin(DVec3::splat(f64::NAN)), DVec3::ZERO);
+    }
+
+    #[test]
+    fn a_far_scene_is_shifted_by_the_eye_exactly() {
+        let d = 1e10;
+        let mut b = SceneBuilder::new();
+        b.camera(
+            [d, d + 3.0, d - 10.0],
+            [d, d + 1.0, d],
+            [0.0, 1.0, 0.0],
+            40.0,
+        )
+        .light([d + 10.0, d + 15.0, d - 10.0], [1.0, 1.0, 1.0])
+        .apply(translate(d - 2.0, d + 1.0, d))
+        .shape(ir::Shape::Sphere);
+        let p = prepared(&b);
+        assert_eq!(p.origin, DVec3::new(d, d + 3.0, d - 10.0));
+        assert_eq!(p.camera.eye, DVec3::ZERO);
+        assert_eq!(p.lights[0].position, DVec3::new(10.0, 12.0, 0.0));
+        let Some(PNode::Prim(prim)) = p.nodes.first() else {
+            panic!("the sphere is prepared")
+        };
+        assert_eq!(
+            prim.world_sphere.map(|s| s.0),
+            Some(DVec3::new(-2.0, -2.0, 10.0))
+        );
+    }
+
+    #[test]
+    fn a_shift_that_would_overflow_keeps_the_world_frame() {
+        let big = f64::MAX / 1.5;
+        let mut b = SceneBuilder::new();
+        b.camera([-big, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 1.0, 0.0], 40.0)
+            .light([big, 0.0, 0.0], [1.0, 1.0, 1.0])
+            .shape(ir::Shape::Sphere);
+        let p = prepared(&b);
+        assert_eq!(p.origin, DVec3::ZERO);
+        assert!(p.lights[0].position.is_finite());
     }
 }
