@@ -29,7 +29,8 @@ fn on_small_stack<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> 
 
 #[test]
 fn long_flat_inputs_do_not_recurse() {
-    let start = Instant::now();
+    // The small stack is the test: a parser that recursed per statement would overflow it.
+    // (No wall-clock bound: a loaded machine makes any bound fail; speed is the benchmark's.)
     let (n_stmts, n_unions) = on_small_stack(|| {
         let stmts = "translate 1 2 3 sphere\n".repeat(50_000); // 100,000 statements
         let (scene, diags) = parse(FileId(0), stmts.as_bytes());
@@ -41,11 +42,6 @@ fn long_flat_inputs_do_not_recurse() {
     });
     assert_eq!(n_stmts, 100_000);
     assert_eq!(n_unions, 100_000);
-    assert!(
-        start.elapsed() < Duration::from_secs(2),
-        "took {:?}",
-        start.elapsed()
-    );
 }
 
 #[test]

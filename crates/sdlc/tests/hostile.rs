@@ -19,8 +19,10 @@ use std::time::{Duration, Instant};
 const SDLC: &str = env!("CARGO_BIN_EXE_sdlc");
 /// Address-space limit of each run, in KiB (1 GiB: far above any hostile file's need).
 const MEMORY_KIB: u64 = 1 << 20;
-/// A debug build prints 100,000 diagnostics in a few seconds; a hang takes forever.
-const DEADLINE: Duration = Duration::from_secs(30);
+/// A guard against hangs, not a speed test: a debug build prints 100,000 diagnostics in a few
+/// seconds on an idle machine, but a loaded one (four test suites on two cores) has taken
+/// 40 s for `bomb-pop-5-million.sdl`; a hang takes forever.
+const DEADLINE: Duration = Duration::from_secs(300);
 
 struct Run {
     status: Option<i32>,
