@@ -138,9 +138,11 @@ codes! {
     UNUSED_DEF              = "SDL3006" "unused-def"               Warning "a macro that is never used";
     UNUSED_PIXMAP           = "SDL3007" "unused-pixmap"            Warning "a pixmap that no object uses";
     DEGENERATE_FACE         = "SDL3008" "degenerate-mesh-face"     Warning "a mesh face with no area";
-    BUILTIN_FOR_MISSING_MESH = "SDL3009" "builtin-for-missing-mesh" Warning "a missing `.3vn` file of one of Hill's polyhedra, replaced by the built-in shape";
-    MISSING_FILE_ALLOWED    = "SDL3010" "missing-file-allowed"     Warning "a missing external file passed over under `--allow-missing`";
-    EXTENSION_PARTLY_SUPPORTED = "SDL3011" "extension-partly-supported" Warning "a student extension that sdlc reads but does not draw in full";
+    NO_OBJECTS              = "SDL3009" "no-objects"               Warning "a scene with no objects: the image shows only the background";
+    NO_LIGHTS               = "SDL3010" "no-lights"                Warning "a scene with no light that shows its objects";
+    BUILTIN_FOR_MISSING_MESH = "SDL3011" "builtin-for-missing-mesh" Warning "a missing `.3vn` file of one of Hill's polyhedra, replaced by the built-in shape";
+    MISSING_FILE_ALLOWED    = "SDL3012" "missing-file-allowed"     Warning "a missing external file passed over under `--allow-missing`";
+    EXTENSION_PARTLY_SUPPORTED = "SDL3013" "extension-partly-supported" Warning "a student extension that sdlc reads but does not draw in full";
     // 4xxx: IR input
     IR_SYNTAX               = "SDL4001" "ir-syntax"                Error   "IR input that is not valid JSON of the IR's shape";
     IR_VERSION              = "SDL4002" "ir-unknown-version"       Error   "IR of a format or major version this sdlc does not read";

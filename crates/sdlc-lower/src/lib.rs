@@ -20,6 +20,7 @@
 
 mod affine;
 mod booleans;
+mod empty_scene;
 pub mod extrude;
 mod material;
 pub mod mesh3vn;
@@ -28,6 +29,7 @@ mod shapes;
 mod state;
 
 pub use affine::{Affine, sin_cos_degrees};
+pub use empty_scene::empty_scene;
 pub use mesh3vn::MeshLimits;
 pub use needs::needs;
 pub use state::Lowerer;
@@ -48,7 +50,7 @@ pub struct Options {
     pub max_push_depth: usize,
     /// The SDL dialect of the scene (docs/language.md §6).
     pub dialect: sdlc_parser::Dialect,
-    /// `--allow-missing`: a missing external file is a warning (SDL3010), not an error: its
+    /// `--allow-missing`: a missing external file is a warning (SDL3012), not an error: its
     /// object is left out, a pixmap becomes a placeholder checker.
     pub allow_missing: bool,
 }

@@ -65,6 +65,10 @@ pub struct RenderOptions {
     /// the scene, the options and the seed, so the regions of a partition put together give
     /// the whole image bit for bit.
     pub region: Option<Region>,
+    /// Move the camera so that every finite object is in view: keep its view direction, up
+    /// vector and angle, look at the centre of the objects' bounding sphere and back off until
+    /// that sphere just fits the frame (planes, which have no bounds, are ignored).
+    pub fit: bool,
 }
 
 /// A half-open rectangle of pixels, `x0..x1` × `y0..y1`, in whole-image coordinates (row 0 at
@@ -222,6 +226,32 @@ impl RenderOptions {
             view_angle: self.fov.unwrap_or(c.view_angle),
         }
     }
+
+    /// The pixels this render computes: [`RenderOptions::region`] clipped to the image, or the
+    /// whole image.
+    pub fn region(&self) -> Region {
+        let (w, h) = (self.width, self.height);
+        self.region.unwrap_or(Region::full(w, h)).clip(w, h)
+    }
+
+    /// SDL5002 when the image these options ask for is over [`RenderOptions::limits`]
+    /// ([`render`] checks this first; the command line checks it before reading the scene,
+    /// since only its flags can cause it).
+    pub fn check_limits(&self) -> Option<Diagnostic> {
+        let spp = self.spp.max(1);
+        // Adaptive sampling takes at most (2^d + 1)² samples a pixel; bound the image by that.
+        let per_pixel = match self.adaptive {
+            Some(a) => {
+                let side = (1u64 << a.max_depth.min(adaptive::MAX_DEPTH)) + 1;
+                side * side
+            }
+            None => spp as u64,
+        };
+        // The limits bound the work and memory of this render: the region's pixels.
+        let r = self.region();
+        self.limits
+            .check_image(r.width(), r.height(), spp, per_pixel)
+    }
 }
 
 impl Default for RenderOptions {
@@ -240,6 +270,7 @@ impl Default for RenderOptions {
             adaptive: None,
             limits: RenderLimits::default(),
             region: None,
+            fit: false,
         }
     }
 }
@@ -284,6 +315,16 @@ pub struct RenderOutput {
     /// The pixel colours before clamping and quantisation: `width * height` RGB triples,
     /// row 0 at the top (the average of the pixel's samples).
     pub linear: Vec<f64>,
+    /// With [`RenderOptions::fit`]: the camera the image was rendered with; `None` when fitting
+    /// was not asked for or the scene has no finite object to fit.
+    pub fitted: Option<FittedCamera>,
+}
+
+/// The eye and look-at point `--fit` chose, in world coordinates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FittedCamera {
+    pub eye: [f64; 3],
+    pub look: [f64; 3],
 }
 
 /// The largest `width × height × spp` rendered by default (SDL5002 above).
@@ -306,37 +347,39 @@ pub fn render(
     use std::sync::atomic::{AtomicU32, Ordering};
 
     let (w, h) = (options.width, options.height);
-    let region = options.region.unwrap_or(Region::full(w, h)).clip(w, h);
+    let region = options.region();
     let (rw, rh) = (region.width(), region.height());
     let spp = options.spp.max(1);
-    // Adaptive sampling takes at most (2^d + 1)² samples a pixel; bound the image by that.
-    let per_pixel = match options.adaptive {
-        Some(a) => {
-            let side = (1u64 << a.max_depth.min(adaptive::MAX_DEPTH)) + 1;
-            side * side
-        }
-        None => spp as u64,
-    };
-    // The limits bound the work and memory of this render: the region's pixels.
-    if let Some(d) = options.limits.check_image(rw, rh, spp, per_pixel) {
+    if let Some(d) = options.check_limits() {
         return Err(vec![d]);
     }
 
     let start = std::time::Instant::now();
-    // The IR's own validation first (ranges, references, finiteness); the renderer's check
-    // covers what it indexes, so even an IR that validation lets through cannot panic it.
-    let mut errors: Vec<Diagnostic> = sdlc_ir::validate(scene)
-        .into_iter()
-        .filter(|d| d.is_error())
-        .collect();
-    if errors.is_empty() {
-        errors = prepare::check(scene);
-    }
-    if !errors.is_empty() {
-        return Err(errors);
-    }
+    // The one validation of the IR (sdlc-ir): preparation takes only a validated scene.
+    let (validated, diagnostics) = sdlc_ir::validated(scene, sdlc_span::FileId::default());
+    let Some(validated) = validated else {
+        return Err(diagnostics.into_iter().filter(|d| d.is_error()).collect());
+    };
     let mut diagnostics = Vec::new();
-    let prepared = prepare::prepare(scene, &options.camera(scene), &mut diagnostics);
+    let mut camera = options.camera(scene);
+    let mut prepared = prepare::prepare(validated, &camera, &mut diagnostics);
+    let mut fitted = None;
+    if options.fit
+        && let Some(fit) = prepare::fit_camera(&prepared, &camera, f64::from(w) / f64::from(h))
+    {
+        camera = fit;
+        fitted = Some(FittedCamera {
+            eye: fit.eye.to_array(),
+            look: fit.look.to_array(),
+        });
+        // The render frame follows the eye: prepare again only when the fitted eye moves it.
+        if prepare::render_origin(camera.eye) == prepared.origin {
+            prepared.set_camera(&camera);
+        } else {
+            diagnostics.clear();
+            prepared = prepare::prepare(validated, &camera, &mut diagnostics);
+        }
+    }
     let needs = effective_needs(scene, &prepared);
     let tex = if needs.textures {
         Some(texture::adapter::Tex::load(
@@ -447,6 +490,7 @@ pub fn render(
         diagnostics,
         nonfinite_samples,
         linear,
+        fitted,
     })
 }
 

@@ -150,7 +150,7 @@ impl Lowerer<'_> {
     }
 
     /// `texturedCube a b c d e f` (ECE 660): the cube, with the current material; the six
-    /// OpenGL texture names mean nothing outside the student program (SDL3011).
+    /// OpenGL texture names mean nothing outside the student program (SDL3013).
     pub(super) fn textured_cube(&mut self, cmd: &Command, site: Site, frames: &Frames<'_>) {
         let d = Diagnostic::new(
             registry::EXTENSION_PARTLY_SUPPORTED,

@@ -1,7 +1,7 @@
 //! `mesh FILE`: each `.3vn` file read once (regular files only, capped at the size limit),
 //! parsed, and inlined; an unreadable or malformed file leaves an empty mesh. A missing file
-//! of one of Hill's polyhedra is the built-in shape (SDL3009); any other missing file, under
-//! `--allow-missing`, leaves its objects out (SDL3010).
+//! of one of Hill's polyhedra is the built-in shape (SDL3011); any other missing file, under
+//! `--allow-missing`, leaves its objects out (SDL3012).
 
 use super::Lowerer;
 use crate::mesh3vn::{self, MeshError};
@@ -123,7 +123,7 @@ impl Lowerer<'_> {
                     kw_span,
                     format!("cannot read mesh file `{word}`: {why}"),
                 )
-                .with_primary_label("this mesh is empty")
+                .with_primary_label("this object has no geometry")
                 .with_label(arg_span, "this file")
                 .with_note(format!(
                     "paths are relative to the scene file's directory, here `{}`",
