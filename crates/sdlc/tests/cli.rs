@@ -1087,6 +1087,46 @@ snap!(
     ]
 );
 snap!(check_missing_mesh, ["check", "missing-mesh.sdl"]);
+// docs/language.md §6: student keywords exist only under their dialect, and
+// `--allow-missing` turns missing files into warnings.
+snap!(check_student_keywords_in_hill, ["check", "dialects.sdl"]);
+snap!(
+    check_student_keywords_in_ece660,
+    [
+        "check",
+        "--format",
+        "short",
+        "--dialect",
+        "ece660",
+        "dialects.sdl"
+    ]
+);
+snap!(
+    check_student_keywords_in_ece661_allow_missing,
+    [
+        "check",
+        "--format",
+        "short",
+        "--dialect",
+        "ece661",
+        "--allow-missing",
+        "dialects.sdl"
+    ]
+);
+snap!(
+    check_missing_files,
+    ["check", "--format", "short", "missing-files.sdl"]
+);
+snap!(
+    check_missing_files_allowed,
+    [
+        "check",
+        "--format",
+        "short",
+        "--allow-missing",
+        "missing-files.sdl"
+    ]
+);
 snap!(
     check_short_names_the_incomplete_statement,
     ["check", "--format", "short", "incomplete-statement.sdl"]

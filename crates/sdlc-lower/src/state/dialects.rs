@@ -217,3 +217,65 @@ impl Lowerer<'_> {
         self.report(d, site.frame, frames);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::{Options, compile_with};
+    use sdlc_ir::{BoolOp, Node, Shape};
+    use sdlc_parser::Dialect;
+    use sdlc_span::SourceMap;
+    use std::path::Path;
+
+    fn lower(src: &str, dialect: Dialect) -> (sdlc_ir::Scene, Vec<sdlc_diag::Diagnostic>) {
+        let mut sources = SourceMap::new();
+        let file = sources.add("t.sdl", src.as_bytes().to_vec());
+        let opts = Options {
+            dialect,
+            ..Options::default()
+        };
+        compile_with(&sources, file, Path::new("/nonexistent"), &opts)
+    }
+
+    #[test]
+    fn a_tapered_tube_is_a_difference_of_two_tapered_cylinders() {
+        let (s, d) = lower("taperedTube 0.5 0.1", Dialect::Ece661);
+        assert!(d.is_empty(), "{d:?}");
+        assert_eq!(s.objects.len(), 1);
+        let Node::Boolean { op, left, right } = &s.nodes[s.objects[0].index()] else {
+            panic!("{:?}", s.nodes)
+        };
+        assert_eq!(*op, BoolOp::Difference);
+        let cyl = |i: usize| match &s.nodes[i] {
+            Node::Primitive {
+                shape: Shape::TaperedCylinder(r),
+                transform,
+                ..
+            } => (*r, s.transforms[transform.index()].0),
+            n => panic!("{n:?}"),
+        };
+        let (outer, t_outer) = cyl(left.index());
+        let (inner, t_inner) = cyl(right.index());
+        assert_eq!(outer, 0.5);
+        assert_eq!(t_outer, sdlc_ir::Transform::IDENTITY.0);
+        // The bore: radius 1 - t at z = 0 and s - t at z = 1, on a line through both.
+        let (r0, zs, z0) = (t_inner[0], t_inner[10], t_inner[11]);
+        let radius_at = |z: f64| r0 * (1.0 + (inner - 1.0) * (z - z0) / zs);
+        assert!((radius_at(0.0) - 0.9).abs() < 1e-12, "{}", radius_at(0.0));
+        assert!((radius_at(1.0) - 0.4).abs() < 1e-12, "{}", radius_at(1.0));
+        assert!(z0 < 0.0 && z0 + zs > 1.0, "the bore reaches past both ends");
+    }
+
+    #[test]
+    fn a_tube_thicker_than_its_radius_is_an_error_and_no_object() {
+        for src in [
+            "taperedTube 0.5 0.6",
+            "taperedTube 1 0",
+            "taperedTube -1 0.1",
+        ] {
+            let (s, d) = lower(src, Dialect::Ece661);
+            assert_eq!(s.objects.len(), 0, "{src}");
+            assert_eq!(d.len(), 1, "{src}: {d:?}");
+            assert_eq!(d[0].code, sdlc_diag::registry::INVALID_SHAPE_ARGUMENT);
+        }
+    }
+}
