@@ -1,11 +1,13 @@
 //! The time-against-error harness: renders each scene's reference and every setting under
 //! test with sdlc (and POV-Ray's twin scene when `povray` is installed), measures time and
-//! error, and writes the markdown report and the plots.
+//! error, and writes the markdown report, the figures (SVG) and the data file they are drawn
+//! from (`accuracy-data.json`, redrawn by `sdlc-accuracy plot`).
 
 use crate::metrics::{self, Encoding, Errors, Frame};
-use crate::plot::{self, Marker, Series};
+use crate::plot::{self, Figure, Front, Marker, Panel, Point, Series};
 use sdlc_render::{RenderOptions, RenderOutput};
 use sdlc_span::SourceMap;
+use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -64,37 +66,73 @@ pub const POV_SETTINGS: [(&str, &str); 4] = [
 ];
 
 /// One measured point.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Row {
-    pub engine: &'static str,
+    /// "sdlc" or "POV-Ray".
+    pub engine: String,
     pub setting: String,
-    /// Kind of setting, for the plot's series: "uniform", "adaptive" (corners only),
+    /// Kind of setting, for the figure's series: "uniform", "adaptive" (corners only),
     /// "adaptive+c" (with centre samples) or "pov".
-    pub kind: &'static str,
+    pub kind: String,
     /// Tracing time reported by the renderer (sdlc: `trace_seconds`; POV-Ray: "Trace Time").
+    #[serde(with = "crate::data::float")]
     pub trace_s: f64,
     /// Wall time of the whole render (sdlc: the `render()` call; POV-Ray: the process).
+    #[serde(with = "crate::data::float")]
     pub wall_s: f64,
     /// CPU time (user + system) of the render, all threads.
+    #[serde(with = "crate::data::float")]
     pub cpu_s: f64,
     pub primary: u64,
     pub shadow: u64,
     pub reflected: u64,
     pub refracted: u64,
     /// Camera rays per pixel.
+    #[serde(with = "crate::data::float")]
     pub spp: f64,
     pub errors: Errors,
 }
 
 /// Everything measured on one scene.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SceneReport {
     pub scene: String,
     pub rows: Vec<Row>,
     /// Notes on how references were made and what was skipped.
     pub notes: Vec<String>,
-    /// File name of the plot in the output directory.
+    /// File name of the figure in the output directory.
     pub plot: Option<String>,
+}
+
+/// The data file of a run (`accuracy-data.json`): what `plot` redraws the figures from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Data {
+    /// The command that measured it.
+    pub command: String,
+    pub width: u32,
+    pub height: u32,
+    pub threads: usize,
+    pub runs: u32,
+    /// The machine and its load when the run ended.
+    pub machine: String,
+    pub reports: Vec<SceneReport>,
+}
+
+/// Name of the data file in the output directory.
+pub const DATA_FILE: &str = "accuracy-data.json";
+
+impl Data {
+    pub fn new(cfg: &Config, reports: &[SceneReport], machine: &str) -> Data {
+        Data {
+            command: cfg.command.clone(),
+            width: cfg.width,
+            height: cfg.height,
+            threads: cfg.threads,
+            runs: cfg.runs,
+            machine: machine.to_string(),
+            reports: reports.to_vec(),
+        }
+    }
 }
 
 /// CPU time of this process (all threads, user + system) from `/proc/self/stat`, in seconds,
@@ -244,9 +282,9 @@ fn sdlc_rows(cfg: &Config, path: &Path, report: &mut SceneReport) -> Result<(), 
         let s = t.out.stats;
         let pixels = f64::from(cfg.width) * f64::from(cfg.height);
         report.rows.push(Row {
-            engine: "sdlc",
+            engine: "sdlc".into(),
             setting: name,
-            kind,
+            kind: kind.into(),
             trace_s: t.out.trace_seconds,
             wall_s: t.wall,
             cpu_s: t.cpu,
@@ -408,9 +446,9 @@ fn pov_rows(cfg: &Config, pov: &Path, report: &mut SceneReport) -> Result<(), St
         // POV-Ray's "Rays" counts every ray but shadow tests; its camera rays are the rest.
         let secondary = best.reflected + best.refracted;
         report.rows.push(Row {
-            engine: "POV-Ray",
+            engine: "POV-Ray".into(),
             setting: name.to_string(),
-            kind: "pov",
+            kind: "pov".into(),
             trace_s: best.trace,
             wall_s: best.wall,
             cpu_s: best.cpu,
@@ -429,80 +467,155 @@ fn pov_rows(cfg: &Config, pov: &Path, report: &mut SceneReport) -> Result<(), St
     Ok(())
 }
 
-/// What a plot panel puts on each axis.
+/// What a panel puts on an axis.
 type Axis = fn(&Row) -> f64;
 
-fn series(rows: &[Row], kind: &str, look: (&str, [u8; 3], Marker), x: Axis, y: Axis) -> Series {
-    let (name, color, marker) = look;
-    Series {
-        name: name.to_string(),
-        color,
-        marker,
-        // sdlc's series are sweeps of one knob, so join them; POV-Ray's are separate modes.
-        line: kind != "pov",
-        points: rows
+/// The series of the figures: kind of row, legend text, colour, marker (Okabe–Ito colours,
+/// which stay apart for colour-blind readers).
+const LOOKS: [(&str, &str, [u8; 3], Marker); 4] = [
+    (
+        "uniform",
+        "sdlc uniform (label: spp)",
+        [213, 94, 0],
+        Marker::Circle,
+    ),
+    (
+        "adaptive",
+        "sdlc adaptive, corners (label: threshold, depth)",
+        [230, 159, 0],
+        Marker::Square,
+    ),
+    (
+        "adaptive+c",
+        "sdlc adaptive + pixel centres",
+        [0, 158, 115],
+        Marker::Diamond,
+    ),
+    (
+        "pov",
+        "POV-Ray (label: its AA flags)",
+        [0, 114, 178],
+        Marker::Triangle,
+    ),
+];
+
+/// A point's label: the spp of a uniform setting, threshold and depth of an adaptive one,
+/// POV-Ray's flags.
+fn point_label(r: &Row) -> String {
+    if r.kind == "pov" {
+        return POV_SETTINGS
             .iter()
-            .filter(|r| r.kind == kind)
-            .map(|r| {
-                let label = r.setting.trim_end_matches(" spp").replace("adaptive ", "");
-                (x(r), y(r), label)
+            .find(|(name, _)| *name == r.setting)
+            .map_or(r.setting.clone(), |(_, flags)| flags.to_string());
+    }
+    r.setting
+        .trim_end_matches(" spp")
+        .trim_start_matches("adaptive ")
+        .trim_end_matches(" +c")
+        .to_string()
+}
+
+/// The figure of one scene: mean FLIP against trace time and against CPU time, RMSE against
+/// trace time.
+pub fn figure(stem: &str, report: &SceneReport) -> Figure {
+    let panel = |title: &str, x_label: &str, y_label: &str, x: Axis, y: Axis| Panel {
+        title: format!("{stem}: {title}"),
+        x_label: x_label.into(),
+        y_label: y_label.into(),
+        series: LOOKS
+            .iter()
+            .map(|&(kind, name, colour, marker)| Series {
+                name: name.into(),
+                colour,
+                marker,
+                // sdlc's series are sweeps of one knob, so joined; POV-Ray's are four modes.
+                line: kind != "pov",
+                group: Some(if kind == "pov" { "POV-Ray" } else { "sdlc" }.into()),
+                challenger: kind == "pov",
+                points: report
+                    .rows
+                    .iter()
+                    .filter(|r| r.kind == kind)
+                    .map(|r| Point {
+                        x: x(r),
+                        y: y(r),
+                        label: point_label(r),
+                    })
+                    .collect(),
             })
+            .filter(|s| !s.points.is_empty())
             .collect(),
+    };
+    Figure {
+        panels: vec![
+            panel(
+                "mean FLIP against trace time",
+                "trace time (s)",
+                "mean FLIP (0 = identical)",
+                |r| r.trace_s,
+                |r| r.errors.flip,
+            ),
+            panel(
+                "mean FLIP against CPU time",
+                "CPU time, all threads (s)",
+                "mean FLIP (0 = identical)",
+                |r| r.cpu_s,
+                |r| r.errors.flip,
+            ),
+            panel(
+                "RMSE against trace time",
+                "trace time (s)",
+                "RMSE of linear colour (0–1)",
+                |r| r.trace_s,
+                |r| r.errors.rmse,
+            ),
+        ],
+        fronts: vec![
+            Front {
+                group: "sdlc".into(),
+                name: "Pareto front of sdlc".into(),
+                colour: [60, 60, 60],
+            },
+            Front {
+                group: "POV-Ray".into(),
+                name: "Pareto front of POV-Ray".into(),
+                colour: [0, 114, 178],
+            },
+        ],
+        beats: Some(
+            "ringed, dotted to it: the fastest sdlc point beating a POV-Ray point (less time, error no higher)"
+                .into(),
+        ),
+        panel_width: 520,
+        panel_height: 440,
     }
 }
 
-fn write_plot(cfg: &Config, stem: &str, report: &SceneReport) -> Result<String, String> {
-    let trace: Axis = |r| r.trace_s;
-    let cpu: Axis = |r| r.cpu_s;
-    let flip: Axis = |r| r.errors.flip;
-    let rmse: Axis = |r| r.errors.rmse;
-    let panel = |title: &str, x_label: &str, y_label: &str, x: Axis, y: Axis| {
-        let s = [
-            (
-                "uniform",
-                ("sdlc uniform (spp)", [200, 30, 30], Marker::Circle),
-            ),
-            (
-                "adaptive",
-                ("sdlc adaptive (corners)", [230, 120, 0], Marker::Square),
-            ),
-            (
-                "adaptive+c",
-                ("sdlc adaptive (+centre)", [0, 150, 60], Marker::Cross),
-            ),
-            ("pov", ("POV-Ray", [30, 60, 200], Marker::Triangle)),
-        ]
-        .map(|(kind, look)| series(&report.rows, kind, look, x, y));
-        let s: Vec<Series> = s.into_iter().filter(|s| !s.points.is_empty()).collect();
-        plot::loglog(title, x_label, y_label, &s, 560, 420)
-    };
-    let canvas = plot::side_by_side(&[
-        panel(
-            &format!("{stem}: FLIP/trace"),
-            "trace time (s)",
-            "mean FLIP",
-            trace,
-            flip,
-        ),
-        panel(
-            &format!("{stem}: FLIP/CPU"),
-            "CPU time (s)",
-            "mean FLIP",
-            cpu,
-            flip,
-        ),
-        panel(
-            &format!("{stem}: RMSE/trace"),
-            "trace time (s)",
-            "RMSE (linear)",
-            trace,
-            rmse,
-        ),
-    ]);
-    let name = format!("accuracy-{stem}.png");
-    let png = canvas.to_png()?;
-    std::fs::write(cfg.out_dir.join(&name), png).map_err(|e| format!("cannot write plot: {e}"))?;
+/// The file stem of a report's scene (`whitted` for `../shared/bench/whitted.sdl`).
+pub fn stem(report: &SceneReport) -> String {
+    Path::new(&report.scene)
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
+/// Draws the figure of `report` into `out_dir`; returns its file name.
+pub fn write_figure(out_dir: &Path, report: &SceneReport) -> Result<String, String> {
+    let stem = stem(report);
+    let name = format!("accuracy-{stem}.svg");
+    let svg = plot::svg(&figure(&stem, report))?;
+    let path = out_dir.join(&name);
+    std::fs::write(&path, svg).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     Ok(name)
+}
+
+/// Redraws every figure of a data file into `out_dir`; returns the files written.
+pub fn redraw(data: &Data, out_dir: &Path) -> Result<Vec<String>, String> {
+    data.reports
+        .iter()
+        .filter(|r| !r.rows.is_empty())
+        .map(|r| write_figure(out_dir, r))
+        .collect()
 }
 
 /// `path` relative to the repository root when it is inside the repository's parent (so the
@@ -526,10 +639,6 @@ pub fn run(cfg: &Config) -> Vec<SceneReport> {
     let mut reports = Vec::new();
     let have_pov = cfg.pov && pov_available();
     for path in &cfg.scenes {
-        let stem = path
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default();
         let mut report = SceneReport {
             scene: display_path(path),
             rows: Vec::new(),
@@ -564,7 +673,7 @@ pub fn run(cfg: &Config) -> Vec<SceneReport> {
             report.notes.push(format!("POV-Ray: {e}"));
         }
         if !report.rows.is_empty() {
-            match write_plot(cfg, &stem, &report) {
+            match write_figure(&cfg.out_dir, &report) {
                 Ok(name) => report.plot = Some(name),
                 Err(e) => report.notes.push(e),
             }
@@ -668,14 +777,22 @@ pub fn markdown(cfg: &Config, reports: &[SceneReport], machine: &str) -> String 
             );
         }
         if let Some(p) = &r.plot {
-            let _ = writeln!(md, "\n![error against trace time, log–log]({p})\n");
             let _ = writeln!(
                 md,
-                "Legend: red circles joined = sdlc uniform sampling (label = spp); orange squares = \
-                 sdlc adaptive, corners only (label = threshold, depth); green crosses = sdlc adaptive \
-                 with pixel-centre samples; blue triangles = POV-Ray (label = its AA \
-                 flags). Panels: mean FLIP against trace time, mean FLIP against CPU time, RMSE against \
-                 trace time; all axes logarithmic.\n"
+                "\n![mean FLIP against trace and CPU time, RMSE against trace time, log–log]({p})\n"
+            );
+            let _ = writeln!(
+                md,
+                "Panels: mean FLIP against trace time, mean FLIP against CPU time, RMSE against \
+                 trace time; all axes logarithmic, the legend under the panels. Each method's \
+                 points are joined in order of cost; point labels are drawn only where they \
+                 collide with nothing (the table above gives every setting). Dashed staircases: \
+                 each renderer's Pareto front. Each POV-Ray point is joined by a dotted line to \
+                 the fastest sdlc point with no higher error in less time, which is ringed (a \
+                 weaker bar than the half-time one of the dominance list below); a POV-Ray point \
+                 no sdlc point beats says so. Redraw with `cargo run --release -p sdlc-accuracy \
+                 -- plot` from [{}]({}).\n",
+                DATA_FILE, DATA_FILE
             );
         }
         // Where adaptive sampling does not pay: a uniform setting with lower FLIP in no more
@@ -790,9 +907,9 @@ mod tests {
 
     fn row(kind: &'static str, trace: f64, flip: f64) -> Row {
         Row {
-            engine: if kind == "pov" { "POV-Ray" } else { "sdlc" },
+            engine: if kind == "pov" { "POV-Ray" } else { "sdlc" }.into(),
             setting: "s".into(),
-            kind,
+            kind: kind.into(),
             trace_s: trace,
             wall_s: trace,
             cpu_s: trace,

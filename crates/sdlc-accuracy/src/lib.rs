@@ -1,7 +1,9 @@
-//! Accuracy tooling for sdlc: image error metrics, a dependency-free log–log plotter, the
+//! Accuracy tooling for sdlc: image error metrics, log–log SVG figures (`plotters`), the
 //! time-against-error harness behind the `sdlc-accuracy` binary (which writes
 //! `docs/accuracy.md`), live numerical-stress figures, and the tessellation study (analytic
 //! shapes against meshes: `docs/tessellation.md` and a section of `docs/accuracy.md`). The
+//! measurements are saved as JSON data files beside the reports, from which the figures can be
+//! redrawn without measuring ([`data`], `sdlc-accuracy plot`). The
 //! adaptive anti-aliasing sampler was written here against a radiance closure and now lives in
 //! the renderer (`sdlc_render::adaptive`, re-exported as [`adaptive`]).
 //!
@@ -10,6 +12,7 @@
 //! are reported as skipped rows); output order is the order of the settings list.
 
 pub use sdlc_render::adaptive;
+pub mod data;
 pub mod harness;
 pub mod metrics;
 pub mod plot;

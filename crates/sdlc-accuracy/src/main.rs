@@ -1,7 +1,11 @@
 //! `sdlc-accuracy time-vs-error [options]`: measures run time against error and writes
-//! `docs/accuracy.md` with its plots (keeping the section `tessellation` wrote there).
+//! `docs/accuracy.md` with its figures (keeping the section `tessellation` wrote there) and
+//! the measurements, `docs/accuracy-data.json`.
 //! `sdlc-accuracy tessellation [options]`: analytic shapes against tessellated ones, written
-//! to `docs/tessellation.md`, `docs/tessellation.png` and a section of `docs/accuracy.md`.
+//! to `docs/tessellation.md`, `docs/tessellation.svg`, `docs/tessellation-data.json` and a
+//! section of `docs/accuracy.md`.
+//! `sdlc-accuracy plot [--dir DIR]`: redraws the figures from the data files in `DIR`
+//! (default `docs/`) without measuring.
 //! Run from anywhere; default paths are relative to the repository this binary was built
 //! from.
 
@@ -14,7 +18,8 @@ const USAGE: &str = "usage: sdlc-accuracy time-vs-error [--scenes A.sdl,B.sdl] [
 [--size WxH] [--ref-spp N] [--spp 1,4,16,64] [--adaptive A:R[:c],...] [--threads N] [--runs N] \
 [--pov-ref-k K] [--no-pov]
        sdlc-accuracy tessellation [--out DIR] [--size WxH] [--spp N] [--runs N] [--threads N] \
-[--images DIR]";
+[--images DIR]
+       sdlc-accuracy plot [--dir DIR]";
 
 fn repo_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -222,10 +227,60 @@ fn tessellation_main(args: &[String]) -> ExitCode {
     }
 }
 
+/// `plot [--dir DIR]`: redraws every figure whose data file is in `DIR`.
+fn plot_main(args: &[String]) -> ExitCode {
+    let mut dir = repo_root().join("docs");
+    let mut it = args.iter().skip(1);
+    while let Some(a) = it.next() {
+        match (a.as_str(), it.next()) {
+            ("--dir", Some(d)) => dir = PathBuf::from(d),
+            ("--dir", None) => return usage_error(&format!("`--dir` needs a value\n{USAGE}")),
+            ("--help" | "-h", _) => return usage_error(USAGE),
+            (other, _) => return usage_error(&format!("unknown option `{other}`\n{USAGE}")),
+        }
+    }
+    let accuracy = dir.join(harness::DATA_FILE);
+    let tess = dir.join(tessellation::DATA_FILE);
+    if !accuracy.exists() && !tess.exists() {
+        eprintln!(
+            "no data file in {} (neither {} nor {}): run `time-vs-error` or `tessellation` first",
+            dir.display(),
+            harness::DATA_FILE,
+            tessellation::DATA_FILE
+        );
+        return ExitCode::FAILURE;
+    }
+    let mut written = Vec::new();
+    let result = (|| -> Result<(), String> {
+        if accuracy.exists() {
+            let data: harness::Data = sdlc_accuracy::data::load(&accuracy)?;
+            written.extend(harness::redraw(&data, &dir)?);
+        }
+        if tess.exists() {
+            let data: tessellation::Data = sdlc_accuracy::data::load(&tess)?;
+            tessellation::redraw(&data, &dir)?;
+            written.push(tessellation::FIGURE_FILE.to_string());
+        }
+        Ok(())
+    })();
+    for name in &written {
+        eprintln!("wrote {}", dir.join(name).display());
+    }
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("{e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    if args.first().map(String::as_str) == Some("tessellation") {
-        return tessellation_main(&args);
+    match args.first().map(String::as_str) {
+        Some("tessellation") => return tessellation_main(&args),
+        Some("plot") => return plot_main(&args),
+        _ => {}
     }
     let cfg = match parse(&args) {
         Ok(c) => c,
@@ -235,7 +290,16 @@ fn main() -> ExitCode {
         return code;
     }
     let reports = harness::run(&cfg);
-    let mut md = harness::markdown(&cfg, &reports, &machine());
+    let machine = machine();
+    let data_path = cfg.out_dir.join(harness::DATA_FILE);
+    if let Err(e) =
+        sdlc_accuracy::data::save(&data_path, &harness::Data::new(&cfg, &reports, &machine))
+    {
+        eprintln!("{e}");
+        return ExitCode::FAILURE;
+    }
+    eprintln!("wrote {}", data_path.display());
+    let mut md = harness::markdown(&cfg, &reports, &machine);
     let root = repo_root();
     let whitted = root.join("../shared/bench/whitted.sdl");
     md.push_str(&sdlc_accuracy::stress::markdown(

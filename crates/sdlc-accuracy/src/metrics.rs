@@ -133,15 +133,19 @@ impl Frame {
 }
 
 /// Errors of one frame against a reference.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Errors {
     /// Root-mean-square difference of linear colours in [0, 1].
+    #[serde(with = "crate::data::float")]
     pub rmse: f64,
     /// Peak signal-to-noise ratio of the displayed 8-bit values, in dB (infinite when equal).
+    #[serde(with = "crate::data::float")]
     pub psnr: f64,
     /// Mean FLIP error (0 = identical, 1 = maximal) of the sRGB-encoded images.
+    #[serde(with = "crate::data::float")]
     pub flip: f64,
     /// Mean FLIP of the images as the renderers wrote them.
+    #[serde(with = "crate::data::float")]
     pub flip_written: f64,
 }
 

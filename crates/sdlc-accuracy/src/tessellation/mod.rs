@@ -6,7 +6,8 @@
 //! all with the same camera rays (same spp, same seed), and measures for each mesh its
 //! geometric error, the image error against the reference render, the trace time and the
 //! bytes of the renderer's mesh and BVH. Writes `docs/tessellation.md` (the full table),
-//! `docs/tessellation.png` (the log–log plot) and a short delimited section of
+//! `docs/tessellation.svg` (the log–log figure), `docs/tessellation-data.json` (the
+//! measurements, from which `sdlc-accuracy plot` redraws the figure) and a short delimited section of
 //! `docs/accuracy.md` ([`BEGIN`]…[`END`]), which `time-vs-error` keeps when it rewrites that
 //! file.
 //!
@@ -20,17 +21,17 @@
 //! refined by a pattern search to about 1e-12 of the tube radius.
 //!
 //! Here: the configuration, the scenes and the measurement; `meshes` holds the generators
-//! and the geometric errors, `report` the f32 audit, the markdown, the `accuracy.md` section
-//! and the plot.
+//! and the geometric errors, `report` the f32 audit, the markdown, the `accuracy.md` section,
+//! the figure and the data file.
 
 use crate::harness::{frame_of, timed_render};
 use crate::metrics::{self, Errors, Frame};
-use crate::plot::{self, LegendAt, Marker, Series};
 use sdlc_ir as ir;
 use sdlc_render::RenderOptions;
 use sdlc_render::geometry::{TriMesh, teapot};
 use sdlc_render::shapes::TORUS_TUBE;
 use sdlc_render::testkit::SceneBuilder;
+use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -46,7 +47,7 @@ pub const END: &str = "<!-- END tessellation -->";
 /// What to measure.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Config {
-    /// Where `tessellation.md`, `tessellation.png` and `accuracy.md` are.
+    /// Where `tessellation.md`, `tessellation.svg`, the data file and `accuracy.md` are.
     pub out_dir: PathBuf,
     pub width: u32,
     pub height: u32,
@@ -169,7 +170,7 @@ fn scene(view: &View, object: Object) -> ir::Scene {
 // Measurement.
 
 /// What a row is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum RowKind {
     /// The analytic intersector (the reference image).
     Analytic,
@@ -179,7 +180,7 @@ pub enum RowKind {
 }
 
 /// One measured setting.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Row {
     pub setting: String,
     pub kind: RowKind,
@@ -187,11 +188,14 @@ pub struct Row {
     pub triangles: usize,
     /// Largest distance from the mesh to the true surface (object units; teapot: the sampled
     /// parametric deviation); 0 for an analytic shape.
+    #[serde(with = "crate::data::float")]
     pub geometric: f64,
     /// The stated bound (teapot only).
     pub bound: Option<f64>,
+    #[serde(with = "crate::data::float")]
     pub trace_s: f64,
     /// Time to prepare the scene, mostly the BVH build.
+    #[serde(with = "crate::data::float")]
     pub prepare_s: f64,
     /// Bytes of the renderer's mesh and its BVH (0 for an analytic shape).
     pub memory: usize,
@@ -202,10 +206,11 @@ pub struct Row {
 }
 
 /// Everything measured on one shape.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ShapeReport {
-    pub shape: &'static str,
+    pub shape: String,
     /// Largest extent of the shape's bounding box (teapot: of its control net).
+    #[serde(with = "crate::data::float")]
     pub size: f64,
     /// The reference render against itself with another seed: the sampling noise at this
     /// spp, the scale below which tessellation error is hidden in anti-aliasing noise.
@@ -352,7 +357,7 @@ fn analytic_shape(
         Surface::Torus => ir::Shape::Torus,
     };
     let mut report = ShapeReport {
-        shape: name,
+        shape: name.into(),
         size: surface.size(),
         noise: None,
         rows: Vec::new(),
@@ -417,7 +422,7 @@ fn analytic_shape(
 fn teapot_report(cfg: &Config) -> Result<ShapeReport, String> {
     let size = teapot_size();
     let mut report = ShapeReport {
-        shape: "teapot",
+        shape: "teapot".into(),
         size,
         noise: None,
         rows: Vec::new(),
@@ -561,7 +566,7 @@ pub fn run(cfg: &Config) -> Vec<ShapeReport> {
             Err(e) => {
                 eprintln!("  {name}: {e}");
                 out.push(ShapeReport {
-                    shape: name,
+                    shape: name.into(),
                     size: f64::NAN,
                     noise: None,
                     rows: Vec::new(),

@@ -1,6 +1,9 @@
-//! The f32 audit, the markdown report, the delimited `accuracy.md` section and the plot.
+//! The f32 audit, the markdown report, the delimited `accuracy.md` section, the figure and
+//! the data file it is drawn from.
 
 use super::*;
+use crate::plot::{Figure, Marker, Panel, Point, Series};
+use serde::{Deserialize, Serialize};
 // ---------------------------------------------------------------------------------------
 // The f32 audit.
 
@@ -287,16 +290,17 @@ pub fn markdown(cfg: &Config, reports: &[ShapeReport], machine: &str, render_src
     let _ = writeln!(
         md,
         "![tessellation: image error against trace time and memory, geometric error against \
-         triangles, log–log](tessellation.png)\n"
+         triangles, log–log]({FIGURE_FILE})\n"
     );
     let _ = writeln!(
         md,
         "Panels: mean FLIP against trace time (circles joined: meshes, labelled with their \
-         triangle count; squares: the analytic shape, or the teapot's reference mesh, drawn at \
-         the height of its own {}-spp sampling noise since its error against itself is 0); mean \
-         FLIP against the mesh's memory; geometric error relative to the size against the \
-         triangle count (teapot: crosses = its stated bound). Red sphere, green torus, blue \
-         teapot; all axes logarithmic.\n",
+         triangle count where the label fits; diamonds: the analytic shape, or the teapot's \
+         reference mesh, drawn at the height of its own {}-spp sampling noise since its error \
+         against itself is 0); mean FLIP against the mesh's memory; geometric error relative \
+         to the size against the triangle count (teapot: crosses = its stated bound). One \
+         colour a shape, the legend under the panels; all axes logarithmic. Redraw with \
+         `cargo run --release -p sdlc-accuracy -- plot` from [{DATA_FILE}]({DATA_FILE}).\n",
         cfg.spp
     );
     for v in verdicts(reports, cfg.spp) {
@@ -321,7 +325,7 @@ pub fn accuracy_section(cfg: &Config, reports: &[ShapeReport], render_src: &Path
          renders.\n",
         cfg.command, cfg.width, cfg.height, cfg.spp
     );
-    let _ = writeln!(s, "![tessellation trade-offs, log–log](tessellation.png)\n");
+    let _ = writeln!(s, "![tessellation trade-offs, log–log]({FIGURE_FILE})\n");
     for v in verdicts(reports, cfg.spp) {
         let _ = writeln!(s, "- {v}");
     }
@@ -355,132 +359,187 @@ pub fn splice_section(md: &str, section: &str) -> String {
     }
 }
 
-/// The plot: FLIP against trace time, FLIP against memory, geometric error against triangles.
-pub fn plot(reports: &[ShapeReport]) -> plot::Canvas {
-    let colours: [(&str, [u8; 3]); 3] = [
-        ("sphere", [200, 30, 30]),
-        ("torus", [0, 140, 60]),
-        ("teapot", [30, 60, 200]),
-    ];
+/// Colour of each shape in the figure.
+const COLOURS: [(&str, [u8; 3]); 3] = [
+    ("sphere", [213, 94, 0]),
+    ("torus", [0, 158, 115]),
+    ("teapot", [0, 114, 178]),
+];
+
+/// The figure: mean FLIP against trace time, mean FLIP against memory, geometric error
+/// against triangles. A colour a shape; circles joined are its meshes, a diamond its
+/// analytic render (or the teapot's reference mesh) drawn at the height of its own sampling
+/// noise (its error against itself being 0), crosses the teapot's stated bounds.
+pub fn figure(reports: &[ShapeReport], spp: u32) -> Figure {
     let colour = |shape: &str| {
-        colours
+        COLOURS
             .iter()
             .find(|c| c.0 == shape)
             .map_or([0, 0, 0], |c| c.1)
     };
-    let mut time_series = Vec::new();
-    let mut mem_series = Vec::new();
-    let mut geo_series = Vec::new();
+    let series = |name: String, colour, marker, line, points: Vec<Point>| Series {
+        name,
+        colour,
+        marker,
+        line,
+        group: None,
+        challenger: false,
+        points,
+    };
+    let flip = |r: &Row| r.errors.map_or(0.0, |e| e.flip);
+    let label = |r: &Row| short_count(r.triangles);
+    let mut time = Vec::new();
+    let mut mem = Vec::new();
+    let mut geo = Vec::new();
     for rep in reports {
-        let c = colour(rep.shape);
+        let c = colour(&rep.shape);
         let m = meshes(rep);
-        let label = |r: &Row| short_count(r.triangles);
-        time_series.push(Series {
-            name: format!("{} meshes", rep.shape),
-            color: c,
-            marker: Marker::Circle,
-            line: true,
-            points: m
-                .iter()
-                .map(|r| (r.trace_s, r.errors.map_or(0.0, |e| e.flip), label(r)))
-                .collect(),
-        });
+        let name = format!("{} meshes (label: triangles)", rep.shape);
+        let pts = |x: &dyn Fn(&Row) -> f64| -> Vec<Point> {
+            m.iter()
+                .map(|r| Point {
+                    x: x(r),
+                    y: flip(r),
+                    label: label(r),
+                })
+                .collect()
+        };
+        time.push(series(
+            name.clone(),
+            c,
+            Marker::Circle,
+            true,
+            pts(&|r| r.trace_s),
+        ));
+        mem.push(series(
+            name,
+            c,
+            Marker::Circle,
+            true,
+            pts(&|r| mib(r.memory)),
+        ));
         if let (Some(r), Some(n)) = (rep.rows.iter().find(|r| r.kind != RowKind::Mesh), rep.noise) {
             let (name, lab) = match r.kind {
-                RowKind::Analytic => (format!("{} analytic (at noise)", rep.shape), String::new()),
+                RowKind::Analytic => (
+                    format!("{} analytic, at its {spp}-spp noise", rep.shape),
+                    String::new(),
+                ),
                 _ => (
-                    format!("{} reference (at noise)", rep.shape),
+                    format!("{} reference mesh, at its {spp}-spp noise", rep.shape),
                     short_count(r.triangles),
                 ),
             };
-            time_series.push(Series {
+            time.push(series(
                 name,
-                color: c,
-                marker: Marker::Square,
-                line: false,
-                points: vec![(r.trace_s, n.flip, lab)],
-            });
+                c,
+                Marker::Diamond,
+                false,
+                vec![Point {
+                    x: r.trace_s,
+                    y: n.flip,
+                    label: lab,
+                }],
+            ));
         }
-        mem_series.push(Series {
-            name: format!("{} meshes", rep.shape),
-            color: c,
-            marker: Marker::Circle,
-            line: true,
-            points: m
-                .iter()
-                .map(|r| (mib(r.memory), r.errors.map_or(0.0, |e| e.flip), label(r)))
+        geo.push(series(
+            format!("{} meshes (label: triangles)", rep.shape),
+            c,
+            Marker::Circle,
+            true,
+            m.iter()
+                .map(|r| Point {
+                    x: r.triangles as f64,
+                    y: r.geometric / rep.size,
+                    label: String::new(),
+                })
                 .collect(),
-        });
-        geo_series.push(Series {
-            name: format!(
-                "{} {}",
-                rep.shape,
-                if rep.shape == "teapot" {
-                    "sampled"
-                } else {
-                    "max distance"
-                }
-            ),
-            color: c,
-            marker: Marker::Circle,
-            line: true,
-            points: m
-                .iter()
-                .map(|r| (r.triangles as f64, r.geometric / rep.size, String::new()))
-                .collect(),
-        });
-        if m.iter().any(|r| r.bound.is_some()) {
-            geo_series.push(Series {
-                name: format!("{} bound", rep.shape),
-                color: c,
-                marker: Marker::Cross,
-                line: false,
-                points: m
-                    .iter()
-                    .filter_map(|r| {
-                        r.bound
-                            .map(|b| (r.triangles as f64, b / rep.size, String::new()))
-                    })
-                    .collect(),
-            });
+        ));
+        let bounds: Vec<Point> = m
+            .iter()
+            .filter_map(|r| {
+                r.bound.map(|b| Point {
+                    x: r.triangles as f64,
+                    y: b / rep.size,
+                    label: String::new(),
+                })
+            })
+            .collect();
+        if !bounds.is_empty() {
+            geo.push(series(
+                format!("{} stated bound", rep.shape),
+                c,
+                Marker::Cross,
+                false,
+                bounds,
+            ));
         }
     }
     let keep = |v: Vec<Series>| -> Vec<Series> {
         v.into_iter().filter(|s| !s.points.is_empty()).collect()
     };
-    plot::side_by_side(&[
-        plot::loglog_at(
-            "FLIP / trace time",
-            "trace time (s)",
-            "mean FLIP",
-            &keep(time_series),
-            560,
-            420,
-            LegendAt::Auto,
-        ),
-        plot::loglog_at(
-            "FLIP / memory",
-            "mesh + BVH (MiB)",
-            "mean FLIP",
-            &keep(mem_series),
-            560,
-            420,
-            LegendAt::Auto,
-        ),
-        plot::loglog_at(
-            "geometric error",
-            "triangles",
-            "error / size",
-            &keep(geo_series),
-            560,
-            420,
-            LegendAt::Auto,
-        ),
-    ])
+    let panel = |title: &str, x_label: &str, y_label: &str, series| Panel {
+        title: title.into(),
+        x_label: x_label.into(),
+        y_label: y_label.into(),
+        series: keep(series),
+    };
+    Figure {
+        panels: vec![
+            panel(
+                "mean FLIP against trace time",
+                "trace time (s)",
+                "mean FLIP against the reference",
+                time,
+            ),
+            panel(
+                "mean FLIP against memory",
+                "mesh + BVH memory (MiB)",
+                "mean FLIP against the reference",
+                mem,
+            ),
+            panel(
+                "geometric error against triangles",
+                "triangles",
+                "geometric error ÷ shape size",
+                geo,
+            ),
+        ],
+        fronts: Vec::new(),
+        beats: None,
+        panel_width: 520,
+        panel_height: 440,
+    }
 }
 
-/// Runs everything and writes `tessellation.md`, `tessellation.png` and the section of
-/// `accuracy.md` into `cfg.out_dir`.
+/// The data file of a run (`tessellation-data.json`): what `plot` redraws the figure from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Data {
+    /// The command that measured it.
+    pub command: String,
+    pub width: u32,
+    pub height: u32,
+    pub spp: u32,
+    pub runs: u32,
+    pub threads: usize,
+    /// The machine and its load when the run ended.
+    pub machine: String,
+    pub reports: Vec<ShapeReport>,
+}
+
+/// Name of the data file in the output directory.
+pub const DATA_FILE: &str = "tessellation-data.json";
+/// Name of the figure in the output directory.
+pub const FIGURE_FILE: &str = "tessellation.svg";
+
+/// Redraws the figure of a data file into `dir`.
+pub fn redraw(data: &Data, dir: &Path) -> Result<(), String> {
+    let p = dir.join(FIGURE_FILE);
+    std::fs::write(&p, crate::plot::svg(&figure(&data.reports, data.spp))?)
+        .map_err(|e| format!("cannot write {}: {e}", p.display()))
+}
+
+/// Runs everything and writes `tessellation.md`, `tessellation.svg`, the data file and the
+/// section of `accuracy.md` into `cfg.out_dir`.
 pub fn write(cfg: &Config, machine: &str, render_src: &Path) -> Result<Vec<ShapeReport>, String> {
     let reports = run(cfg);
     let dir = &cfg.out_dir;
@@ -490,7 +549,20 @@ pub fn write(cfg: &Config, machine: &str, render_src: &Path) -> Result<Vec<Shape
         eprintln!("wrote {}", p.display());
         Ok::<(), String>(())
     };
-    w("tessellation.png", &plot(&reports).to_png()?)?;
+    let data = Data {
+        command: cfg.command.clone(),
+        width: cfg.width,
+        height: cfg.height,
+        spp: cfg.spp,
+        runs: cfg.runs,
+        threads: cfg.threads,
+        machine: machine.to_string(),
+        reports: reports.clone(),
+    };
+    crate::data::save(&dir.join(DATA_FILE), &data)?;
+    eprintln!("wrote {}", dir.join(DATA_FILE).display());
+    redraw(&data, dir)?;
+    eprintln!("wrote {}", dir.join(FIGURE_FILE).display());
     w(
         "tessellation.md",
         markdown(cfg, &reports, machine, render_src).as_bytes(),
