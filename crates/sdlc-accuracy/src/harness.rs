@@ -4,7 +4,7 @@
 //! from (`accuracy-data.json`, redrawn by `sdlc-accuracy plot`).
 
 use crate::metrics::{self, Encoding, Errors, Frame};
-use crate::plot::{self, Figure, Front, Marker, Panel, Point, Series};
+use crate::plot::{self, Figure, Front, Join, Marker, Panel, Point, Series};
 use sdlc_render::{RenderOptions, RenderOutput};
 use sdlc_span::SourceMap;
 use serde::{Deserialize, Serialize};
@@ -518,30 +518,50 @@ fn point_label(r: &Row) -> String {
 /// The figure of one scene: mean FLIP against trace time and against CPU time, RMSE against
 /// trace time.
 pub fn figure(stem: &str, report: &SceneReport) -> Figure {
+    // The known kinds first, then any other (a new sampler or filter) in a colour and marker
+    // of its own, so that no measured row is left out.
+    let mut looks: Vec<(String, String, [u8; 3], Marker)> = LOOKS
+        .iter()
+        .map(|&(k, n, c, m)| (k.to_string(), n.to_string(), c, m))
+        .collect();
+    let extra: [([u8; 3], Marker); 4] = [
+        ([204, 121, 167], Marker::Cross),
+        ([86, 180, 233], Marker::Circle),
+        ([0, 0, 0], Marker::Square),
+        ([140, 100, 40], Marker::Diamond),
+    ];
+    for r in &report.rows {
+        if !looks.iter().any(|l| l.0 == r.kind) {
+            let (c, m) = extra[(looks.len() - LOOKS.len()) % extra.len()];
+            looks.push((r.kind.clone(), format!("{} {}", r.engine, r.kind), c, m));
+        }
+    }
     let panel = |title: &str, x_label: &str, y_label: &str, x: Axis, y: Axis| Panel {
         title: format!("{stem}: {title}"),
         x_label: x_label.into(),
         y_label: y_label.into(),
-        series: LOOKS
+        series: looks
             .iter()
-            .map(|&(kind, name, colour, marker)| Series {
-                name: name.into(),
-                colour,
-                marker,
-                // sdlc's series are sweeps of one knob, so joined; POV-Ray's are four modes.
-                line: kind != "pov",
-                group: Some(if kind == "pov" { "POV-Ray" } else { "sdlc" }.into()),
-                challenger: kind == "pov",
-                points: report
-                    .rows
-                    .iter()
-                    .filter(|r| r.kind == kind)
-                    .map(|r| Point {
-                        x: x(r),
-                        y: y(r),
-                        label: point_label(r),
-                    })
-                    .collect(),
+            .map(|(kind, name, colour, marker)| {
+                let rows: Vec<&Row> = report.rows.iter().filter(|r| r.kind == *kind).collect();
+                let pov = kind == "pov";
+                Series {
+                    name: name.clone(),
+                    colour: *colour,
+                    marker: *marker,
+                    // sdlc's series are sweeps of one knob, so joined; POV-Ray's are four modes.
+                    line: if pov { Join::None } else { Join::ByX },
+                    group: rows.first().map(|r| r.engine.clone()),
+                    challenger: pov,
+                    points: rows
+                        .iter()
+                        .map(|r| Point {
+                            x: x(r),
+                            y: y(r),
+                            label: point_label(r),
+                        })
+                        .collect(),
+                }
             })
             .filter(|s| !s.points.is_empty())
             .collect(),
@@ -925,6 +945,41 @@ mod tests {
                 flip_written: flip,
             },
         }
+    }
+
+    #[test]
+    fn every_kind_of_row_gets_a_series() {
+        let rep = SceneReport {
+            scene: "scenes/a.sdl".into(),
+            rows: vec![
+                row("uniform", 0.2, 0.003),
+                row("pov", 1.0, 0.004),
+                row("mitchell", 0.3, 0.002),
+            ],
+            notes: vec![],
+            plot: None,
+        };
+        assert_eq!(stem(&rep), "a");
+        let fig = figure("a", &rep);
+        let names: Vec<&str> = fig.panels[0]
+            .series
+            .iter()
+            .map(|s| s.name.as_str())
+            .collect();
+        assert_eq!(
+            names,
+            [
+                "sdlc uniform (label: spp)",
+                "POV-Ray (label: its AA flags)",
+                "sdlc mitchell"
+            ]
+        );
+        let groups: Vec<Option<&str>> = fig.panels[0]
+            .series
+            .iter()
+            .map(|s| s.group.as_deref())
+            .collect();
+        assert_eq!(groups, [Some("sdlc"), Some("POV-Ray"), Some("sdlc")]);
     }
 
     #[test]

@@ -2,8 +2,8 @@
 //! stays text, set in the viewer's sans-serif).
 //!
 //! A [`Figure`] is a row of [`Panel`]s and one legend below them, outside the data. Each
-//! [`Series`] (one method: a colour and a marker) has its points joined in cost order (by x)
-//! when it is a sweep of one knob. Axes are logarithmic with labelled decades (and 2 and 5
+//! [`Series`] (one method: a colour and a marker) has its points joined in cost order (by x,
+//! or in the order given when the knob is not on the x axis) when it is a sweep of one knob. Axes are logarithmic with labelled decades (and 2 and 5
 //! when a panel spans little), minor ticks and a light grid at every other multiple. Three
 //! overlays make the comparisons visible:
 //! - the Pareto front of each [`Front`] group (the points no other point of the group beats
@@ -33,6 +33,18 @@ pub enum Marker {
     Cross,
 }
 
+/// How a series' points are joined.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Join {
+    /// Separate modes: not joined.
+    None,
+    /// A sweep whose cost is the x axis: in order of x.
+    ByX,
+    /// A sweep of a knob that is not on the x axis (triangles, on a time axis): in the
+    /// order of the points.
+    AsGiven,
+}
+
 /// One measured point; `label` may be empty.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Point {
@@ -48,8 +60,8 @@ pub struct Series {
     pub name: String,
     pub colour: [u8; 3],
     pub marker: Marker,
-    /// Join the points in order of x (a sweep of one knob).
-    pub line: bool,
+    /// Whether and in which order the points are joined.
+    pub line: Join,
     /// The renderer (or other group) whose Pareto front this series belongs to, if any.
     pub group: Option<String>,
     /// Labels always shown; the fastest point of another group beating each point is marked.
@@ -560,7 +572,9 @@ fn draw_panel(root: &Root, area: &Root, panel: &Panel, fig: &Figure) -> Result<(
                 .filter(|p| valid(p))
                 .map(|p| (to_px(p), p))
                 .collect();
-            v.sort_by(|a, b| a.1.x.total_cmp(&b.1.x));
+            if s.line == Join::ByX {
+                v.sort_by(|a, b| a.1.x.total_cmp(&b.1.x));
+            }
             v
         })
         .collect();
@@ -590,7 +604,7 @@ fn draw_panel(root: &Root, area: &Root, panel: &Panel, fig: &Figure) -> Result<(
     }
     // Lines of the sweeps.
     for (s, px) in panel.series.iter().zip(&series_px) {
-        if s.line && px.len() > 1 {
+        if s.line != Join::None && px.len() > 1 {
             let path: Vec<Px> = px.iter().map(|(q, _)| *q).collect();
             root.draw(&PathElement::new(
                 path.iter().map(|&p| ipx(p)).collect::<Vec<_>>(),
@@ -719,7 +733,7 @@ fn legend_entries(fig: &Figure) -> Vec<Entry> {
             text: s.name.clone(),
             colour: rgb(s.colour),
             marker: Some(s.marker),
-            line: s.line,
+            line: s.line != Join::None,
             dashed: false,
             ring: false,
         });

@@ -2,7 +2,7 @@
 //! the data file it is drawn from.
 
 use super::*;
-use crate::plot::{Figure, Marker, Panel, Point, Series};
+use crate::plot::{Figure, Join, Marker, Panel, Point, Series};
 use serde::{Deserialize, Serialize};
 // ---------------------------------------------------------------------------------------
 // The f32 audit.
@@ -294,8 +294,8 @@ pub fn markdown(cfg: &Config, reports: &[ShapeReport], machine: &str, render_src
     );
     let _ = writeln!(
         md,
-        "Panels: mean FLIP against trace time (circles joined: meshes, labelled with their \
-         triangle count where the label fits; diamonds: the analytic shape, or the teapot's \
+        "Panels: mean FLIP against trace time (circles joined in order of triangle count: \
+         meshes, labelled with their triangle count where the label fits; diamonds: the analytic shape, or the teapot's \
          reference mesh, drawn at the height of its own {}-spp sampling noise since its error \
          against itself is 0); mean FLIP against the mesh's memory; geometric error relative \
          to the size against the triangle count (teapot: crosses = its stated bound). One \
@@ -408,14 +408,14 @@ pub fn figure(reports: &[ShapeReport], spp: u32) -> Figure {
             name.clone(),
             c,
             Marker::Circle,
-            true,
+            Join::AsGiven,
             pts(&|r| r.trace_s),
         ));
         mem.push(series(
             name,
             c,
             Marker::Circle,
-            true,
+            Join::AsGiven,
             pts(&|r| mib(r.memory)),
         ));
         if let (Some(r), Some(n)) = (rep.rows.iter().find(|r| r.kind != RowKind::Mesh), rep.noise) {
@@ -433,7 +433,7 @@ pub fn figure(reports: &[ShapeReport], spp: u32) -> Figure {
                 name,
                 c,
                 Marker::Diamond,
-                false,
+                Join::None,
                 vec![Point {
                     x: r.trace_s,
                     y: n.flip,
@@ -445,7 +445,7 @@ pub fn figure(reports: &[ShapeReport], spp: u32) -> Figure {
             format!("{} meshes (label: triangles)", rep.shape),
             c,
             Marker::Circle,
-            true,
+            Join::AsGiven,
             m.iter()
                 .map(|r| Point {
                     x: r.triangles as f64,
@@ -469,7 +469,7 @@ pub fn figure(reports: &[ShapeReport], spp: u32) -> Figure {
                 format!("{} stated bound", rep.shape),
                 c,
                 Marker::Cross,
-                false,
+                Join::None,
                 bounds,
             ));
         }
