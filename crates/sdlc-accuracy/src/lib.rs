@@ -5,13 +5,13 @@
 //! measurements are saved as JSON data files beside the reports, from which the figures can be
 //! redrawn without measuring ([`data`], `sdlc-accuracy plot`). The
 //! adaptive anti-aliasing sampler was written here against a radiance closure and now lives in
-//! the renderer (`sdlc_render::adaptive`, re-exported as [`adaptive`]).
+//! the renderer (`sdlc_render::film::adaptive`, re-exported as [`adaptive`]).
 //!
 //! Invariants: every measurement is reproducible from the command line that the report
 //! prints; nothing here panics on bad input (missing scenes, missing `povray`, failed renders
 //! are reported as skipped rows); output order is the order of the settings list.
 
-pub use sdlc_render::adaptive;
+pub use sdlc_render::film::adaptive;
 pub mod data;
 pub mod harness;
 pub mod metrics;
