@@ -2,18 +2,20 @@
 //! stays text, set in the viewer's sans-serif).
 //!
 //! A [`Figure`] is a row of [`Panel`]s and one legend below them, outside the data. Each
-//! [`Series`] (one method: a colour and a marker) has its points joined in cost order (by x,
-//! or in the order given when the knob is not on the x axis) when it is a sweep of one knob. Axes are logarithmic with labelled decades (and 2 and 5
-//! when a panel spans little), minor ticks and a light grid at every other multiple. Three
-//! overlays make the comparisons visible:
+//! [`Series`] (one method: a colour and a marker) that sweeps one knob has its points joined
+//! in cost order ([`Join`]: by x, or in the order given when the knob is not on the x axis).
+//! Axes are logarithmic with labelled decades (and 2 and 5 when a panel spans little), minor
+//! ticks and a light grid at every other multiple. Three overlays make the comparisons
+//! visible:
 //! - the Pareto front of each [`Front`] group (the points no other point of the group beats
 //!   in both x and y), drawn as a dashed staircase;
-//! - each point of a *challenger* series (POV-Ray) always carries its label, and the fastest
-//!   point of another group that beats it (less x, y no higher) is ringed and joined to it by
-//!   a dashed line; a challenger no point beats says so in its label;
-//! - every other point label is placed beside its marker only where it collides with no
-//!   marker, line, other label or the plot's edge, and left out otherwise (the report's table
-//!   gives every setting).
+//! - each point of a *challenger* series (POV-Ray) always carries its label (with a leader
+//!   line when it has to sit away from its marker), and the fastest point of another group
+//!   that beats it (less x, y no higher) is ringed and joined to it by a dotted line; a
+//!   challenger no point beats says so in its label;
+//! - every other point label is placed next to its marker only where it touches no marker,
+//!   line, other label or the plot's edge, and left out otherwise (the report's table gives
+//!   every setting).
 //!
 //! Text sizes are estimated conservatively (0.64 em a character), since an SVG's glyph widths
 //! are the viewer's.
@@ -486,7 +488,7 @@ fn staircase(front: &[Px]) -> Vec<Px> {
     path
 }
 
-/// Draws one panel into `area`; returns nothing, draws on `root` in absolute pixels.
+/// Draws one panel: the axes into `area`, everything else on `root` in absolute pixels.
 fn draw_panel(root: &Root, area: &Root, panel: &Panel, fig: &Figure) -> Result<(), String> {
     let pts = |f: fn(&Point) -> f64| {
         panel
