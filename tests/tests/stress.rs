@@ -170,18 +170,24 @@ fn translation_sweep_keeps_the_image() {
         let moved = translated_whitted(&src, d);
         let img =
             render_src(&moved, Integrator::Whitted).unwrap_or_else(|e| panic!("D = {d:e}: {e}"));
-        let agree = agreement(&base, &img, 2);
-        eprintln!(
-            "translation D = {d:e}: {:.3} % of pixels within 2/255 of D = 0",
-            agree * 100.0
-        );
-        assert!(
-            agree >= if d > 1e10 { 0.99 } else { 0.999 },
-            "D = {d:e}: only {:.3} % of pixels within 2/255 of D = 0",
-            agree * 100.0
-        );
-        assert_eq!(black_pixels(&img), 0, "D = {d:e}: NaN (black) pixels");
+        assert_moved_keeps_the_picture("translation", &base, &img, d);
     }
+}
+
+/// The bound of the translation sweep: at least 99.9 % of the pixels within 2/255 of D = 0
+/// (99 % beyond 1e10, where the input's own rounding reaches 1e-4), and no NaN pixel.
+fn assert_moved_keeps_the_picture(what: &str, base: &Image, img: &Image, d: f64) {
+    let agree = agreement(base, img, 2);
+    eprintln!(
+        "{what} D = {d:e}: {:.3} % of pixels within 2/255 of D = 0",
+        agree * 100.0
+    );
+    assert!(
+        agree >= if d > 1e10 { 0.99 } else { 0.999 },
+        "{what} D = {d:e}: only {:.3} % of pixels within 2/255 of D = 0",
+        agree * 100.0
+    );
+    assert_eq!(black_pixels(img), 0, "{what} D = {d:e}: NaN (black) pixels");
 }
 
 /// The eye and look-at point of `src`'s camera statement.
@@ -218,17 +224,7 @@ fn camera_overrides_far_from_the_origin_keep_the_image() {
         };
         let img = render_with(&moved, Integrator::Whitted, &camera)
             .unwrap_or_else(|e| panic!("D = {d:e}: {e}"));
-        let agree = agreement(&base, &img, 2);
-        eprintln!(
-            "overrides D = {d:e}: {:.3} % of pixels within 2/255 of D = 0",
-            agree * 100.0
-        );
-        assert!(
-            agree >= if d > 1e10 { 0.99 } else { 0.999 },
-            "D = {d:e}: only {:.3} % of pixels within 2/255 of D = 0",
-            agree * 100.0
-        );
-        assert_eq!(black_pixels(&img), 0, "D = {d:e}: NaN (black) pixels");
+        assert_moved_keeps_the_picture("overrides", &base, &img, d);
     }
 }
 
