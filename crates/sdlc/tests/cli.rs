@@ -629,7 +629,11 @@ fn run_in(dir: &Path, args: &[&str], stdin: Option<&[u8]>) -> Run {
     let mut child = cmd.spawn().expect("spawn sdlc");
     if let Some(bytes) = stdin {
         let mut pipe = child.stdin.take().expect("stdin pipe");
-        pipe.write_all(bytes).expect("write stdin");
+        // sdlc may refuse its arguments and exit before reading: a closed pipe is fine.
+        match pipe.write_all(bytes) {
+            Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => panic!("write stdin: {e}"),
+            _ => {}
+        }
     }
     let out = child.wait_with_output().expect("wait for sdlc");
     Run {

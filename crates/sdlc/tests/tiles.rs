@@ -369,6 +369,7 @@ fn parts_default_names_and_assembled_formats() {
         ],
     );
     assert_eq!(r.status, 2, "{}", r.stderr);
+    assert_two_lines_error_and_help(&r.stderr);
     let r = sdlc(
         &dir,
         &[
@@ -379,5 +380,28 @@ fn parts_default_names_and_assembled_formats() {
     );
     assert_eq!(r.status, 2, "{}", r.stderr);
     assert!(r.stderr.contains("depth"), "{}", r.stderr);
+    assert_two_lines_error_and_help(&r.stderr);
+    let r = sdlc(
+        &dir,
+        &[
+            &["render", "s.sdl", "--tile", "0/2", "-o", "t.bmp"],
+            &SIZE[..],
+        ]
+        .concat(),
+    );
+    assert_eq!(r.status, 2, "{}", r.stderr);
+    assert_two_lines_error_and_help(&r.stderr);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A usage error as the CLI words them: `error: …` on one line, `help: …` on the next, with
+/// no stray indentation from a string literal's continuation lines.
+fn assert_two_lines_error_and_help(stderr: &str) {
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 2, "{stderr}");
+    assert!(
+        lines[0].starts_with("error: ") && !lines[0].contains("  "),
+        "{stderr}"
+    );
+    assert!(lines[1].starts_with("help: "), "{stderr}");
 }

@@ -14,7 +14,7 @@ pub fn run(args: &AssembleArgs, g: &Global) -> Result<u8, Failure> {
     let format = super::render::image_format(&args.output, None)?;
     if format == ImageFormat::Pfm {
         return Err(Failure::Message(format!(
-            "`{}`: a PFM holds linear colours, and parts carry 8-bit pixels
+            "`{}`: a PFM holds linear colours, and parts carry 8-bit pixels\n\
              help: assemble into `.png`, `.ppm` or `.bmp`",
             args.output.display()
         )));

@@ -178,15 +178,16 @@ pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
 fn check_part_options(args: &RenderArgs, path: &Path, format: ImageFormat) -> Result<(), Failure> {
     if format != ImageFormat::Png {
         return Err(Failure::Message(format!(
-            "`{}`: a tile or region is written as PNG, which records where it goes
+            "`{}`: a tile or region is written as PNG, which records where it goes\n\
              help: name it `.png`; `sdlc assemble -o` writes the whole image in any format",
             path.display()
         )));
     }
     if args.integrator == IntegratorArg::Depth {
         return Err(Failure::Message(
-            "`--integrator depth` spreads its greys over the whole image's depth range, which              a tile or region does not see
-help: render the depth image whole"
+            "`--integrator depth` spreads its greys over the whole image's depth range, which \
+             a tile or region does not see\n\
+             help: render the depth image whole"
                 .to_string(),
         ));
     }
