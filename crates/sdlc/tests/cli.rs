@@ -1224,11 +1224,26 @@ fn write_errors_have_one_wording() {
                 .to_string()
         )
     );
-    // A directory given as the output.
-    let r = run(&["lower", "clean.sdl", "-o", d]);
+    // A directory given as the output, with or without an image extension.
+    for sub in ["lower", "render"] {
+        let r = run(&[sub, "clean.sdl", "-o", d]);
+        assert_eq!(
+            r.stderr.replace(d, "DIR"),
+            "error: cannot write `DIR`: it is a directory\n",
+            "{sub}"
+        );
+    }
+    let png_dir = dir.join("d.png");
+    std::fs::create_dir(&png_dir).expect("mkdir");
+    let r = run(&[
+        "render",
+        "clean.sdl",
+        "-o",
+        png_dir.to_str().expect("utf-8"),
+    ]);
     assert_eq!(
         r.stderr.replace(d, "DIR"),
-        "error: cannot write `DIR`: it is a directory\n"
+        "error: cannot write `DIR/d.png`: it is a directory\n"
     );
     let _ = std::fs::remove_dir_all(&dir);
 }

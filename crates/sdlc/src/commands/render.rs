@@ -311,6 +311,10 @@ const EXTENSIONS: &str = "`.png`, `.ppm` or `.pnm` (P6), `.bmp`, or `.pfm` (line
 /// `--image-format`, PNG by default, unless their name has a known extension. An unknown
 /// extension on a file is a usage error.
 pub fn image_format(path: &Path, flag: Option<ImageFormatArg>) -> Result<ImageFormat, Failure> {
+    // The first thing wrong with a directory is that it is one, whatever its name.
+    if !output::is_stdout(path) && path.is_dir() {
+        return Err(output::cannot_write(path, "it is a directory"));
+    }
     let stream = output::is_stdout(path)
         || std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir());
     let ext = path
