@@ -676,7 +676,11 @@ fn run_in(dir: &Path, args: &[&str], stdin: Option<&[u8]>) -> Run {
     let mut child = cmd.spawn().expect("spawn sdlc");
     if let Some(bytes) = stdin {
         let mut pipe = child.stdin.take().expect("stdin pipe");
-        pipe.write_all(bytes).expect("write stdin");
+        // sdlc may refuse its arguments and exit before reading: a closed pipe is fine.
+        match pipe.write_all(bytes) {
+            Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => panic!("write stdin: {e}"),
+            _ => {}
+        }
     }
     let out = child.wait_with_output().expect("wait for sdlc");
     Run {
@@ -1267,11 +1271,26 @@ fn write_errors_have_one_wording() {
                 .to_string()
         )
     );
-    // A directory given as the output.
-    let r = run(&["lower", "clean.sdl", "-o", d]);
+    // A directory given as the output, with or without an image extension.
+    for sub in ["lower", "render"] {
+        let r = run(&[sub, "clean.sdl", "-o", d]);
+        assert_eq!(
+            r.stderr.replace(d, "DIR"),
+            "error: cannot write `DIR`: it is a directory\n",
+            "{sub}"
+        );
+    }
+    let png_dir = dir.join("d.png");
+    std::fs::create_dir(&png_dir).expect("mkdir");
+    let r = run(&[
+        "render",
+        "clean.sdl",
+        "-o",
+        png_dir.to_str().expect("utf-8"),
+    ]);
     assert_eq!(
         r.stderr.replace(d, "DIR"),
-        "error: cannot write `DIR`: it is a directory\n"
+        "error: cannot write `DIR/d.png`: it is a directory\n"
     );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -178,15 +178,16 @@ pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
 fn check_part_options(args: &RenderArgs, path: &Path, format: ImageFormat) -> Result<(), Failure> {
     if format != ImageFormat::Png {
         return Err(Failure::Message(format!(
-            "`{}`: a tile or region is written as PNG, which records where it goes
+            "`{}`: a tile or region is written as PNG, which records where it goes\n\
              help: name it `.png`; `sdlc assemble -o` writes the whole image in any format",
             path.display()
         )));
     }
     if args.integrator == IntegratorArg::Depth {
         return Err(Failure::Message(
-            "`--integrator depth` spreads its greys over the whole image's depth range, which              a tile or region does not see
-help: render the depth image whole"
+            "`--integrator depth` spreads its greys over the whole image's depth range, which \
+             a tile or region does not see\n\
+             help: render the depth image whole"
                 .to_string(),
         ));
     }
@@ -310,6 +311,10 @@ const EXTENSIONS: &str = "`.png`, `.ppm` or `.pnm` (P6), `.bmp`, or `.pfm` (line
 /// `--image-format`, PNG by default, unless their name has a known extension. An unknown
 /// extension on a file is a usage error.
 pub fn image_format(path: &Path, flag: Option<ImageFormatArg>) -> Result<ImageFormat, Failure> {
+    // The first thing wrong with a directory is that it is one, whatever its name.
+    if !output::is_stdout(path) && path.is_dir() {
+        return Err(output::cannot_write(path, "it is a directory"));
+    }
     let stream = output::is_stdout(path)
         || std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir());
     let ext = path
