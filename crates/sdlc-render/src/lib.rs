@@ -444,7 +444,11 @@ pub fn render(
         .collect(),
         _ => Vec::new(),
     };
-    let row_fn = |scratch: &mut trace::TraceScratch, r: u32| -> RowOut {
+    // Rows are traced in a spread-out order (see `spread_order`), so the rows finished at any
+    // moment sample the whole image and the progress estimate is the real rate, not the sky's.
+    let order = spread_order(rh);
+    let row_fn = |scratch: &mut trace::TraceScratch, u: u32| -> RowOut {
+        let r = order.get(u as usize).copied().unwrap_or(u);
         let j = region.y0 + r;
         let unit = match (
             options.adaptive,
@@ -467,9 +471,16 @@ pub fn render(
     let trace_seconds = start.elapsed().as_secs_f64();
 
     let mut linear = Vec::with_capacity(rw as usize * rh as usize * 3);
-    for (row, c, bad) in rows {
+    // Back into image order; the sums are of integers, so the order does not change them.
+    let mut by_row: Vec<Option<Vec<f64>>> = vec![None; rows.len()];
+    for (u, (row, c, bad)) in rows.into_iter().enumerate() {
         counts.add(&c);
         nonfinite_samples += bad;
+        if let Some(slot) = order.get(u).and_then(|&r| by_row.get_mut(r as usize)) {
+            *slot = Some(row);
+        }
+    }
+    for row in by_row.into_iter().flatten() {
         linear.extend_from_slice(&row);
     }
     let rgb = linear.iter().map(|&c| to_byte(c)).collect();
@@ -492,6 +503,23 @@ pub fn render(
         linear,
         fitted,
     })
+}
+
+/// The rows `0..n` in the order of the bit-reversed counter (0, n/2, n/4, 3n/4, …): every
+/// prefix of it is spread evenly over the image, so the average cost of the rows finished so
+/// far estimates the whole image's. A permutation of `0..n`.
+fn spread_order(n: u32) -> Vec<u32> {
+    let bits = u32::BITS - n.saturating_sub(1).leading_zeros();
+    (0..1u64 << bits)
+        .map(|i| {
+            if bits == 0 {
+                0
+            } else {
+                (i as u32).reverse_bits() >> (32 - bits)
+            }
+        })
+        .filter(|&r| r < n)
+        .collect()
 }
 
 /// A linear colour component to a byte: round(255·c) after clamping to [0, 1], halves away
@@ -670,4 +698,25 @@ where
         row.extend_from_slice(&[c.x, c.y, c.z]);
     }
     (row, counts, bad)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::spread_order;
+
+    #[test]
+    fn spread_order_is_a_permutation_whose_prefixes_spread_out() {
+        for n in [0u32, 1, 2, 3, 7, 120, 480, 1000] {
+            let order = spread_order(n);
+            let mut sorted = order.clone();
+            sorted.sort_unstable();
+            assert_eq!(sorted, (0..n).collect::<Vec<_>>(), "n = {n}");
+        }
+        assert_eq!(spread_order(8), [0, 4, 2, 6, 1, 5, 3, 7]);
+        // The first eighth of 480 rows reaches every eighth of the image.
+        let first: Vec<u32> = spread_order(480).into_iter().take(60).collect();
+        for band in 0..8 {
+            assert!(first.iter().any(|&r| r / 60 == band), "band {band}");
+        }
+    }
 }
