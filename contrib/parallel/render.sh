@@ -4,10 +4,11 @@
 #
 #   contrib/parallel/render.sh SCENE OUT.png N [sdlc render options…]
 #
-#   SDLC           the sdlc binary (default: `sdlc` on PATH; on remote machines too)
+#   SDLC           the sdlc binary (default: `sdlc` on PATH; the same path on remote machines)
 #   PARALLEL_OPTS  options for GNU parallel, e.g. `-j 2` (two local jobs at a time) or
 #                  `--sshlogin 8/node1,8/node2` (8 jobs on each of two machines reached by ssh;
-#                  the scene is copied there and each tile copied back)
+#                  the scene is copied there and each tile copied back, by rsync, which
+#                  both ends need)
 #
 # Every sdlc render option (--width, --spp, --adaptive, --seed, camera overrides…) is passed
 # to every tile; `sdlc assemble` checks that the tiles agree (same scene and options, every
