@@ -10,26 +10,16 @@ use sdlc_ir::Shape;
 use sdlc_render::integrator::probe::Probe;
 use sdlc_render::testkit::{Rng, SceneBuilder, rotate, scale, translate};
 
-/// Every shape. Directions are drawn about the geometric normal (as pbrt's test does): on a
-/// smooth-shaded mesh (the teapot) a direction above the interpolated normal but below the
-/// triangle's own plane really does enter the surface.
-const SHAPES: [Shape; 15] = [
-    Shape::Sphere,
-    Shape::Cube,
-    Shape::Cylinder,
-    Shape::TaperedCylinder(0.4),
-    Shape::Cone,
-    Shape::Torus,
-    Shape::Square,
-    Shape::Plane,
-    Shape::Tetrahedron,
-    Shape::Octahedron,
-    Shape::Dodecahedron,
-    Shape::Icosahedron,
-    Shape::Buckyball,
-    Shape::Diamond,
-    Shape::Teapot,
-];
+/// Every shape but `mesh` (whose data the scene would have to carry). Directions are drawn
+/// about the geometric normal (as pbrt's test does): on a smooth-shaded mesh (the teapot) a
+/// direction above the interpolated normal but below the triangle's own plane really does
+/// enter the surface.
+fn shapes() -> Vec<Shape> {
+    Shape::ALL
+        .into_iter()
+        .filter(|s| !matches!(s, Shape::Mesh(_)))
+        .collect()
+}
 
 #[test]
 fn spawned_rays_never_re_hit_the_surface_they_left() {
@@ -39,7 +29,8 @@ fn spawned_rays_never_re_hit_the_surface_they_left() {
     let mut rng = Rng(0x5d1c_0000_0000_0001);
     let (mut spawned, mut hits) = (0u64, 0u64);
     let mut failures = Vec::new();
-    for shape in SHAPES {
+    let shapes = shapes();
+    for shape in shapes.iter().copied() {
         for _ in 0..TRANSFORMS {
             // The object's size and place, each log-uniform over 16 decades; a random turn
             // and a mild anisotropy.
@@ -89,7 +80,7 @@ fn spawned_rays_never_re_hit_the_surface_they_left() {
     }
     // Most primary rays must hit, or the test would prove nothing.
     assert!(
-        hits * 2 > (SHAPES.len() * TRANSFORMS * RAYS) as u64,
+        hits * 2 > (shapes.len() * TRANSFORMS * RAYS) as u64,
         "{hits} hits"
     );
     eprintln!("{spawned} spawned rays from {hits} hits");

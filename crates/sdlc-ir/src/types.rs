@@ -243,6 +243,31 @@ pub enum Shape {
     Mesh(Idx<Mesh>),
 }
 
+impl Shape {
+    /// One of each shape, in declaration order (the shapes with data carry an example: a
+    /// tapered cylinder of small radius 0.5, mesh 0). Tests go through this list instead of
+    /// their own copies; `ALL` is checked against an exhaustive match, so a new shape that is
+    /// not added here fails the build or the test.
+    pub const ALL: [Shape; 16] = [
+        Shape::Sphere,
+        Shape::Cube,
+        Shape::Cylinder,
+        Shape::TaperedCylinder(0.5),
+        Shape::Cone,
+        Shape::Torus,
+        Shape::Plane,
+        Shape::Square,
+        Shape::Tetrahedron,
+        Shape::Octahedron,
+        Shape::Dodecahedron,
+        Shape::Icosahedron,
+        Shape::Buckyball,
+        Shape::Diamond,
+        Shape::Teapot,
+        Shape::Mesh(Idx::new(0)),
+    ];
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 #[cfg_attr(feature = "arbitrary", derive(arbitrary::Arbitrary))]
@@ -364,5 +389,39 @@ impl Scene {
             needs: Needs::default(),
             origins: Origins::default(),
         }
+    }
+}
+
+#[cfg(test)]
+mod shape_tests {
+    use super::Shape;
+
+    /// The position of `s` in declaration order: exhaustive, so a new shape is a compile error
+    /// here until it is given a place (and then [`Shape::ALL`] must list it for the test).
+    fn position(s: &Shape) -> usize {
+        match s {
+            Shape::Sphere => 0,
+            Shape::Cube => 1,
+            Shape::Cylinder => 2,
+            Shape::TaperedCylinder(_) => 3,
+            Shape::Cone => 4,
+            Shape::Torus => 5,
+            Shape::Plane => 6,
+            Shape::Square => 7,
+            Shape::Tetrahedron => 8,
+            Shape::Octahedron => 9,
+            Shape::Dodecahedron => 10,
+            Shape::Icosahedron => 11,
+            Shape::Buckyball => 12,
+            Shape::Diamond => 13,
+            Shape::Teapot => 14,
+            Shape::Mesh(_) => 15,
+        }
+    }
+
+    #[test]
+    fn all_lists_every_shape_once_in_order() {
+        let positions: Vec<usize> = Shape::ALL.iter().map(position).collect();
+        assert_eq!(positions, (0..Shape::ALL.len()).collect::<Vec<_>>());
     }
 }

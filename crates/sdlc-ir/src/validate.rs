@@ -333,7 +333,21 @@ impl Validator {
                         Shape::TaperedCylinder(r) => {
                             self.finite(&|| p("shape.tapered_cylinder"), *r)
                         }
-                        _ => {}
+                        // Named shapes carry no data to check.
+                        Shape::Sphere
+                        | Shape::Cube
+                        | Shape::Cylinder
+                        | Shape::Cone
+                        | Shape::Torus
+                        | Shape::Plane
+                        | Shape::Square
+                        | Shape::Tetrahedron
+                        | Shape::Octahedron
+                        | Shape::Dodecahedron
+                        | Shape::Icosahedron
+                        | Shape::Buckyball
+                        | Shape::Diamond
+                        | Shape::Teapot => {}
                     }
                 }
                 Node::Boolean { left, right, .. } => {

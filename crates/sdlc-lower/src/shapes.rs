@@ -23,3 +23,32 @@ pub fn builtin(kw: Keyword) -> Option<Shape> {
         _ => return None,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::builtin;
+    use sdlc_ir::Shape;
+    use sdlc_parser::{Group, KEYWORDS};
+
+    /// Every shape keyword of the table without arguments names an IR shape, and every
+    /// named IR shape comes from one: a shape row added to the keyword table without a
+    /// mapping here fails this test (the match above cannot be exhaustive over all keywords).
+    #[test]
+    fn every_argument_free_shape_keyword_lowers_to_a_shape() {
+        let mut lowered = Vec::new();
+        for row in KEYWORDS {
+            let mapped = builtin(row.keyword);
+            if row.group == Group::Shape && row.args.is_empty() {
+                assert!(mapped.is_some(), "`{}` has no IR shape", row.name);
+            } else {
+                assert!(mapped.is_none(), "`{}` is not a plain shape", row.name);
+            }
+            lowered.extend(mapped);
+        }
+        let named: Vec<Shape> = Shape::ALL
+            .into_iter()
+            .filter(|s| !matches!(s, Shape::TaperedCylinder(_) | Shape::Mesh(_)))
+            .collect();
+        assert_eq!(lowered, named);
+    }
+}

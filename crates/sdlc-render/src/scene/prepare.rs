@@ -423,7 +423,14 @@ pub(crate) fn prepare(
                     ir::Shape::Torus => PShape::Analytic(Analytic::Torus),
                     ir::Shape::Plane => PShape::Analytic(Analytic::Plane),
                     ir::Shape::Square => PShape::Analytic(Analytic::Square),
-                    other => match meshes.get(&other) {
+                    ir::Shape::Tetrahedron
+                    | ir::Shape::Octahedron
+                    | ir::Shape::Dodecahedron
+                    | ir::Shape::Icosahedron
+                    | ir::Shape::Buckyball
+                    | ir::Shape::Diamond
+                    | ir::Shape::Teapot
+                    | ir::Shape::Mesh(_) => match meshes.get(shape) {
                         Some(m) => PShape::Mesh(m),
                         None => {
                             nodes.push(PNode::Empty);

@@ -450,24 +450,48 @@ fn up(v: DVec3) -> Vec3A {
 pub fn builtin(shape: &sdlc_ir::Shape) -> Option<Arc<TriMesh>> {
     use polyhedra::Kind;
     use sdlc_ir::Shape as S;
-    static CACHE: [OnceLock<Arc<TriMesh>>; 7] = [const { OnceLock::new() }; 7];
-    let (slot, kind) = match shape {
-        S::Tetrahedron => (0, Some(Kind::Tetrahedron)),
-        S::Octahedron => (1, Some(Kind::Octahedron)),
-        S::Dodecahedron => (2, Some(Kind::Dodecahedron)),
-        S::Icosahedron => (3, Some(Kind::Icosahedron)),
-        S::Buckyball => (4, Some(Kind::Buckyball)),
-        S::Diamond => (5, Some(Kind::Diamond)),
-        S::Teapot => (6, None),
-        _ => return None,
+    type Cell = OnceLock<Arc<TriMesh>>;
+    // Each arm owns its cache cell: a new shape is a compile error here, not a missed slot.
+    let (cell, build): (&'static Cell, fn() -> TriMesh) = match shape {
+        S::Tetrahedron => {
+            static C: Cell = OnceLock::new();
+            (&C, || polyhedron(Kind::Tetrahedron))
+        }
+        S::Octahedron => {
+            static C: Cell = OnceLock::new();
+            (&C, || polyhedron(Kind::Octahedron))
+        }
+        S::Dodecahedron => {
+            static C: Cell = OnceLock::new();
+            (&C, || polyhedron(Kind::Dodecahedron))
+        }
+        S::Icosahedron => {
+            static C: Cell = OnceLock::new();
+            (&C, || polyhedron(Kind::Icosahedron))
+        }
+        S::Buckyball => {
+            static C: Cell = OnceLock::new();
+            (&C, || polyhedron(Kind::Buckyball))
+        }
+        S::Diamond => {
+            static C: Cell = OnceLock::new();
+            (&C, || polyhedron(Kind::Diamond))
+        }
+        S::Teapot => {
+            static C: Cell = OnceLock::new();
+            (&C, teapot::mesh)
+        }
+        S::Sphere
+        | S::Cube
+        | S::Cylinder
+        | S::TaperedCylinder(_)
+        | S::Cone
+        | S::Torus
+        | S::Plane
+        | S::Square
+        | S::Mesh(_) => return None,
     };
-    let cell = CACHE.get(slot)?;
-    Some(Arc::clone(cell.get_or_init(|| {
-        Arc::new(match kind {
-            Some(k) => polyhedron(k),
-            None => teapot::mesh(),
-        })
-    })))
+    Some(Arc::clone(cell.get_or_init(|| Arc::new(build()))))
 }
 
 /// A flat-shaded convex polyhedron from its vertex set.

@@ -6,14 +6,18 @@ use crate::testkit::Rng;
 use sdlc_ir::Shape;
 use std::collections::BTreeMap;
 
-const SOLIDS: [Shape; 6] = [
-    Shape::Tetrahedron,
-    Shape::Octahedron,
-    Shape::Dodecahedron,
-    Shape::Icosahedron,
-    Shape::Buckyball,
-    Shape::Diamond,
-];
+/// The polyhedra: the built-in meshes other than the teapot (which is not closed).
+fn solids() -> Vec<Shape> {
+    Shape::ALL
+        .into_iter()
+        .filter(|s| *s != Shape::Teapot && builtin(s).is_some())
+        .collect()
+}
+
+#[test]
+fn six_polyhedra_are_built_in() {
+    assert_eq!(solids().len(), 6);
+}
 
 fn solid(s: &Shape) -> Arc<TriMesh> {
     builtin(s).unwrap_or_else(|| panic!("{s:?} is built in"))
@@ -49,7 +53,7 @@ fn signed_volume(m: &TriMesh) -> f64 {
 
 #[test]
 fn polyhedra_are_closed_outward_and_fill_the_box() {
-    for s in &SOLIDS {
+    for s in &solids() {
         let m = solid(s);
         let what = format!("{s:?}");
         assert_closed(&m, &what);
@@ -82,7 +86,7 @@ fn polyhedra_are_closed_outward_and_fill_the_box() {
 fn random_rays_cross_closed_solids_an_even_number_of_times() {
     let mut rng = Rng(7);
     let mut all = Vec::new();
-    for s in &SOLIDS {
+    for s in &solids() {
         let m = solid(s);
         let mut hits = 0;
         // 100k rays for Hill's dodecahedron and the buckyball (the most edges), 25k for the
@@ -124,7 +128,7 @@ fn random_rays_cross_closed_solids_an_even_number_of_times() {
 fn rays_through_vertices_and_edges_do_not_slip_through() {
     let mut rng = Rng(11);
     let mut all = Vec::new();
-    for s in &SOLIDS {
+    for s in &solids() {
         let m = solid(s);
         let planes: Vec<(DVec3, f64)> = m
             .tris
