@@ -1,6 +1,7 @@
 //! The real scene files of Hill's book and his students (`../shared/hill_sdl_corpus`, read in
 //! place, never copied; the test skips silently when the folder is absent): the front end
-//! parses every one without panicking, and reports what SDL.md says about the known cases.
+//! parses every one without panicking, and reports what docs/language.md says about the known
+//! cases.
 
 use sdlc_diag::{Applicability, Diagnostic, registry};
 use sdlc_parser::ast::{Scene, StmtKind};

@@ -3,10 +3,11 @@
 //! [`Expander`] turns a parsed [`Scene`](sdlc_parser::ast::Scene) into a flat stream of
 //! [`ExpandedStmt`]s, each borrowing its command from the AST (bodies are never copied) and
 //! naming the innermost expansion [`Frame`] that produced it. Frames form an arena with parent
-//! links, so a statement's chain of expansions (SDL.md §2.6) costs one index.
+//! links, so a statement's chain of expansions (docs/language.md §2.6) costs one index.
 //!
-//! Semantics (SDL.md §2.6): expansion is by statements, before transforms and booleans are
-//! evaluated, so a body may pop what its caller pushed and may leave boolean operands outside.
+//! Semantics (docs/language.md §2.6): expansion is by statements, before transforms and
+//! booleans are evaluated, so a body may pop what its caller pushed and may leave boolean
+//! operands outside.
 //! A `use` inside a body is resolved when the body is expanded (late binding): the named macro
 //! must be defined before the top-level `use` that led there.
 //!

@@ -52,7 +52,7 @@ pub struct Settings {
 }
 
 impl Default for Settings {
-    /// The defaults of SDL.md §2.1.
+    /// The defaults of docs/language.md §2.1.
     fn default() -> Self {
         Settings {
             background: [0.0, 0.0, 0.6],
@@ -114,7 +114,7 @@ pub struct Material {
 }
 
 impl Default for Material {
-    /// The defaults of SDL.md §2.3.
+    /// The defaults of docs/language.md §2.3.
     fn default() -> Self {
         Material {
             ambient: [0.1, 0.1, 0.1],

@@ -1,9 +1,9 @@
 //! The SDL lexer: bytes in, tokens out, never failing.
 //!
-//! SDL.md §1 defines the lexical structure: `!` starts a comment that runs to the end of the
-//! line (any bytes inside); space, tab, CR, LF, VT and FF separate tokens; `{` and `}` are
-//! always tokens of their own, even glued to a word; every other maximal run of bytes is a
-//! **word**, and a word of C floating-literal form (with optional sign) is a **number**.
+//! docs/language.md §1 defines the lexical structure: `!` starts a comment that runs to the
+//! end of the line (any bytes inside); space, tab, CR, LF, VT and FF separate tokens; `{` and
+//! `}` are always tokens of their own, even glued to a word; every other maximal run of bytes
+//! is a **word**, and a word of C floating-literal form (with optional sign) is a **number**.
 //!
 //! [logos] does the splitting (whitespace, comments, braces, words); [`classify`] decides what a
 //! word is. This crate may not depend on the diagnostics crate, so a problem is data on the
@@ -109,7 +109,7 @@ pub fn classify(word: &[u8]) -> Token {
             None => Token::Word,
         };
     }
-    // SDL.md §6: a typographic minus counts only directly before an unsigned number.
+    // docs/language.md §5: a typographic minus counts only directly before an unsigned number.
     for dash in DASHES {
         if let Some(rest) = word.strip_prefix(dash)
             && rest.first().is_some_and(|b| *b != b'+' && *b != b'-')
@@ -312,8 +312,9 @@ mod tests {
 
     #[test]
     fn crates_md_list_with_typographic_minus() {
-        // CRATES.md §2's list. Its prototype also read the dash inside `1.5e–2`; SDL.md §6
-        // accepts a typographic minus only directly before an unsigned number.
+        // CRATES.md §2's list. Its prototype also read the dash inside `1.5e–2`;
+        // docs/language.md §5 accepts a typographic minus only directly before an unsigned
+        // number.
         let src = ".312 -5.33 1e-3 \u{2013}2.5 \u{2212}1 1.5e\u{2013}2 7. +4 1E+2";
         let values: Vec<Option<f64>> = kinds(src.as_bytes())
             .into_iter()

@@ -1,4 +1,4 @@
-//! Booleans take the next two objects of the expanded stream (SDL.md §2.5).
+//! Booleans take the next two objects of the expanded stream (docs/language.md §2.5).
 //!
 //! A boolean word opens a pending entry; each finished object fills the innermost pending
 //! entry's left operand, or its right one, which finishes that boolean, which is itself an

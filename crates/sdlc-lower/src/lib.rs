@@ -1,4 +1,4 @@
-//! Lowering: expanded SDL statements to the scene IR (SDL.md §2, ARCHITECTURE.md §3).
+//! Lowering: expanded SDL statements to the scene IR (docs/language.md §2, ARCHITECTURE.md §3).
 //!
 //! [`compile`] runs parse → expand → lower on one file. The lowering is a state machine over
 //! the expanded stream ([`Lowerer`]): the current transformation (CT) stack with

@@ -1,4 +1,4 @@
-//! The current material: the material statements of SDL.md §2.3 and their value checks
+//! The current material: the material statements of docs/language.md §2.3 and their value checks
 //! (§6: a negative colour component, `specularExponent` < 0 or `speedOfLight` <= 0 is an
 //! error and the statement is ignored; `transparency` or `reflectivity` outside [0, 1] is a
 //! warning and the value is kept).

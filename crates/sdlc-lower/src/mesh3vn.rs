@@ -1,4 +1,4 @@
-//! The `.3vn` mesh format of SDL.md §4: whitespace-separated ASCII numbers, no comments.
+//! The `.3vn` mesh format of docs/language.md §3: whitespace-separated ASCII numbers, no comments.
 //!
 //! `numVerts numNorms numFaces`, the vertices, the normals, then per face `n`, `n` vertex
 //! indices and `n` normal indices (0-based). Nothing is allocated from the header's counts

@@ -5,7 +5,7 @@ use sdlc_ir::{Needs, Node, Scene, Shape};
 
 /// What the scene's emitted arenas use.
 pub fn needs(s: &Scene) -> Needs {
-    // With depth 0 no secondary ray is ever traced (SDL.md §6).
+    // With depth 0 no secondary ray is ever traced (docs/language.md §5).
     let depth = s.settings.max_recursion_depth > 0;
     Needs {
         shadows: !s.lights.is_empty() && !s.objects.is_empty(),

@@ -1,5 +1,5 @@
-//! The lowering state machine of SDL.md §2: the CT stack, the current material, the settings,
-//! and the objects, fed one expanded statement at a time.
+//! The lowering state machine of docs/language.md §2: the CT stack, the current material, the
+//! settings, and the objects, fed one expanded statement at a time.
 
 mod meshes;
 mod pixmaps;
@@ -35,7 +35,8 @@ struct PixmapDef {
     site: Site,
 }
 
-/// Singular-value ratio below which a transform is reported as nearly singular (SDL.md §6).
+/// Singular-value ratio below which a transform is reported as nearly singular
+/// (docs/language.md §5).
 const NEAR_SINGULAR: f64 = 1e-10;
 
 /// Lowers expanded statements into a [`Scene`]. Feed it with [`Lowerer::stmt`], then call

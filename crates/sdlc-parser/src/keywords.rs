@@ -47,7 +47,7 @@ macro_rules! keywords {
         #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
         pub enum Keyword { $( $variant, )* }
 
-        /// The table, in the order of SDL.md §2.
+        /// The table, in the order of docs/language.md §2.
         pub static KEYWORDS: &[KeywordInfo] = &[
             $( KeywordInfo {
                 keyword: Keyword::$variant,

@@ -401,7 +401,7 @@ pub(crate) fn closest_with(
 
 /// How much light gets through from `o` to `o + d` (`t` in `(tmin, 1)`): 0 at the first
 /// opaque blocker; each transparent object multiplies by its `transparency`, once per object,
-/// with the material of its first surface along the feeler (SDL.md §6).
+/// with the material of its first surface along the feeler (docs/language.md §5).
 ///
 /// `cone` is the light's cones with the unit direction from the light to `o` and their
 /// distance. `cache` remembers the last opaque blocker of this light on this thread (POV-Ray's shadow

@@ -1,5 +1,5 @@
 //! Ray against one object: primitives through their inverse transforms, booleans by merging
-//! crossing lists (SDL.md §5.2).
+//! crossing lists (docs/language.md §4.2).
 //!
 //! # CSG
 //! Each operand yields its crossings along the ray (sorted by `t`, all past `tmin`) and whether

@@ -1,4 +1,4 @@
-//! The analytic generic shapes of SDL.md §2.4, intersected in object space in f64.
+//! The analytic generic shapes of docs/language.md §2.4, intersected in object space in f64.
 //!
 //! Every solid shape reports the parameter intervals along the line `o + t·d` where the line is
 //! inside the solid ([`Spans`]); the closest hit and the crossing list for CSG are both read from

@@ -1,4 +1,4 @@
-//! The Whitted integrator (SDL.md §5.3–§5.4) and the debugging integrators.
+//! The Whitted integrator (docs/language.md §4.3–§4.4) and the debugging integrators.
 //!
 //! The ray tree is walked with an explicit stack, not recursion: every ray's colour enters the
 //! pixel linearly, multiplied by its weight (the product of the `reflectivity` and
@@ -258,7 +258,7 @@ fn cook_torrance(m: DVec3, s: DVec3, v: DVec3, h: DVec3, rough: f64, eta: f64) -
     if out.is_finite() { out.max(0.0) } else { 0.0 }
 }
 
-/// Local shading at a hit (SDL.md §5.3): emissive + ambient + Σ unshadowed lights.
+/// Local shading at a hit (docs/language.md §4.3): emissive + ambient + Σ unshadowed lights.
 #[inline]
 #[allow(clippy::too_many_arguments)]
 fn local<const SHADOWS: bool, const TEXTURES: bool>(

@@ -176,7 +176,7 @@ pub(crate) struct Light {
     pub color: DVec3,
 }
 
-/// Hill's camera (SDL.md §5.1).
+/// Hill's camera (docs/language.md §4.1).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Camera {
     pub eye: DVec3,

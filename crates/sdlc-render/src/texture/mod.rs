@@ -1,4 +1,5 @@
-//! Textures: the factor that multiplies an object's ambient and diffuse colours (SDL.md §5.5).
+//! Textures: the factor that multiplies an object's ambient and diffuse colours
+//! (docs/language.md §4.5).
 //!
 //! - `texture 0` (and any code without a meaning: -4, -5, …): no texture, factor (1, 1, 1).
 //! - `texture -1`, `-2`, `-3`: the solid textures [`solid::checkerboard`], [`solid::wood`],

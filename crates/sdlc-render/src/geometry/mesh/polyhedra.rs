@@ -1,7 +1,7 @@
 //! The built-in convex polyhedra, each given by its vertex set; the faces come from a small
 //! exact-enough convex hull, so no face list is typed in by hand.
 //!
-//! Every solid is centred and scaled so its bounding box is [-1, 1]³ (SDL.md §2.4):
+//! Every solid is centred and scaled so its bounding box is [-1, 1]³ (docs/language.md §2.4):
 //! - tetrahedron: alternate corners of the cube, (1,1,1), (1,-1,-1), (-1,1,-1), (-1,-1,1);
 //! - octahedron: (±1,0,0), (0,±1,0), (0,0,±1);
 //! - dodecahedron: Hill's `Dodeca.3vn` orientation: (±1/φ, ±1/φ, ±1/φ), (±1, 0, ±1/φ²),
