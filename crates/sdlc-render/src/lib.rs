@@ -1,10 +1,10 @@
 //! The Whitted ray tracer: renders a validated scene IR to an RGB image.
 //!
-//! Pipeline, one folder per stage: `scene::prepare` (check the IR, invert transforms in f64,
-//! bounds, CSG plans, BVH) → per pixel, samples from `film::sampler` (or, with
-//! [`RenderOptions::adaptive`], the [`film::adaptive`] sampler: a shared lattice of pixel
-//! corners, then contrast-driven refinement) → camera rays (SDL.md §5.1) → the integrator in
-//! `integrator::trace` (scene queries in `accel::query`, per-object tests and CSG in
+//! Pipeline, one folder per stage: `scene::prepare` (invert transforms in f64, bounds, CSG
+//! plans, BVH, for a scene that sdlc-ir validated) → per pixel, samples from `film::sampler`
+//! (or, with [`RenderOptions::adaptive`], the [`film::adaptive`] sampler: a shared lattice of
+//! pixel corners, then contrast-driven refinement) → camera rays (docs/language.md §4.1) →
+//! the integrator in `integrator::trace` (scene queries in `accel::query`, per-object tests and CSG in
 //! `geometry::intersect`, shapes in [`geometry::shapes`] / [`geometry::torus`] /
 //! [`geometry::mesh`]) → linear f64 colours → bytes round(255·clamp(c)).
 //!
@@ -226,6 +226,32 @@ impl RenderOptions {
             view_angle: self.fov.unwrap_or(c.view_angle),
         }
     }
+
+    /// The pixels this render computes: [`RenderOptions::region`] clipped to the image, or the
+    /// whole image.
+    pub fn region(&self) -> Region {
+        let (w, h) = (self.width, self.height);
+        self.region.unwrap_or(Region::full(w, h)).clip(w, h)
+    }
+
+    /// SDL5002 when the image these options ask for is over [`RenderOptions::limits`]
+    /// ([`render`] checks this first; the command line checks it before reading the scene,
+    /// since only its flags can cause it).
+    pub fn check_limits(&self) -> Option<Diagnostic> {
+        let spp = self.spp.max(1);
+        // Adaptive sampling takes at most (2^d + 1)² samples a pixel; bound the image by that.
+        let per_pixel = match self.adaptive {
+            Some(a) => {
+                let side = (1u64 << a.max_depth.min(adaptive::MAX_DEPTH)) + 1;
+                side * side
+            }
+            None => spp as u64,
+        };
+        // The limits bound the work and memory of this render: the region's pixels.
+        let r = self.region();
+        self.limits
+            .check_image(r.width(), r.height(), spp, per_pixel)
+    }
 }
 
 impl Default for RenderOptions {
@@ -321,19 +347,10 @@ pub fn render(
     use std::sync::atomic::{AtomicU32, Ordering};
 
     let (w, h) = (options.width, options.height);
-    let region = options.region.unwrap_or(Region::full(w, h)).clip(w, h);
+    let region = options.region();
     let (rw, rh) = (region.width(), region.height());
     let spp = options.spp.max(1);
-    // Adaptive sampling takes at most (2^d + 1)² samples a pixel; bound the image by that.
-    let per_pixel = match options.adaptive {
-        Some(a) => {
-            let side = (1u64 << a.max_depth.min(adaptive::MAX_DEPTH)) + 1;
-            side * side
-        }
-        None => spp as u64,
-    };
-    // The limits bound the work and memory of this render: the region's pixels.
-    if let Some(d) = options.limits.check_image(rw, rh, spp, per_pixel) {
+    if let Some(d) = options.check_limits() {
         return Err(vec![d]);
     }
 
@@ -478,7 +495,7 @@ pub fn render(
 }
 
 /// A linear colour component to a byte: round(255·c) after clamping to [0, 1], halves away
-/// from zero (SDL.md §6); NaN gives 0.
+/// from zero (docs/language.md §5); NaN gives 0.
 pub fn to_byte(c: f64) -> u8 {
     if c.is_nan() {
         return 0;

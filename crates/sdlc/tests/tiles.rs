@@ -249,7 +249,14 @@ fn stats_json_of_a_part_has_its_region() {
         v["region"],
         serde_json::json!({"x0": 0, "y0": 9, "x1": 36, "y1": 18})
     );
-    assert_eq!(v["image"], serde_json::json!({"width": 36, "height": 27}));
+    assert_eq!(
+        (v["width"].as_u64(), v["height"].as_u64()),
+        (Some(36), Some(27))
+    );
+    for key in ["prepare_seconds", "trace_seconds", "total_seconds"] {
+        assert!(v[key].as_f64().is_some_and(f64::is_finite), "{key}");
+    }
+    assert_eq!(v["samples"], 36 * 9);
     let rays = v["rays"].as_object().expect("rays");
     let keys: Vec<&str> = rays.keys().map(String::as_str).collect();
     assert_eq!(keys, ["primary", "reflected", "refracted", "shadow"]);
@@ -303,4 +310,98 @@ fn gnu_parallel_script_renders_the_one_shot_image() {
     );
     assert!(pixels(&dir.join("tiled.png")) == pixels(&dir.join("whole.png")));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Without `-o` a part is named after the scene and its place, never the whole image's name;
+/// `assemble` writes the format its output's extension names.
+#[test]
+fn parts_default_names_and_assembled_formats() {
+    let dir = scratch("names");
+    let scene = scenes().remove(0);
+    std::fs::copy(&scene, dir.join("s.sdl")).expect("copy the scene");
+    for tile in ["0/2", "1/2"] {
+        let r = sdlc(
+            &dir,
+            &[&["render", "s.sdl", "--tile", tile], &SIZE[..]].concat(),
+        );
+        assert_eq!(r.status, 0, "{}", r.stderr);
+    }
+    let r = sdlc(
+        &dir,
+        &[&["render", "s.sdl", "--region", "0,0,3,4"], &SIZE[..]].concat(),
+    );
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    for name in [
+        "s.tile-0-of-2.png",
+        "s.tile-1-of-2.png",
+        "s.region-0-0-3-4.png",
+    ] {
+        assert!(dir.join(name).exists(), "{name} was not written");
+    }
+    assert!(!dir.join("s.png").exists());
+    let r = sdlc(
+        &dir,
+        &[
+            "assemble",
+            "-o",
+            "s.ppm",
+            "s.tile-0-of-2.png",
+            "s.tile-1-of-2.png",
+        ],
+    );
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    let ppm = std::fs::read(dir.join("s.ppm")).expect("s.ppm");
+    assert!(ppm.starts_with(b"P6"), "a binary PPM");
+    let r = sdlc(
+        &dir,
+        &[&["render", "s.sdl", "-o", "s.png"], &SIZE[..]].concat(),
+    );
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    assert!(pixels(&dir.join("s.ppm")) == pixels(&dir.join("s.png")));
+    let r = sdlc(
+        &dir,
+        &[
+            "assemble",
+            "-o",
+            "s.pfm",
+            "s.tile-0-of-2.png",
+            "s.tile-1-of-2.png",
+        ],
+    );
+    assert_eq!(r.status, 2, "{}", r.stderr);
+    assert_two_lines_error_and_help(&r.stderr);
+    let r = sdlc(
+        &dir,
+        &[
+            &["render", "s.sdl", "--tile", "0/2", "--integrator", "depth"],
+            &SIZE[..],
+        ]
+        .concat(),
+    );
+    assert_eq!(r.status, 2, "{}", r.stderr);
+    assert!(r.stderr.contains("depth"), "{}", r.stderr);
+    assert_two_lines_error_and_help(&r.stderr);
+    let r = sdlc(
+        &dir,
+        &[
+            &["render", "s.sdl", "--tile", "0/2", "-o", "t.bmp"],
+            &SIZE[..],
+        ]
+        .concat(),
+    );
+    assert_eq!(r.status, 2, "{}", r.stderr);
+    assert_two_lines_error_and_help(&r.stderr);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A usage error as the CLI words them: `error: …` on one line, `help: …` on the next, with
+/// no stray indentation from a string literal's continuation lines.
+fn assert_two_lines_error_and_help(stderr: &str) {
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 2, "{stderr}");
+    assert!(
+        lines[0].starts_with("error: ") && !lines[0].contains("  "),
+        "{stderr}"
+    );
+    assert!(lines[1].starts_with("help: "), "{stderr}");
 }

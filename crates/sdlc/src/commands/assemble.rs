@@ -4,14 +4,23 @@
 //! part, comes from another scene or options (digest), another image size or sdlc version,
 //! overlaps another, or leaves a pixel uncovered is an error naming it, exit 1, no file.
 
+use super::render::ImageFormat;
 use super::{FAILED, Global, INPUT_ERRORS};
 use crate::args::AssembleArgs;
 use crate::output::{self, Failure};
 use crate::tiles;
 
 pub fn run(args: &AssembleArgs, g: &Global) -> Result<u8, Failure> {
+    let format = super::render::image_format(&args.output, None)?;
+    if format == ImageFormat::Pfm {
+        return Err(Failure::Message(format!(
+            "`{}`: a PFM holds linear colours, and parts carry 8-bit pixels\n\
+             help: assemble into `.png`, `.ppm` or `.bmp`",
+            args.output.display()
+        )));
+    }
     output::check_output_dir(&args.output)?;
-    let max_pixels = g.limits.max_pixels;
+    let max_pixels = g.limits.image.max_pixels;
     // Parts are PNGs of at most max-pixels pixels: refuse a huge file before reading it.
     let max_bytes = max_pixels.saturating_mul(4).saturating_add(1 << 20);
     let mut parts = Vec::with_capacity(args.parts.len());
@@ -57,14 +66,14 @@ pub fn run(args: &AssembleArgs, g: &Global) -> Result<u8, Failure> {
             return Ok(INPUT_ERRORS);
         }
     };
-    let png = match super::render::encode_rgb_png(&rgb, w, h) {
-        Ok(png) => png,
+    let bytes = match super::render::encode_rgb(&rgb, w, h, None, format) {
+        Ok(bytes) => bytes,
         Err(m) => {
             output::eprintln(&format!("internal error: {m}"));
             return Ok(FAILED);
         }
     };
-    output::write_output(&args.output, &png)?;
+    output::write_output(&args.output, &bytes)?;
     if !g.quiet {
         output::eprintln(&format!(
             "assembled {} {w}x{h} from {} part{}",
