@@ -1,10 +1,10 @@
 //! The Whitted ray tracer: renders a validated scene IR to an RGB image.
 //!
-//! Pipeline, one folder per stage: `scene::prepare` (check the IR, invert transforms in f64,
-//! bounds, CSG plans, BVH) → per pixel, samples from `film::sampler` (or, with
-//! [`RenderOptions::adaptive`], the [`film::adaptive`] sampler: a shared lattice of pixel
-//! corners, then contrast-driven refinement) → camera rays (SDL.md §5.1) → the integrator in
-//! `integrator::trace` (scene queries in `accel::query`, per-object tests and CSG in
+//! Pipeline, one folder per stage: `scene::prepare` (invert transforms in f64, bounds, CSG
+//! plans, BVH, for a scene that sdlc-ir validated) → per pixel, samples from `film::sampler`
+//! (or, with [`RenderOptions::adaptive`], the [`film::adaptive`] sampler: a shared lattice of
+//! pixel corners, then contrast-driven refinement) → camera rays (docs/language.md §4.1) →
+//! the integrator in `integrator::trace` (scene queries in `accel::query`, per-object tests and CSG in
 //! `geometry::intersect`, shapes in [`geometry::shapes`] / [`geometry::torus`] /
 //! [`geometry::mesh`]) → linear f64 colours → bytes round(255·clamp(c)).
 //!
@@ -523,7 +523,7 @@ fn spread_order(n: u32) -> Vec<u32> {
 }
 
 /// A linear colour component to a byte: round(255·c) after clamping to [0, 1], halves away
-/// from zero (SDL.md §6); NaN gives 0.
+/// from zero (docs/language.md §5); NaN gives 0.
 pub fn to_byte(c: f64) -> u8 {
     if c.is_nan() {
         return 0;
