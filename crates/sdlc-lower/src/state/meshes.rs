@@ -73,6 +73,10 @@ impl Lowerer<'_> {
                     self.base_dir.display()
                 ))
                 .with_note(
+                    "as the operand of a boolean the object stays, as an empty mesh, so the \
+                     boolean keeps its operands",
+                )
+                .with_note(
                     "`--allow-missing` makes this a warning; without it, it is an error (SDL2007)",
                 );
                 self.report(d, frame, frames);
