@@ -12,7 +12,7 @@ Each scene states its expected diagnostic codes on its first lines (see tests/sr
     ! expect-lower: none|CODES    what `sdlc_lower::compile` alone reports, when the CLI's
                                   `check` does more (decoding pixmaps)
 No other error code may appear; warnings may. Every scene here must give at least one error.
-The expectations follow /work/shared/spec/SDL.md and the code registry
+The expectations follow docs/language.md and the code registry
 (crates/sdlc-diag/src/registry.rs), not whatever the implementation does today.
 """
 

@@ -22,7 +22,7 @@ mp.mp.dps = 50
 HERE = os.path.dirname(os.path.abspath(__file__))
 
 # (file stem, ray kind, tube radius r).  R = 1 always.  The torus_quartic_error.py sets use
-# r = 0.3 (and 1e-3 for "thin"); the SDL generic torus has r = 0.2 (spec/SDL.md), so the four
+# r = 0.3 (and 1e-3 for "thin"); the SDL generic torus has r = 0.2 (docs/language.md §2.4), so the four
 # general sets are also made for r = 0.2, usable against a fixed-tube torus.
 SETS = [
     ("near_r0.3", "near", 0.3),
