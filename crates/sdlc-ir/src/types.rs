@@ -324,6 +324,50 @@ pub struct Needs {
     pub meshes: bool,
 }
 
+impl Needs {
+    /// What the scene's arenas use: the one definition of `needs`. The lowering stores it in
+    /// the IR; the renderer takes the union of the stored summary and this, so a hand-written
+    /// IR with a wrong summary still renders correctly.
+    pub fn of(s: &Scene) -> Needs {
+        // With depth 0 no secondary ray is ever traced (docs/language.md §5).
+        let depth = s.settings.max_recursion_depth > 0;
+        Needs {
+            shadows: !s.lights.is_empty() && !s.objects.is_empty(),
+            reflection: depth
+                && s.materials
+                    .iter()
+                    .any(|m| m.reflectivity > s.settings.min_reflectivity),
+            refraction: depth
+                && s.materials
+                    .iter()
+                    .any(|m| m.transparency > s.settings.min_transparency),
+            textures: s.materials.iter().any(|m| m.texture != 0),
+            csg: s.nodes.iter().any(|n| matches!(n, Node::Boolean { .. })),
+            meshes: s.nodes.iter().any(|n| {
+                matches!(
+                    n,
+                    Node::Primitive {
+                        shape: Shape::Mesh(_),
+                        ..
+                    }
+                )
+            }),
+        }
+    }
+
+    /// Every feature either summary needs.
+    pub fn union(self, o: Needs) -> Needs {
+        Needs {
+            shadows: self.shadows || o.shadows,
+            reflection: self.reflection || o.reflection,
+            refraction: self.refraction || o.refraction,
+            textures: self.textures || o.textures,
+            csg: self.csg || o.csg,
+            meshes: self.meshes || o.meshes,
+        }
+    }
+}
+
 /// Source locations for nodes, lights and materials (parallel to those arenas).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[cfg_attr(feature = "arbitrary", derive(arbitrary::Arbitrary))]
@@ -423,5 +467,43 @@ mod shape_tests {
     fn all_lists_every_shape_once_in_order() {
         let positions: Vec<usize> = Shape::ALL.iter().map(position).collect();
         assert_eq!(positions, (0..Shape::ALL.len()).collect::<Vec<_>>());
+    }
+}
+
+#[cfg(test)]
+mod needs_tests {
+    use super::*;
+
+    #[test]
+    fn needs_follow_the_arenas() {
+        let mut s = Scene::empty();
+        assert_eq!(Needs::of(&s), Needs::default());
+        s.transforms.push(Transform::IDENTITY);
+        s.materials.push(Material {
+            reflectivity: 0.9,
+            ..Material::default()
+        });
+        s.nodes.push(Node::Primitive {
+            shape: Shape::Mesh(Idx::new(0)),
+            transform: Idx::new(0),
+            material: Idx::new(0),
+        });
+        s.nodes.push(Node::Boolean {
+            op: BoolOp::Union,
+            left: Idx::new(0),
+            right: Idx::new(0),
+        });
+        s.objects.push(Idx::new(1));
+        s.settings.max_recursion_depth = 3;
+        s.settings.min_reflectivity = 0.5;
+        let n = Needs::of(&s);
+        assert!(n.reflection && n.csg && n.meshes && !n.shadows && !n.textures);
+        s.settings.max_recursion_depth = 0;
+        assert!(!Needs::of(&s).reflection, "depth 0 traces no secondary ray");
+        let stored = Needs {
+            textures: true,
+            ..Needs::default()
+        };
+        assert!(stored.union(Needs::of(&s)).textures);
     }
 }

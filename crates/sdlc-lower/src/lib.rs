@@ -23,14 +23,12 @@ mod booleans;
 mod empty_scene;
 mod material;
 pub mod mesh3vn;
-mod needs;
 mod shapes;
 mod state;
 
 pub use affine::{Affine, sin_cos_degrees};
 pub use empty_scene::empty_scene;
 pub use mesh3vn::MeshLimits;
-pub use needs::needs;
 pub use state::Lowerer;
 
 use sdlc_diag::Diagnostic;

@@ -589,7 +589,7 @@ impl<'s> Lowerer<'s> {
             self.report(d, site.frame, frames);
         }
         self.finish_pixmaps(frames);
-        self.scene.needs = crate::needs::needs(&self.scene);
+        self.scene.needs = sdlc_ir::Needs::of(&self.scene);
         for &(idx, more) in self.repeats.values() {
             if more > 0
                 && let Some(d) = self.diags.get_mut(idx)

@@ -380,7 +380,7 @@ pub fn render(
             prepared = prepare::prepare(validated, &camera, &mut diagnostics);
         }
     }
-    let needs = effective_needs(scene, &prepared);
+    let needs = effective_needs(scene);
     let tex = if needs.textures {
         Some(texture::adapter::Tex::load(
             scene,
@@ -511,23 +511,14 @@ pub fn to_byte(c: f64) -> u8 {
     }
 }
 
-/// The features the render loop must handle: the IR's `needs`, widened by what the prepared
-/// scene shows, so a hand-written IR with a wrong summary still renders correctly.
-fn effective_needs(scene: &sdlc_ir::Scene, p: &prepare::Prepared) -> sdlc_ir::Needs {
-    let mut n = scene.needs;
-    let secondary = p.max_depth > 0;
-    n.shadows |= !p.lights.is_empty();
-    n.reflection = secondary
-        && (n.reflection
-            || p.materials
-                .iter()
-                .any(|m| m.reflectivity > p.min_reflectivity));
-    n.refraction = secondary
-        && (n.refraction
-            || p.materials
-                .iter()
-                .any(|m| m.transparency > p.min_transparency));
-    n.textures |= p.materials.iter().any(|m| m.texture != 0);
+/// The features the render loop must handle: the IR's stored `needs` widened by
+/// [`sdlc_ir::Needs::of`] the scene, so a hand-written IR with a wrong summary still renders
+/// correctly; with depth 0 no secondary ray is traced, whatever the summary says.
+fn effective_needs(scene: &sdlc_ir::Scene) -> sdlc_ir::Needs {
+    let mut n = scene.needs.union(sdlc_ir::Needs::of(scene));
+    let secondary = scene.settings.max_recursion_depth > 0;
+    n.reflection &= secondary;
+    n.refraction &= secondary;
     n
 }
 
