@@ -119,16 +119,17 @@ pub fn lower(
 }
 
 #[cfg(test)]
-#[path = "../../sdlc-expand/src/testutil.rs"]
-mod testutil;
-
-#[cfg(test)]
 mod tests {
     use super::*;
     use sdlc_ir::Node;
 
     fn run(src: &str) -> (sdlc_ir::Scene, Vec<(String, String)>) {
-        let ast = testutil::parse(src);
+        let (ast, parse_diags) = sdlc_parser::parse(FileId(0), src.as_bytes());
+        // The scenes here parse without errors (a typographic minus is a warning).
+        assert!(
+            !parse_diags.iter().any(Diagnostic::is_error),
+            "{src}: {parse_diags:?}"
+        );
         let file = SourceFile::new("t.sdl", src.as_bytes().to_vec());
         let (scene, diags) = lower_ast(&ast, &file, Path::new("/nonexistent"), &Options::default());
         let diags = diags
@@ -339,7 +340,10 @@ mod tests {
             ]
         );
         assert_eq!(s.objects.len(), 6);
-        let ast = testutil::parse("def p { pop } def q { use p use p use p } use q use q");
+        let (ast, _) = sdlc_parser::parse(
+            FileId(0),
+            b"def p { pop } def q { use p use p use p } use q use q",
+        );
         let file = SourceFile::new("t.sdl", Vec::new());
         let (_, diags) = lower_ast(&ast, &file, Path::new("."), &Options::default());
         assert_eq!(diags.len(), 1);

@@ -4,14 +4,9 @@
 //! run is a child process under a memory limit (`ulimit -v`) and a wall-clock deadline, so a
 //! reader of `/dev/zero` fails this test instead of exhausting the machine.
 //!
-//! The expectation format is documented (and its parser kept) in `tests/src/hostile.rs`,
-//! compiled into this test as a module.
+//! The expectation format is documented (and its parser kept) in `sdlc_tests::hostile`.
 
-#[allow(dead_code)]
-#[path = "../../../tests/src/hostile.rs"]
-mod hostile;
-
-use hostile::{Expectation, hostile_dir, sdl_files};
+use sdlc_tests::hostile::{Expectation, hostile_dir, sdl_files};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
