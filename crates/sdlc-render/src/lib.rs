@@ -30,6 +30,9 @@ pub mod film;
 pub mod geometry;
 pub mod integrator;
 pub(crate) mod scene;
+/// Test scaffolding (scene builders, a seeded generator) shared with the other crates' tests
+/// and the accuracy harness: public so they can use it, hidden because it is not the API.
+#[doc(hidden)]
 pub mod testkit;
 pub mod texture;
 
