@@ -1,7 +1,6 @@
 //! Adaptive anti-aliasing in the style of POV-Ray's `+AM2` (recursive subdivision on a
-//! contrast threshold), written against a per-sample radiance closure so that it can be moved
-//! into the renderer unchanged: copy this file, and from the render loop either call
-//! [`render_band`] per band of rows, or compute every [`lattice_row`] first and then
+//! contrast threshold), written against a per-sample radiance closure: the render loop either
+//! calls [`render_band`] per band of rows, or computes every [`lattice_row`] first and then
 //! [`render_row`] per row (each corner evaluated once). The closure may be `FnMut`, so it can
 //! carry the tracer's scratch space and ray counters.
 //!
