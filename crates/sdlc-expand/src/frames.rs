@@ -37,6 +37,8 @@ pub struct Frames<'a> {
 
 impl<'a> Frames<'a> {
     pub(crate) fn push(&mut self, frame: Frame<'a>) -> FrameId {
+        // Impossible by construction, whatever the input: the expander only names as parent a
+        // `FrameId` this arena returned earlier, so its index is below the length.
         debug_assert!(frame.parent.is_none_or(|p| p.index() < self.frames.len()));
         let id = FrameId(u32::try_from(self.frames.len()).unwrap_or(u32::MAX));
         self.frames.push(frame);

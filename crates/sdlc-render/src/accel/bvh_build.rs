@@ -105,6 +105,9 @@ pub(crate) fn build_bvh2(boxes: &[Aabb]) -> Bvh2 {
             depth: t.depth + 1,
         });
     }
+    // Impossible by construction, whatever the boxes: from MEDIAN_DEPTH on every split is a
+    // median split, which halves the range, so no path is longer than MAX_DEPTH (the
+    // module's invariants).
     debug_assert!(deepest <= MAX_DEPTH);
     bvh.nodes = nodes;
     bvh.primitive_indices = indices;
@@ -199,7 +202,8 @@ fn split(
             l += 1;
         }
     }
-    // The chosen plane had primitives on both sides.
+    // Impossible by construction: the chosen plane had primitives on both sides (the cost
+    // sweep only considers such planes), and the clamp below keeps even a violation safe.
     debug_assert!(l > 0 && l < range.len());
     l.clamp(1, range.len() - 1)
 }
