@@ -24,14 +24,14 @@ mod empty_scene;
 pub mod extrude;
 mod material;
 pub mod mesh3vn;
-mod needs;
 mod shapes;
 mod state;
 
 pub use affine::{Affine, sin_cos_degrees};
 pub use empty_scene::empty_scene;
 pub use mesh3vn::MeshLimits;
-pub use needs::needs;
+/// The SDL dialect a scene is read in (`--dialect`), part of the driver's [`Options`].
+pub use sdlc_parser::Dialect;
 pub use state::Lowerer;
 
 use sdlc_diag::Diagnostic;
@@ -49,7 +49,7 @@ pub struct Options {
     /// Deepest transform stack (`push`es open at once); real scenes use a few dozen.
     pub max_push_depth: usize,
     /// The SDL dialect of the scene (docs/language.md §6).
-    pub dialect: sdlc_parser::Dialect,
+    pub dialect: Dialect,
     /// `--allow-missing`: a missing external file is a warning (SDL3012), not an error: its
     /// object is left out, a pixmap becomes a placeholder checker.
     pub allow_missing: bool,
@@ -62,7 +62,7 @@ impl Default for Options {
             mesh: MeshLimits::default(),
             max_csg_depth: 256,
             max_push_depth: 100_000,
-            dialect: sdlc_parser::Dialect::Hill,
+            dialect: Dialect::Hill,
             allow_missing: false,
         }
     }
@@ -129,16 +129,17 @@ pub fn lower(
 }
 
 #[cfg(test)]
-#[path = "../../sdlc-expand/src/testutil.rs"]
-mod testutil;
-
-#[cfg(test)]
 mod tests {
     use super::*;
     use sdlc_ir::Node;
 
     fn run(src: &str) -> (sdlc_ir::Scene, Vec<(String, String)>) {
-        let ast = testutil::parse(src);
+        let (ast, parse_diags) = sdlc_parser::parse(FileId(0), src.as_bytes());
+        // The scenes here parse without errors (a typographic minus is a warning).
+        assert!(
+            !parse_diags.iter().any(Diagnostic::is_error),
+            "{src}: {parse_diags:?}"
+        );
         let file = SourceFile::new("t.sdl", src.as_bytes().to_vec());
         let (scene, diags) = lower_ast(&ast, &file, Path::new("/nonexistent"), &Options::default());
         let diags = diags
@@ -349,7 +350,10 @@ mod tests {
             ]
         );
         assert_eq!(s.objects.len(), 6);
-        let ast = testutil::parse("def p { pop } def q { use p use p use p } use q use q");
+        let (ast, _) = sdlc_parser::parse(
+            FileId(0),
+            b"def p { pop } def q { use p use p use p } use q use q",
+        );
         let file = SourceFile::new("t.sdl", Vec::new());
         let (_, diags) = lower_ast(&ast, &file, Path::new("."), &Options::default());
         assert_eq!(diags.len(), 1);

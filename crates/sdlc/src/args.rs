@@ -158,12 +158,12 @@ pub enum DialectArg {
     Ece661,
 }
 
-impl From<DialectArg> for sdlc_parser::Dialect {
+impl From<DialectArg> for sdlc_lower::Dialect {
     fn from(d: DialectArg) -> Self {
         match d {
-            DialectArg::Hill => sdlc_parser::Dialect::Hill,
-            DialectArg::Ece660 => sdlc_parser::Dialect::Ece660,
-            DialectArg::Ece661 => sdlc_parser::Dialect::Ece661,
+            DialectArg::Hill => sdlc_lower::Dialect::Hill,
+            DialectArg::Ece660 => sdlc_lower::Dialect::Ece660,
+            DialectArg::Ece661 => sdlc_lower::Dialect::Ece661,
         }
     }
 }
