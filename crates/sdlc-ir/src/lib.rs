@@ -29,7 +29,7 @@ pub use intern::Interner;
 pub use json::{from_json, to_json};
 pub use schema::schema_json;
 pub use types::*;
-pub use validate::{Validated, validate, validated};
+pub use validate::{Validated, validate, validate_origins_within, validated};
 
 /// The value of the `format` field.
 pub const FORMAT: &str = "sdlc-scene-ir";

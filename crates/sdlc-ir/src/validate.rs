@@ -83,6 +83,61 @@ pub fn validate_text(scene: &Scene, file: FileId, text: &[u8]) -> Vec<Diagnostic
         .collect()
 }
 
+/// SDL4005 errors for the origin spans that reach past the end of the file they name, which
+/// is `source_len` bytes long (the caller read it: validation never touches the file
+/// system). Located in the IR `text` (file `file`) like [`validate_text`]. A span past the end
+/// means the IR was lowered from another version of the file, so its diagnostics would point
+/// at the wrong text.
+pub fn validate_origins_within(
+    scene: &Scene,
+    file: FileId,
+    text: &[u8],
+    source_len: u32,
+) -> Vec<Diagnostic> {
+    let o = &scene.origins;
+    let mut out = Vec::new();
+    for (name, list) in [
+        ("nodes", &o.nodes),
+        ("lights", &o.lights),
+        ("materials", &o.materials),
+    ] {
+        for (i, origin) in list.iter().enumerate() {
+            let sites = origin.expansion.iter().enumerate().map(|(k, site)| {
+                (
+                    format!("origins.{name}[{i}].expansion[{k}].span"),
+                    site.span,
+                )
+            });
+            for (path, [start, end]) in
+                std::iter::once((format!("origins.{name}[{i}].span"), origin.span)).chain(sites)
+            {
+                if out.len() >= MAX_REPORTS || end <= source_len {
+                    continue;
+                }
+                let mut d = Diagnostic::new(
+                    registry::IR_INVALID_VALUE,
+                    Span::new(file, 0, 0),
+                    format!(
+                        "`{path}` is [{start}, {end}], past the end of `{}` ({source_len} bytes)",
+                        o.file
+                    ),
+                )
+                .with_help(
+                    "lower the scene again: the IR was made from another version of the file",
+                );
+                if let Some(range) = crate::locate::locate(text, &path) {
+                    d = d.with_primary_label("this value");
+                    if let Some(label) = d.labels.iter_mut().find(|l| l.primary) {
+                        label.span = Span::from_range(file, range);
+                    }
+                }
+                out.push(d);
+            }
+        }
+    }
+    out
+}
+
 fn run(scene: &Scene, file: FileId) -> Vec<(Diagnostic, String)> {
     let mut v = Validator {
         span: Span::new(file, 0, 0),

@@ -1362,3 +1362,36 @@ fn render_without_output_writes_stem_png_here() {
     assert_eq!(std::fs::read_dir(&dir).expect("list").count(), 2);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// An IR whose origin spans reach past the end of the SDL file it names (the file was edited
+/// after `lower`) is refused with SDL4005 at the value; the file as lowered is fine, and an IR
+/// whose file cannot be found is not judged by it.
+#[test]
+fn ir_origin_spans_past_the_end_of_their_file_are_errors() {
+    let dir = scratch("ir-origin-past-end");
+    std::fs::write(
+        dir.join("s.sdl"),
+        "light 4 4 4 1 1 1\npush translate 1 2 3 sphere pop\ncube\n",
+    )
+    .expect("write the scene");
+    let lowered = run_in(&dir, &["lower", "s.sdl", "-o", "s.json"], None);
+    assert_eq!(lowered.status, 0, "{}", lowered.stderr);
+    let ok = run_in(&dir, &["check", "s.json"], None);
+    assert_eq!(ok.status, 0, "{}{}", ok.stdout, ok.stderr);
+    std::fs::write(dir.join("s.sdl"), "cube\n").expect("shorten the scene");
+    let stale = run_in(&dir, &["check", "--format", "short", "s.json"], None);
+    assert_eq!(stale.status, 1, "{}{}", stale.stdout, stale.stderr);
+    assert!(stale.stdout.contains("SDL4005"), "{}", stale.stdout);
+    assert!(
+        stale.stdout.contains("past the end of `s.sdl`"),
+        "{}",
+        stale.stdout
+    );
+    let render = run_in(&dir, &["render", "s.json", "-o", "s.png"], None);
+    assert_eq!(render.status, 1, "{}", render.stderr);
+    assert!(!dir.join("s.png").exists());
+    std::fs::remove_file(dir.join("s.sdl")).expect("remove the scene");
+    let unknown = run_in(&dir, &["check", "s.json"], None);
+    assert_eq!(unknown.status, 0, "{}{}", unknown.stdout, unknown.stderr);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -142,6 +142,13 @@ pub fn compile(sources: &mut SourceMap, input: output::Input, global: &Global) -
                 (sdlc_ir::Scene::empty(), diags)
             }
         };
+        let mut diags = diags;
+        // Spans past the end of the SDL file the IR names (when that file can be read).
+        if let Some((_, source)) = origin_file(&scene, &base_dir) {
+            let text = sources.get(file).map_or(&[][..], |f| f.bytes());
+            let len = u32::try_from(source.len()).unwrap_or(u32::MAX);
+            diags.extend(sdlc_ir::validate_origins_within(&scene, file, text, len));
+        }
         return Compiled {
             file,
             base_dir,
@@ -161,6 +168,23 @@ pub fn compile(sources: &mut SourceMap, input: output::Input, global: &Global) -
         diags,
         is_ir,
     }
+}
+
+/// The SDL file an IR scene was lowered from (`origins.file`), with its bytes, when it can be
+/// read. The name is as given to `sdlc lower`: relative to where it ran, which is usually the
+/// current directory or the IR file's (`base_dir`).
+pub fn origin_file(
+    scene: &sdlc_ir::Scene,
+    base_dir: &std::path::Path,
+) -> Option<(String, Vec<u8>)> {
+    let name = &scene.origins.file;
+    if name.is_empty() || name == "<stdin>" {
+        return None;
+    }
+    let bytes = std::fs::read(name)
+        .or_else(|_| std::fs::read(base_dir.join(name)))
+        .ok()?;
+    Some((name.clone(), bytes))
 }
 
 /// IR JSON, as opposed to SDL: the first non-blank byte (after a UTF-8 BOM) is `{`. SDL

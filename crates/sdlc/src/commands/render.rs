@@ -465,14 +465,8 @@ fn normalise_depth(out: &mut RenderOutput, f: f64) {
 /// without a snippet rather than with a wrong one.
 fn origin_sources(scene: &sdlc_ir::Scene, base_dir: &Path) -> SourceMap {
     let mut sources = SourceMap::new();
-    let name = &scene.origins.file;
-    if !name.is_empty()
-        && name != "<stdin>"
-        // The name is as given to `sdlc lower`: relative to where it ran, which is usually
-        // here or the IR file's directory.
-        && let Ok(bytes) = std::fs::read(name).or_else(|_| std::fs::read(base_dir.join(name)))
-    {
-        sources.add(name.clone(), bytes);
+    if let Some((name, bytes)) = super::origin_file(scene, base_dir) {
+        sources.add(name, bytes);
     }
     sources
 }
