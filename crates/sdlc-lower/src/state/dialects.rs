@@ -1,7 +1,7 @@
 //! The student dialects' statements (docs/language.md §6), lowered to today's IR shapes and
 //! meshes: the renderer knows no dialects.
 
-use super::meshes::{io_reason, read_capped};
+use super::meshes::{io_reason, read_capped, unreadable_reason};
 use super::{Lowerer, Site};
 use crate::affine::Affine;
 use crate::extrude::{self, ProfileError};
@@ -39,16 +39,7 @@ impl Lowerer<'_> {
             Ok(m) if !m.is_file() => Err("it is not a regular file".to_string()),
             Ok(_) => read_capped(&path, limits.max_bytes),
             Err(e) if e.kind() == std::io::ErrorKind::NotFound && self.opts.allow_missing => {
-                let d = Diagnostic::new(
-                    registry::MISSING_FILE_ALLOWED,
-                    arg.span,
-                    format!("extrude profile `{word}` is missing: its objects are left out"),
-                )
-                .with_primary_label("no such file")
-                .with_note(format!(
-                    "paths are relative to the scene file's directory, here `{}`",
-                    self.base_dir.display()
-                ))
+                let d = self.file_diagnostic(registry::MISSING_FILE_ALLOWED, arg.span, format!("extrude profile `{word}` is missing: its objects are left out"), "no such file")
                 .with_note(
                     "as the operand of a boolean the object stays, as an empty mesh, so the \
                      boolean keeps its operands",
@@ -192,21 +183,13 @@ impl Lowerer<'_> {
                 return;
             }
             res => {
-                let why = match res {
-                    Ok(m) if m.is_dir() => "it is a directory".to_string(),
-                    Ok(_) => "it is not a regular file".to_string(),
-                    Err(e) => io_reason(&e),
-                };
-                let d = Diagnostic::new(
+                let why = unreadable_reason(res);
+                let d = self.file_diagnostic(
                     registry::PIXMAP_FILE_UNREADABLE,
                     arg.span,
                     format!("cannot read background image `{word}`: {why}"),
-                )
-                .with_primary_label("cannot be read")
-                .with_note(format!(
-                    "paths are relative to the scene file's directory, here `{}`",
-                    self.base_dir.display()
-                ));
+                    "cannot be read",
+                );
                 self.report(d, site.frame, frames);
                 return;
             }

@@ -42,36 +42,24 @@ impl Lowerer<'_> {
                 .and_then(Keyword::from_name)
                 .and_then(crate::shapes::builtin);
             let used = if let (Some(shape), Some(kw)) = (builtin, builtin_for_file(word)) {
-                let d = Diagnostic::new(
-                    registry::BUILTIN_FOR_MISSING_MESH,
-                    arg_span,
-                    format!("mesh file `{word}` is missing: the built-in `{kw}` is used"),
-                )
-                .with_primary_label("no such file")
-                .with_note(format!(
-                    "paths are relative to the scene file's directory, here `{}`",
-                    self.base_dir.display()
-                ))
-                .with_help(format!("write `{kw}` to say so"))
-                .with_fix(
-                    format!("use the built-in `{kw}`"),
-                    kw_span.to(arg_span),
-                    kw,
-                    sdlc_diag::Applicability::MachineApplicable,
-                );
+                let d = self
+                    .file_diagnostic(
+                        registry::BUILTIN_FOR_MISSING_MESH,
+                        arg_span,
+                        format!("mesh file `{word}` is missing: the built-in `{kw}` is used"),
+                        "no such file",
+                    )
+                    .with_help(format!("write `{kw}` to say so"))
+                    .with_fix(
+                        format!("use the built-in `{kw}`"),
+                        kw_span.to(arg_span),
+                        kw,
+                        sdlc_diag::Applicability::MachineApplicable,
+                    );
                 self.report(d, frame, frames);
                 Some(MeshUse::Builtin(shape))
             } else if self.opts.allow_missing {
-                let d = Diagnostic::new(
-                    registry::MISSING_FILE_ALLOWED,
-                    arg_span,
-                    format!("mesh file `{word}` is missing: its objects are left out"),
-                )
-                .with_primary_label("no such file")
-                .with_note(format!(
-                    "paths are relative to the scene file's directory, here `{}`",
-                    self.base_dir.display()
-                ))
+                let d = self.file_diagnostic(registry::MISSING_FILE_ALLOWED, arg_span, format!("mesh file `{word}` is missing: its objects are left out"), "no such file")
                 .with_note(
                     "as the operand of a boolean the object stays, as an empty mesh, so the \
                      boolean keeps its operands",
@@ -122,17 +110,14 @@ impl Lowerer<'_> {
         };
         let mesh = match bytes {
             Err(why) => {
-                let d = Diagnostic::new(
-                    registry::MESH_FILE_UNREADABLE,
-                    kw_span,
-                    format!("cannot read mesh file `{word}`: {why}"),
-                )
-                .with_primary_label("this object has no geometry")
-                .with_label(arg_span, "this file")
-                .with_note(format!(
-                    "paths are relative to the scene file's directory, here `{}`",
-                    self.base_dir.display()
-                ));
+                let d = self
+                    .file_diagnostic(
+                        registry::MESH_FILE_UNREADABLE,
+                        kw_span,
+                        format!("cannot read mesh file `{word}`: {why}"),
+                        "this object has no geometry",
+                    )
+                    .with_label(arg_span, "this file");
                 let d = match builtin_for_file(word) {
                     Some(kw) => d
                         .with_help(format!(
@@ -222,6 +207,35 @@ pub(super) fn read_capped(path: &Path, max: u64) -> Result<Vec<u8>, String> {
         ));
     }
     Ok(bytes)
+}
+
+impl Lowerer<'_> {
+    /// A diagnostic about the file named at `span`, with the note every such diagnostic
+    /// carries: where relative paths are resolved.
+    pub(super) fn file_diagnostic(
+        &self,
+        code: sdlc_diag::Code,
+        span: Span,
+        message: String,
+        label: &str,
+    ) -> Diagnostic {
+        Diagnostic::new(code, span, message)
+            .with_primary_label(label)
+            .with_note(format!(
+                "paths are relative to the scene file's directory, here `{}`",
+                self.base_dir.display()
+            ))
+    }
+}
+
+/// Why a path that `metadata` found (or failed on) is no file to read: a directory, something
+/// that is not a regular file, or the I/O error's reason.
+pub(super) fn unreadable_reason(res: std::io::Result<std::fs::Metadata>) -> String {
+    match res {
+        Ok(m) if m.is_dir() => "it is a directory".to_string(),
+        Ok(_) => "it is not a regular file".to_string(),
+        Err(e) => io_reason(&e),
+    }
 }
 
 pub(super) fn io_reason(e: &std::io::Error) -> String {

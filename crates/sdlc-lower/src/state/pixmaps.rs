@@ -1,6 +1,6 @@
 //! `makePixmap`, and at the end the pixmaps that objects use (SDL2009, SDL2010, SDL3007).
 
-use super::meshes::io_reason;
+use super::meshes::unreadable_reason;
 use super::{Lowerer, PixmapDef, Site};
 use crate::material::whole;
 use sdlc_diag::{Diagnostic, registry};
@@ -37,39 +37,22 @@ impl Lowerer<'_> {
             Ok(m) if m.is_file() => {}
             Err(e) if e.kind() == std::io::ErrorKind::NotFound && self.opts.allow_missing => {
                 missing = true;
-                let d = Diagnostic::new(
-                    registry::MISSING_FILE_ALLOWED,
-                    arg.span,
-                    format!(
+                let d = self.file_diagnostic(registry::MISSING_FILE_ALLOWED, arg.span, format!(
                         "pixmap file `{word}` is missing: a magenta and black checker stands in"
-                    ),
-                )
-                .with_primary_label("no such file")
-                .with_note(format!(
-                    "paths are relative to the scene file's directory, here `{}`",
-                    self.base_dir.display()
-                ))
+                    ), "no such file")
                 .with_note(
                     "`--allow-missing` makes this a warning; without it, it is an error (SDL2009)",
                 );
                 self.report(d, site.frame, frames);
             }
             res => {
-                let why = match res {
-                    Ok(m) if m.is_dir() => "it is a directory".to_string(),
-                    Ok(_) => "it is not a regular file".to_string(),
-                    Err(e) => io_reason(&e),
-                };
-                let d = Diagnostic::new(
+                let why = unreadable_reason(res);
+                let d = self.file_diagnostic(
                     registry::PIXMAP_FILE_UNREADABLE,
                     arg.span,
                     format!("cannot read pixmap file `{word}`: {why}"),
-                )
-                .with_primary_label("cannot be read")
-                .with_note(format!(
-                    "paths are relative to the scene file's directory, here `{}`",
-                    self.base_dir.display()
-                ));
+                    "cannot be read",
+                );
                 let d = if why == "no such file" {
                     d.with_help("`--allow-missing` shows a missing pixmap as a magenta and black checker, with a warning")
                 } else {
