@@ -149,12 +149,22 @@ fn is_object_section(word: &str) -> bool {
     word == "defaultMaterials"
 }
 
+/// `../shared/bench/whitted.sdl`; `None` (the test is skipped, and says so) when it is
+/// absent, except under `CI=true`, where its absence fails the test.
 fn whitted_source() -> Option<String> {
     let p = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../../shared/bench/whitted.sdl"
     );
-    std::fs::read_to_string(p).ok()
+    let src = std::fs::read_to_string(p).ok();
+    if src.is_none() {
+        assert!(
+            std::env::var("CI").as_deref() != Ok("true"),
+            "CI=true but {p} is missing"
+        );
+        eprintln!("skipped: {p} is absent");
+    }
+    src
 }
 
 #[test]
