@@ -21,6 +21,7 @@
 
 use sdlc_diag::Diagnostic;
 use sdlc_diag::render::{Config, Format, render as render_diags};
+use sdlc_ir::{MaterialField, MaterialFieldMut};
 use sdlc_parser::ast;
 use sdlc_span::{FileId, SourceMap, Span};
 use std::path::Path;
@@ -207,32 +208,24 @@ fn repair(scene: &mut sdlc_ir::Scene) {
     }
     let slots: Vec<u32> = scene.pixmaps.iter().map(|p| p.slot).collect();
     for m in &mut scene.materials {
-        for c in [
-            &mut m.ambient,
-            &mut m.diffuse,
-            &mut m.specular,
-            &mut m.emissive,
-        ] {
-            col(c);
-        }
-        for x in [
-            &mut m.specular_exponent,
-            &mut m.specular_fraction,
-            &mut m.surface_roughness,
-            &mut m.speed_of_light,
-            &mut m.transparency,
-            &mut m.reflectivity,
-        ] {
-            fin(x);
-            *x = x.abs();
+        for field in m.fields_mut() {
+            match field {
+                MaterialFieldMut::Colour(_, c) => col(c),
+                MaterialFieldMut::Scalar(_, x) => {
+                    fin(x);
+                    *x = x.abs();
+                }
+                MaterialFieldMut::Texture(t) => {
+                    *t = (*t).clamp(-3, 3);
+                    if *t > 0 && !slots.contains(&(*t as u32)) {
+                        *t = 0;
+                    }
+                }
+                MaterialFieldMut::Parameters(p) => p.iter_mut().for_each(fin),
+            }
         }
         m.speed_of_light = m.speed_of_light.max(0.01);
         m.specular_fraction = m.specular_fraction.min(1.0);
-        m.texture = m.texture.clamp(-3, 3);
-        if m.texture > 0 && !slots.contains(&(m.texture as u32)) {
-            m.texture = 0;
-        }
-        m.parameters.iter_mut().for_each(fin);
     }
     for t in &mut scene.transforms {
         t.0.iter_mut().for_each(fin);
@@ -611,27 +604,13 @@ fn numbers(scene: &sdlc_ir::Scene, mut f: impl FnMut(&str, f64)) {
         }
     }
     for m in &scene.materials {
-        for x in m
-            .ambient
-            .iter()
-            .chain(&m.diffuse)
-            .chain(&m.specular)
-            .chain(&m.emissive)
-        {
-            f("material", *x);
-        }
-        for x in [
-            m.specular_exponent,
-            m.specular_fraction,
-            m.surface_roughness,
-            m.speed_of_light,
-            m.transparency,
-            m.reflectivity,
-        ] {
-            f("material", x);
-        }
-        for x in &m.parameters {
-            f("material parameter", *x);
+        for field in m.fields() {
+            match field {
+                MaterialField::Colour(_, c) => c.iter().for_each(|x| f("material", *x)),
+                MaterialField::Scalar(_, x) => f("material", x),
+                MaterialField::Texture(_) => {}
+                MaterialField::Parameters(p) => p.iter().for_each(|x| f("material parameter", *x)),
+            }
         }
     }
     for t in &scene.transforms {

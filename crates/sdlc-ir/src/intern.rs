@@ -8,7 +8,7 @@
 //! hashes); values are compared against the arena itself, so interning a scene of a million
 //! distinct transforms costs about 20 bytes per transform on top of the arena.
 
-use crate::{Idx, Material, Transform};
+use crate::{Idx, Material, MaterialField, Transform};
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
 
@@ -49,22 +49,16 @@ impl WordHash {
     }
 }
 
+/// The hash of every field of [`Material::fields`], by its bits.
 fn hash_material(m: &Material) -> u64 {
-    WordHash(0)
-        .add_f64s(&m.ambient)
-        .add_f64s(&m.diffuse)
-        .add_f64s(&m.specular)
-        .add_f64s(&m.emissive)
-        .add_f64s(&[
-            m.specular_exponent,
-            m.specular_fraction,
-            m.surface_roughness,
-            m.speed_of_light,
-            m.transparency,
-            m.reflectivity,
-        ])
-        .add(u64::from(m.texture as u32))
-        .add_f64s(&m.parameters)
+    m.fields()
+        .iter()
+        .fold(WordHash(0), |h, f| match f {
+            MaterialField::Colour(_, c) => h.add_f64s(&c[..]),
+            MaterialField::Scalar(_, x) => h.add(x.to_bits()),
+            MaterialField::Texture(t) => h.add(u64::from(*t as u32)),
+            MaterialField::Parameters(p) => h.add(p.len() as u64).add_f64s(p),
+        })
         .finish()
 }
 
@@ -149,27 +143,28 @@ impl Interner {
     }
 }
 
-/// The material as 64-bit words, in a fixed order (the texture as its unsigned bits).
-fn material_words(m: &Material) -> impl Iterator<Item = u64> + '_ {
-    [m.ambient, m.diffuse, m.specular, m.emissive]
-        .into_iter()
-        .flatten()
-        .chain([
-            m.specular_exponent,
-            m.specular_fraction,
-            m.surface_roughness,
-            m.speed_of_light,
-            m.transparency,
-            m.reflectivity,
-        ])
-        .map(f64::to_bits)
-        .chain(std::iter::once(u64::from(m.texture as u32)))
-        .chain(std::iter::once(m.parameters.len() as u64))
-        .chain(m.parameters.iter().map(|p| p.to_bits()))
-}
-
+/// Equal bits in every field of [`Material::fields`] (so `-0.0` is not `0.0`, and a NaN, which
+/// validation refuses anyway, equals itself).
 fn same_material(a: &Material, b: &Material) -> bool {
-    material_words(a).eq(material_words(b))
+    a.fields()
+        .iter()
+        .zip(b.fields().iter())
+        .all(|(x, y)| match (x, y) {
+            (MaterialField::Colour(_, p), MaterialField::Colour(_, q)) => {
+                p.map(f64::to_bits) == q.map(f64::to_bits)
+            }
+            (MaterialField::Scalar(_, p), MaterialField::Scalar(_, q)) => {
+                p.to_bits() == q.to_bits()
+            }
+            (MaterialField::Texture(p), MaterialField::Texture(q)) => p == q,
+            (MaterialField::Parameters(p), MaterialField::Parameters(q)) => {
+                p.len() == q.len()
+                    && p.iter()
+                        .zip(q.iter())
+                        .all(|(a, b)| a.to_bits() == b.to_bits())
+            }
+            _ => false,
+        })
 }
 
 #[cfg(test)]

@@ -113,6 +113,98 @@ pub struct Material {
     pub parameters: Vec<f64>,
 }
 
+/// One field of a [`Material`], as [`Material::fields`] walks them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum MaterialField<'a> {
+    /// A colour (`ambient`, `diffuse`, `specular`, `emissive`): three non-negative numbers.
+    Colour(&'static str, &'a Vec3),
+    /// A scalar (`specular_exponent` … `reflectivity`).
+    Scalar(&'static str, f64),
+    /// The texture number.
+    Texture(i32),
+    /// The texture parameters.
+    Parameters(&'a [f64]),
+}
+
+/// One field of a [`Material`], mutably ([`Material::fields_mut`]).
+#[derive(Debug)]
+pub enum MaterialFieldMut<'a> {
+    Colour(&'static str, &'a mut Vec3),
+    Scalar(&'static str, &'a mut f64),
+    Texture(&'a mut i32),
+    Parameters(&'a mut Vec<f64>),
+}
+
+impl Material {
+    /// Every field, in a fixed order: the one list that interning (hash and equality),
+    /// validation and the fuzz checks walk. The destructuring names every field (no `..`), so
+    /// a field added to `Material` is a compile error here until the walk includes it.
+    pub fn fields(&self) -> [MaterialField<'_>; 12] {
+        use MaterialField::{Colour, Parameters, Scalar, Texture};
+        let Material {
+            ambient,
+            diffuse,
+            specular,
+            emissive,
+            specular_exponent,
+            specular_fraction,
+            surface_roughness,
+            speed_of_light,
+            transparency,
+            reflectivity,
+            texture,
+            parameters,
+        } = self;
+        [
+            Colour("ambient", ambient),
+            Colour("diffuse", diffuse),
+            Colour("specular", specular),
+            Colour("emissive", emissive),
+            Scalar("specular_exponent", *specular_exponent),
+            Scalar("specular_fraction", *specular_fraction),
+            Scalar("surface_roughness", *surface_roughness),
+            Scalar("speed_of_light", *speed_of_light),
+            Scalar("transparency", *transparency),
+            Scalar("reflectivity", *reflectivity),
+            Texture(*texture),
+            Parameters(parameters),
+        ]
+    }
+
+    /// [`Material::fields`], mutably, in the same order.
+    pub fn fields_mut(&mut self) -> [MaterialFieldMut<'_>; 12] {
+        use MaterialFieldMut::{Colour, Parameters, Scalar, Texture};
+        let Material {
+            ambient,
+            diffuse,
+            specular,
+            emissive,
+            specular_exponent,
+            specular_fraction,
+            surface_roughness,
+            speed_of_light,
+            transparency,
+            reflectivity,
+            texture,
+            parameters,
+        } = self;
+        [
+            Colour("ambient", ambient),
+            Colour("diffuse", diffuse),
+            Colour("specular", specular),
+            Colour("emissive", emissive),
+            Scalar("specular_exponent", specular_exponent),
+            Scalar("specular_fraction", specular_fraction),
+            Scalar("surface_roughness", surface_roughness),
+            Scalar("speed_of_light", speed_of_light),
+            Scalar("transparency", transparency),
+            Scalar("reflectivity", reflectivity),
+            Texture(texture),
+            Parameters(parameters),
+        ]
+    }
+}
+
 impl Default for Material {
     /// The defaults of docs/language.md §2.3.
     fn default() -> Self {
@@ -509,5 +601,36 @@ mod needs_tests {
             ..Needs::default()
         };
         assert!(stored.union(Needs::of(&s)).textures);
+    }
+}
+
+#[cfg(test)]
+mod material_walk_tests {
+    use super::{Material, MaterialField};
+
+    /// The walk names the fields as the JSON does (validation's paths use those names), and
+    /// holds every field the JSON has.
+    #[test]
+    fn the_field_walk_names_every_json_field() {
+        let m = Material::default();
+        let json = serde_json::to_value(&m).unwrap_or_default();
+        let mut keys: Vec<String> = json
+            .as_object()
+            .map(|o| o.keys().cloned().collect())
+            .unwrap_or_default();
+        keys.sort();
+        let mut names: Vec<String> = m
+            .fields()
+            .iter()
+            .map(|f| match f {
+                MaterialField::Colour(n, _) | MaterialField::Scalar(n, _) => n.to_string(),
+                MaterialField::Texture(_) => "texture".to_string(),
+                MaterialField::Parameters(_) => "parameters".to_string(),
+            })
+            .collect();
+        names.sort();
+        assert_eq!(names, keys);
+        let mut owned = m.clone();
+        assert_eq!(owned.fields_mut().len(), m.fields().len());
     }
 }

@@ -10,7 +10,9 @@
 //! A back end takes a [`Validated`] scene, which only this module can make: the one check of
 //! the IR that every back end trusts.
 
-use crate::{FORMAT, MAX_RECURSION_DEPTH, Node, Scene, Shape, Transform, VERSION, Vec3};
+use crate::{
+    FORMAT, MAX_RECURSION_DEPTH, MaterialField, Node, Scene, Shape, Transform, VERSION, Vec3,
+};
 use sdlc_diag::{Code, Diagnostic, Severity, registry};
 use sdlc_span::{FileId, Span};
 
@@ -304,27 +306,21 @@ impl Validator {
         }
         for (i, m) in s.materials.iter().enumerate() {
             let p = |f: &str| format!("materials[{i}].{f}");
-            for (name, c) in [
-                ("ambient", &m.ambient),
-                ("diffuse", &m.diffuse),
-                ("specular", &m.specular),
-                ("emissive", &m.emissive),
-            ] {
-                self.vec3(&|| p(name), c);
-                self.non_negative(&|| p(name), c);
-            }
-            for (name, v) in [
-                ("specular_exponent", m.specular_exponent),
-                ("specular_fraction", m.specular_fraction),
-                ("surface_roughness", m.surface_roughness),
-                ("speed_of_light", m.speed_of_light),
-                ("transparency", m.transparency),
-                ("reflectivity", m.reflectivity),
-            ] {
-                self.finite(&|| p(name), v);
-            }
-            for (k, v) in m.parameters.iter().enumerate() {
-                self.finite(&|| format!("materials[{i}].parameters[{k}]"), *v);
+            for field in m.fields() {
+                match field {
+                    MaterialField::Colour(name, c) => {
+                        self.vec3(&|| p(name), c);
+                        self.non_negative(&|| p(name), c);
+                    }
+                    MaterialField::Scalar(name, v) => self.finite(&|| p(name), v),
+                    // Checked against the pixmaps below.
+                    MaterialField::Texture(_) => {}
+                    MaterialField::Parameters(params) => {
+                        for (k, v) in params.iter().enumerate() {
+                            self.finite(&|| format!("materials[{i}].parameters[{k}]"), *v);
+                        }
+                    }
+                }
             }
             if m.speed_of_light <= 0.0 {
                 self.report(

@@ -557,20 +557,39 @@ pub(crate) fn prepare(
         .materials
         .iter()
         .enumerate()
-        .map(|(i, m)| Material {
-            ambient: v3(m.ambient),
-            diffuse: v3(m.diffuse),
-            specular: v3(m.specular),
-            emissive: v3(m.emissive),
-            exponent: m.specular_exponent,
-            exponent_int: m.specular_exponent.fract() == 0.0 && m.specular_exponent.abs() <= 4096.0,
-            fraction: m.specular_fraction.clamp(0.0, 1.0),
-            roughness: m.surface_roughness,
-            speed: m.speed_of_light,
-            transparency: m.transparency,
-            reflectivity: m.reflectivity,
-            texture: m.texture,
-            ir: i as u32,
+        .map(|(i, m)| {
+            // Every field named (no `..`): a new IR material field is a compile error here
+            // until the renderer decides what it means.
+            let ir::Material {
+                ambient,
+                diffuse,
+                specular,
+                emissive,
+                specular_exponent,
+                specular_fraction,
+                surface_roughness,
+                speed_of_light,
+                transparency,
+                reflectivity,
+                texture,
+                // Read by the texture evaluator, through `ir`.
+                parameters: _,
+            } = m;
+            Material {
+                ambient: v3(*ambient),
+                diffuse: v3(*diffuse),
+                specular: v3(*specular),
+                emissive: v3(*emissive),
+                exponent: *specular_exponent,
+                exponent_int: specular_exponent.fract() == 0.0 && specular_exponent.abs() <= 4096.0,
+                fraction: specular_fraction.clamp(0.0, 1.0),
+                roughness: *surface_roughness,
+                speed: *speed_of_light,
+                transparency: *transparency,
+                reflectivity: *reflectivity,
+                texture: *texture,
+                ir: i as u32,
+            }
         })
         .collect();
     let lights = scene
