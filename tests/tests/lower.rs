@@ -241,8 +241,15 @@ fn lstack_macro_gives_twelve_cubes() {
     assert_eq!(s.settings.camera.view_angle, 40.0);
 }
 
+/// A file of the real-world corpus, read in place; `None` (the test is skipped) when the
+/// corpus is absent, except under `CI=true`, where its absence fails the test.
 fn hill(rel: &str) -> Option<PathBuf> {
     let p = repo().join("../shared/hill_sdl_corpus").join(rel);
+    assert!(
+        p.exists() || std::env::var("CI").as_deref() != Ok("true"),
+        "CI=true but {} is missing",
+        p.display()
+    );
     p.exists().then_some(p)
 }
 

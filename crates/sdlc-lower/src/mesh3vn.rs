@@ -273,6 +273,11 @@ mod tests {
             "/../../../shared/hill_sdl_corpus/yuzhidi__ComputerGraphicsUsingOpenGL3rdEdition"
         );
         let Ok(entries) = std::fs::read_dir(dir) else {
+            // The corpus is not part of the repository; CI has it beside the clone.
+            assert!(
+                std::env::var("CI").as_deref() != Ok("true"),
+                "CI=true but {dir} is missing"
+            );
             return;
         };
         let mut n = 0;

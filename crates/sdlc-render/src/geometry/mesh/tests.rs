@@ -390,7 +390,12 @@ fn hills_dodeca_3vn_matches_the_builtin_dodecahedron() {
         "/../../../shared/hill_sdl_corpus/yuzhidi__ComputerGraphicsUsingOpenGL3rdEdition/Dodeca.3vn"
     );
     let Ok(text) = std::fs::read_to_string(path) else {
-        return; // the corpus is not part of the repository
+        // The corpus is not part of the repository; CI has it beside the clone.
+        assert!(
+            std::env::var("CI").as_deref() != Ok("true"),
+            "CI=true but {path} is missing"
+        );
+        return;
     };
     let mesh = parse_3vn(&text).unwrap_or_else(|| panic!("Dodeca.3vn did not parse"));
     let m = TriMesh::from_ir(&mesh);
