@@ -398,9 +398,9 @@ pub enum StatsFormat {
 
 #[derive(Args, Debug)]
 pub struct AssembleArgs {
-    /// The whole image to write, in the format its extension names (`.png`, `.ppm`/`.pnm`,
-    /// `.bmp`, `.pfm`; `-` is PNG on standard output); nothing is written unless every part
-    /// fits.
+    /// The whole image to write, in the format its extension names (`.png`, `.ppm`/`.pnm` or
+    /// `.bmp`: parts carry 8-bit pixels, so not `.pfm`; `-` is PNG on standard output);
+    /// nothing is written unless every part fits.
     #[arg(short, long, value_name = "OUT")]
     pub output: PathBuf,
     /// The parts written by `sdlc render --tile` or `--region`, in any order.
