@@ -329,21 +329,13 @@ where
     PixelResult { color, samples }
 }
 
-/// Lattice row `cy` of pixel corners: `radiance(cx, cy, 0, 0)` for `cx ∈ 0..=width` (so the
-/// closure must accept `px == width`, and `py == height` for the bottom image edge). A renderer
-/// can compute all `H + 1` rows in parallel first and then call [`render_row`] per pixel row,
-/// which evaluates every corner exactly once; [`render_band`] does both for a band of rows.
-pub fn lattice_row<F>(width: u32, cy: u32, radiance: &mut F) -> Vec<[f64; 3]>
-where
-    F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
-{
-    lattice_span(0, width, cy, radiance)
-}
-
-/// The corners `cx ∈ x0..=x1` of lattice row `cy`: what the pixels `x0..x1` of a region need
-/// (see [`render_row_from`]). Each corner is a function of its global position only, so a
-/// region's corners are exactly the whole image's.
-pub fn lattice_span<F>(x0: u32, x1: u32, cy: u32, radiance: &mut F) -> Vec<[f64; 3]>
+/// The corners `cx ∈ x0..=x1` of lattice row `cy`: `radiance(cx, cy, 0, 0)`, what the pixels
+/// `x0..x1` of a row need (so the closure must accept `px == width`, and `py == height` for the
+/// bottom image edge). Each corner is a function of its global position only, so a region's
+/// corners are exactly the whole image's. A renderer can compute every lattice row in parallel
+/// first and then call [`render_row`] per pixel row, which evaluates every corner exactly once;
+/// [`render_band`] does both for a band of rows.
+pub fn lattice_row<F>(x0: u32, x1: u32, cy: u32, radiance: &mut F) -> Vec<[f64; 3]>
 where
     F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
 {
@@ -352,26 +344,10 @@ where
         .collect()
 }
 
-/// Pixel row `py` from its two lattice rows `upper` (row `py`) and `lower` (row `py + 1`), each
-/// `width + 1` corners from [`lattice_row`]; `width` pixels (fewer only if a lattice row is
-/// short).
+/// The pixels `x0..` of row `py` from its two lattice rows `upper` (row `py`) and `lower` (row
+/// `py + 1`), each starting at corner `x0` ([`lattice_row`]): one pixel per pair of adjacent
+/// corners (fewer only if a lattice row is short), the same bit for bit as in the whole row.
 pub fn render_row<F>(
-    options: &AdaptiveOptions,
-    seed: u64,
-    py: u32,
-    upper: &[[f64; 3]],
-    lower: &[[f64; 3]],
-    radiance: &mut F,
-) -> Vec<PixelResult>
-where
-    F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
-{
-    render_row_from(options, seed, 0, py, upper, lower, radiance)
-}
-
-/// [`render_row`] for the pixels from column `x0` on, whose lattice rows start at corner `x0`
-/// ([`lattice_span`]): the same pixels, bit for bit, as the whole row's.
-pub fn render_row_from<F>(
     options: &AdaptiveOptions,
     seed: u64,
     x0: u32,
@@ -420,12 +396,12 @@ where
             corner_samples,
         };
     }
-    let mut upper = lattice_row(width, y0, radiance);
+    let mut upper = lattice_row(0, width, y0, radiance);
     corner_samples += u64::from(width) + 1;
     for py in y0..y1 {
-        let lower = lattice_row(width, py + 1, radiance);
+        let lower = lattice_row(0, width, py + 1, radiance);
         corner_samples += u64::from(width) + 1;
-        pixels.extend(render_row(options, seed, py, &upper, &lower, radiance));
+        pixels.extend(render_row(options, seed, 0, py, &upper, &lower, radiance));
         upper = lower;
     }
     BandResult {
@@ -572,12 +548,13 @@ mod tests {
         }
         assert_eq!(whole.pixels, banded);
         // A precomputed lattice, row by row, gives the same pixels too.
-        let lattice: Vec<Vec<[f64; 3]>> = (0..=w).map(|cy| lattice_row(w, cy, &mut &f)).collect();
+        let lattice: Vec<Vec<[f64; 3]>> =
+            (0..=w).map(|cy| lattice_row(0, w, cy, &mut &f)).collect();
         let by_rows: Vec<PixelResult> = lattice
             .windows(2)
             .zip(0u32..)
             .flat_map(|(pair, py)| match pair {
-                [up, low] => render_row(&opts, 42, py, up, low, &mut &f),
+                [up, low] => render_row(&opts, 42, 0, py, up, low, &mut &f),
                 _ => Vec::new(),
             })
             .collect();
