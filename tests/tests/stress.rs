@@ -8,6 +8,7 @@
 //! non-black background and a non-zero ambient term on every surface, so an all-black pixel
 //! can only be a NaN or a lost ray and is counted as one.
 
+use sdlc_render::testkit::stress;
 use sdlc_render::{Image, Integrator, RenderOptions};
 use sdlc_span::SourceMap;
 use std::path::Path;
@@ -61,15 +62,10 @@ fn black_pixels(img: &Image) -> usize {
     img.rgb.chunks(3).filter(|p| p == &[0, 0, 0]).count()
 }
 
-/// Fraction of pixels whose every channel is within `tol` levels of `b`.
+/// Fraction of pixels whose every channel is within `tol` levels of `b` (the shared helper of
+/// the stress suite and the accuracy harness).
 fn agreement(a: &Image, b: &Image, tol: u8) -> f64 {
-    let same = a
-        .rgb
-        .chunks(3)
-        .zip(b.rgb.chunks(3))
-        .filter(|(p, q)| p.iter().zip(q.iter()).all(|(x, y)| x.abs_diff(*y) <= tol))
-        .count();
-    same as f64 / f64::from(W * H)
+    stress::agreement(a, b, tol)
 }
 
 /// Pixels that differ from the background colour `bg` by more than 2 levels in some channel.
@@ -87,66 +83,16 @@ fn fmt(v: f64) -> String {
 // ---------------------------------------------------------------------------------------------
 // Translation sweep
 
-/// `whitted.sdl` with camera, lights and every object moved by (d, d, d): camera and light
-/// coordinates are shifted in the text, and one `translate d d d` before the first object
-/// moves the rest (lights are in world coordinates and `push`/`pop` only save the CT, so a
-/// single translate at the top of the object section moves every object and nothing else).
+/// `whitted.sdl` with camera, lights and every object moved by (d, d, d)
+/// ([`stress::translated`]: camera and light coordinates shifted in the text, one
+/// `translate d d d` before the object section).
 fn translated_whitted(src: &str, d: f64) -> String {
     translated(src, d, d)
 }
 
 /// `src` with its lights and objects moved by (d, d, d) and its camera by (c, c, c).
 fn translated(src: &str, d: f64, c: f64) -> String {
-    let mut out = String::new();
-    let mut translated = false;
-    for line in src.lines() {
-        let words: Vec<&str> = line.split_whitespace().collect();
-        let nums: Vec<f64> = words
-            .iter()
-            .skip(1)
-            .filter_map(|w| w.parse().ok())
-            .collect();
-        match words.first().copied() {
-            Some("camera") if nums.len() == 10 => {
-                let v: Vec<String> = nums
-                    .iter()
-                    .enumerate()
-                    .map(|(i, &x)| if i < 6 { fmt(x + c) } else { fmt(x) })
-                    .collect();
-                out.push_str(&format!("camera {}\n", v.join(" ")));
-            }
-            Some("light") if nums.len() == 6 => {
-                let v: Vec<String> = nums
-                    .iter()
-                    .enumerate()
-                    .map(|(i, &x)| if i < 3 { fmt(x + d) } else { fmt(x) })
-                    .collect();
-                out.push_str(&format!("light {}\n", v.join(" ")));
-            }
-            Some(w)
-                if !translated && !w.starts_with('!') && !w.is_empty() && is_object_section(w) =>
-            {
-                out.push_str(&format!(
-                    "translate {} {} {}\n{line}\n",
-                    fmt(d),
-                    fmt(d),
-                    fmt(d)
-                ));
-                translated = true;
-            }
-            _ => {
-                out.push_str(line);
-                out.push('\n');
-            }
-        }
-    }
-    assert!(translated, "no object section found");
-    out
-}
-
-/// The first statement of whitted.sdl's object section (after settings and lights).
-fn is_object_section(word: &str) -> bool {
-    word == "defaultMaterials"
+    stress::translated(src, d, c).expect("no object section found")
 }
 
 /// `../shared/bench/whitted.sdl`; `None` (the test is skipped, and says so) when it is
@@ -509,52 +455,10 @@ fn csg_with_coincident_faces() {
 // far 1e5 and grazing rays for tubes 0.2 (SDL's torus) and 0.3, and a thin torus (r/R = 1e-3),
 // all through the renderer's solver (`sdlc_render::geometry::torus::torus_with_tube`).
 
-struct TorusRay {
-    o: [f64; 3],
-    d: [f64; 3],
-    t: Option<f64>,
-}
-
-fn torus_set(stem: &str) -> Vec<TorusRay> {
+fn torus_set(stem: &str) -> Vec<stress::TorusRay> {
     let path = format!("{}/stress/torus/{stem}.csv", env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    let mut rays = Vec::new();
-    for (n, line) in text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.starts_with('#') && !l.is_empty())
-    {
-        let f: Vec<&str> = line.split(',').collect();
-        assert_eq!(f.len(), 7, "{path}:{}: 7 fields", n + 1);
-        let num = |k: usize| -> f64 {
-            f.get(k)
-                .and_then(|v| v.parse().ok())
-                .unwrap_or_else(|| panic!("{path}:{}: field {k}", n + 1))
-        };
-        let t = if f.get(6) == Some(&"miss") {
-            None
-        } else {
-            Some(num(6))
-        };
-        rays.push(TorusRay {
-            o: [num(0), num(1), num(2)],
-            d: [num(3), num(4), num(5)],
-            t,
-        });
-    }
-    rays
-}
-
-/// First crossing with t > 0 along `o + t·d` of the renderer's torus solver with ring 1 and
-/// tube radius `tube` (0.2 is SDL's torus, the one `shapes::Analytic::Torus` renders).
-fn torus_first_hit(o: [f64; 3], d: [f64; 3], tube: f64) -> Option<f64> {
-    let spans = sdlc_render::geometry::torus::torus_with_tube(o.into(), d.into(), tube);
-    spans
-        .as_slice()
-        .iter()
-        .flat_map(|iv| [iv.lo.t, iv.hi.t])
-        .filter(|&t| t > 0.0 && t.is_finite())
-        .reduce(f64::min)
+    stress::parse_torus_csv(&text).unwrap_or_else(|e| panic!("{path}: {e}"))
 }
 
 #[test]
@@ -577,7 +481,7 @@ fn torus_roots_match_the_50_digit_reference() {
         let (mut missed, mut false_hits) = (0, 0);
         let mut dt = Vec::new();
         for r in &rays {
-            match (r.t, torus_first_hit(r.o, r.d, tube)) {
+            match (r.t, stress::torus_first_hit(r.o, r.d, tube)) {
                 (Some(_), None) => missed += 1,
                 (None, Some(_)) => false_hits += 1,
                 (Some(a), Some(b)) => dt.push((a - b).abs()),

@@ -30,6 +30,12 @@ pub fn adaptive_options(
         threshold: a.threshold,
         max_depth: a.depth,
         centre: a.centre,
+        pattern: if a.sobol {
+            adaptive::Pattern::Sobol
+        } else {
+            adaptive::Pattern::Grid
+        },
+        min_depth: a.min_depth,
         ..adaptive::AdaptiveOptions::default()
     });
     Some(o)

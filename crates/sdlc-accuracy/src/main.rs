@@ -11,11 +11,13 @@
 
 use sdlc_accuracy::harness::{self, AdaptiveSetting, Config};
 use sdlc_accuracy::tessellation;
+use sdlc_render::film::filter::Filter;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 const USAGE: &str = "usage: sdlc-accuracy time-vs-error [--scenes A.sdl,B.sdl] [--out DIR] \
-[--size WxH] [--ref-spp N] [--spp 1,4,16,64] [--adaptive A:R[:c],...] [--threads N] [--runs N] \
+[--size WxH] [--ref-spp N] [--spp 1,4,16,64] [--sobol 4,16,64] [--filters gaussian:16,...] \
+[--quality 1,2,3,4] [--adaptive A:R[:c][:s[:mN]],...] [--threads N] [--runs N] \
 [--pov-ref-k K] [--no-pov]
        sdlc-accuracy tessellation [--out DIR] [--size WxH] [--spp N] [--runs N] [--threads N] \
 [--images DIR]
@@ -25,14 +27,15 @@ fn repo_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
-/// The default scenes: the shared benchmark (if `../shared` exists) and a textured/CSG scene.
+/// The default scenes: the shared benchmark (if `../shared` exists), the textured showcase
+/// and the checkerboard horizon (both with POV-Ray twins in `scenes/`).
 fn default_scenes(root: &Path) -> Vec<PathBuf> {
     let mut v = vec![root.join("../shared/bench/whitted.sdl")];
-    let showcase = ["scenes/whitted-showcase.sdl", "scenes/seed-boolean.sdl"]
-        .iter()
-        .map(|p| root.join(p))
-        .find(|p| p.exists());
-    v.extend(showcase);
+    v.extend(
+        ["scenes/whitted-showcase.sdl", "scenes/horizon.sdl"]
+            .iter()
+            .map(|p| root.join(p)),
+    );
     v
 }
 
@@ -49,22 +52,49 @@ fn parse_adaptive(s: &str) -> Result<Vec<AdaptiveSetting>, String> {
         .filter(|x| !x.is_empty())
         .map(|x| {
             let mut parts = x.split(':');
-            let bad = || format!("--adaptive wants THRESHOLD:DEPTH[:c],..., not `{x}`");
+            let bad = || format!("--adaptive wants THRESHOLD:DEPTH[:c][:s[:mN]],..., not `{x}`");
             let threshold = parts.next().and_then(|v| v.parse().ok()).ok_or_else(bad)?;
             let depth = parts.next().and_then(|v| v.parse().ok()).ok_or_else(bad)?;
-            let centre = match parts.next() {
-                None => false,
-                Some("c") => true,
-                Some(_) => return Err(bad()),
-            };
-            if parts.next().is_some() {
-                return Err(bad());
+            let (mut centre, mut sobol, mut min_depth) = (false, false, 0);
+            for flag in parts {
+                match flag {
+                    "c" if !centre => centre = true,
+                    "s" if !sobol => sobol = true,
+                    m if m.starts_with('m') && sobol && min_depth == 0 => {
+                        min_depth = m
+                            .strip_prefix('m')
+                            .and_then(|d| d.parse().ok())
+                            .filter(|&d| d > 0)
+                            .ok_or_else(bad)?;
+                    }
+                    _ => return Err(bad()),
+                }
             }
             Ok(AdaptiveSetting {
                 threshold,
                 depth,
                 centre,
+                sobol,
+                min_depth,
             })
+        })
+        .collect()
+}
+
+/// `gaussian:16,mitchell:16` → (filter, spp) settings.
+fn parse_filters(s: &str) -> Result<Vec<(Filter, u32)>, String> {
+    s.split(',')
+        .filter(|x| !x.is_empty())
+        .map(|x| {
+            let bad = || format!("--filters wants FILTER:SPP,..., not `{x}`");
+            let (f, n) = x.split_once(':').ok_or_else(bad)?;
+            let f = match f {
+                "box" => Filter::Box,
+                "gaussian" => Filter::Gaussian,
+                "mitchell" => Filter::Mitchell,
+                _ => return Err(bad()),
+            };
+            Ok((f, n.parse().map_err(|_| bad())?))
         })
         .collect()
 }
@@ -118,25 +148,17 @@ fn parse(args: &[String]) -> Result<Config, String> {
         height: 240,
         ref_spp: 256,
         spps: vec![1, 4, 16, 64],
-        // Corner-only settings from coarse to fine, then with centre samples (measured on
-        // whitted.sdl: these span the Pareto front from 1.1 to 6 camera rays a pixel).
-        adaptive: [
-            (0.3, 1, false),
-            (0.2, 2, false),
-            (0.15, 2, false),
-            (0.1, 2, false),
-            (0.1, 3, false),
-            (0.05, 3, false),
-            (0.05, 2, true),
-            (0.05, 3, true),
-            (0.02, 3, true),
-        ]
-        .map(|(threshold, depth, centre)| AdaptiveSetting {
-            threshold,
-            depth,
-            centre,
-        })
-        .to_vec(),
+        sobol_spps: vec![4, 16, 64],
+        filters: vec![(Filter::Gaussian, 16), (Filter::Mitchell, 16)],
+        quality: vec![1, 2, 3, 4],
+        // POV-Ray's square subdivision (corners only, then with centre samples), from coarse to
+        // fine; then the Sobol refinement (`:s`), with a floor of 4 samples a pixel (`:m1`) at
+        // the fine end. Measured on whitted, the showcase and the horizon: these span each
+        // front from 1 to ~30 camera rays a pixel. The `--quality` presets are added to them.
+        adaptive: parse_adaptive(
+            "0.3:1,0.15:2,0.1:2,0.05:2:c,0.05:3:c,0.02:3:c,\
+             0.3:1:s,0.2:2:s,0.25:2:c:s,0.1:2:c:s,0.05:2:c:s,0.05:3:c:s,0.02:3:c:s:m1",
+        )?,
         threads: 2,
         pov: true,
         pov_ref_k: 16,
@@ -161,6 +183,9 @@ fn parse(args: &[String]) -> Result<Config, String> {
             "--size" => (cfg.width, cfg.height) = parse_size(&val()?)?,
             "--ref-spp" => cfg.ref_spp = val()?.parse().map_err(|_| "bad --ref-spp")?,
             "--spp" => cfg.spps = parse_list(&val()?)?,
+            "--sobol" => cfg.sobol_spps = parse_list(&val()?)?,
+            "--filters" => cfg.filters = parse_filters(&val()?)?,
+            "--quality" => cfg.quality = parse_list(&val()?)?,
             "--adaptive" => cfg.adaptive = parse_adaptive(&val()?)?,
             "--threads" => cfg.threads = val()?.parse().map_err(|_| "bad --threads")?,
             "--runs" => cfg.runs = val()?.parse().map_err(|_| "bad --runs")?,
@@ -176,6 +201,14 @@ fn parse(args: &[String]) -> Result<Config, String> {
             .chain(args.iter().skip(1).cloned())
             .collect::<Vec<_>>()
             .join(" ");
+    // Every preset is measured: its setting joins the adaptive ones (once).
+    for &n in &cfg.quality {
+        match harness::preset_setting(n) {
+            Some(a) if !cfg.adaptive.contains(&a) => cfg.adaptive.push(a),
+            Some(_) => {}
+            None => return Err(format!("--quality {n}: there is no such adaptive preset")),
+        }
+    }
     if cfg.pov_ref_k == 0 || cfg.pov_ref_k > 32 {
         return Err("--pov-ref-k must be 1..=32".into());
     }

@@ -21,44 +21,16 @@ pub struct TorusRow {
     pub dt_max: f64,
 }
 
-/// One ray of a set: origin, unit direction, reference first positive root (`None` = miss).
-type TorusRay = ([f64; 3], [f64; 3], Option<f64>);
+use sdlc_render::testkit::stress::{self as kit, TorusRay};
 
 /// Parses a `tests/stress/torus/*.csv` file (see its `generate.py`).
 pub fn parse_torus_csv(text: &str) -> Result<Vec<TorusRay>, String> {
-    let mut rays = Vec::new();
-    for (n, line) in text.lines().enumerate() {
-        if line.starts_with('#') || line.trim().is_empty() {
-            continue;
-        }
-        let f: Vec<&str> = line.split(',').collect();
-        let num = |k: usize| -> Result<f64, String> {
-            f.get(k)
-                .and_then(|v| v.trim().parse().ok())
-                .ok_or_else(|| format!("line {}: bad field {k}", n + 1))
-        };
-        if f.len() != 7 {
-            return Err(format!("line {}: {} fields, want 7", n + 1, f.len()));
-        }
-        let t = if f.get(6).map(|v| v.trim()) == Some("miss") {
-            None
-        } else {
-            Some(num(6)?)
-        };
-        rays.push(([num(0)?, num(1)?, num(2)?], [num(3)?, num(4)?, num(5)?], t));
-    }
-    Ok(rays)
+    kit::parse_torus_csv(text)
 }
 
-/// First crossing with t > 0 of the renderer's generic torus along `o + t·d`.
+/// First crossing with t > 0 of the renderer's generic torus (tube 0.2) along `o + t·d`.
 pub fn torus_first_hit(o: [f64; 3], d: [f64; 3]) -> Option<f64> {
-    let spans = sdlc_render::geometry::shapes::Analytic::Torus.spans(o.into(), d.into());
-    spans
-        .as_slice()
-        .iter()
-        .flat_map(|iv| [iv.lo.t, iv.hi.t])
-        .filter(|&t| t > 0.0 && t.is_finite())
-        .reduce(f64::min)
+    kit::torus_first_hit(o, d, 0.2)
 }
 
 fn quantile(sorted: &[f64], q: f64) -> f64 {
@@ -79,8 +51,8 @@ pub fn torus_rows(dir: &Path) -> Result<Vec<TorusRow>, String> {
         let rays = parse_torus_csv(&text).map_err(|e| format!("{}: {e}", path.display()))?;
         let (mut missed, mut false_hits) = (0, 0);
         let mut dt = Vec::new();
-        for (o, d, t) in &rays {
-            match (t, torus_first_hit(*o, *d)) {
+        for r in &rays {
+            match (r.t, torus_first_hit(r.o, r.d)) {
                 (Some(_), None) => missed += 1,
                 (None, Some(_)) => false_hits += 1,
                 (Some(a), Some(b)) => dt.push((a - b).abs()),
@@ -102,46 +74,10 @@ pub fn torus_rows(dir: &Path) -> Result<Vec<TorusRow>, String> {
     Ok(rows)
 }
 
-/// `whitted.sdl` with camera, lights and objects moved by (d, d, d) (same construction as the
-/// stress test: shift the camera and light lines, one `translate` before the object section).
+/// `whitted.sdl` with camera, lights and objects moved by (d, d, d) (the stress suite's
+/// construction, [`kit::translated`]).
 pub fn translated_whitted(src: &str, d: f64) -> Option<String> {
-    let mut out = String::new();
-    let mut translated = false;
-    let fmt = |v: f64| format!("{v:e}");
-    for line in src.lines() {
-        let words: Vec<&str> = line.split_whitespace().collect();
-        let nums: Vec<f64> = words
-            .iter()
-            .skip(1)
-            .filter_map(|w| w.parse().ok())
-            .collect();
-        match words.first().copied() {
-            Some("camera") if nums.len() == 10 => {
-                let v: Vec<String> = nums
-                    .iter()
-                    .enumerate()
-                    .map(|(i, &x)| fmt(if i < 6 { x + d } else { x }))
-                    .collect();
-                let _ = writeln!(out, "camera {}", v.join(" "));
-            }
-            Some("light") if nums.len() == 6 => {
-                let v: Vec<String> = nums
-                    .iter()
-                    .enumerate()
-                    .map(|(i, &x)| fmt(if i < 3 { x + d } else { x }))
-                    .collect();
-                let _ = writeln!(out, "light {}", v.join(" "));
-            }
-            Some("defaultMaterials") if !translated => {
-                let _ = writeln!(out, "translate {} {} {}\n{line}", fmt(d), fmt(d), fmt(d));
-                translated = true;
-            }
-            _ => {
-                let _ = writeln!(out, "{line}");
-            }
-        }
-    }
-    translated.then_some(out)
+    kit::translated(src, d, d)
 }
 
 fn render_text(src: &str, w: u32, h: u32) -> Result<sdlc_render::RenderOutput, String> {
@@ -173,16 +109,9 @@ pub fn translation_rows(whitted: &Path, w: u32, h: u32) -> Result<Vec<(f64, f64,
     for d in [1e3, 1e5, 1e7, 1e8, 1e9, 1e10, 1e12] {
         let moved = translated_whitted(&src, d).ok_or("no object section in whitted.sdl")?;
         let img = render_text(&moved, w, h)?;
-        let same = base
-            .image
-            .rgb
-            .chunks(3)
-            .zip(img.image.rgb.chunks(3))
-            .filter(|(p, q)| p.iter().zip(q.iter()).all(|(a, b)| a.abs_diff(*b) <= 2))
-            .count();
         rows.push((
             d,
-            same as f64 / (f64::from(w) * f64::from(h)),
+            kit::agreement(&base.image, &img.image, 2),
             img.nonfinite_samples,
         ));
     }
@@ -251,20 +180,6 @@ pub fn markdown(torus_dir: &Path, whitted: Option<&Path>) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn parses_rays_and_misses() {
-        let text = "# header\n1,2,3,0,0,1,4.5\n-1e5,0,0,1,0,0,miss\n";
-        let rays = parse_torus_csv(text).unwrap_or_default();
-        assert_eq!(rays.len(), 2);
-        assert_eq!(
-            rays.first(),
-            Some(&([1.0, 2.0, 3.0], [0.0, 0.0, 1.0], Some(4.5)))
-        );
-        assert_eq!(rays.get(1).map(|r| r.2), Some(None));
-        assert!(parse_torus_csv("1,2,3\n").is_err());
-        assert!(parse_torus_csv("1,2,3,4,5,6,x\n").is_err());
-    }
 
     #[test]
     fn torus_hit_along_the_axis_and_through_the_tube() {

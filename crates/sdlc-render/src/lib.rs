@@ -48,8 +48,16 @@ use std::path::Path;
 pub struct RenderOptions {
     pub width: u32,
     pub height: u32,
-    /// Samples per pixel: 1 = the pixel centre; more = stratified jitter seeded per pixel.
+    /// Samples per pixel: 1 = the pixel centre; more = placed by [`RenderOptions::sampler`]
+    /// (seeded per pixel) and weighted by [`RenderOptions::filter`].
     pub spp: u32,
+    /// How a pixel's samples are placed when `spp > 1` (stratified jitter by default).
+    pub sampler: sampler::SamplerKind,
+    /// The reconstruction filter of uniform sampling (box by default; adaptive sampling is
+    /// always box).
+    pub filter: film::filter::Filter,
+    /// How linear colours become the image's bytes (linear by default, Hill's).
+    pub encoding: film::encoding::Encoding,
     /// Seed mixed into every pixel's sampler.
     pub seed: u64,
     /// Worker threads; 0 = all cores. The image never depends on it.
@@ -193,6 +201,9 @@ impl Default for RenderOptions {
             width: 640,
             height: 480,
             spp: 1,
+            sampler: sampler::SamplerKind::Stratified,
+            filter: film::filter::Filter::Box,
+            encoding: film::encoding::Encoding::Linear,
             seed: 0,
             threads: 0,
             integrator: Integrator::Whitted,
@@ -416,7 +427,7 @@ pub fn render(
     for row in by_row.into_iter().flatten() {
         linear.extend_from_slice(&row);
     }
-    let rgb = linear.iter().map(|&c| to_byte(c)).collect();
+    let rgb = linear.iter().map(|&c| options.encoding.byte(c)).collect();
     Ok(RenderOutput {
         image: Image {
             width: rw,
@@ -605,20 +616,28 @@ where
     let mut row = Vec::with_capacity(region.width() as usize * 3);
     let mut samples = Vec::with_capacity(spp as usize);
     let inv = 1.0 / spp as f64;
+    let filter = options.filter;
     for i in region.x0..region.x1 {
-        sampler::pixel_samples(spp, options.seed, i, j, &mut samples);
-        let mut sum = glam::DVec3::ZERO;
+        sampler::pixel_samples(options.sampler, spp, options.seed, i, j, &mut samples);
+        let (mut sum, mut weights) = (glam::DVec3::ZERO, 0.0);
         for &(sx, sy) in &samples {
+            let (sx, sy, wt) = filter.place(sx, sy);
             let d = cam.direction(i as f64 + sx, j as f64 + sy, w as f64, h as f64);
             counts.primary += 1;
             let c = shade(ctx, cam.eye, d, scratch, &mut counts);
             if c.is_finite() {
-                sum += c;
+                // The box filter's weights are all 1: its sum is the plain sum, bit for bit.
+                sum += c * wt;
+                weights += wt;
             } else {
                 bad += 1;
             }
         }
-        let c = sum * inv;
+        let c = match filter {
+            film::filter::Filter::Box => sum * inv,
+            _ if weights > 0.0 => sum / weights,
+            _ => glam::DVec3::ZERO,
+        };
         row.extend_from_slice(&[c.x, c.y, c.z]);
     }
     (row, counts, bad)

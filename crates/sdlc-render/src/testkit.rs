@@ -1,6 +1,8 @@
 //! A small builder of scene IR for tests, examples and benches (not part of the rendering
 //! contract): scenes written directly as IR values, without the front end.
 
+pub mod stress;
+
 use glam::DVec3;
 use sdlc_ir as ir;
 use sdlc_ir::Idx;

@@ -305,6 +305,32 @@ pub enum IntegratorArg {
     Depth,
 }
 
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum SamplerArg {
+    /// Jittered √n × √n grid (n-rooks when n is not a square).
+    Stratified,
+    /// Owen-scrambled Sobol sequence, seeded per pixel.
+    Sobol,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum FilterArg {
+    /// The pixel's square (Hill's).
+    Box,
+    /// Gaussian, σ = 0.5 pixel, radius 1.5.
+    Gaussian,
+    /// Mitchell–Netravali, B = C = 1/3, radius 2.
+    Mitchell,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum EncodingArg {
+    /// round(255·c): no transfer curve (Hill's).
+    Linear,
+    /// The sRGB transfer curve, then round(255·c).
+    Srgb,
+}
+
 #[derive(Args, Debug)]
 pub struct RenderArgs {
     /// Scene: SDL, or IR JSON (a `.json` name or content starting with `{`); `-` reads
@@ -338,6 +364,23 @@ pub struct RenderArgs {
     #[arg(long, value_name = "N", default_value_t = 3, requires = "adaptive",
           value_parser = clap::value_parser!(u32).range(0..=4))]
     pub adaptive_depth: u32,
+    /// Sampling picked from the measured time-against-error curve (docs/accuracy.md): preset
+    /// N, 1 to 4, reaches the mean FLIP of POV-Ray's N-th usual setting (`-A`,
+    /// `+A0.3 +AM1 +R3`, `+A0.1 +AM2 +R3`, `+A0.05 +AM2 +R4`) in a fraction of its time.
+    /// Replaces --spp and --adaptive.
+    #[arg(long, value_name = "N", conflicts_with_all = ["spp", "adaptive"],
+          value_parser = clap::value_parser!(u32).range(1..=4))]
+    pub quality: Option<u32>,
+    /// How a pixel's samples are placed when --spp is above 1.
+    #[arg(long, value_enum, default_value_t = SamplerArg::Stratified)]
+    pub sampler: SamplerArg,
+    /// Reconstruction filter of uniform sampling (adaptive sampling is always box).
+    #[arg(long, value_enum, default_value_t = FilterArg::Box)]
+    pub filter: FilterArg,
+    /// How linear colours become bytes: `linear` (Hill's, round(255·c)) or `srgb` (the sRGB
+    /// curve first, as POV-Ray and image viewers expect). `.pfm` output is linear either way.
+    #[arg(long, value_enum, default_value_t = EncodingArg::Linear)]
+    pub encoding: EncodingArg,
     /// Seed of the per-pixel samplers (the image does not depend on --threads).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,

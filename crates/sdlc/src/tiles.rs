@@ -126,6 +126,19 @@ pub fn digest(scene: &sdlc_ir::Scene, options: &RenderOptions, base_dir: &Path) 
         o.adaptive
     );
     h.update(opts.as_bytes());
+    // Sampler, filter and encoding change pixels too; written only when not the default, so
+    // the digests of parts rendered before they existed stay the same.
+    let mut extra = String::new();
+    if o.sampler != Default::default() {
+        let _ = write!(extra, " sampler={:?}", o.sampler);
+    }
+    if o.filter != Default::default() {
+        let _ = write!(extra, " filter={:?}", o.filter);
+    }
+    if o.encoding != Default::default() {
+        let _ = write!(extra, " transfer={:?}", o.encoding);
+    }
+    h.update(extra.as_bytes());
     let mut hex = String::with_capacity(64);
     for b in h.finalize() {
         let _ = write!(hex, "{b:02x}");

@@ -44,6 +44,29 @@ pub struct AdaptiveOptions {
     pub jitter: f64,
     /// Sample every pixel's centre too before deciding whether to refine it.
     pub centre: bool,
+    /// How a pixel found contrasty is refined.
+    pub pattern: Pattern,
+    /// With [`Pattern::Sobol`]: every pixel, flat or not, takes at least `4^min_depth` Sobol
+    /// samples (0: none, the default), and is their mean; the corners and centre then only
+    /// decide how far to refine. A floor under the error where the corners agree by chance
+    /// (fine texture) at the price of `4^min_depth` rays a pixel.
+    pub min_depth: u32,
+}
+
+/// How [`sample_pixel`] refines a contrasty pixel.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Pattern {
+    /// POV-Ray's `+AM2`: cut into four squares, recursively, each square refined while its
+    /// own corners differ by more than the threshold (the default).
+    #[default]
+    Grid,
+    /// Whole-pixel refinement by an Owen-scrambled Sobol sequence (stratified at every power
+    /// of two): 4 samples, then 16, …, up to `4^max_depth`, while the samples still differ by
+    /// more than the threshold and the standard error of their mean (largest channel) is above
+    /// a quarter of it. The pixel is then the plain mean of its own Sobol samples (a box
+    /// filter), so textures finer than the refinement grid average out as noise, not as the
+    /// grid's aliasing.
+    Sobol,
 }
 
 impl Default for AdaptiveOptions {
@@ -54,6 +77,8 @@ impl Default for AdaptiveOptions {
             max_depth: 3,
             jitter: 0.0,
             centre: true,
+            pattern: Pattern::Grid,
+            min_depth: 0,
         }
     }
 }
@@ -218,7 +243,13 @@ where
     let half = n / 2;
     let [tl, tr, bl, br] = corners;
     let centre = options.centre.then(|| shoot(half, half));
+    let floor = if options.pattern == Pattern::Sobol {
+        options.min_depth.min(max_depth)
+    } else {
+        0
+    };
     match centre {
+        _ if floor > 0 => {}
         Some(m) if max_depth == 0 || contrast(&[tl, tr, bl, br, m]) <= threshold => {
             let mut color = mean4(&corners);
             for c in &mut color {
@@ -235,6 +266,22 @@ where
         }
         // Contrasty: refine.
         _ => {}
+    }
+    if options.pattern == Pattern::Sobol {
+        let level0: Vec<[f64; 3]> = corners.iter().chain(&centre).copied().collect();
+        let color = refine_sobol(
+            seed,
+            (px, py),
+            (floor, max_depth),
+            threshold,
+            &level0,
+            &mut |x, y| {
+                samples += 1;
+                let lim = 1.0 - f64::EPSILON;
+                sanitize(radiance(px, py, x.clamp(0.0, lim), y.clamp(0.0, lim)))
+            },
+        );
+        return PixelResult { color, samples };
     }
 
     let mut cache = [[None::<[f64; 3]>; LATTICE]; LATTICE];
@@ -327,6 +374,107 @@ where
         }
     }
     PixelResult { color, samples }
+}
+
+/// The running per-channel range (colours clamped to [0, 1]) and moments of a pixel's
+/// samples.
+#[derive(Clone, Copy, Debug)]
+struct Spread {
+    lo: [f64; 3],
+    hi: [f64; 3],
+}
+
+impl Default for Spread {
+    fn default() -> Self {
+        Spread {
+            lo: [f64::INFINITY; 3],
+            hi: [f64::NEG_INFINITY; 3],
+        }
+    }
+}
+
+impl Spread {
+    fn add(&mut self, c: [f64; 3]) {
+        for (k, v) in clamp01(c).into_iter().enumerate() {
+            if let (Some(lo), Some(hi)) = (self.lo.get_mut(k), self.hi.get_mut(k)) {
+                *lo = lo.min(v);
+                *hi = hi.max(v);
+            }
+        }
+    }
+
+    fn contrast(&self) -> f64 {
+        self.lo
+            .iter()
+            .zip(&self.hi)
+            .map(|(lo, hi)| if hi >= lo { hi - lo } else { 0.0 })
+            .fold(0.0, f64::max)
+    }
+}
+
+/// [`Pattern::Sobol`]'s refinement of a contrasty pixel: Sobol samples `shoot(x, y)` in rounds
+/// of 4, 16, … (at most `4^max_depth`); after each round the pixel stops when the range of
+/// everything seen (the `level0` samples and the Sobol ones) is within `threshold` or the
+/// standard error of its mean is within `threshold / 4` in every channel. The result is the
+/// mean of the Sobol samples.
+fn refine_sobol(
+    seed: u64,
+    (px, py): (u32, u32),
+    (min_depth, max_depth): (u32, u32),
+    threshold: f64,
+    level0: &[[f64; 3]],
+    shoot: &mut dyn FnMut(f64, f64) -> [f64; 3],
+) -> [f64; 3] {
+    let mut seen = Spread::default();
+    let scramble =
+        (mix(seed ^ mix((u64::from(px) << 32) | u64::from(py)) ^ 0x50B0_1AA5) >> 32) as u32;
+    let (mut total, mut sum, mut sq) = ([0.0f64; 3], [0.0f64; 3], [0.0f64; 3]);
+    // The level-0 samples count in the spread and its moments (not in the colour): four
+    // Sobol samples that happen to agree must not hide the contrast the corners saw.
+    let moments = |c: [f64; 3], sum: &mut [f64; 3], sq: &mut [f64; 3]| {
+        for (k, v) in clamp01(c).into_iter().enumerate() {
+            if let (Some(s), Some(q)) = (sum.get_mut(k), sq.get_mut(k)) {
+                *s += v;
+                *q += v * v;
+            }
+        }
+    };
+    for c in level0 {
+        seen.add(*c);
+        moments(*c, &mut sum, &mut sq);
+    }
+    let extra = level0.len() as f64;
+    let mut n = 0u32;
+    let last = 1u32 << (2 * max_depth.clamp(1, MAX_DEPTH));
+    let mut target = 1u32 << (2 * min_depth.clamp(1, MAX_DEPTH));
+    loop {
+        while n < target {
+            let x = f64::from(sobol_burley::sample(n, 0, scramble));
+            let y = f64::from(sobol_burley::sample(n, 1, scramble));
+            let c = shoot(x, y);
+            seen.add(c);
+            add_scaled(&mut total, c, 1.0);
+            moments(c, &mut sum, &mut sq);
+            n += 1;
+        }
+        let nf = f64::from(n) + extra;
+        // Largest channel's standard error of the mean (clamped colours, as the contrast).
+        let stderr = sum
+            .iter()
+            .zip(&sq)
+            .map(|(s, q)| {
+                let m = s / nf;
+                ((q / nf - m * m).max(0.0) / (nf - 1.0).max(1.0)).sqrt()
+            })
+            .fold(0.0, f64::max);
+        if target >= last || seen.contrast() <= threshold || stderr <= threshold / 4.0 {
+            break;
+        }
+        target = target.saturating_mul(4);
+    }
+    // The stopping rule looks at clamped values (what the image can show); the colour is the
+    // mean of the samples as traced, like every other pixel's.
+    total.map(|s| s / f64::from(n.max(1)))
 }
 
 /// The corners `cx ∈ x0..=x1` of lattice row `cy`: `radiance(cx, cy, 0, 0)`, what the pixels
@@ -492,6 +640,8 @@ mod tests {
                 max_depth: 3,
                 jitter: 0.5,
                 centre,
+                pattern: Pattern::Grid,
+                min_depth: 0,
             };
             let band = render_band(&opts, 1, w, 0, w, &mut &f);
             let adaptive: Vec<f64> = band.pixels.iter().map(|p| p.color[0]).collect();
@@ -531,6 +681,73 @@ mod tests {
                 n * n
             );
         }
+    }
+
+    /// A checkerboard floor seen in perspective, its horizon at the top of a 16-pixel-high
+    /// image: cells several pixels wide at the bottom, many to a pixel near the top.
+    fn fine_checker(px: u32, py: u32, sx: f64, sy: f64) -> [f64; 3] {
+        let (x, y) = (f64::from(px) + sx, f64::from(py) + sy);
+        let depth = 24.0 / (y + 0.3);
+        let (u, v) = ((x - 8.0) * depth / 12.0, depth);
+        let odd = (u.floor() + v.floor()).rem_euclid(2.0) == 1.0;
+        if odd { [0.9; 3] } else { [0.1; 3] }
+    }
+
+    #[test]
+    fn sobol_refinement_averages_texture_the_grid_aliases() {
+        let w = 16u32;
+        let n = 64;
+        let mut reference = Vec::new();
+        for py in 0..w {
+            for px in 0..w {
+                let mut s = 0.0;
+                for j in 0..n {
+                    for i in 0..n {
+                        let sx = (f64::from(i) + 0.5) / f64::from(n);
+                        let sy = (f64::from(j) + 0.5) / f64::from(n);
+                        s += fine_checker(px, py, sx, sy)[0];
+                    }
+                }
+                reference.push(s / f64::from(n * n));
+            }
+        }
+        let run = |pattern| {
+            let opts = AdaptiveOptions {
+                threshold: 0.05,
+                max_depth: 2,
+                pattern,
+                ..AdaptiveOptions::default()
+            };
+            let band = render_band(&opts, 3, w, 0, w, &mut fine_checker);
+            let img: Vec<f64> = band.pixels.iter().map(|p| p.color[0]).collect();
+            let spp = band.total_samples() as f64 / f64::from(w * w);
+            (rmse(&img, &reference), spp, band)
+        };
+        let (grid, grid_spp, _) = run(Pattern::Grid);
+        let (sobol, sobol_spp, band) = run(Pattern::Sobol);
+        // Every pixel holds texture: both refine all of them, to about the same cost.
+        assert!(sobol_spp <= grid_spp * 1.5, "{sobol_spp} vs {grid_spp}");
+        assert!(
+            sobol < 0.9 * grid,
+            "sobol {sobol} ({sobol_spp}) vs grid {grid} ({grid_spp})"
+        );
+        // At most 4^depth Sobol samples besides the centre.
+        assert!(band.pixels.iter().all(|p| p.samples <= 1 + 16));
+        // Deterministic, and a function of the seed.
+        let again = render_band(
+            &AdaptiveOptions {
+                threshold: 0.05,
+                max_depth: 2,
+                pattern: Pattern::Sobol,
+                ..AdaptiveOptions::default()
+            },
+            3,
+            w,
+            0,
+            w,
+            &mut fine_checker,
+        );
+        assert_eq!(again, band);
     }
 
     #[test]
@@ -580,6 +797,8 @@ mod tests {
                     max_depth: depth,
                     jitter: 1.0,
                     centre,
+                    pattern: Pattern::Grid,
+                    min_depth: 0,
                 };
                 let band = render_band(&opts, 5, 3, 0, 2, &mut &f);
                 let d = depth.min(MAX_DEPTH);
@@ -615,6 +834,8 @@ mod tests {
             max_depth: 3,
             jitter: 0.0,
             centre: false,
+            pattern: Pattern::Grid,
+            min_depth: 0,
         };
         let band = render_band(&opts, 0, 3, 0, 1, &mut &f);
         for p in &band.pixels {
@@ -625,6 +846,8 @@ mod tests {
             max_depth: u32::MAX,
             jitter: f64::NAN,
             centre: true,
+            pattern: Pattern::Grid,
+            min_depth: 0,
         };
         let band = render_band(&odd, 0, 3, 0, 1, &mut &f);
         assert!(

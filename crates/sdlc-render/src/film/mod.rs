@@ -1,6 +1,9 @@
-//! Film and sampling: the per-pixel sampler, the adaptive anti-aliasing sampler, and the
-//! region of the image a render computes.
+//! Film and sampling: the per-pixel sampler, the adaptive anti-aliasing sampler,
+//! reconstruction filters, the output encoding, and the region of the image a render computes.
 
 pub mod adaptive;
+pub mod encoding;
+pub mod filter;
+pub mod quality;
 pub mod region;
-pub(crate) mod sampler;
+pub mod sampler;

@@ -1,7 +1,20 @@
-//! Per-pixel sample positions: the centre for one sample, stratified jitter for more.
+//! Per-pixel sample positions: the centre for one sample; for more, stratified jitter (the
+//! default) or an Owen-scrambled Sobol sequence ([`SamplerKind`]).
 //!
 //! Every pixel seeds its own generator from (seed, i, j), so the image is the same for any
 //! thread count and any tile order.
+
+/// How the samples of a pixel are placed when there are more than one.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum SamplerKind {
+    /// A jittered √n × √n grid when n is a square, n-rooks otherwise (the default).
+    #[default]
+    Stratified,
+    /// The first n points of the 2-D Sobol sequence, Owen-scrambled (Burley 2020, the
+    /// `sobol_burley` crate) with a scramble seed hashed from (seed, i, j): stratified at every
+    /// power of two, not only at squares, and independent between pixels.
+    Sobol,
+}
 
 /// SplitMix64 (Steele, Lea, Flood 2014): tiny, fast, and good enough to jitter samples.
 #[derive(Clone, Debug)]
@@ -33,13 +46,31 @@ impl SplitMix64 {
 /// Fills `out` with `spp` sample offsets inside the unit pixel square: the centre for one
 /// sample; a jittered √spp × √spp grid when spp is a square; otherwise n-rooks (one sample in
 /// each row and each column of an spp × spp grid, columns shuffled).
-pub(crate) fn pixel_samples(spp: u32, seed: u64, i: u32, j: u32, out: &mut Vec<(f64, f64)>) {
+pub(crate) fn pixel_samples(
+    kind: SamplerKind,
+    spp: u32,
+    seed: u64,
+    i: u32,
+    j: u32,
+    out: &mut Vec<(f64, f64)>,
+) {
     out.clear();
     if spp <= 1 {
         out.push((0.5, 0.5));
         return;
     }
     let mut rng = SplitMix64::for_pixel(seed, i, j);
+    if kind == SamplerKind::Sobol {
+        let scramble = (rng.next_u64() >> 32) as u32;
+        // sobol_burley indexes at most 2^16 samples (MAX_SPP); beyond, the sequence would
+        // repeat, so the count is capped there.
+        for k in 0..spp.min(1 << 16) {
+            let x = f64::from(sobol_burley::sample(k, 0, scramble));
+            let y = f64::from(sobol_burley::sample(k, 1, scramble));
+            out.push((x, y));
+        }
+        return;
+    }
     let root = (spp as f64).sqrt().round() as u32;
     if root * root == spp {
         let inv = 1.0 / root as f64;
@@ -73,15 +104,16 @@ mod tests {
     #[test]
     fn samples_stay_in_the_pixel_and_are_stratified() {
         let mut v = Vec::new();
-        pixel_samples(1, 7, 3, 4, &mut v);
+        let st = SamplerKind::Stratified;
+        pixel_samples(st, 1, 7, 3, 4, &mut v);
         assert_eq!(v, [(0.5, 0.5)]);
-        pixel_samples(4, 7, 3, 4, &mut v);
+        pixel_samples(st, 4, 7, 3, 4, &mut v);
         assert_eq!(v.len(), 4);
         for (k, &(x, y)) in v.iter().enumerate() {
             let (cx, cy) = ((k % 2) as f64 * 0.5, (k / 2) as f64 * 0.5);
             assert!(x >= cx && x < cx + 0.5 && y >= cy && y < cy + 0.5);
         }
-        pixel_samples(5, 7, 3, 4, &mut v);
+        pixel_samples(st, 5, 7, 3, 4, &mut v);
         let mut rows: Vec<usize> = v.iter().map(|&(_, y)| (y * 5.0) as usize).collect();
         let mut cols: Vec<usize> = v.iter().map(|&(x, _)| (x * 5.0) as usize).collect();
         rows.sort();
@@ -89,7 +121,50 @@ mod tests {
         assert_eq!(rows, [0, 1, 2, 3, 4]);
         assert_eq!(cols, [0, 1, 2, 3, 4]);
         let mut w = Vec::new();
-        pixel_samples(5, 7, 3, 4, &mut w);
+        pixel_samples(st, 5, 7, 3, 4, &mut w);
         assert_eq!(v, w, "the same pixel gets the same samples");
+    }
+
+    #[test]
+    fn sobol_samples_are_stratified_at_powers_of_two_and_differ_between_pixels() {
+        let mut v = Vec::new();
+        pixel_samples(SamplerKind::Sobol, 1, 7, 3, 4, &mut v);
+        assert_eq!(
+            v,
+            [(0.5, 0.5)],
+            "one sample is the pixel centre, whatever the sampler"
+        );
+        for n in [4u32, 16, 64] {
+            pixel_samples(SamplerKind::Sobol, n, 7, 3, 4, &mut v);
+            assert_eq!(v.len(), n as usize);
+            assert!(
+                v.iter()
+                    .all(|&(x, y)| (0.0..1.0).contains(&x) && (0.0..1.0).contains(&y))
+            );
+            // (0,2)-sequence: every elementary interval of area 1/n holds exactly one point,
+            // e.g. the n columns, the n rows and (for n = 4^k) the √n × √n cells.
+            let mut cols: Vec<u32> = v.iter().map(|&(x, _)| (x * f64::from(n)) as u32).collect();
+            let mut rows: Vec<u32> = v.iter().map(|&(_, y)| (y * f64::from(n)) as u32).collect();
+            cols.sort_unstable();
+            rows.sort_unstable();
+            assert_eq!(cols, (0..n).collect::<Vec<_>>(), "n = {n}");
+            assert_eq!(rows, (0..n).collect::<Vec<_>>(), "n = {n}");
+            let r = f64::from(n).sqrt() as u32;
+            let mut cells: Vec<u32> = v
+                .iter()
+                .map(|&(x, y)| (y * f64::from(r)) as u32 * r + (x * f64::from(r)) as u32)
+                .collect();
+            cells.sort_unstable();
+            assert_eq!(cells, (0..n).collect::<Vec<_>>(), "n = {n}");
+        }
+        let mut a = Vec::new();
+        let mut b = Vec::new();
+        pixel_samples(SamplerKind::Sobol, 16, 7, 3, 4, &mut a);
+        pixel_samples(SamplerKind::Sobol, 16, 7, 3, 4, &mut b);
+        assert_eq!(a, b, "deterministic");
+        pixel_samples(SamplerKind::Sobol, 16, 7, 4, 4, &mut b);
+        assert_ne!(a, b, "the neighbouring pixel is scrambled differently");
+        pixel_samples(SamplerKind::Sobol, 16, 8, 3, 4, &mut b);
+        assert_ne!(a, b, "the seed reaches the scramble");
     }
 }

@@ -128,7 +128,7 @@ pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
             }),
             None => focus(&camera),
         };
-        normalise_depth(&mut out, f);
+        normalise_depth(&mut out, f, options.encoding);
     }
 
     let encoded = match &part {
@@ -239,7 +239,9 @@ fn stats_json(
 }
 
 fn render_options(args: &RenderArgs, g: &Global) -> RenderOptions {
-    RenderOptions {
+    use crate::args::{EncodingArg, FilterArg, SamplerArg};
+    use sdlc_render::film::{encoding::Encoding, filter::Filter, sampler::SamplerKind};
+    let options = RenderOptions {
         width: args.width,
         height: args.height,
         spp: args.spp,
@@ -264,6 +266,23 @@ fn render_options(args: &RenderArgs, g: &Global) -> RenderOptions {
         limits: g.limits.render_limits(),
         region: None,
         fit: args.fit,
+        sampler: match args.sampler {
+            SamplerArg::Stratified => SamplerKind::Stratified,
+            SamplerArg::Sobol => SamplerKind::Sobol,
+        },
+        filter: match args.filter {
+            FilterArg::Box => Filter::Box,
+            FilterArg::Gaussian => Filter::Gaussian,
+            FilterArg::Mitchell => Filter::Mitchell,
+        },
+        encoding: match args.encoding {
+            EncodingArg::Linear => Encoding::Linear,
+            EncodingArg::Srgb => Encoding::Srgb,
+        },
+    };
+    match args.quality.and_then(sdlc_render::film::quality::preset) {
+        Some(p) => p.apply(&options),
+        None => options,
     }
 }
 
@@ -434,7 +453,11 @@ const FAR_GREY: f64 = 0.2;
 /// nearest hit, [`FAR_GREY`] at the farthest, linear in distance; misses stay black. The
 /// renderer's grey f / (f + t) gives t back exactly for one sample a pixel (and the mean of
 /// its samples' greys for more).
-fn normalise_depth(out: &mut RenderOutput, f: f64) {
+fn normalise_depth(
+    out: &mut RenderOutput,
+    f: f64,
+    encoding: sdlc_render::film::encoding::Encoding,
+) {
     let t_of = |v: f64| (v > 0.0 && f > 0.0).then(|| f * (1.0 / v - 1.0));
     let (near, far) = out
         .linear
@@ -452,11 +475,7 @@ fn normalise_depth(out: &mut RenderOutput, f: f64) {
         };
         c.fill(grey);
     }
-    out.image.rgb = out
-        .linear
-        .iter()
-        .map(|&c| sdlc_render::to_byte(c))
-        .collect();
+    out.image.rgb = out.linear.iter().map(|&c| encoding.byte(c)).collect();
 }
 
 /// The files render-time diagnostics of an IR scene point into. Their spans come from the

@@ -1,0 +1,96 @@
+//! Output encoding: how a linear colour component becomes a byte (docs/language.md §4.1).
+//!
+//! `Linear` is Hill's behaviour (the value itself, as his OpenGL output); `Srgb` applies the
+//! sRGB transfer function first (IEC 61966-2-1), so the bytes mean what viewers and POV-Ray's
+//! PNGs mean and the dark end gets most of the 256 levels instead of a handful.
+
+/// The transfer function applied before quantising.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Encoding {
+    /// round(255·clamp(c)): no curve (Hill's output; the default).
+    #[default]
+    Linear,
+    /// round(255·srgb(clamp(c))), srgb the IEC 61966-2-1 curve.
+    Srgb,
+}
+
+impl Encoding {
+    /// The byte of linear component `c` (NaN gives 0).
+    pub fn byte(self, c: f64) -> u8 {
+        match self {
+            Encoding::Linear => crate::to_byte(c),
+            Encoding::Srgb if c.is_nan() => 0,
+            Encoding::Srgb => crate::to_byte(linear_to_srgb(c.clamp(0.0, 1.0))),
+        }
+    }
+}
+
+/// The sRGB transfer function on [0, 1] (values outside are clamped).
+pub fn linear_to_srgb(c: f64) -> f64 {
+    let c = if c.is_nan() { 0.0 } else { c.clamp(0.0, 1.0) };
+    if c <= 0.003_130_8 {
+        12.92 * c
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// The inverse of [`linear_to_srgb`] on [0, 1].
+pub fn srgb_to_linear(v: f64) -> f64 {
+    let v = if v.is_nan() { 0.0 } else { v.clamp(0.0, 1.0) };
+    if v <= 0.040_45 {
+        v / 12.92
+    } else {
+        ((v + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn srgb_matches_the_standard_and_round_trips() {
+        // Anchor points of IEC 61966-2-1: 0.5 linear is byte 188, 0.2158605 (the linear value
+        // of byte 128) is 128, 0.0031308 (the knee) is 12.92·0.0031308·255 = 10.3 → 10.
+        assert_eq!(Encoding::Srgb.byte(0.5), 188);
+        assert_eq!(Encoding::Srgb.byte(0.215_860_5), 128);
+        assert_eq!(Encoding::Srgb.byte(0.003_130_8), 10);
+        assert_eq!(Encoding::Srgb.byte(0.0), 0);
+        assert_eq!(Encoding::Srgb.byte(1.0), 255);
+        assert_eq!(Encoding::Srgb.byte(7.0), 255);
+        assert_eq!(Encoding::Srgb.byte(-1.0), 0);
+        assert_eq!(Encoding::Srgb.byte(f64::NAN), 0);
+        assert_eq!(Encoding::Srgb.byte(f64::INFINITY), 255);
+        assert_eq!(Encoding::Linear.byte(0.5), 128);
+        for b in 0..=255u8 {
+            let v = f64::from(b) / 255.0;
+            assert_eq!(Encoding::Srgb.byte(srgb_to_linear(v)), b, "byte {b}");
+        }
+        // The curve is continuous at its knee and monotone.
+        let k = 0.003_130_8;
+        assert!((12.92 * k - (1.055 * f64::powf(k, 1.0 / 2.4) - 0.055)).abs() < 1e-6);
+        let mut last = -1.0;
+        for i in 0..=1000 {
+            let v = linear_to_srgb(f64::from(i) / 1000.0);
+            assert!(v > last);
+            last = v;
+        }
+    }
+
+    #[test]
+    fn srgb_spends_more_levels_on_dark_values() {
+        // Distinct bytes among linear values below 0.05: linear output has 14, sRGB 64.
+        let distinct = |e: Encoding| {
+            let mut v: Vec<u8> = (0..5000).map(|i| e.byte(f64::from(i) * 1e-5)).collect();
+            v.dedup();
+            v.len()
+        };
+        assert_eq!(distinct(Encoding::Linear), 14);
+        assert!(
+            distinct(Encoding::Srgb) >= 60,
+            "{}",
+            distinct(Encoding::Srgb)
+        );
+    }
+}
