@@ -49,6 +49,12 @@ pub struct Settings {
     pub min_transparency: f64,
     pub max_recursion_depth: u32,
     pub camera: Camera,
+    /// `backgroundImage FILE` (ECE 661 dialect): the image, relative to the scene file's
+    /// directory, shown 1:1 behind every primary ray that hits nothing, its bottom-left pixel
+    /// at the image's bottom-left pixel; where it does not reach, `background` shows
+    /// (docs/language.md §6.2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub background_image: Option<String>,
 }
 
 impl Default for Settings {
@@ -61,6 +67,7 @@ impl Default for Settings {
             min_transparency: 0.5,
             max_recursion_depth: 3,
             camera: Camera::default(),
+            background_image: None,
         }
     }
 }

@@ -167,7 +167,7 @@ keywords! {
     Pawn              "pawn"              []          Shape in Ece660 "the mesh file pawn.3vn";
     TaperedTube       "taperedTube"       [F, F]      Shape in Ece661 "a hollow taperedCylinder s: the wall (radius 1 to s) t thick, open at both ends";
     Wineglass         "wineglass"         []          Shape in Ece661 "the mesh file wineglass.3vn";
-    BackgroundImage   "backgroundImage"   [W]         Setting in Ece661 "the image file W behind the scene (checked; not drawn yet: the background colour shows)";
+    BackgroundImage   "backgroundImage"   [W]         Setting in Ece661 "the image file W behind the scene, pixel for pixel from the bottom-left corner";
     // 2.5 booleans
     Union             "union"             []          Boolean   "the next two objects, joined";
     Intersection      "intersection"      []          Boolean   "what the next two objects have in common";

@@ -323,10 +323,14 @@ pub fn render(
     } else {
         None
     };
+    // The background image is read only when the scene has one.
+    let backdrop = texture::Backdrop::load(scene, base_dir, &options.limits.pixmap, (w, h))
+        .map_err(|d| vec![*d])?;
     let ctx = trace::Ctx {
         scene: &prepared,
         ir: scene,
         tex: tex.as_ref(),
+        backdrop: &backdrop,
     };
     // The worker threads are started (and warmed up) before the trace clock starts.
     let pool = rayon::ThreadPoolBuilder::new()
@@ -511,8 +515,8 @@ fn render_row(
     macro_rules! whitted {
         ($($r:literal $t:literal $s:literal $x:literal),*) => {
             match (needs.reflection, needs.refraction, needs.shadows, needs.textures) {
-                $(($r, $t, $s, $x) => row_loop(ctx, options, unit, scratch, |ctx, o, d, scratch, counts| {
-                    trace::radiance::<$r, $t, $s, $x>(ctx, o, d, scratch, counts)
+                $(($r, $t, $s, $x) => row_loop(ctx, options, unit, scratch, |ctx, o, d, bg, scratch, counts| {
+                    trace::radiance::<$r, $t, $s, $x>(ctx, o, d, bg, scratch, counts)
                 }),)*
             }
         };
@@ -524,25 +528,35 @@ fn render_row(
             true false false false, true false false true, true false true false, true false true true,
             true true false false, true true false true, true true true false, true true true true
         ),
-        Integrator::Normals => {
-            row_loop(ctx, options, unit, scratch, |ctx, o, d, scratch, counts| {
+        Integrator::Normals => row_loop(
+            ctx,
+            options,
+            unit,
+            scratch,
+            |ctx, o, d, _, scratch, counts| {
                 let _ = counts;
                 match trace::first_hit(ctx, o, d, scratch) {
                     Some((n, _)) => (n + glam::DVec3::ONE) * 0.5,
                     None => glam::DVec3::ZERO,
                 }
-            })
-        }
-        Integrator::Depth => row_loop(ctx, options, unit, scratch, |ctx, o, d, scratch, counts| {
-            let _ = counts;
-            match trace::first_hit(ctx, o, d, scratch) {
-                Some((_, t)) => {
-                    let f = ctx.scene.camera.focus;
-                    glam::DVec3::splat(f / (f + t))
+            },
+        ),
+        Integrator::Depth => row_loop(
+            ctx,
+            options,
+            unit,
+            scratch,
+            |ctx, o, d, _, scratch, counts| {
+                let _ = counts;
+                match trace::first_hit(ctx, o, d, scratch) {
+                    Some((_, t)) => {
+                        let f = ctx.scene.camera.focus;
+                        glam::DVec3::splat(f / (f + t))
+                    }
+                    None => glam::DVec3::ZERO,
                 }
-                None => glam::DVec3::ZERO,
-            }
-        }),
+            },
+        ),
     }
 }
 
@@ -559,6 +573,7 @@ where
         &trace::Ctx,
         glam::DVec3,
         glam::DVec3,
+        glam::DVec3,
         &mut trace::TraceScratch,
         &mut trace::Counts,
     ) -> glam::DVec3,
@@ -571,9 +586,10 @@ where
     macro_rules! radiance {
         () => {
             |px: u32, py: u32, sx: f64, sy: f64| -> [f64; 3] {
-                let d = cam.direction(px as f64 + sx, py as f64 + sy, w as f64, h as f64);
+                let (x, y) = (px as f64 + sx, py as f64 + sy);
+                let d = cam.direction(x, y, w as f64, h as f64);
                 counts.primary += 1;
-                let c = shade(ctx, cam.eye, d, scratch, &mut counts);
+                let c = shade(ctx, cam.eye, d, ctx.backdrop.at(x, y), scratch, &mut counts);
                 if c.is_finite() {
                     [c.x, c.y, c.z]
                 } else {
@@ -609,9 +625,10 @@ where
         sampler::pixel_samples(spp, options.seed, i, j, &mut samples);
         let mut sum = glam::DVec3::ZERO;
         for &(sx, sy) in &samples {
-            let d = cam.direction(i as f64 + sx, j as f64 + sy, w as f64, h as f64);
+            let (x, y) = (i as f64 + sx, j as f64 + sy);
+            let d = cam.direction(x, y, w as f64, h as f64);
             counts.primary += 1;
-            let c = shade(ctx, cam.eye, d, scratch, &mut counts);
+            let c = shade(ctx, cam.eye, d, ctx.backdrop.at(x, y), scratch, &mut counts);
             if c.is_finite() {
                 sum += c;
             } else {

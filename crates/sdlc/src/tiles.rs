@@ -108,6 +108,12 @@ pub fn digest(scene: &sdlc_ir::Scene, options: &RenderOptions, base_dir: &Path) 
             h.update(Sha256::digest(&bytes));
         }
     }
+    if let Some(path) = &scene.settings.background_image
+        && let Ok(bytes) = std::fs::read(base_dir.join(path))
+    {
+        h.update(b"\0background\0");
+        h.update(Sha256::digest(&bytes));
+    }
     // Everything in the options that a pixel depends on; not the region, the thread count or
     // the limits. `{:?}` of f64 is its shortest round-trip form: the same on every machine.
     let o = options;

@@ -1136,6 +1136,72 @@ snap!(
     ["check", "--format", "short", "incomplete-statement.sdl"]
 );
 
+/// `backgroundImage` (ECE 661) shows its 16 × 8 image pixel for pixel at the frame's bottom
+/// left, behind the rays that hit nothing, and the background colour elsewhere; a tile of
+/// the bottom rows shows the same pixels.
+#[test]
+fn background_image_shows_at_the_bottom_left() {
+    let (r, png, dir) = render_to("backdrop", "backdrop.sdl", &["--dialect", "ece661"]);
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    let img = image::open(&png).expect("decodes").to_rgb8();
+    let px = |x, y| img.get_pixel(x, y).0;
+    assert_eq!(
+        px(0, 16),
+        [255, 255, 255],
+        "the image's top row sits on frame row 16"
+    );
+    assert_eq!(px(7, 23), [255, 0, 0], "bottom left: red");
+    assert_eq!(px(15, 23), [0, 255, 0], "bottom, column 15: green");
+    assert_eq!(
+        px(16, 23),
+        [0, 0, 255],
+        "right of the image: the background colour"
+    );
+    assert_eq!(
+        px(0, 15),
+        [0, 0, 255],
+        "above the image: the background colour"
+    );
+    let centre = px(16, 12);
+    assert_ne!(centre, [0, 0, 255], "the sphere covers the centre");
+    let tile = dir.join("tile.png");
+    let t = run(&[
+        "render",
+        "backdrop.sdl",
+        "--dialect",
+        "ece661",
+        "--width",
+        "32",
+        "--height",
+        "24",
+        "--tile",
+        "1/2",
+        "-o",
+        tile.to_str().expect("utf-8 temp path"),
+    ]);
+    assert_eq!(t.status, 0, "{}", t.stderr);
+    let part = image::open(&tile).expect("decodes").to_rgb8();
+    for y in 0..12 {
+        for x in 0..32 {
+            assert_eq!(
+                part.get_pixel(x, y).0,
+                px(x, y + 12),
+                "({x}, {y}) of the lower band"
+            );
+        }
+    }
+    // The IR names the image, with a path that still finds it (absolute on stdout).
+    let l = run(&["lower", "backdrop.sdl", "--dialect", "ece661"]);
+    assert_eq!(l.status, 0, "{}", l.stderr);
+    let ir: serde_json::Value = serde_json::from_str(&l.stdout).expect("IR JSON");
+    let path = ir["settings"]["background_image"].as_str().expect("a path");
+    assert!(
+        Path::new(path).is_absolute() && path.ends_with("sky.ppm"),
+        "{path}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// `--integrator depth` spans the visible depth range: the nearest hit is white, the
 /// farthest 0.2 grey (51), the background black.
 #[test]

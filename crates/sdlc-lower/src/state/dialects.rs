@@ -158,7 +158,8 @@ impl Lowerer<'_> {
         self.primitive(Shape::Cube, site, frames);
     }
 
-    /// `backgroundImage FILE` (ECE 661): the file is checked; the image is not drawn yet.
+    /// `backgroundImage FILE` (ECE 661): the file must exist; the renderer draws it behind the
+    /// primary rays that hit nothing (docs/language.md §6.2).
     pub(super) fn background_image(&mut self, cmd: &Command, site: Site, frames: &Frames<'_>) {
         let Some(arg) = cmd.args.first() else {
             return;
@@ -194,14 +195,8 @@ impl Lowerer<'_> {
                 return;
             }
         }
-        let d = Diagnostic::new(
-            registry::EXTENSION_PARTLY_SUPPORTED,
-            cmd.keyword_span,
-            format!("`backgroundImage {word}` is not drawn yet"),
-        )
-        .with_primary_label("the background colour shows instead")
-        .with_note("the ECE 661 program showed the image's pixel (column, row) behind each primary ray that hits nothing; sdlc's IR has no background image yet");
-        self.report(d, site.frame, frames);
+        // A later `backgroundImage` replaces an earlier one, as in the student program.
+        self.scene.settings.background_image = Some(word.to_string());
     }
 }
 

@@ -113,6 +113,8 @@ pub(crate) struct Ctx<'a> {
     pub scene: &'a Prepared,
     pub ir: &'a ir::Scene,
     pub tex: Option<&'a Tex>,
+    /// What primary rays that hit nothing show.
+    pub backdrop: &'a crate::texture::Backdrop,
 }
 
 #[inline]
@@ -406,7 +408,8 @@ fn powi(mut x: f64, n: i32) -> f64 {
     if n < 0 { 1.0 / r } else { r }
 }
 
-/// The colour seen along the primary ray `o + t·d` (Whitted).
+/// The colour seen along the primary ray `o + t·d` (Whitted); `backdrop` is what it shows if
+/// it hits nothing (secondary rays that hit nothing show the background colour).
 pub(crate) fn radiance<
     const REFLECT: bool,
     const REFRACT: bool,
@@ -416,6 +419,7 @@ pub(crate) fn radiance<
     ctx: &Ctx,
     o: DVec3,
     d: DVec3,
+    backdrop: DVec3,
     scratch: &mut TraceScratch,
     counts: &mut Counts,
 ) -> DVec3 {
@@ -448,7 +452,12 @@ pub(crate) fn radiance<
             &mut scratch.hits,
             cones,
         ) else {
-            color += scene.background * job.weight;
+            let seen = if job.depth == 0 {
+                backdrop
+            } else {
+                scene.background
+            };
+            color += seen * job.weight;
             continue;
         };
         let Some(s) = surface(scene, &hit, job.o, job.d) else {

@@ -17,10 +17,12 @@
 //! anything is decoded.
 
 pub(crate) mod adapter;
+mod backdrop;
 pub mod solid;
 #[cfg(test)]
 mod tests;
 
+pub use backdrop::Backdrop;
 use glam::{DVec2, DVec3};
 use sdlc_diag::{Diagnostic, registry};
 use sdlc_span::Span;
@@ -180,6 +182,14 @@ impl Pixmap {
 
     /// Reads `path` (`shown` is the name used in messages).
     fn load(path: &Path, shown: &str, limits: &PixmapLimits) -> Result<Pixmap, Box<Diagnostic>> {
+        // A message stays on one line whatever the IR's path holds.
+        let escaped;
+        let shown = if shown.contains(char::is_control) {
+            escaped = shown.escape_debug().to_string();
+            escaped.as_str()
+        } else {
+            shown
+        };
         let decode_error = |why: String| {
             Box::new(
                 Diagnostic::new(

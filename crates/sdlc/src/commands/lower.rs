@@ -35,7 +35,7 @@ pub fn run(args: &LowerArgs, g: &Global) -> Result<u8, Failure> {
     if args.strip_spans {
         scene.origins = sdlc_ir::Origins::default();
     }
-    relocate_pixmaps(&mut scene, &compiled.base_dir, output_path);
+    relocate_images(&mut scene, &compiled.base_dir, output_path);
     let mut json = sdlc_ir::to_json(&scene, !args.compact);
     if !json.ends_with('\n') {
         json.push('\n');
@@ -52,12 +52,12 @@ pub fn run(args: &LowerArgs, g: &Global) -> Result<u8, Failure> {
     Ok(0)
 }
 
-/// Makes the IR's pixmap paths self-locating (docs/language.md §2.3, ARCHITECTURE.md "The
+/// Makes the IR's image paths (pixmaps and the background image) self-locating (docs/language.md §2.3, ARCHITECTURE.md "The
 /// scene IR"): relative to the directory of the IR file written (`-o FILE`), or absolute
 /// when the IR goes to standard output, whose reader's location is unknown. The paths of
 /// the input are relative to `base_dir` (the scene file's directory, or an IR input's).
 /// A path that cannot be resolved (not UTF-8) is left as it was.
-fn relocate_pixmaps(scene: &mut sdlc_ir::Scene, base_dir: &Path, out: Option<&Path>) {
+fn relocate_images(scene: &mut sdlc_ir::Scene, base_dir: &Path, out: Option<&Path>) {
     let out_dir = out.and_then(|p| {
         let parent = match p.parent() {
             Some(d) if !d.as_os_str().is_empty() => d,
@@ -65,8 +65,10 @@ fn relocate_pixmaps(scene: &mut sdlc_ir::Scene, base_dir: &Path, out: Option<&Pa
         };
         std::fs::canonicalize(parent).ok()
     });
-    for pixmap in &mut scene.pixmaps {
-        let joined = base_dir.join(&pixmap.path);
+    let settings = &mut scene.settings;
+    let paths = scene.pixmaps.iter_mut().map(|p| &mut p.path);
+    for path in paths.chain(settings.background_image.as_mut()) {
+        let joined = base_dir.join(&*path);
         let Ok(file) = std::fs::canonicalize(&joined).or_else(|_| std::path::absolute(&joined))
         else {
             continue;
@@ -76,7 +78,7 @@ fn relocate_pixmaps(scene: &mut sdlc_ir::Scene, base_dir: &Path, out: Option<&Pa
             None => file,
         };
         if let Some(s) = located.to_str() {
-            pixmap.path = s.to_string();
+            *path = s.to_string();
         }
     }
 }

@@ -242,34 +242,48 @@ pub fn check_pixmaps(
             found.extend(
                 diags
                     .into_iter()
-                    .map(|d| locate_pixmap(d, sources, c.file, &one.pixmaps)),
+                    .map(|d| locate_pixmap(d, sources, c.file, &image_paths(&one))),
             );
         }
+    }
+    if let Some(path) = &c.scene.settings.background_image
+        && unreported(path)
+        && let Err(d) = sdlc_render::texture::Backdrop::load(&c.scene, &c.base_dir, limits, (1, 1))
+    {
+        found.push(locate_pixmap(*d, sources, c.file, &[path.as_str()]));
     }
     c.diags.extend(found);
 }
 
+/// The image files a scene names: its pixmaps, then its background image.
+pub fn image_paths(scene: &sdlc_ir::Scene) -> Vec<&str> {
+    let pixmaps = scene.pixmaps.iter().map(|p| p.path.as_str());
+    pixmaps
+        .chain(scene.settings.background_image.as_deref())
+        .collect()
+}
+
 /// The pixmap loader knows paths, not source positions (the IR keeps none for pixmaps), so
 /// its diagnostics sit at the start of file 0. This moves such a diagnostic into `file`, onto
-/// the first place the path it names is written there (as a whole word, or a JSON string), or
-/// leaves it at the start of `file`.
+/// the first place the path among `paths` it names is written there (as a whole word, or a
+/// JSON string), or leaves it at the start of `file`.
 pub fn locate_pixmap(
     mut d: Diagnostic,
     sources: &SourceMap,
     file: FileId,
-    pixmaps: &[sdlc_ir::Pixmap],
+    paths: &[&str],
 ) -> Diagnostic {
     let unplaced = d.primary_span() == Span::default();
     if !unplaced {
         return d;
     }
     let text = sources.get(file).map_or(&[][..], |f| f.bytes());
-    let span = pixmaps
+    let span = paths
         .iter()
-        .filter(|p| !p.path.is_empty() && d.message.contains(&format!("`{}`", p.path)))
+        .filter(|p| !p.is_empty() && d.message.contains(&format!("`{p}`")))
         .find_map(|p| {
-            let start = find_word(text, p.path.as_bytes())?;
-            Some(Span::from_range(file, start..start + p.path.len()))
+            let start = find_word(text, p.as_bytes())?;
+            Some(Span::from_range(file, start..start + p.len()))
         })
         .unwrap_or(Span::new(file, 0, 0));
     for l in &mut d.labels {

@@ -101,7 +101,7 @@ pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
             };
             let mut diags: Vec<_> = diags
                 .into_iter()
-                .map(|d| super::locate_pixmap(d, &sources, file, &scene.pixmaps))
+                .map(|d| super::locate_pixmap(d, &sources, file, &super::image_paths(&scene)))
                 .collect();
             reporter.apply(&mut diags);
             reporter.eprint(g, &diags, &sources);
