@@ -175,14 +175,10 @@ fn annotation_syntax() {
     );
 }
 
-/// Every code the parser can emit is exercised by at least one file in `tests/ui/syntax/`.
+/// Every code the parser can emit (its registry stage is `Parse`) is exercised by at least one
+/// file in `tests/ui/syntax/`.
 #[test]
 fn every_parser_code_has_a_syntax_ui_file() {
-    const PARSER_CODES: &[&str] = &[
-        "SDL0001", "SDL0002", "SDL0003", "SDL0004", "SDL0005", "SDL0006", "SDL0007", "SDL0008",
-        "SDL0009", "SDL0010", "SDL0011", "SDL0012", "SDL1004", "SDL1005", "SDL1006", "SDL1007",
-        "SDL1008", "SDL3001",
-    ];
     let mut seen = std::collections::BTreeSet::new();
     for path in sdl_files(&ui_dir().join("syntax")) {
         let bytes = std::fs::read(&path).unwrap_or_default();
@@ -190,9 +186,10 @@ fn every_parser_code_has_a_syntax_ui_file() {
             seen.insert(a.split(' ').next().unwrap_or("").to_string());
         }
     }
-    let missing: Vec<_> = PARSER_CODES
-        .iter()
-        .filter(|c| !seen.contains(**c))
+    let missing: Vec<_> = sdlc_diag::registry::all()
+        .filter(|c| c.info().stage == sdlc_diag::registry::Stage::Parse)
+        .map(|c| c.as_str())
+        .filter(|c| !seen.contains(*c))
         .collect();
     assert!(missing.is_empty(), "no syntax ui file for {missing:?}");
 }

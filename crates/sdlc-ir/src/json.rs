@@ -247,11 +247,27 @@ struct Header {
     version: Option<serde_json::Value>,
 }
 
-/// SDL4001 at serde_json's line and column (1-based; the column counts bytes).
+/// SDL4001 at serde_json's line and column (1-based; the column counts bytes), or SDL4004
+/// for a number too large for an f64 (`1e999`) or a `null` where a number belongs: JSON has
+/// no infinity or NaN, so those are how a non-finite number reaches the IR's text.
 fn syntax(file: FileId, bytes: &[u8], e: &serde_json::Error, what: &str) -> Diagnostic {
     let offset = offset_of(bytes, e.line(), e.column());
     let end = (offset + 1).min(bytes.len());
     let span = Span::from_range(file, offset.min(end)..end);
+    let message = e.to_string();
+    let non_finite = if message.starts_with("number out of range") {
+        Some("a number in the IR is too large for a 64-bit float")
+    } else if message.starts_with("invalid type: null, expected f64") {
+        // serde_json writes an infinity or a NaN as `null`.
+        Some("a number in the IR is `null`, as serde_json writes an infinity or NaN")
+    } else {
+        None
+    };
+    if let Some(what) = non_finite {
+        return Diagnostic::new(registry::IR_NON_FINITE, span, format!("{what}: {e}")).with_help(
+            "every number in the IR must be finite: regenerate the file with `sdlc lower`",
+        );
+    }
     Diagnostic::new(registry::IR_SYNTAX, span, format!("{what}: {e}"))
 }
 

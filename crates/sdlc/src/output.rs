@@ -84,6 +84,9 @@ pub struct Input {
     pub base_dir: PathBuf,
     /// Whether the path ends in `.json` (case-insensitive); `false` for stdin.
     pub json_name: bool,
+    /// Whether the path ends in `.sdl` or `.dat` (case-insensitive): SDL whatever its first
+    /// byte (a stray `{` is an SDL error, not JSON); `false` for stdin.
+    pub sdl_name: bool,
     /// The input is larger than the limit; `bytes` is then empty.
     pub too_large: bool,
 }
@@ -153,6 +156,7 @@ pub fn read_input(path: &Path, max: u64) -> Result<Input, Failure> {
             bytes: bytes.unwrap_or_default(),
             base_dir: PathBuf::from("."),
             json_name: false,
+            sdl_name: false,
         });
     }
     let name = path.display().to_string();
@@ -176,15 +180,14 @@ pub fn read_input(path: &Path, max: u64) -> Result<Input, Failure> {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    let json_name = path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+    let ext = |x: &str| path.extension().is_some_and(|e| e.eq_ignore_ascii_case(x));
     Ok(Input {
         name,
         too_large: bytes.is_none(),
         bytes: bytes.unwrap_or_default(),
         base_dir,
-        json_name,
+        json_name: ext("json"),
+        sdl_name: ext("sdl") || ext("dat"),
     })
 }
 

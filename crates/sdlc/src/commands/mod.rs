@@ -113,7 +113,7 @@ pub struct Compiled {
 /// input over the size limit the one diagnostic saying so. Every command accepts both kinds
 /// of input, so `check` validates an IR file and `lower` rewrites one.
 pub fn compile(sources: &mut SourceMap, input: output::Input, global: &Global) -> Compiled {
-    let is_ir = input.json_name || looks_like_json(&input.bytes);
+    let is_ir = input.json_name || (!input.sdl_name && looks_like_json(&input.bytes));
     let base_dir = input.base_dir;
     let too_large = input.too_large;
     let file = sources.add(input.name, input.bytes);
@@ -187,8 +187,10 @@ pub fn origin_file(
     Some((name.clone(), bytes))
 }
 
-/// IR JSON, as opposed to SDL: the first non-blank byte (after a UTF-8 BOM) is `{`. SDL
-/// has no braces outside a `def` body, and a `def` starts with a word.
+/// IR JSON, as opposed to SDL: the first non-blank byte (after a UTF-8 BOM) is `{`. Asked
+/// only of inputs whose name says neither (`.json` is IR; `.sdl` and `.dat` are SDL, where a
+/// leading `{` is an error to report, SDL0009) and of standard input; valid SDL has no
+/// braces outside a `def` body, and a `def` starts with a word.
 pub fn looks_like_json(bytes: &[u8]) -> bool {
     let bytes = bytes.strip_prefix(b"\xef\xbb\xbf").unwrap_or(bytes);
     bytes.iter().find(|b| !b.is_ascii_whitespace()) == Some(&b'{')

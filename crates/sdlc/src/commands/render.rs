@@ -368,6 +368,7 @@ fn usage_of_flags(args: &RenderArgs, d: &sdlc_diag::Diagnostic) -> Failure {
     for help in &d.help {
         m.push_str(&format!("\nhelp: {help}"));
     }
+    m.push_str(&format!("\nhelp: for more, run `sdlc explain {}`", d.code));
     Failure::Message(m)
 }
 
