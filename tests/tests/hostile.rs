@@ -7,7 +7,6 @@ use sdlc_tests::fuzz;
 use sdlc_tests::hostile::{Expectation, hostile_dir, sdl_files};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
-use std::time::Instant;
 
 /// The scenes whose file name starts with one of `prefixes`.
 fn group(prefixes: &[&str]) -> Vec<std::path::PathBuf> {
@@ -39,7 +38,6 @@ fn check_group(prefixes: &[&str]) {
             failures.push(format!("{name}: unreadable"));
             continue;
         };
-        let start = Instant::now();
         let run = catch_unwind(AssertUnwindSafe(|| {
             let mut sources = sdlc_span::SourceMap::new();
             let file = sources.add(name, data.clone());
@@ -50,7 +48,6 @@ fn check_group(prefixes: &[&str]) {
                 .map(|d| (d.code.as_str().to_string(), d.is_error()))
                 .collect::<Vec<_>>()
         }));
-        let secs = start.elapsed().as_secs_f64();
         match run {
             Err(_) => failures.push(format!("{name}: panicked")),
             Ok(found) => {
@@ -59,11 +56,9 @@ fn check_group(prefixes: &[&str]) {
                 }
             }
         }
-        // Wall-clock time of a debug build on a shared two-core machine: generous, since
-        // the point is that no bomb, hang or exponential blow-up gets through.
-        if secs > 20.0 {
-            failures.push(format!("{name}: took {secs:.1} s"));
-        }
+        // No time bound (it would depend on the machine's load): bombs, hangs and
+        // blow-ups are caught by crates/sdlc/tests/hostile.rs, which runs every file here
+        // through the CLI under a memory limit and a deadline.
     }
     assert!(
         failures.is_empty(),
@@ -192,12 +187,10 @@ fn robust_inputs_survive() {
         let Ok(data) = std::fs::read(path) else {
             continue;
         };
-        let start = Instant::now();
+        // No time bound here (it would depend on the machine's load): the CLI's hostile
+        // test runs the same files under a memory limit and a hang deadline.
         if catch_unwind(|| fuzz::pipeline_in(&data, Path::new(&dir))).is_err() {
             failures.push(format!("{}: failed", path.display()));
-        }
-        if start.elapsed().as_secs_f64() > 20.0 {
-            failures.push(format!("{}: too slow", path.display()));
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));

@@ -1092,21 +1092,46 @@ fn total_internal_reflection_inside_a_dense_sphere() {
     }
 }
 
+/// Fresnel reflectance of unpolarised light entering a dielectric of relative index `eta` at
+/// incidence cos θᵢ, from Snell's law and the Fresnel equations for the s and p
+/// polarisations (Hecht, *Optics*, §4.6): an evaluation independent of the Cook–Torrance
+/// "g" form the renderer uses.
+fn fresnel_unpolarised(cos_i: f64, eta: f64) -> f64 {
+    let sin_t = (1.0 - cos_i * cos_i).sqrt() / eta;
+    let cos_t = (1.0 - sin_t * sin_t).sqrt();
+    let rs = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
+    let rp = (cos_t - eta * cos_i) / (cos_t + eta * cos_i);
+    0.5 * (rs * rs + rp * rp)
+}
+
+#[test]
+fn fresnel_reference_has_the_published_values() {
+    // Glass (n = 1.5): 4 % at normal incidence, 5.0 % at 45°, total at grazing.
+    assert!((fresnel_unpolarised(1.0, 1.5) - 0.04).abs() < 1e-15);
+    assert!((fresnel_unpolarised(45f64.to_radians().cos(), 1.5) - 0.0503).abs() < 1e-4);
+    assert!((fresnel_unpolarised(1e-9, 1.5) - 1.0).abs() < 1e-6);
+}
+
 #[test]
 fn cook_torrance_centre_pixel() {
     // Speed of light 0.5: Fresnel index 2.
-    cook_torrance_case(0.5, 2.0);
+    cook_torrance_case([3.0, 0.0, 5.0], 0.5, 2.0);
     // The default speed of light 1 gives no index of its own: glass's 1.5 is used, so the
     // highlight does not vanish (an index of 1 would make the Fresnel term 0).
-    cook_torrance_case(1.0, 1.5);
+    cook_torrance_case([3.0, 0.0, 5.0], 1.0, 1.5);
+    // The light at the eye: normal incidence, where every factor has a closed form:
+    // D = 1/m², G = 1 and F = ((η − 1)/(η + 1))² (4 % for glass).
+    cook_torrance_case([0.0, 0.0, 5.0], 1.0, 1.5);
 }
 
-/// The geometry of `diffuse_sphere_centre_pixel_is_the_shading_formula`, with
-/// specularFraction 0.4, roughness 0.3 and the given speed of light and Fresnel index.
-fn cook_torrance_case(speed: f64, eta: f64) {
+/// The geometry of `diffuse_sphere_centre_pixel_is_the_shading_formula`, lit from `light`,
+/// with specularFraction 0.4, roughness 0.3 and the given speed of light and Fresnel index.
+/// The expected colour is built from the angles with trigonometry and the Fresnel equations
+/// ([`fresnel_unpolarised`]), not from the renderer's algebraic form of the BRDF.
+fn cook_torrance_case(light: [f64; 3], speed: f64, eta: f64) {
     let mut b = SceneBuilder::new();
     axis_camera(&mut b);
-    b.light([3.0, 0.0, 5.0], [0.9, 0.8, 0.7]);
+    b.light(light, [0.9, 0.8, 0.7]);
     b.material = Material {
         ambient: [0.2, 0.1, 0.05],
         diffuse: [0.6, 0.5, 0.4],
@@ -1118,18 +1143,24 @@ fn cook_torrance_case(speed: f64, eta: f64) {
     };
     b.shape(Shape::Sphere);
     let out = run(&b.build(), &opts(9, 9));
-    // m = v = (0, 0, 1), s = (0.6, 0, 0.8), h = (0.6, 0, 1.8)/|…|.
-    let (ms, mv) = (0.8f64, 1.0f64);
-    let mh = 1.8 / (0.36f64 + 3.24).sqrt();
-    let vh = mh;
+    // The centre ray hits (0, 0, 1): normal m and view v both +z. The light direction s is
+    // at angle θ from m; the half vector h halves it.
+    let p = [0.0, 0.0, 1.0];
+    let to_light = [light[0] - p[0], light[1] - p[1], light[2] - p[2]];
+    let theta = to_light[0].atan2(to_light[2]);
+    let (ms, mv) = (theta.cos(), 1.0f64);
+    let alpha = theta / 2.0; // between m and h
+    let (mh, vh) = (alpha.cos(), alpha.cos());
     let rough = 0.3f64;
-    let tan2 = (1.0 - mh * mh) / (mh * mh);
-    let d = (-tan2 / (rough * rough)).exp() / (rough * rough * mh.powi(4));
+    // Beckmann's distribution in its angle form, m = roughness.
+    let d = (-(alpha.tan() / rough).powi(2)).exp() / (rough * rough * alpha.cos().powi(4));
+    // Torrance–Sparrow masking and shadowing.
     let g = 1.0f64.min(2.0 * mh * mv / vh).min(2.0 * mh * ms / vh);
-    let gg = (eta * eta + vh * vh - 1.0).sqrt();
-    let f = 0.5
-        * ((gg - vh) / (gg + vh)).powi(2)
-        * (1.0 + ((vh * (gg + vh) - 1.0) / (vh * (gg - vh) + 1.0)).powi(2));
+    let f = fresnel_unpolarised(vh, eta);
+    if theta == 0.0 {
+        let f0 = ((eta - 1.0) / (eta + 1.0)).powi(2);
+        assert!((f - f0).abs() < 1e-15 && (d - 1.0 / (rough * rough)).abs() < 1e-12);
+    }
     let ct = f * d * g / (std::f64::consts::PI * mv);
     let m = &b.material;
     let want = [0, 1, 2].map(|k| {
@@ -1138,7 +1169,7 @@ fn cook_torrance_case(speed: f64, eta: f64) {
     });
     assert!(
         close(px(&out, 4, 4), want, 1e-12),
-        "{:?} vs {want:?}",
+        "light {light:?}, eta {eta}: {:?} vs {want:?}",
         px(&out, 4, 4)
     );
     assert!(ct > 0.01, "a visible highlight: {ct}");

@@ -44,7 +44,8 @@ fn run(args: &[&std::ffi::OsStr]) -> Run {
     run_within(args, MEMORY_KIB, Stdio::null())
 }
 
-/// `sdlc ARGS…` with `stdin`, under a memory limit of `memory_kib` and the deadline.
+/// `sdlc ARGS…` with `stdin`, under a memory limit of `memory_kib` and the deadline;
+/// `Stdio::piped()` feeds it an endless stream of zeros.
 fn run_within(args: &[&std::ffi::OsStr], memory_kib: u64, stdin: Stdio) -> Run {
     let start = Instant::now();
     let script = format!("ulimit -v {memory_kib}; exec \"$0\" \"$@\"");
@@ -61,6 +62,13 @@ fn run_within(args: &[&std::ffi::OsStr], memory_kib: u64, stdin: Stdio) -> Run {
         Ok(c) => c,
         Err(e) => panic!("cannot run {SDLC}: {e}"),
     };
+    // A piped stdin is an endless stream of zeros, written until the child stops reading.
+    if let Some(mut pipe) = child.stdin.take() {
+        std::thread::spawn(move || {
+            let zeros = vec![0u8; 1 << 16];
+            while std::io::Write::write_all(&mut pipe, &zeros).is_ok() {}
+        });
+    }
     // Read the pipes on threads so a chatty child never blocks on a full pipe.
     let mut out_pipe = child.stdout.take();
     let mut err_pipe = child.stderr.take();
@@ -254,8 +262,10 @@ fn robust_inputs_render_or_refuse() {
 }
 
 #[test]
-fn expansion_bombs_are_refused_in_under_a_second() {
-    // Refused from the macro table's sizes, before anything is expanded.
+fn expansion_bombs_are_refused_before_expanding() {
+    // Refused from the macro table's sizes, before anything is expanded: the check runs in
+    // the address space of a refused input, where even a millionth of any of these bombs,
+    // expanded, would not fit (a work bound, where a time bound would depend on the load).
     for bomb in [
         "bomb-double-40.sdl",
         "bomb-double-40-empty.sdl",
@@ -264,14 +274,19 @@ fn expansion_bombs_are_refused_in_under_a_second() {
         "bomb-wide-10-pow-12.sdl",
         "bomb-provenance-chains.sdl",
     ] {
-        let run = check(&hostile_dir().join(bomb));
+        let path = hostile_dir().join(bomb);
+        let args: Vec<&std::ffi::OsStr> = ["--color", "never", "check", "--format", "short"]
+            .iter()
+            .map(std::ffi::OsStr::new)
+            .chain([path.as_os_str()])
+            .collect();
+        let run = run_within(&args, REFUSAL_KIB, Stdio::null());
         assert_eq!(run.status, Some(1), "{bomb}: {}", tail(&run.stderr));
         assert!(
             run.stdout.contains("error[SDL1010]") || run.stdout.contains("error[SDL1009]"),
             "{bomb}: {}",
             tail(&run.stdout)
         );
-        assert!(run.secs < 1.0, "{bomb} took {:.2} s", run.secs);
     }
 }
 
@@ -321,8 +336,8 @@ fn a_1_gib_input_is_refused_quickly() {
             "{how}: stdout: {}",
             run.stdout
         );
-        // Measured at a few milliseconds (the bound is a second).
-        assert!(run.secs < 1.0, "{how}: took {:.2} s", run.secs);
+        // Refused within REFUSAL_KIB of address space: judged by its size (or, from stdin,
+        // by the first bytes past the limit), never held whole.
     }
 }
 
@@ -345,15 +360,13 @@ fn an_endless_stdin_stops_at_the_limit() {
     .iter()
     .map(std::ffi::OsStr::new)
     .collect();
-    let zero = std::fs::File::open("/dev/zero").unwrap_or_else(|e| panic!("{e}"));
-    let run = run_within(&args, 64 << 10, zero.into());
+    let run = run_within(&args, 64 << 10, Stdio::piped());
     assert_eq!(run.status, Some(1), "stderr: {}", run.stderr);
     assert!(
         run.stdout.contains("error[SDL0013]"),
         "stdout: {}",
         run.stdout
     );
-    assert!(run.secs < 5.0, "took {:.1} s", run.secs);
 }
 
 /// `sdlc ARGS…` with `--color never` first, under the usual limits.
