@@ -450,6 +450,72 @@ fn render_adaptive() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The bytes of a 32×24 render of clean.sdl with `extra` flags.
+fn render_bytes(test: &str, extra: &[&str]) -> Vec<u8> {
+    let (r, png, dir) = render_to(test, "clean.sdl", extra);
+    assert_eq!(r.status, 0, "{extra:?}: {}", r.stderr);
+    check_png(&r, &png, &dir);
+    let img = image::open(&png)
+        .expect("the PNG decodes")
+        .to_rgb8()
+        .into_raw();
+    let _ = std::fs::remove_dir_all(&dir);
+    img
+}
+
+#[test]
+fn render_sampling_and_encoding_options() {
+    let plain = render_bytes("opts-plain", &[]);
+    // One sample is the pixel centre whatever the sampler and filter.
+    let centre = render_bytes(
+        "opts-centre",
+        &["--spp", "1", "--sampler", "sobol", "--filter", "mitchell"],
+    );
+    assert_eq!(plain, centre);
+    // sRGB bytes are never darker than linear ones, and brighten the dark ones.
+    let srgb = render_bytes("opts-srgb", &["--encoding", "srgb"]);
+    assert!(plain.iter().zip(&srgb).all(|(l, s)| s >= l));
+    assert!(
+        plain
+            .iter()
+            .zip(&srgb)
+            .any(|(l, s)| *l > 0 && *l < 64 && s > l)
+    );
+    // The sampler, the filter and a preset each change the picture, deterministically.
+    let strat = render_bytes("opts-strat", &["--spp", "4"]);
+    let sobol = render_bytes("opts-sobol", &["--spp", "4", "--sampler", "sobol"]);
+    let gauss = render_bytes(
+        "opts-gauss",
+        &["--spp", "4", "--sampler", "sobol", "--filter", "gaussian"],
+    );
+    let quality = render_bytes("opts-quality", &["--quality", "2"]);
+    assert_ne!(strat, sobol);
+    assert_ne!(sobol, gauss);
+    assert_ne!(quality, plain);
+    assert_eq!(
+        quality,
+        render_bytes("opts-quality-again", &["--quality", "2", "--threads", "1"])
+    );
+}
+
+snap!(
+    render_quality_replaces_spp,
+    [
+        "render",
+        "clean.sdl",
+        "-o",
+        "never.png",
+        "--quality",
+        "2",
+        "--spp",
+        "4"
+    ]
+);
+snap!(
+    render_quality_out_of_range,
+    ["render", "clean.sdl", "-o", "never.png", "--quality", "5"]
+);
+
 snap!(
     render_adaptive_threshold_out_of_range,
     ["render", "clean.sdl", "-o", "never.png", "--adaptive", "2"]
