@@ -488,8 +488,40 @@ fn staircase(front: &[Px]) -> Vec<Px> {
     path
 }
 
-/// Draws one panel: the axes into `area`, everything else on `root` in absolute pixels.
+/// Pixel positions of a panel's valid points, per series (sorted by x where the series is
+/// joined).
+type SeriesPx<'a> = Vec<Vec<(Px, &'a Point)>>;
+
+/// A challenger's label text, where its point is, and its colour.
+type Label = (String, Px, RGBColor);
+
+/// Draws one panel: the axes into `area`, everything else on `root` in absolute pixels, in
+/// layers (fronts, sweep lines, challenger links, markers and rings, labels), each layer an
+/// obstacle for the labels placed after it.
 fn draw_panel(root: &Root, area: &Root, panel: &Panel, fig: &Figure) -> Result<(), String> {
+    let (plot_box, series_px) = draw_axes(root, area, panel)?;
+    let mut obstacles = Obstacles::default();
+    draw_fronts(root, panel, fig, &series_px, &mut obstacles)?;
+    draw_lines(root, panel, &series_px, &mut obstacles)?;
+    let (rings, challenger_labels) =
+        draw_challengers(root, panel, fig, &series_px, &mut obstacles)?;
+    draw_markers(root, panel, &series_px, &rings, &mut obstacles)?;
+    draw_labels(
+        root,
+        panel,
+        &series_px,
+        &challenger_labels,
+        &plot_box,
+        &mut obstacles,
+    )
+}
+
+/// The chart's axes, grid and ticks in `area`; the plot's box and every point's pixel position.
+fn draw_axes<'a>(
+    root: &Root,
+    area: &Root,
+    panel: &'a Panel,
+) -> Result<(Rect, SeriesPx<'a>), String> {
     let pts = |f: fn(&Point) -> f64| {
         panel
             .series
@@ -580,11 +612,20 @@ fn draw_panel(root: &Root, area: &Root, panel: &Panel, fig: &Figure) -> Result<(
             v
         })
         .collect();
-    let mut obstacles = Obstacles::default();
-    // Pareto fronts, under everything else.
+    Ok((plot_box, series_px))
+}
+
+/// The Pareto fronts of `fig`'s groups, dashed staircases under everything else.
+fn draw_fronts(
+    root: &Root,
+    panel: &Panel,
+    fig: &Figure,
+    series_px: &SeriesPx<'_>,
+    obstacles: &mut Obstacles,
+) -> Result<(), String> {
     for f in &fig.fronts {
         let mut members: Vec<(f64, f64, Px)> = Vec::new();
-        for (s, px) in panel.series.iter().zip(&series_px) {
+        for (s, px) in panel.series.iter().zip(series_px) {
             if s.group.as_deref() == Some(f.group.as_str()) {
                 members.extend(px.iter().map(|(q, p)| (p.x, p.y, *q)));
             }
@@ -604,8 +645,17 @@ fn draw_panel(root: &Root, area: &Root, panel: &Panel, fig: &Figure) -> Result<(
         .map_err(err)?;
         obstacles.add_path(&path);
     }
-    // Lines of the sweeps.
-    for (s, px) in panel.series.iter().zip(&series_px) {
+    Ok(())
+}
+
+/// The lines joining each sweep's points.
+fn draw_lines(
+    root: &Root,
+    panel: &Panel,
+    series_px: &SeriesPx<'_>,
+    obstacles: &mut Obstacles,
+) -> Result<(), String> {
+    for (s, px) in panel.series.iter().zip(series_px) {
         if s.line != Join::None && px.len() > 1 {
             let path: Vec<Px> = px.iter().map(|(q, _)| *q).collect();
             root.draw(&PathElement::new(
@@ -616,17 +666,28 @@ fn draw_panel(root: &Root, area: &Root, panel: &Panel, fig: &Figure) -> Result<(
             obstacles.add_path(&path);
         }
     }
-    // Challengers and the points beating them.
+    Ok(())
+}
+
+/// Each challenger's link to the fastest point of another group beating it; the beating
+/// points to ring and the challengers' labels.
+fn draw_challengers(
+    root: &Root,
+    panel: &Panel,
+    fig: &Figure,
+    series_px: &SeriesPx<'_>,
+    obstacles: &mut Obstacles,
+) -> Result<(BTreeSet<(i64, i64)>, Vec<Label>), String> {
     let mut rings: BTreeSet<(i64, i64)> = BTreeSet::new();
-    let mut challenger_labels: Vec<(String, Px, RGBColor)> = Vec::new();
-    for (s, px) in panel.series.iter().zip(&series_px) {
+    let mut challenger_labels: Vec<Label> = Vec::new();
+    for (s, px) in panel.series.iter().zip(series_px) {
         if !s.challenger {
             continue;
         }
         let others: Vec<(f64, f64, Px)> = panel
             .series
             .iter()
-            .zip(&series_px)
+            .zip(series_px)
             .filter(|(o, _)| o.group.is_some() && o.group != s.group)
             .flat_map(|(_, v)| v.iter().map(|(q, p)| (p.x, p.y, *q)))
             .collect();
@@ -652,30 +713,51 @@ fn draw_panel(root: &Root, area: &Root, panel: &Panel, fig: &Figure) -> Result<(
             challenger_labels.push((text, *q, rgb(s.colour)));
         }
     }
-    // Markers on top of the lines.
-    for (s, px) in panel.series.iter().zip(&series_px) {
+    Ok((rings, challenger_labels))
+}
+
+/// Every point's marker, on top of the lines, and the rings of the beating points.
+fn draw_markers(
+    root: &Root,
+    panel: &Panel,
+    series_px: &SeriesPx<'_>,
+    rings: &BTreeSet<(i64, i64)>,
+    obstacles: &mut Obstacles,
+) -> Result<(), String> {
+    for (s, px) in panel.series.iter().zip(series_px) {
         for (q, _) in px {
             draw_marker(root, s.marker, ipx(*q), rgb(s.colour))?;
             obstacles.rects.push(Rect::around(q.0, q.1, 7.0));
         }
     }
-    for &(x, y) in &rings {
+    for &(x, y) in rings {
         let c = (x as i32, y as i32);
         root.draw(&Circle::new(c, 10, BLACK.stroke_width(2)))
             .map_err(err)?;
         obstacles.rects.push(Rect::around(x as f64, y as f64, 11.0));
     }
-    // Labels: the challengers' first (they must show), then the others where they fit.
+    Ok(())
+}
+
+/// The labels: the challengers' first (they must show), then the others where they fit.
+fn draw_labels(
+    root: &Root,
+    panel: &Panel,
+    series_px: &SeriesPx<'_>,
+    challenger_labels: &[Label],
+    plot_box: &Rect,
+    obstacles: &mut Obstacles,
+) -> Result<(), String> {
     let mut placed = Vec::new();
-    for (text, q, colour) in &challenger_labels {
+    for (text, q, colour) in challenger_labels {
         if text.is_empty() {
             continue;
         }
-        if let Some(p) = place(text, *q, &plot_box, &mut obstacles, true, *colour) {
+        if let Some(p) = place(text, *q, plot_box, obstacles, true, *colour) {
             placed.push(p);
         }
     }
-    for (s, px) in panel.series.iter().zip(&series_px) {
+    for (s, px) in panel.series.iter().zip(series_px) {
         if s.challenger {
             continue;
         }
@@ -689,7 +771,7 @@ fn draw_panel(root: &Root, area: &Root, panel: &Panel, fig: &Figure) -> Result<(
                 (f64::from(s.colour[1]) * 0.75) as u8,
                 (f64::from(s.colour[2]) * 0.75) as u8,
             );
-            if let Some(p) = place(&p.label, *q, &plot_box, &mut obstacles, false, c) {
+            if let Some(p) = place(&p.label, *q, plot_box, obstacles, false, c) {
                 placed.push(p);
             }
         }
