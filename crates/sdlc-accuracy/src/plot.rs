@@ -495,6 +495,9 @@ type SeriesPx<'a> = Vec<Vec<(Px, &'a Point)>>;
 /// A challenger's label text, where its point is, and its colour.
 type Label = (String, Px, RGBColor);
 
+/// Pixel centres of the points to ring.
+type Rings = BTreeSet<(i64, i64)>;
+
 /// Draws one panel: the axes into `area`, everything else on `root` in absolute pixels, in
 /// layers (fronts, sweep lines, challenger links, markers and rings, labels), each layer an
 /// obstacle for the labels placed after it.
@@ -677,8 +680,8 @@ fn draw_challengers(
     fig: &Figure,
     series_px: &SeriesPx<'_>,
     obstacles: &mut Obstacles,
-) -> Result<(BTreeSet<(i64, i64)>, Vec<Label>), String> {
-    let mut rings: BTreeSet<(i64, i64)> = BTreeSet::new();
+) -> Result<(Rings, Vec<Label>), String> {
+    let mut rings = Rings::new();
     let mut challenger_labels: Vec<Label> = Vec::new();
     for (s, px) in panel.series.iter().zip(series_px) {
         if !s.challenger {
@@ -721,7 +724,7 @@ fn draw_markers(
     root: &Root,
     panel: &Panel,
     series_px: &SeriesPx<'_>,
-    rings: &BTreeSet<(i64, i64)>,
+    rings: &Rings,
     obstacles: &mut Obstacles,
 ) -> Result<(), String> {
     for (s, px) in panel.series.iter().zip(series_px) {
