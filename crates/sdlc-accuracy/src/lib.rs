@@ -36,6 +36,7 @@ pub fn adaptive_options(
             adaptive::Pattern::Grid
         },
         min_depth: a.min_depth,
+        sparse: a.sparse,
         ..adaptive::AdaptiveOptions::default()
     });
     Some(o)

@@ -6,6 +6,8 @@
 //! section of `docs/accuracy.md`.
 //! `sdlc-accuracy plot [--dir DIR]`: redraws the figures from the data files in `DIR`
 //! (default `docs/`) without measuring.
+//! `sdlc-accuracy report [--dir DIR]`: rewrites `accuracy.md` from `DIR`'s
+//! `accuracy-data.json` without measuring (the stress section is measured again).
 //! Run from anywhere; default paths are relative to the repository this binary was built
 //! from.
 
@@ -17,11 +19,12 @@ use std::process::ExitCode;
 
 const USAGE: &str = "usage: sdlc-accuracy time-vs-error [--scenes A.sdl,B.sdl] [--out DIR] \
 [--size WxH] [--ref-spp N] [--spp 1,4,16,64] [--sobol 4,16,64] [--filters gaussian:16,...] \
-[--quality 1,2,3,4] [--adaptive A:R[:c][:s[:mN]],...] [--threads N] [--runs N] \
+[--quality 1,2,3,4] [--adaptive A:R[:c][:s[:mN]][:h],...] [--threads N] [--runs N] \
 [--pov-ref-k K] [--no-pov]
        sdlc-accuracy tessellation [--out DIR] [--size WxH] [--spp N] [--runs N] [--threads N] \
 [--images DIR]
-       sdlc-accuracy plot [--dir DIR]";
+       sdlc-accuracy plot [--dir DIR]
+       sdlc-accuracy report [--dir DIR]";
 
 fn repo_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -52,14 +55,16 @@ fn parse_adaptive(s: &str) -> Result<Vec<AdaptiveSetting>, String> {
         .filter(|x| !x.is_empty())
         .map(|x| {
             let mut parts = x.split(':');
-            let bad = || format!("--adaptive wants THRESHOLD:DEPTH[:c][:s[:mN]],..., not `{x}`");
+            let bad =
+                || format!("--adaptive wants THRESHOLD:DEPTH[:c][:s[:mN]][:h],..., not `{x}`");
             let threshold = parts.next().and_then(|v| v.parse().ok()).ok_or_else(bad)?;
             let depth = parts.next().and_then(|v| v.parse().ok()).ok_or_else(bad)?;
-            let (mut centre, mut sobol, mut min_depth) = (false, false, 0);
+            let (mut centre, mut sobol, mut min_depth, mut sparse) = (false, false, 0, false);
             for flag in parts {
                 match flag {
                     "c" if !centre => centre = true,
                     "s" if !sobol => sobol = true,
+                    "h" if !sparse => sparse = true,
                     m if m.starts_with('m') && sobol && min_depth == 0 => {
                         min_depth = m
                             .strip_prefix('m')
@@ -76,6 +81,7 @@ fn parse_adaptive(s: &str) -> Result<Vec<AdaptiveSetting>, String> {
                 centre,
                 sobol,
                 min_depth,
+                sparse,
             })
         })
         .collect()
@@ -152,12 +158,13 @@ fn parse(args: &[String]) -> Result<Config, String> {
         filters: vec![(Filter::Gaussian, 16), (Filter::Mitchell, 16)],
         quality: vec![1, 2, 3, 4],
         // POV-Ray's square subdivision (corners only, then with centre samples), from coarse to
-        // fine; then the Sobol refinement (`:s`), with a floor of 4 samples a pixel (`:m1`) at
-        // the fine end. Measured on whitted, the showcase and the horizon: these span each
+        // fine; then the Sobol refinement (`:s`), at the coarse end with half the corner
+        // lattice traced (`:h`), at the fine end with a floor of 4 samples a pixel (`:m1`). Measured on whitted, the showcase and the horizon: these span each
         // front from 1 to ~30 camera rays a pixel. The `--quality` presets are added to them.
         adaptive: parse_adaptive(
             "0.3:1,0.15:2,0.1:2,0.05:2:c,0.05:3:c,0.02:3:c,\
-             0.3:1:s,0.2:2:s,0.25:2:c:s,0.1:2:c:s,0.05:2:c:s,0.05:3:c:s,0.02:3:c:s:m1",
+             0.5:1:s:h,0.3:1:s:h,0.2:1:s:h,0.3:1:s,0.2:2:s,0.25:2:c:s,0.15:2:c:s,0.1:2:c:s,\
+             0.05:2:c:s,0.05:3:c:s,0.02:3:c:s:m1",
         )?,
         threads: 2,
         pov: true,
@@ -308,11 +315,63 @@ fn plot_main(args: &[String]) -> ExitCode {
     }
 }
 
+/// Writes `accuracy.md` in `cfg.out_dir` from measured `reports`: the harness's report, the
+/// live stress section, and the tessellation section kept as it was.
+fn write_report(cfg: &Config, reports: &[harness::SceneReport], machine: &str) -> ExitCode {
+    let mut md = harness::markdown(cfg, reports, machine);
+    let root = repo_root();
+    let whitted = root.join("../shared/bench/whitted.sdl");
+    md.push_str(&sdlc_accuracy::stress::markdown(
+        &root.join("tests/stress/torus"),
+        whitted.exists().then_some(whitted.as_path()),
+    ));
+    let path = cfg.out_dir.join("accuracy.md");
+    // The tessellation section belongs to `sdlc-accuracy tessellation`: keep it as it is.
+    let old = std::fs::read_to_string(&path).unwrap_or_default();
+    if let Some(section) = tessellation::extract_section(&old) {
+        md = tessellation::splice_section(&md, section);
+    }
+    if let Err(e) = std::fs::write(&path, md) {
+        eprintln!("cannot write {}: {e}", path.display());
+        return ExitCode::FAILURE;
+    }
+    eprintln!("wrote {}", path.display());
+    ExitCode::SUCCESS
+}
+
+/// `report [--dir DIR]`: rewrites `accuracy.md` from the data file in `DIR` without measuring
+/// (after the `--quality` presets changed, say), with the command, size and machine the data
+/// records.
+fn report_main(args: &[String]) -> ExitCode {
+    let dir = match args.get(1..) {
+        Some([flag, d]) if flag == "--dir" => PathBuf::from(d),
+        Some([]) | None => repo_root().join("docs"),
+        _ => return usage_error(USAGE),
+    };
+    let data: harness::Data = match sdlc_accuracy::data::load(&dir.join(harness::DATA_FILE)) {
+        Ok(d) => d,
+        Err(e) => {
+            eprintln!("{e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let mut cfg = match parse(&["time-vs-error".to_string()]) {
+        Ok(c) => c,
+        Err(e) => return usage_error(&e),
+    };
+    cfg.out_dir = dir;
+    cfg.command = data.command.clone();
+    (cfg.width, cfg.height, cfg.threads, cfg.runs) =
+        (data.width, data.height, data.threads, data.runs);
+    write_report(&cfg, &data.reports, &data.machine)
+}
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
         Some("tessellation") => return tessellation_main(&args),
         Some("plot") => return plot_main(&args),
+        Some("report") => return report_main(&args),
         _ => {}
     }
     let cfg = match parse(&args) {
@@ -332,23 +391,5 @@ fn main() -> ExitCode {
         return ExitCode::FAILURE;
     }
     eprintln!("wrote {}", data_path.display());
-    let mut md = harness::markdown(&cfg, &reports, &machine);
-    let root = repo_root();
-    let whitted = root.join("../shared/bench/whitted.sdl");
-    md.push_str(&sdlc_accuracy::stress::markdown(
-        &root.join("tests/stress/torus"),
-        whitted.exists().then_some(whitted.as_path()),
-    ));
-    let path = cfg.out_dir.join("accuracy.md");
-    // The tessellation section belongs to `sdlc-accuracy tessellation`: keep it as it is.
-    let old = std::fs::read_to_string(&path).unwrap_or_default();
-    if let Some(section) = tessellation::extract_section(&old) {
-        md = tessellation::splice_section(&md, section);
-    }
-    if let Err(e) = std::fs::write(&path, md) {
-        eprintln!("cannot write {}: {e}", path.display());
-        return ExitCode::FAILURE;
-    }
-    eprintln!("wrote {}", path.display());
-    ExitCode::SUCCESS
+    write_report(&cfg, &reports, &machine)
 }

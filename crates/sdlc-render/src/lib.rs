@@ -613,7 +613,8 @@ where
     let (spp, region, j) = match unit {
         Unit::Row(spp, region, j) => (spp, region, j),
         Unit::Lattice(region, cy) => {
-            let row = adaptive::lattice_row(region.x0, region.x1, cy, &mut radiance!());
+            let a = options.adaptive.unwrap_or_default();
+            let row = adaptive::lattice_row_with(&a, region.x0, region.x1, cy, &mut radiance!());
             return (row.into_iter().flatten().collect(), counts, bad);
         }
         Unit::Adaptive(a, region, j, upper, lower) => {

@@ -68,6 +68,8 @@ pub struct AdaptiveSetting {
     pub sobol: bool,
     /// With `sobol`: Sobol samples every pixel takes, `4^min_depth` (0: none).
     pub min_depth: u32,
+    /// Half the corner lattice traced, odd corners interpolated where flat.
+    pub sparse: bool,
 }
 
 impl AdaptiveSetting {
@@ -79,7 +81,8 @@ impl AdaptiveSetting {
             (true, 0) => " sobol".to_string(),
             (true, m) => format!(" sobol m{m}"),
         };
-        format!("A{} R{}{c}{s}", self.threshold, self.depth)
+        let h = if self.sparse { " half" } else { "" };
+        format!("A{} R{}{c}{s}{h}", self.threshold, self.depth)
     }
 
     /// The kind of row (the figure's series).
@@ -204,6 +207,7 @@ pub fn preset_setting(n: u32) -> Option<AdaptiveSetting> {
         centre: a.centre,
         sobol: a.pattern == sdlc_render::film::adaptive::Pattern::Sobol,
         min_depth: a.min_depth,
+        sparse: a.sparse,
     })
 }
 

@@ -51,6 +51,10 @@ pub struct AdaptiveOptions {
     /// decide how far to refine. A floor under the error where the corners agree by chance
     /// (fine texture) at the price of `4^min_depth` rays a pixel.
     pub min_depth: u32,
+    /// Trace only the even columns of the corner lattice, and an odd corner only where its two
+    /// even neighbours differ by more than the threshold (else it is their mean): about half
+    /// the corner rays in flat regions. Used by [`lattice_row_with`].
+    pub sparse: bool,
 }
 
 /// How [`sample_pixel`] refines a contrasty pixel.
@@ -79,6 +83,7 @@ impl Default for AdaptiveOptions {
             centre: true,
             pattern: Pattern::Grid,
             min_depth: 0,
+            sparse: false,
         }
     }
 }
@@ -492,6 +497,58 @@ where
         .collect()
 }
 
+/// [`lattice_row`] for the settings `options`: with [`AdaptiveOptions::sparse`], corner `cx`
+/// of an odd column is the mean of corners `cx − 1` and `cx + 1` when those differ by at most
+/// the threshold, and traced otherwise (so the closure must accept `px == x1 + 1` too). Each
+/// corner is still a function of its global position only.
+pub fn lattice_row_with<F>(
+    options: &AdaptiveOptions,
+    x0: u32,
+    x1: u32,
+    cy: u32,
+    radiance: &mut F,
+) -> Vec<[f64; 3]>
+where
+    F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
+{
+    if !options.sparse {
+        return lattice_row(x0, x1, cy, radiance);
+    }
+    let threshold = if options.threshold.is_nan() {
+        0.0
+    } else {
+        options.threshold.max(0.0)
+    };
+    // The even corners from the one at or before x0 to the one at or after x1.
+    let first = x0 & !1;
+    let last = x1.saturating_add(x1 & 1);
+    let even: Vec<[f64; 3]> = (first..=last)
+        .step_by(2)
+        .map(|cx| sanitize(radiance(cx, cy, 0.0, 0.0)))
+        .collect();
+    let at = |cx: u32| {
+        even.get(((cx - first) / 2) as usize)
+            .copied()
+            .unwrap_or([0.0; 3])
+    };
+    (x0..=x1)
+        .map(|cx| {
+            if cx % 2 == 0 {
+                return at(cx);
+            }
+            let (a, b) = (at(cx - 1), at(cx + 1));
+            if contrast(&[a, b]) <= threshold {
+                let mut m = [0.0; 3];
+                add_scaled(&mut m, a, 0.5);
+                add_scaled(&mut m, b, 0.5);
+                m
+            } else {
+                sanitize(radiance(cx, cy, 0.0, 0.0))
+            }
+        })
+        .collect()
+}
+
 /// The pixels `x0..` of row `py` from its two lattice rows `upper` (row `py`) and `lower` (row
 /// `py + 1`), each starting at corner `x0` ([`lattice_row`]): one pixel per pair of adjacent
 /// corners (fewer only if a lattice row is short), the same bit for bit as in the whole row.
@@ -642,6 +699,7 @@ mod tests {
                 centre,
                 pattern: Pattern::Grid,
                 min_depth: 0,
+                sparse: false,
             };
             let band = render_band(&opts, 1, w, 0, w, &mut &f);
             let adaptive: Vec<f64> = band.pixels.iter().map(|p| p.color[0]).collect();
@@ -799,6 +857,7 @@ mod tests {
                     centre,
                     pattern: Pattern::Grid,
                     min_depth: 0,
+                    sparse: false,
                 };
                 let band = render_band(&opts, 5, 3, 0, 2, &mut &f);
                 let d = depth.min(MAX_DEPTH);
@@ -836,6 +895,7 @@ mod tests {
             centre: false,
             pattern: Pattern::Grid,
             min_depth: 0,
+            sparse: false,
         };
         let band = render_band(&opts, 0, 3, 0, 1, &mut &f);
         for p in &band.pixels {
@@ -848,6 +908,7 @@ mod tests {
             centre: true,
             pattern: Pattern::Grid,
             min_depth: 0,
+            sparse: false,
         };
         let band = render_band(&odd, 0, 3, 0, 1, &mut &f);
         assert!(

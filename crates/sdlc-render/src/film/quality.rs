@@ -40,6 +40,7 @@ pub fn preset(n: u32) -> Option<Preset> {
             centre,
             pattern,
             min_depth: 0,
+            sparse: false,
             ..AdaptiveOptions::default()
         }),
         spp: 1,
