@@ -103,6 +103,17 @@ fn intro(md: &mut String, cfg: &Config, machine: &str) {
          10 ms ticks; POV-Ray: its own \"CPU-seconds\"). Ray counts: sdlc's `Stats`; POV-Ray's \
          camera rays are its \"Rays\" less reflected and refracted ones.\n"
     );
+    let _ = writeln!(
+        md,
+        "Settings: *N spp* is uniform sampling with stratified jitter, *N spp sobol* with the \
+         Owen-scrambled Sobol sampler, *N spp gaussian/mitchell* Sobol samples through that \
+         reconstruction filter (the others are box-filtered, as the references are). *adaptive \
+         AT RD* is POV-Ray-style adaptive sampling with threshold T and depth D (`--adaptive T \
+         --adaptive-depth D`): *+c* also samples each pixel's centre, *sobol* refines a \
+         contrasty pixel by Sobol rounds of 4, 16, … samples instead of cutting it into \
+         squares, *half* traces half of the corner lattice (odd corners interpolated where \
+         their neighbours agree), *m1* gives every pixel at least 4 Sobol samples.\n"
+    );
 }
 
 /// The verdict table: for each scene and POV-Ray setting, the fastest sdlc setting with mean
@@ -175,9 +186,9 @@ fn presets(md: &mut String, cfg: &Config, reports: &[SceneReport]) {
     );
     let _ = writeln!(
         md,
-        "| preset | setting | scene | FLIP | rays/px | trace s | POV-Ray's N-th | FLIP no higher |"
+        "| preset | setting | scene | FLIP | rays/px | trace s | POV-Ray's N-th | FLIP no higher | beaten by uniform at equal time |"
     );
-    let _ = writeln!(md, "|--:|---|---|--:|--:|--:|---|---|");
+    let _ = writeln!(md, "|--:|---|---|--:|--:|--:|---|---|---|");
     for (n, label) in &measured {
         for r in reports {
             let Some(row) = r
@@ -192,9 +203,11 @@ fn presets(md: &mut String, cfg: &Config, reports: &[SceneReport]) {
                 .iter()
                 .filter(|x| x.kind == "pov")
                 .nth((*n as usize).saturating_sub(1));
+            let beaten = beaten_by_uniform(&r.rows, row)
+                .map_or("no".to_string(), |u| format!("**yes**, by {}", u.setting));
             let _ = writeln!(
                 md,
-                "| {n} | {} | `{}` | {:.5} | {:.2} | {} | {} | {} |",
+                "| {n} | {} | `{}` | {:.5} | {:.2} | {} | {} | {} | {beaten} |",
                 label.trim_start_matches("adaptive "),
                 super::stem(r),
                 row.errors.flip,
@@ -280,6 +293,13 @@ fn table(md: &mut String, r: &SceneReport) {
     }
 }
 
+/// A uniform setting of `rows` with lower FLIP than `a` in no more trace time.
+fn beaten_by_uniform<'a>(rows: &'a [Row], a: &Row) -> Option<&'a Row> {
+    rows.iter()
+        .filter(|u| u.kind.starts_with("uniform"))
+        .find(|u| u.errors.flip < a.errors.flip && u.trace_s <= a.trace_s)
+}
+
 /// Where adaptive sampling does not pay: a uniform setting with lower FLIP in no more trace
 /// time.
 fn uniform_check(md: &mut String, r: &SceneReport) {
@@ -288,11 +308,7 @@ fn uniform_check(md: &mut String, r: &SceneReport) {
         .iter()
         .filter(|a| a.kind.starts_with("adaptive"))
         .filter_map(|a| {
-            r.rows
-                .iter()
-                .filter(|u| u.kind.starts_with("uniform"))
-                .find(|u| u.errors.flip < a.errors.flip && u.trace_s <= a.trace_s)
-                .map(|u| format!("{} (by {})", a.setting, u.setting))
+            beaten_by_uniform(&r.rows, a).map(|u| format!("{} (by {})", a.setting, u.setting))
         })
         .collect();
     if beaten.is_empty() {

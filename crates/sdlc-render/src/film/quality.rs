@@ -33,14 +33,14 @@ impl Preset {
 
 /// Preset `n` (1 to [`MAX`]); `None` outside.
 pub fn preset(n: u32) -> Option<Preset> {
-    let adaptive = |threshold, max_depth, centre, pattern| Preset {
+    let adaptive = |threshold, max_depth, centre, sparse| Preset {
         adaptive: Some(AdaptiveOptions {
             threshold,
             max_depth,
             centre,
-            pattern,
+            pattern: Pattern::Sobol,
             min_depth: 0,
-            sparse: false,
+            sparse,
             ..AdaptiveOptions::default()
         }),
         spp: 1,
@@ -49,10 +49,12 @@ pub fn preset(n: u32) -> Option<Preset> {
     // Each the cheapest measured setting whose mean FLIP was at most POV-Ray's N-th on every
     // benchmark scene (docs/accuracy.md, "Quality presets").
     match n {
-        1 => Some(adaptive(0.3, 1, false, Pattern::Sobol)),
-        2 => Some(adaptive(0.25, 2, true, Pattern::Sobol)),
-        3 => Some(adaptive(0.1, 2, true, Pattern::Sobol)),
-        4 => Some(adaptive(0.05, 3, true, Pattern::Sobol)),
+        1 => Some(adaptive(0.2, 1, false, true)),
+        2 => Some(adaptive(0.25, 2, true, false)),
+        3 => Some(adaptive(0.1, 2, true, false)),
+        // 0.05 would do for POV-Ray's `+A0.05 +AM2 +R4` too, but on the textured scenes it was
+        // beaten by uniform Sobol sampling at equal time; 0.03 is not.
+        4 => Some(adaptive(0.03, 3, true, false)),
         _ => None,
     }
 }
