@@ -316,6 +316,453 @@ pub fn ir_json(data: &[u8]) {
     render_small(&scene);
 }
 
+// ---------------------------------------------------------------------------------------------
+// assemble: tile parts (`sdlc render --tile`, `sdlc assemble`)
+
+/// The pixel limit of the `assemble` body, for parts and for the whole image (the CLI's
+/// `--max-pixels` defaults to `sdlc_render::MAX_PIXELS`, 2^25): a decompression bomb must be
+/// refused within it, and an assembled image never holds more.
+pub const ASSEMBLE_MAX_PIXELS: u64 = 1 << 16;
+
+/// The most parts one `assemble` input makes.
+const MAX_PARTS: usize = 8;
+
+/// Separates the parts in the raw mode of the `assemble` body.
+pub const PART_SEPARATOR: &[u8] = b"\xffSDLC-PART\xff";
+
+/// Bytes → tile parts → `sdlc::tiles::decode_part` each and `sdlc::tiles::assemble`: every
+/// part is refused with a message or decoded within [`ASSEMBLE_MAX_PIXELS`], and the parts
+/// are refused with messages naming them or assembled into an image that each part's pixels
+/// cover exactly once. The first byte picks the mode: even, the rest is raw PNG files
+/// separated by [`PART_SEPARATOR`] (mutated real parts and bombs); odd, the rest drives a
+/// generator of well-formed PNGs whose `sdlc-*` text chunks and pixels are mostly right and
+/// sometimes wrong (the fuzzer cannot fix a PNG checksum by mutation).
+pub fn assemble(data: &[u8]) {
+    let Some((&mode, rest)) = data.split_first() else {
+        return;
+    };
+    let files = if mode & 1 == 0 {
+        split_parts(rest)
+    } else {
+        generated_parts(rest)
+    };
+    let mut parts = Vec::new();
+    for bytes in &files {
+        match sdlc::tiles::decode_part(bytes, ASSEMBLE_MAX_PIXELS) {
+            Ok(p) => {
+                let r = p.info.region;
+                let pixels = u64::from(r.width()) * u64::from(r.height());
+                assert!(
+                    pixels <= ASSEMBLE_MAX_PIXELS,
+                    "a part of {pixels} pixels decoded"
+                );
+                assert_eq!(
+                    p.rgb.len() as u64,
+                    pixels * 3,
+                    "part pixels and region differ"
+                );
+                parts.push(p);
+            }
+            Err(m) => check_message(&m),
+        }
+    }
+    let names: Vec<String> = (0..parts.len()).map(|i| format!("part-{i}.png")).collect();
+    match sdlc::tiles::assemble(&parts, &names, ASSEMBLE_MAX_PIXELS) {
+        Ok((w, h, rgb)) => check_assembled(&parts, w, h, &rgb),
+        Err(problems) => {
+            assert!(!problems.is_empty(), "parts refused without a reason");
+            for (i, m) in &problems {
+                assert!(
+                    i.is_none_or(|i| i < parts.len()),
+                    "problem names part {i:?}"
+                );
+                check_message(m);
+            }
+        }
+    }
+}
+
+fn check_message(m: &str) {
+    assert!(!m.is_empty(), "an empty message");
+    assert!(
+        !m.contains(char::is_control),
+        "a message with a control character (from a part's text?): {m:?}"
+    );
+}
+
+/// An assembled image: within the limit, every part's pixels at its region, and the regions
+/// covering the image exactly once.
+fn check_assembled(parts: &[sdlc::tiles::Part], w: u32, h: u32, rgb: &[u8]) {
+    let pixels = u64::from(w) * u64::from(h);
+    assert!(pixels <= ASSEMBLE_MAX_PIXELS, "a {w}x{h} image assembled");
+    assert_eq!(rgb.len() as u64, pixels * 3);
+    let mut covered = 0u64;
+    for p in parts {
+        assert_eq!(
+            (p.info.width, p.info.height),
+            (w, h),
+            "parts of other images"
+        );
+        let r = p.info.region;
+        assert!(
+            r.x1 <= w && r.y1 <= h && !r.is_empty(),
+            "region outside the image"
+        );
+        covered += u64::from(r.width()) * u64::from(r.height());
+        for y in r.y0..r.y1 {
+            for x in r.x0..r.x1 {
+                let out = (y as usize * w as usize + x as usize) * 3;
+                let src = ((y - r.y0) as usize * r.width() as usize + (x - r.x0) as usize) * 3;
+                assert_eq!(
+                    rgb[out..out + 3],
+                    p.rgb[src..src + 3],
+                    "pixel {x},{y} is not its part's"
+                );
+            }
+        }
+    }
+    assert_eq!(
+        covered, pixels,
+        "the parts do not cover the image exactly once"
+    );
+}
+
+fn split_parts(mut rest: &[u8]) -> Vec<Vec<u8>> {
+    let mut files = Vec::new();
+    while files.len() < MAX_PARTS {
+        match rest
+            .windows(PART_SEPARATOR.len())
+            .position(|w| w == PART_SEPARATOR)
+        {
+            Some(i) => {
+                files.push(rest[..i].to_vec());
+                rest = &rest[i + PART_SEPARATOR.len()..];
+            }
+            None => {
+                files.push(rest.to_vec());
+                break;
+            }
+        }
+    }
+    files
+}
+
+/// Parts from the generator: one image size, digest and version for all (mostly), each part
+/// a tile or an arbitrary rectangle, its chunks mostly right, its pixels mostly 8-bit RGB of
+/// its region's size.
+fn generated_parts(data: &[u8]) -> Vec<Vec<u8>> {
+    let mut u = arbitrary::Unstructured::new(data);
+    generated_parts_from(&mut u).unwrap_or_default()
+}
+
+fn generated_parts_from(u: &mut arbitrary::Unstructured<'_>) -> arbitrary::Result<Vec<Vec<u8>>> {
+    let n = u.int_in_range(1..=MAX_PARTS as u32)?;
+    let side = |u: &mut arbitrary::Unstructured<'_>| -> arbitrary::Result<u32> {
+        Ok(if u.ratio(1, 16)? {
+            u.arbitrary()?
+        } else {
+            u.int_in_range(1..=24)?
+        })
+    };
+    let (w, h) = (side(u)?, side(u)?);
+    let digest = "d".repeat(64);
+    let version = sdlc::tiles::VERSION.to_string();
+    let tiles = u.int_in_range(1..=n)?;
+    let mut files = Vec::new();
+    for i in 0..n {
+        let tile = if u.ratio(3, 4)? {
+            Some((i % tiles, tiles))
+        } else {
+            None
+        };
+        let region = match tile.and_then(|(k, n)| sdlc_render::Region::tile(k, n, w, h)) {
+            Some(r) if !u.ratio(1, 8)? => r,
+            _ => sdlc_render::Region {
+                x0: u.int_in_range(0..=w.saturating_add(1))?,
+                y0: u.int_in_range(0..=h.saturating_add(1))?,
+                x1: u.int_in_range(0..=w.saturating_add(2))?,
+                y1: u.int_in_range(0..=h.saturating_add(2))?,
+            },
+        };
+        let r = region;
+        let mut chunks: Vec<(String, String)> = vec![
+            ("sdlc-part".into(), "1".into()),
+            ("sdlc-image".into(), format!("{w}x{h}")),
+            (
+                "sdlc-region".into(),
+                format!("{},{},{},{}", r.x0, r.y0, r.x1, r.y1),
+            ),
+            ("sdlc-digest".into(), digest.clone()),
+            ("sdlc-version".into(), version.clone()),
+        ];
+        if let Some((k, n)) = tile {
+            chunks.push(("sdlc-tile".into(), format!("{k}/{n}")));
+        }
+        // Now and then a chunk is dropped, replaced by arbitrary text or doubled.
+        for c in &mut chunks {
+            if u.ratio(1, 24)? {
+                c.1 = u.arbitrary()?;
+            }
+            if u.ratio(1, 48)? {
+                c.0 = u.arbitrary()?;
+            }
+        }
+        if u.ratio(1, 24)? {
+            let k = u.choose_index(chunks.len())?;
+            chunks.remove(k);
+        }
+        if u.ratio(1, 24)? {
+            let k = u.choose_index(chunks.len())?;
+            let c = chunks[k].clone();
+            chunks.insert(0, (c.0, u.arbitrary()?));
+        }
+        let (pw, ph) = if u.ratio(1, 16)? {
+            (u.int_in_range(0..=32)?, u.int_in_range(0..=32)?)
+        } else {
+            (r.width(), r.height())
+        };
+        let (color, depth, channels) = match u.int_in_range(0..=15u8)? {
+            0 => (png::ColorType::Rgba, png::BitDepth::Eight, 4),
+            1 => (png::ColorType::Grayscale, png::BitDepth::Eight, 1),
+            2 => (png::ColorType::Rgb, png::BitDepth::Sixteen, 6),
+            _ => (png::ColorType::Rgb, png::BitDepth::Eight, 3),
+        };
+        let fill: u8 = u.arbitrary()?;
+        let len = (pw as usize)
+            .saturating_mul(ph as usize)
+            .saturating_mul(channels);
+        if len > ASSEMBLE_MAX_PIXELS as usize * 8 {
+            files.push(Vec::new());
+            continue;
+        }
+        let pixels: Vec<u8> = (0..len).map(|k| fill.wrapping_add(k as u8)).collect();
+        files.push(encode_png(pw, ph, color, depth, &chunks, &pixels));
+    }
+    Ok(files)
+}
+
+/// A PNG with these text chunks (one that png cannot write is left out) and pixels; the
+/// bytes written so far when the encoder refuses the image.
+fn encode_png(
+    w: u32,
+    h: u32,
+    color: png::ColorType,
+    depth: png::BitDepth,
+    chunks: &[(String, String)],
+    pixels: &[u8],
+) -> Vec<u8> {
+    let mut out = Vec::new();
+    let mut enc = png::Encoder::new(&mut out, w, h);
+    enc.set_color(color);
+    enc.set_depth(depth);
+    for (k, v) in chunks {
+        let _ = enc.add_text_chunk(k.clone(), v.clone());
+    }
+    if let Ok(mut writer) = enc.write_header() {
+        let _ = writer.write_image_data(pixels);
+        let _ = writer.finish();
+    }
+    out
+}
+
+// ---------------------------------------------------------------------------------------------
+// cli_args: the command line, in-process in a temporary directory
+
+/// The fixtures `cli_args` runs on, in its temporary directory: a tiny scene, one with
+/// errors and warnings, the tiny scene's IR, and the two tile parts of a 4×4 render of it.
+pub const CLI_SCENE: &str = "camera 0 0 5 0 0 0 0 1 0 40\nlight 1 2 3 1 1 1\nsphere\n";
+const CLI_BAD_SCENE: &str = "def m { sphere }\nfrobnicate 1 2\ntranslate 1 – 2 3 pop\ncube\n";
+
+/// The fuzz options of `cli_args`, applied to the parsed command line before it runs
+/// (documented in fuzz/README.md): images of at most 16×16 pixels and 4 samples per pixel on
+/// one thread, parts and assembled images of at most 2^16 pixels, the front end's limits of
+/// [`fuzz_options`] and inputs of at most 1 MiB. Returns `false` for a command the body does
+/// not run (a new subcommand, which may read stdin, until it is added here).
+fn cli_bound(cli: &mut sdlc::args::Cli) -> bool {
+    use sdlc::args::{Command, FrontLimits, PixmapLimits};
+    fn front(f: &mut FrontLimits) {
+        f.max_input_mib = f.max_input_mib.min(1);
+        f.max_expansion = f.max_expansion.min(fuzz_options().expand.max_statements);
+        f.max_mesh_size = f.max_mesh_size.min(100_000);
+    }
+    fn pixmap(p: &mut PixmapLimits) {
+        p.max_pixmap_side = p.max_pixmap_side.min(256);
+        p.max_pixmap_pixels = p.max_pixmap_pixels.min(1 << 16);
+    }
+    match &mut cli.command {
+        Command::Check(a) => {
+            front(&mut a.front);
+            pixmap(&mut a.pixmap);
+        }
+        Command::Lower(a) => front(&mut a.front),
+        Command::Render(a) => {
+            front(&mut a.front);
+            pixmap(&mut a.pixmap);
+            a.width = a.width.min(16);
+            a.height = a.height.min(16);
+            a.spp = a.spp.min(4);
+            a.threads = 1;
+            a.image.max_pixels = a.image.max_pixels.min(16 * 16);
+            a.image.max_samples = a.image.max_samples.min(16 * 16 * 4 * 64);
+        }
+        Command::Assemble(a) => a.image.max_pixels = a.image.max_pixels.min(ASSEMBLE_MAX_PIXELS),
+        Command::Explain(_) => {}
+        #[allow(unreachable_patterns)]
+        _ => return false,
+    }
+    true
+}
+
+/// The temporary directory of `cli_args`: `root` holds only `work`, where the commands run.
+#[derive(Debug)]
+struct CliDir {
+    root: std::path::PathBuf,
+    work: std::path::PathBuf,
+    fixtures: Vec<(&'static str, Vec<u8>)>,
+}
+
+fn cli_dir() -> &'static CliDir {
+    static DIR: std::sync::OnceLock<CliDir> = std::sync::OnceLock::new();
+    DIR.get_or_init(|| {
+        let root = std::env::temp_dir().join(format!("sdlc-fuzz-cli-{}", std::process::id()));
+        let work = root.join("work");
+        let _ = std::fs::remove_dir_all(&root);
+        std::fs::create_dir_all(&work).unwrap_or_else(|e| panic!("{}: {e}", work.display()));
+        let mut sources = SourceMap::new();
+        let file = sources.add("s.sdl", CLI_SCENE.as_bytes().to_vec());
+        let (scene, _) = sdlc_lower::compile(&sources, file, &work);
+        let mut dir = CliDir {
+            root,
+            work,
+            fixtures: vec![
+                ("s.sdl", CLI_SCENE.as_bytes().to_vec()),
+                ("e.sdl", CLI_BAD_SCENE.as_bytes().to_vec()),
+                ("s.json", sdlc_ir::to_json(&scene, true).into_bytes()),
+            ],
+        };
+        reset_cli_dir(&dir);
+        std::env::set_current_dir(&dir.work)
+            .unwrap_or_else(|e| panic!("cd {}: {e}", dir.work.display()));
+        for (k, name) in [(0, "t0.png"), (1, "t1.png")] {
+            let argv = format!("sdlc -q render s.sdl --width 4 --height 4 --tile {k}/2 -o {name}");
+            let argv = argv.split(' ').map(std::ffi::OsString::from).collect();
+            let (status, out) = sdlc::output::capture(|| sdlc::main_with(argv));
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(status, 0, "rendering the fixture {name}: {err}");
+            let bytes = std::fs::read(dir.work.join(name)).unwrap_or_default();
+            dir.fixtures.push((name, bytes));
+        }
+        dir
+    })
+}
+
+/// Empties the work directory and writes the fixtures again.
+fn reset_cli_dir(dir: &CliDir) {
+    for entry in std::fs::read_dir(&dir.work).into_iter().flatten().flatten() {
+        let path = entry.path();
+        if entry.file_type().is_ok_and(|t| t.is_dir()) {
+            let _ = std::fs::remove_dir_all(&path);
+        } else {
+            let _ = std::fs::remove_file(&path);
+        }
+    }
+    for (name, bytes) in &dir.fixtures {
+        std::fs::write(dir.work.join(name), bytes).unwrap_or_else(|e| panic!("{name}: {e}"));
+    }
+}
+
+/// The argument vector of a `cli_args` input: NUL-separated arguments after `sdlc`. `None`
+/// (the input is skipped) for more than 32 arguments, one over 256 bytes, or any argument
+/// that could name a file outside the work directory or read stdin: one holding `/`, `\` or
+/// `..`, or `-` itself. So every path is a bare name in the work directory.
+pub fn cli_argv(data: &[u8]) -> Option<Vec<std::ffi::OsString>> {
+    use std::os::unix::ffi::OsStrExt;
+    let args: Vec<&[u8]> = if data.is_empty() {
+        Vec::new()
+    } else {
+        data.split(|&b| b == 0).collect()
+    };
+    if args.len() > 32 {
+        return None;
+    }
+    let mut argv = vec![std::ffi::OsString::from("sdlc")];
+    for a in args {
+        let unsafe_path = a.contains(&b'/')
+            || a.contains(&b'\\')
+            || a.windows(2).any(|w| w == b"..")
+            || a == b"-";
+        if a.len() > 256 || unsafe_path {
+            return None;
+        }
+        argv.push(std::ffi::OsStr::from_bytes(a).to_os_string());
+    }
+    Some(argv)
+}
+
+/// Arbitrary arguments → the CLI's clap definition → (with [`cli_bound`]'s fuzz options)
+/// the command, in-process, in a temporary work directory holding a tiny scene and its
+/// parts: exit status 0, 1 or 2, never a panic; nothing written beside the work directory and
+/// no temporary file left in it; a failure says something; `check --format json` prints one
+/// JSON object per line. Returns the exit status (`None` for a skipped input).
+pub fn cli_args(data: &[u8]) -> Option<u8> {
+    let argv = cli_argv(data)?;
+    let dir = cli_dir();
+    reset_cli_dir(dir);
+    std::env::set_current_dir(&dir.work)
+        .unwrap_or_else(|e| panic!("cd {}: {e}", dir.work.display()));
+    // (exit status, whether stdout is `check --format json`, clap's message)
+    let ((status, json, usage), out) = sdlc::output::capture(|| match sdlc::parse(argv) {
+        Ok(mut cli) => {
+            if !cli_bound(&mut cli) {
+                return (None, false, String::new());
+            }
+            let json = matches!(&cli.command, sdlc::args::Command::Check(a)
+                if a.diag.format == sdlc::args::FormatArg::Json);
+            (Some(sdlc::run(&cli)), json, String::new())
+        }
+        Err(e) => {
+            let status = e.exit_code();
+            assert!(status == 0 || status == 2, "clap exit status {status}");
+            (Some(status as u8), false, e.render().to_string())
+        }
+    });
+    let status = status?;
+    assert!(status <= 2, "exit status {status}");
+    if status != 0 {
+        assert!(
+            !(out.stderr.is_empty() && out.stdout.is_empty() && usage.is_empty()),
+            "exit status {status} without a word"
+        );
+    }
+    if json {
+        for line in String::from_utf8_lossy(&out.stdout).lines() {
+            if let Err(e) = serde_json::from_str::<serde_json::Value>(line) {
+                panic!("check --format json printed a line that is not JSON ({e}): {line}");
+            }
+        }
+    }
+    let beside: Vec<_> = std::fs::read_dir(&dir.root)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .map(|e| e.file_name())
+        .filter(|n| n != "work")
+        .collect();
+    assert!(
+        beside.is_empty(),
+        "written beside the work directory: {beside:?}"
+    );
+    for entry in std::fs::read_dir(&dir.work).into_iter().flatten().flatten() {
+        let name = entry.file_name();
+        let name = name.to_string_lossy();
+        assert!(
+            !(name.starts_with('.') && name.ends_with(".tmp")),
+            "temporary file {name} left behind"
+        );
+    }
+    Some(status)
+}
+
 /// Renders `scene` at 4×4, one sample, one thread: an error list or an image of the right
 /// size, never a panic.
 pub fn render_small(scene: &sdlc_ir::Scene) {

@@ -200,3 +200,36 @@ fn every_prefix_of_the_scenes_survives() {
         failures.join("\n")
     );
 }
+
+#[test]
+fn assemble_over_its_seeds_and_findings() {
+    let root = repo_root();
+    let mut files = all_files(&root.join("fuzz/seeds/assemble"));
+    assert!(files.len() >= 8, "fuzz/seeds/assemble is missing");
+    files.extend(all_files(&root.join("tests/hostile/fuzz/assemble")));
+    run_all("assemble", &files, |_, data| fuzz::assemble(data));
+}
+
+#[test]
+fn assemble_over_pseudo_random_bytes_and_the_other_inputs() {
+    // Both modes: the generator (odd first byte) makes PNGs whatever the bytes; the raw mode
+    // gets the other suites' files as "PNGs".
+    let mut state = 0x2545_f491_4f6c_dd1d_u64;
+    for case in 0..300 {
+        let len = 1 + (case * 37) % 1024;
+        let data: Vec<u8> = (0..len)
+            .map(|_| {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state >> 24) as u8
+            })
+            .collect();
+        if catch_unwind(|| fuzz::assemble(&data)).is_err() {
+            panic!("assemble failed on case {case}: {data:02x?}");
+        }
+    }
+    run_all("assemble", &inputs_up_to(16 * 1024), |_, data| {
+        fuzz::assemble(data)
+    });
+}

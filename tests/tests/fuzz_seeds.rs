@@ -12,12 +12,14 @@ use std::path::{Path, PathBuf};
 /// libFuzzer's `-max_len` in the documented commands.
 const MAX_LEN: usize = 8192;
 
-const TARGETS: [&str; 5] = [
+const TARGETS: [&str; 7] = [
     "lex_parse",
     "pipeline",
     "ir_roundtrip",
     "ir_render",
     "ir_json",
+    "assemble",
+    "cli_args",
 ];
 
 fn writing() -> bool {
@@ -148,6 +150,193 @@ fn json_seeds(bytes: &[(String, Vec<u8>)]) -> Vec<(String, Vec<u8>)> {
 const FINDINGS: &str = "tests/hostile/fuzz/ir_json";
 const FINDING_PREFIX: &str = "finding-";
 
+/// Command lines for `cli_args` (NUL-separated arguments after `sdlc`), on the fixtures of
+/// its work directory (`sdlc_tests::fuzz::CLI_SCENE`: `s.sdl`, `e.sdl`, `s.json`, `t0.png`,
+/// `t1.png`): every subcommand and most flags, right and wrong.
+const CLI_SEEDS: &[&str] = &[
+    "check s.sdl",
+    "check e.sdl --format json",
+    "check --format short -D warnings -A unused-def e.sdl s.sdl",
+    "check s.json",
+    "check missing.sdl",
+    "check --max-input-mib 0 s.sdl",
+    "--color always check e.sdl",
+    "check --dialect ece660 --allow-missing s.sdl",
+    "-q check --max-expansion 3 --max-macro-depth 1 e.sdl",
+    "lower s.sdl -o out.json",
+    "lower s.sdl --compact --strip-spans",
+    "lower e.sdl -o e.json --format short",
+    "lower s.json -o s.json",
+    "render s.sdl -o o.png --width 8 --height 8 --spp 2",
+    "render s.sdl --tile 1/3 -o p.png --width 6 --height 6",
+    "render s.sdl --region 0,0,2,2 -o r.png --stats json --width 4 --height 4",
+    "render s.json -o o.ppm --width 3 --height 2",
+    "render s.sdl -o o.bmp --width 3 --height 2 --seed 7",
+    "render s.sdl -o o.pfm --width 3 --height 2 --stats",
+    "render s.sdl -o o --image-format ppm --width 2 --height 2",
+    "render s.sdl -o o.png --adaptive 0.1 --adaptive-depth 2 --integrator normals --width 4 --height 4",
+    "render s.sdl -o o.png --eye 1,2,3 --look 0,0,0 --up 0,1,0 --fov 30 --fit --width 4 --height 4",
+    "render s.sdl --integrator depth --width 2 --height 2 --max-pixels 3",
+    "-v render e.sdl",
+    "render s.sdl -o s.sdl --width 2 --height 2",
+    "assemble -o a.png t0.png t1.png",
+    "assemble -o a.ppm t0.png",
+    "assemble -o a.png t0.png t0.png t1.png",
+    "assemble -o a.pfm t0.png t1.png",
+    "assemble -o a.png s.sdl t1.png --max-pixels 4",
+    "explain SDL0004",
+    "explain",
+    "explain unknown-keyword",
+    "--help",
+    "--version",
+    "render --help",
+    "frobnicate",
+    "",
+];
+
+fn cli_args_seeds() -> Vec<(String, Vec<u8>)> {
+    CLI_SEEDS
+        .iter()
+        .enumerate()
+        .map(|(i, line)| {
+            let argv: Vec<&str> = line.split(' ').filter(|a| !a.is_empty()).collect();
+            (format!("cli-{i:02}"), argv.join("\0").into_bytes())
+        })
+        .collect()
+}
+
+/// PNG's CRC-32 (ISO 3309), for patching a chunk of a seed.
+fn crc32(bytes: &[u8]) -> u32 {
+    let mut crc = 0xffff_ffffu32;
+    for &b in bytes {
+        crc ^= u32::from(b);
+        for _ in 0..8 {
+            crc = if crc & 1 == 1 {
+                (crc >> 1) ^ 0xedb8_8320
+            } else {
+                crc >> 1
+            };
+        }
+    }
+    !crc
+}
+
+/// `png` with the width and height in its IHDR chunk replaced (and the chunk's CRC fixed).
+fn with_ihdr_size(mut png: Vec<u8>, w: u32, h: u32) -> Vec<u8> {
+    // 8-byte signature, 4-byte length, "IHDR", then width and height; the CRC follows the
+    // 13 data bytes and covers the type and the data.
+    if png.len() >= 33 {
+        png[16..20].copy_from_slice(&w.to_be_bytes());
+        png[20..24].copy_from_slice(&h.to_be_bytes());
+        let crc = crc32(&png[12..29]);
+        png[29..33].copy_from_slice(&crc.to_be_bytes());
+    }
+    png
+}
+
+fn part_png(
+    w: u32,
+    h: u32,
+    region: sdlc_render::Region,
+    tile: Option<(u32, u32)>,
+    fill: u8,
+) -> Vec<u8> {
+    let info = sdlc::tiles::PartInfo {
+        width: w,
+        height: h,
+        region,
+        tile,
+        digest: "d".repeat(64),
+        version: sdlc::tiles::VERSION.to_string(),
+    };
+    let n = (region.width() * region.height() * 3) as usize;
+    let rgb: Vec<u8> = (0..n).map(|i| fill.wrapping_add(i as u8)).collect();
+    sdlc::tiles::encode_part(&rgb, &info).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// `assemble` seeds: the raw mode (first byte 0) with the tiles of small images, a region,
+/// a plain PNG and two decompression bombs (a 900×900 part, and the same pixels behind an
+/// IHDR that says 1×1); the generator mode (first byte 1) with pseudo-random bytes.
+fn assemble_seeds() -> Vec<(String, Vec<u8>)> {
+    use sdlc_render::Region;
+    let sep = sdlc_tests::fuzz::PART_SEPARATOR;
+    let raw = |parts: &[Vec<u8>]| {
+        let mut out = vec![0u8];
+        out.extend(parts.join(sep));
+        out
+    };
+    let tiles = |n: u32, w: u32, h: u32| -> Vec<Vec<u8>> {
+        (0..n)
+            .map(|k| {
+                let r = Region::tile(k, n, w, h).unwrap_or(Region::full(w, h));
+                part_png(w, h, r, Some((k, n)), k as u8 * 40)
+            })
+            .collect()
+    };
+    let mut plain = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut plain, 2, 2);
+        enc.set_color(png::ColorType::Rgb);
+        if let Ok(mut w) = enc.write_header() {
+            let _ = w.write_image_data(&[7; 12]);
+        }
+    }
+    let big = Region::full(900, 900);
+    let bomb = part_png(900, 900, big, None, 0);
+    let small = Region::full(1, 1);
+    let hidden = with_ihdr_size(part_png(900, 900, big, None, 0), 1, 1);
+    let hidden = {
+        // The same zero pixels, but the chunks say 1×1 as well: only the IDAT is a bomb.
+        let good = part_png(1, 1, small, None, 0);
+        let idat = |p: &[u8]| p.windows(4).position(|w| w == b"IDAT").unwrap_or(0) - 4;
+        let mut out = good[..idat(&good)].to_vec();
+        out.extend_from_slice(&hidden[idat(&hidden)..]);
+        out
+    };
+    let mut seeds = vec![
+        ("raw-tiles-2-of-4x4".to_string(), raw(&tiles(2, 4, 4))),
+        ("raw-tiles-3-of-5x3".to_string(), raw(&tiles(3, 5, 3))),
+        ("raw-tiles-missing".to_string(), raw(&tiles(3, 5, 3)[..2])),
+        (
+            "raw-region-and-plain".to_string(),
+            raw(&[
+                part_png(
+                    3,
+                    2,
+                    Region {
+                        x0: 0,
+                        y0: 0,
+                        x1: 3,
+                        y1: 2,
+                    },
+                    None,
+                    9,
+                ),
+                plain.clone(),
+            ]),
+        ),
+        ("raw-plain".to_string(), raw(&[plain])),
+        ("raw-bomb-900x900".to_string(), raw(&[bomb])),
+        ("raw-bomb-idat-behind-1x1".to_string(), raw(&[hidden])),
+        (
+            "raw-huge-ihdr".to_string(),
+            raw(&[with_ihdr_size(part_png(1, 1, small, None, 0), 65535, 65535)]),
+        ),
+    ];
+    let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+    for (i, len) in [16usize, 64, 256, 1024].into_iter().enumerate() {
+        let mut data = vec![1u8];
+        data.extend((0..len).map(|_| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 24) as u8
+        }));
+        seeds.push((format!("generated-{i}"), data));
+    }
+    seeds
+}
+
 fn write_dir(dir: &Path, seeds: &[(String, Vec<u8>)]) {
     if dir.exists() {
         for entry in std::fs::read_dir(dir).into_iter().flatten().flatten() {
@@ -191,6 +380,8 @@ fn seed_corpora_exist_and_are_usable() {
             .collect();
         write_dir(&seeds.join("ir_render"), &small);
         write_dir(&seeds.join("ir_json"), &json);
+        write_dir(&seeds.join("assemble"), &assemble_seeds());
+        write_dir(&seeds.join("cli_args"), &cli_args_seeds());
     }
     for target in TARGETS {
         let files = all_files(&seeds.join(target));

@@ -2,6 +2,7 @@
 //! a closed pipe, logging to stderr, atomic file writes, and the colour decision.
 
 use crate::args::ColorChoice;
+use std::cell::RefCell;
 use std::fmt;
 use std::io::{self, IsTerminal, Read, Write};
 use std::path::{Path, PathBuf};
@@ -25,6 +26,43 @@ impl fmt::Display for Failure {
     }
 }
 
+/// What the commands printed while [`capture`] ran them.
+#[derive(Debug, Default)]
+pub struct Captured {
+    pub stdout: Vec<u8>,
+    pub stderr: Vec<u8>,
+}
+
+thread_local! {
+    /// Set while [`capture`] runs: [`print`], [`print_bytes`] and [`eprint`] append here
+    /// instead of writing to the streams, and neither stream is a terminal.
+    static CAPTURED: RefCell<Option<Captured>> = const { RefCell::new(None) };
+}
+
+/// Runs `f` with this thread's stdout and stderr output collected instead of written (the
+/// in-process fuzz target `cli_args` and tests use it). Output from other threads is not
+/// collected.
+pub fn capture<R>(f: impl FnOnce() -> R) -> (R, Captured) {
+    let outer = CAPTURED.replace(Some(Captured::default()));
+    let r = f();
+    let captured = CAPTURED.replace(outer).unwrap_or_default();
+    (r, captured)
+}
+
+/// Appends to the captured stdout (`err: false`) or stderr; `false` when not capturing.
+fn captured(err: bool, bytes: &[u8]) -> bool {
+    CAPTURED.with_borrow_mut(|c| {
+        let Some(c) = c else { return false };
+        let out = if err { &mut c.stderr } else { &mut c.stdout };
+        out.extend_from_slice(bytes);
+        true
+    })
+}
+
+fn capturing() -> bool {
+    CAPTURED.with_borrow(Option::is_some)
+}
+
 /// Writes `text` to stdout in one go. A closed pipe becomes [`Failure::BrokenPipe`].
 pub fn print(text: &str) -> Result<(), Failure> {
     print_bytes(text.as_bytes())
@@ -32,6 +70,9 @@ pub fn print(text: &str) -> Result<(), Failure> {
 
 /// Writes `bytes` to stdout in one go. A closed pipe becomes [`Failure::BrokenPipe`].
 pub fn print_bytes(bytes: &[u8]) -> Result<(), Failure> {
+    if captured(false, bytes) {
+        return Ok(());
+    }
     let mut out = io::stdout().lock();
     match out.write_all(bytes).and_then(|()| out.flush()) {
         Ok(()) => Ok(()),
@@ -44,6 +85,9 @@ pub fn print_bytes(bytes: &[u8]) -> Result<(), Failure> {
 
 /// Writes `text` to stderr, ignoring failures (there is nowhere left to report them).
 pub fn eprint(text: &str) {
+    if captured(true, text.as_bytes()) {
+        return;
+    }
     let mut err = io::stderr().lock();
     let _ = err.write_all(text.as_bytes());
     let _ = err.flush();
@@ -66,11 +110,11 @@ pub fn use_color(choice: ColorChoice, is_terminal: bool) -> bool {
 }
 
 pub fn stdout_is_terminal() -> bool {
-    io::stdout().is_terminal()
+    !capturing() && io::stdout().is_terminal()
 }
 
 pub fn stderr_is_terminal() -> bool {
-    io::stderr().is_terminal()
+    !capturing() && io::stderr().is_terminal()
 }
 
 /// An input named on the command line, read whole.

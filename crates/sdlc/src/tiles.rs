@@ -25,19 +25,29 @@ use std::path::Path;
 const PART_FORMAT: &str = "1";
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 
+/// Text from a part or the command line as a message quotes it: control characters escaped
+/// (a part's chunk must not move the terminal's cursor or colour it), at most 64 characters.
+fn shown(s: &str) -> String {
+    let mut out: String = s.chars().take(64).flat_map(char::escape_debug).collect();
+    if s.chars().nth(64).is_some() {
+        out.push('…');
+    }
+    out
+}
+
 /// `K/N` as given to `--tile`.
 pub fn parse_tile(s: &str) -> Result<(u32, u32), String> {
     let (k, n) = s
         .split_once('/')
-        .ok_or_else(|| format!("`{s}` is not K/N (tile K of N, K from 0)"))?;
+        .ok_or_else(|| format!("`{}` is not K/N (tile K of N, K from 0)", shown(s)))?;
     let k: u32 = k
         .trim()
         .parse()
-        .map_err(|_| format!("`{k}` is not a tile number"))?;
+        .map_err(|_| format!("`{}` is not a tile number", shown(k)))?;
     let n: u32 = n
         .trim()
         .parse()
-        .map_err(|_| format!("`{n}` is not a tile count"))?;
+        .map_err(|_| format!("`{}` is not a tile count", shown(n)))?;
     if n == 0 {
         return Err("the tile count N must be at least 1".into());
     }
@@ -56,11 +66,17 @@ pub fn parse_region(s: &str) -> Result<Region, String> {
         .split(',')
         .map(|x| x.trim().parse::<u32>())
         .collect::<Result<_, _>>()
-        .map_err(|_| format!("`{s}` is not X0,Y0,X1,Y1 (four whole pixel coordinates)"))?;
+        .map_err(|_| {
+            format!(
+                "`{}` is not X0,Y0,X1,Y1 (four whole pixel coordinates)",
+                shown(s)
+            )
+        })?;
     match v.as_slice() {
         &[x0, y0, x1, y1] => Ok(Region { x0, y0, x1, y1 }),
         _ => Err(format!(
-            "`{s}` is not X0,Y0,X1,Y1 (four whole pixel coordinates)"
+            "`{}` is not X0,Y0,X1,Y1 (four whole pixel coordinates)",
+            shown(s)
         )),
     }
 }
@@ -175,7 +191,8 @@ impl PartInfo {
             .ok_or("not an sdlc part: it has no `sdlc-part` text chunk (render it with `--tile` or `--region`)")?;
         if format != PART_FORMAT {
             return Err(format!(
-                "part format `{format}` is not supported (this sdlc reads format {PART_FORMAT})"
+                "part format `{}` is not supported (this sdlc reads format {PART_FORMAT})",
+                shown(format)
             ));
         }
         let need = |k: &str| get(k).ok_or_else(|| format!("the `{k}` text chunk is missing"));
@@ -183,7 +200,7 @@ impl PartInfo {
         let (w, h) = image
             .split_once('x')
             .and_then(|(w, h)| Some((w.parse().ok()?, h.parse().ok()?)))
-            .ok_or_else(|| format!("`sdlc-image` is `{image}`, not WIDTHxHEIGHT"))?;
+            .ok_or_else(|| format!("`sdlc-image` is `{}`, not WIDTHxHEIGHT", shown(image)))?;
         let region =
             parse_region(need("sdlc-region")?).map_err(|e| format!("`sdlc-region`: {e}"))?;
         let tile = match get("sdlc-tile") {
@@ -323,9 +340,9 @@ pub fn assemble(
                 Some(i),
                 format!(
                     "it was rendered by sdlc {}, {} by sdlc {}",
-                    b.version,
+                    shown(&b.version),
                     name(0),
-                    a.version
+                    shown(&a.version)
                 ),
             ));
         } else if b.digest != a.digest {
