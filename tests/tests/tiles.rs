@@ -116,7 +116,39 @@ fn bands_and_rectangles_reassemble_every_scene_bit_for_bit() {
             }),
             ..uniform.clone()
         };
-        for (mode, o) in [("uniform", &uniform), ("adaptive", &adaptive)] {
+        // The Sobol sampler through a wide filter written as sRGB, and the `--quality`
+        // presets (Sobol refinement; preset 1 on half the corner lattice).
+        let filtered = RenderOptions {
+            spp: 4,
+            sampler: sdlc_render::film::sampler::SamplerKind::Sobol,
+            filter: sdlc_render::film::filter::Filter::Mitchell,
+            encoding: sdlc_render::film::encoding::Encoding::Srgb,
+            ..uniform.clone()
+        };
+        let preset = |n| {
+            sdlc_render::film::quality::preset(n)
+                .expect("a preset")
+                .apply(&uniform)
+        };
+        let (coarse, fine) = (preset(1), preset(4));
+        for o in [&filtered, &coarse, &fine] {
+            let one = RenderOptions {
+                threads: 1,
+                ..o.clone()
+            };
+            assert!(
+                render(&scene, o, base).image.rgb == render(&scene, &one, base).image.rgb,
+                "{}: 1 and 2 threads differ",
+                path.display()
+            );
+        }
+        for (mode, o) in [
+            ("uniform", &uniform),
+            ("adaptive", &adaptive),
+            ("sobol mitchell srgb", &filtered),
+            ("quality 1", &coarse),
+            ("quality 4", &fine),
+        ] {
             for n in [1, 3, 4, 7] {
                 let bands: Vec<Region> = (0..n)
                     .map(|k| Region::tile(k, n, W, H).expect("a band"))

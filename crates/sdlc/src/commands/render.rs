@@ -376,12 +376,13 @@ pub fn image_format(path: &Path, flag: Option<ImageFormatArg>) -> Result<ImageFo
 /// `err` (an SDL5002 caused by the image flags) as a usage error naming the flags.
 fn usage_of_flags(args: &RenderArgs, d: &sdlc_diag::Diagnostic) -> Failure {
     let mut flags = format!("--width {} --height {}", args.width, args.height);
-    match args.adaptive {
-        Some(t) => flags.push_str(&format!(
+    match (args.quality, args.adaptive) {
+        (Some(q), _) => flags.push_str(&format!(" --quality {q}")),
+        (None, Some(t)) => flags.push_str(&format!(
             " --adaptive {t} --adaptive-depth {}",
             args.adaptive_depth
         )),
-        None => flags.push_str(&format!(" --spp {}", args.spp)),
+        (None, None) => flags.push_str(&format!(" --spp {}", args.spp)),
     }
     let mut m = format!("`{flags}`: {}", d.message);
     for help in &d.help {
@@ -608,13 +609,17 @@ fn summary_line(args: &RenderArgs, path: &Path, out: &RenderOutput, total: f64) 
         },
         out.image.width,
         out.image.height,
-        match args.adaptive {
+        match (args.quality, args.adaptive) {
             // Primary rays per pixel, averaged: what the adaptive sampler ended up spending.
-            Some(t) => format!(
+            (Some(q), _) => format!(
+                "quality {q} ({:.1} spp)",
+                s.primary as f64 / (f64::from(out.image.width) * f64::from(out.image.height))
+            ),
+            (None, Some(t)) => format!(
                 "adaptive {t} ({:.1} spp)",
                 s.primary as f64 / (f64::from(out.image.width) * f64::from(out.image.height))
             ),
-            None => format!("{} spp", args.spp),
+            (None, None) => format!("{} spp", args.spp),
         },
         out.prepare_seconds,
         out.trace_seconds,
