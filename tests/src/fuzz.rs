@@ -918,6 +918,27 @@ fn within(inner: Span, outer: Span) -> bool {
 // ---------------------------------------------------------------------------------------------
 // diagnostics
 
+/// The formats [`check_diagnostics`] renders: `json` carries the colourless `human`
+/// rendering in its `rendered` field (the same code path as `--format human` without colour),
+/// so `human` is rendered again only with colour.
+fn checked_configs() -> [Config; 3] {
+    [
+        Config {
+            format: Format::Human,
+            color: true,
+        },
+        Config {
+            format: Format::Short,
+            color: false,
+        },
+        Config {
+            format: Format::Json,
+            color: false,
+        },
+    ]
+}
+
+/// Every format, for the renderer's errors (rare and short).
 fn all_configs() -> [Config; 4] {
     [
         Config {
@@ -956,11 +977,40 @@ fn check_one_diagnostic_shape(d: &Diagnostic) {
     );
 }
 
-/// How many diagnostics [`check_diagnostics`] renders (it checks the shape of all of them).
+/// How many diagnostics of one input [`check_diagnostics`] renders in the `short` format
+/// (one line each, cheap).
 pub const MAX_RENDERED: usize = 200;
 
-/// Checks the shape of every diagnostic against `sources` and renders the first
-/// [`MAX_RENDERED`] in every format.
+/// How many it renders with source snippets: the first [`FIRST_RENDERED`] of every input in
+/// `json` (whose `rendered` field is the colourless `human` rendering), and on one input in
+/// [`SNIPPET_SAMPLE`] (by a hash of the source text) also the first of each further
+/// diagnostic code, up to this many, in `json` and in `human` with colour. The snippet renderer costs tens of microseconds per
+/// diagnostic (most of the fuzz bodies' time before) and renders one diagnostic at a time
+/// (the renderers share only a source cache), so a diagnostic of a code already rendered
+/// adds time, not paths; the sample keeps every code's rendering in reach.
+pub const MAX_RENDERED_SNIPPETS: usize = 12;
+/// See [`MAX_RENDERED_SNIPPETS`].
+pub const FIRST_RENDERED: usize = 2;
+/// See [`MAX_RENDERED_SNIPPETS`].
+pub const SNIPPET_SAMPLE: u64 = 4;
+
+/// FNV-1a of the sources' text: which inputs render more snippets, the same every run.
+fn sampled(sources: &SourceMap) -> bool {
+    let mut h = 0xcbf2_9ce4_8422_2325_u64;
+    for id in 0..u32::MAX {
+        let Some(file) = sources.get(FileId(id)) else {
+            break;
+        };
+        for &b in file.bytes() {
+            h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+    h.is_multiple_of(SNIPPET_SAMPLE)
+}
+
+/// Checks the shape of every diagnostic against `sources`, renders the first
+/// [`MAX_RENDERED`] in the `short` format and a selection with snippets
+/// ([`MAX_RENDERED_SNIPPETS`]) in `json` and, on sampled inputs, `human` with colour.
 pub fn check_diagnostics(diags: &[Diagnostic], sources: &SourceMap) {
     for d in diags {
         check_one_diagnostic_shape(d);
@@ -984,10 +1034,26 @@ pub fn check_diagnostics(diags: &[Diagnostic], sources: &SourceMap) {
             );
         }
     }
-    // Rendering is per diagnostic (the renderers only share a source cache), so a prefix
-    // exercises it as well as the whole list; floods of 100,000 would only cost time.
-    let diags = &diags[..diags.len().min(MAX_RENDERED)];
-    for config in all_configs() {
+    let short = &diags[..diags.len().min(MAX_RENDERED)];
+    let more = !diags.is_empty() && sampled(sources);
+    let mut codes = Vec::new();
+    let mut snippets = Vec::new();
+    for (i, d) in diags.iter().enumerate() {
+        if snippets.len() == MAX_RENDERED_SNIPPETS || (i >= FIRST_RENDERED && !more) {
+            break;
+        }
+        if i < FIRST_RENDERED || !codes.contains(&d.code) {
+            codes.push(d.code);
+            snippets.push(d.clone());
+        }
+    }
+    for config in checked_configs() {
+        let diags = match config.format {
+            Format::Short => short,
+            // `human` with colour is `json`'s `rendered` plus escape codes: sampled inputs only.
+            Format::Human if !more => &[],
+            _ => &snippets[..],
+        };
         let out = render_diags(diags, sources, &config);
         if diags.is_empty() {
             assert!(out.is_empty());

@@ -73,6 +73,12 @@ impl Rows {
     /// Case-insensitive optimal-string-alignment distance between `a` (already lowercase)
     /// and `b`, or `None` when it exceeds `limit`.
     fn distance(&mut self, a: &[char], b: &str, limit: usize) -> Option<usize> {
+        // An ASCII candidate (every keyword) has as many characters as bytes: most are
+        // rejected by length before they are decoded (the fuzz targets spend a fifth of their
+        // time in did-you-mean searches otherwise).
+        if b.is_ascii() && a.len().abs_diff(b.len()) > limit {
+            return None;
+        }
         self.b.clear();
         self.b.extend(b.chars().map(|c| c.to_ascii_lowercase()));
         let b = &self.b;
