@@ -1,10 +1,10 @@
 //! Scene queries: closest hit and shadow feelers, over a BVH (obvhs CWBVH) of the finite
 //! top-level objects plus the unbounded ones (planes) tested one by one.
 //!
-//! Small scenes (under 16 finite objects) get no BVH: every object is tested, after a cull by
-//! its box, and for rays from the eye or towards a light by a precomputed cone of directions
-//! ([`Cone`]), which costs a dot product. Shadow feelers try the last opaque blocker of their
-//! light first (a per-thread cache, as POV-Ray does) and stop at the first opaque blocker.
+//! Small scenes (under 16 finite objects) get no BVH: their boxes are tested four at a time
+//! ([`crate::accel::flat`]). Every object is read through its [`HotPrim`] record. Shadow
+//! feelers try the last opaque blocker of their light first (a per-thread cache, as POV-Ray
+//! does) and stop at the first opaque blocker.
 //!
 //! obvhs works in f32. To keep it conservative and working at any scale:
 //! - the BVH lives in coordinates normalised to the scene box (centre 0, half-size 1), since
@@ -18,8 +18,10 @@
 //! Every primitive test is f64 on the original ray; obvhs's callback index goes through
 //! `primitive_indices`, and `tmin` is checked here, not by obvhs.
 
-use crate::geometry::intersect::{Hit, Scratch, object_closest};
+use crate::accel::hot::HotPrim;
+use crate::geometry::intersect::{Hit, Scratch};
 use crate::scene::prepare::{Aabb64, Prepared};
+// `UVec2` is named by obvhs's `traverse!` macro.
 use glam::UVec2;
 use glam::{DVec3, Vec3A};
 use obvhs::aabb::Aabb;
@@ -44,38 +46,6 @@ pub(crate) struct Accel {
     /// How far (world units, for a unit direction) the f32 ray starts behind the real
     /// origin: 1e-3 of the box's half-size (see [`Accel::ray32`]).
     back: f64,
-}
-
-#[derive(Clone, Copy, Debug)]
-struct HotPrim {
-    obj: u32,
-    node: u32,
-    /// Centre and reciprocal radius of a world-space sphere; `k == 0` for anything else.
-    centre: DVec3,
-    k: f64,
-    /// The sphere's material transparency (for shadow feelers), clamped to [0, 1].
-    transparency: f64,
-}
-
-impl HotPrim {
-    #[inline(always)]
-    fn sphere_hit(&self, o: DVec3, d: DVec3, tmin: f64, tmax: f64) -> Option<Hit> {
-        let (os, ds) = ((o - self.centre) * self.k, d * self.k);
-        crate::geometry::shapes::Analytic::Sphere
-            .closest(os, ds, tmin, tmax)
-            .map(|(b, entering)| Hit {
-                t: b.t,
-                n_obj: b.normal,
-                ng_obj: b.normal,
-                uv: glam::DVec2::ZERO,
-                prim: self.node,
-                entering,
-                flip: false,
-                thin: false,
-                has_uv: false,
-                world: true,
-            })
-    }
 }
 
 fn down(x: f64) -> f32 {
@@ -134,27 +104,7 @@ impl Accel {
             .iter()
             .map(|&p| {
                 let obj = scene.finite.get(p as usize).copied().unwrap_or(u32::MAX);
-                let object = scene.objects.get(obj as usize);
-                let node = object.map_or(u32::MAX, |o| o.node);
-                let prim = match (object, scene.nodes.get(node as usize)) {
-                    (Some(o), Some(crate::scene::prepare::PNode::Prim(p))) if o.plan.is_none() => {
-                        Some(p)
-                    }
-                    _ => None,
-                };
-                let (centre, k) = prim
-                    .and_then(|p| p.world_sphere)
-                    .unwrap_or((DVec3::ZERO, 0.0));
-                let transparency = prim
-                    .and_then(|p| scene.materials.get(p.material as usize))
-                    .map_or(0.0, |m| m.transparency.clamp(0.0, 1.0));
-                HotPrim {
-                    obj,
-                    node,
-                    centre,
-                    k,
-                    transparency,
-                }
+                HotPrim::of(scene, obj)
             })
             .collect();
         let world_pad = DVec3::splat(2.0 * pad * half);
@@ -261,59 +211,6 @@ fn ray_f32(origin: Vec3A, direction: Vec3A, far: f32) -> Ray {
     }
 }
 
-/// The cone of directions from a fixed point (the eye, a light) that can meet an object: a
-/// few flops per object instead of a box test, for the rays that start at that point in a
-/// small scene (no BVH). Built from the object's widened box's bounding sphere, so it is
-/// conservative.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Cone {
-    axis: DVec3,
-    cos_half: f64,
-    /// No part of the object is nearer to the apex than this.
-    near: f64,
-}
-
-impl Cone {
-    fn new(apex: DVec3, b: &Aabb64) -> Cone {
-        let c = (b.min + b.max) * 0.5;
-        let r = (b.max - b.min).length() * 0.5 * (1.0 + 1e-9);
-        let v = c - apex;
-        let dist = v.length();
-        if !(dist > r) || !dist.is_finite() || !r.is_finite() {
-            return Cone {
-                axis: DVec3::Z,
-                cos_half: -2.0,
-                near: 0.0,
-            };
-        }
-        let sin = r / dist;
-        Cone {
-            axis: v / dist,
-            cos_half: (1.0 - sin * sin).max(0.0).sqrt() - 1e-9,
-            near: (dist - r) * (1.0 - 1e-9),
-        }
-    }
-
-    /// Whether a ray from the apex along the unit `u` may meet the object before `dist`.
-    #[inline]
-    fn admits(&self, u: DVec3, dist: f64) -> bool {
-        dist >= self.near && u.dot(self.axis) >= self.cos_half
-    }
-}
-
-/// Cones from `apex` to each finite object (parallel to [`Prepared::finite`]); empty when the
-/// scene has a BVH.
-pub(crate) fn cones(scene: &Prepared, apex: DVec3) -> Vec<Cone> {
-    if scene.accel.is_some() || !apex.is_finite() {
-        return Vec::new();
-    }
-    scene
-        .finite
-        .iter()
-        .map(|&o| Cone::new(apex, &scene.objects[o as usize].bounds))
-        .collect()
-}
-
 /// The closest hit in `(tmin, tmax)` and the object it belongs to.
 pub(crate) fn closest(
     scene: &Prepared,
@@ -323,28 +220,13 @@ pub(crate) fn closest(
     tmax: f64,
     scratch: &mut Scratch,
 ) -> Option<(Hit, u32)> {
-    closest_with(scene, o, d, tmin, tmax, scratch, &[])
-}
-
-/// [`closest`] for a ray from the apex of `cones` (pass `&[]` for any other ray; `d` must be
-/// unit length when `cones` is not empty).
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn closest_with(
-    scene: &Prepared,
-    o: DVec3,
-    d: DVec3,
-    tmin: f64,
-    tmax: f64,
-    scratch: &mut Scratch,
-    cones: &[Cone],
-) -> Option<(Hit, u32)> {
     let inv_d = d.recip();
     let mut best: Option<(Hit, u32)> = None;
     let mut tbest = tmax;
-    for &obj in &scene.unbounded {
-        if let Some(h) = object_closest(scene, obj, o, d, inv_d, tmin, tbest, scratch) {
+    for hp in &scene.unbounded_hot {
+        if let Some(h) = hp.closest(scene, o, d, inv_d, tmin, tbest, scratch) {
             tbest = h.t;
-            best = Some((h, obj));
+            best = Some((h, hp.obj));
         }
     }
     match &scene.accel {
@@ -360,41 +242,21 @@ pub(crate) fn closest_with(
                     *state,
                     node.intersect_ray(&ray, state.oct_inv4),
                     {
-                        if let Some(hp) = acc.hot.get(state.primitive_id as usize) {
-                            let obj = hp.obj;
-                            let hit = if hp.k > 0.0 {
-                                hp.sphere_hit(o, d, tmin, tbest)
-                            } else {
-                                object_closest(scene, obj, o, d, inv_d, tmin, tbest, scratch)
-                            };
-                            if let Some(h) = hit {
-                                tbest = h.t;
-                                best = Some((h, obj));
-                                ray.tmax = ray.tmax.min(far32(h.t - shift, lambda));
-                            }
+                        if let Some(hp) = acc.hot.get(state.primitive_id as usize)
+                            && let Some(h) = hp.closest(scene, o, d, inv_d, tmin, tbest, scratch)
+                        {
+                            tbest = h.t;
+                            best = Some((h, hp.obj));
+                            ray.tmax = ray.tmax.min(far32(h.t - shift, lambda));
                         }
                     }
                 );
                 scratch.traversal.put(state);
             }
         }
-        None => {
-            for (k, &obj) in scene.finite.iter().enumerate() {
-                if cones.get(k).is_some_and(|c| !c.admits(d, f64::INFINITY)) {
-                    continue;
-                }
-                let Some(object) = scene.objects.get(obj as usize) else {
-                    continue;
-                };
-                if object.bounds.clip(o, inv_d, tmin, tbest).is_none() {
-                    continue;
-                }
-                if let Some(h) = object_closest(scene, obj, o, d, inv_d, tmin, tbest, scratch) {
-                    tbest = h.t;
-                    best = Some((h, obj));
-                }
-            }
-        }
+        None => scene
+            .flat
+            .closest(scene, o, d, inv_d, tmin, &mut tbest, &mut best, scratch),
     }
     best
 }
@@ -403,8 +265,7 @@ pub(crate) fn closest_with(
 /// opaque blocker; each transparent object multiplies by its `transparency`, once per object,
 /// with the material of its first surface along the feeler (docs/language.md §5).
 ///
-/// `cone` is the light's cones with the unit direction from the light to `o` and their
-/// distance. `cache` remembers the last opaque blocker of this light on this thread (POV-Ray's shadow
+/// `cache` remembers the last opaque blocker of this light on this thread (POV-Ray's shadow
 /// cache): neighbouring feelers are usually blocked by the same object, so it is tried first.
 pub(crate) fn transmission(
     scene: &Prepared,
@@ -413,37 +274,25 @@ pub(crate) fn transmission(
     tmin: f64,
     scratch: &mut Scratch,
     cache: &mut u32,
-    cone: Option<(&[Cone], DVec3, f64)>,
 ) -> f64 {
     let inv_d = d.recip();
     let tmax = 1.0;
-    let opaque_hit = |obj: u32, scratch: &mut Scratch| -> bool {
-        object_closest(scene, obj, o, d, inv_d, tmin, tmax, scratch)
-            .is_some_and(|h| transparency_of(scene, &h) <= 0.0)
-    };
-    if *cache != u32::MAX && opaque_hit(*cache, scratch) {
+    if let Some(hp) = scene.hot.get(*cache as usize)
+        && hp.pass(scene, o, d, inv_d, tmin, tmax, scratch) <= 0.0
+    {
         return 0.0;
     }
     let mut light = 1.0f64;
-    let mut blocker = u32::MAX;
-    // Returns false when the light is fully blocked.
-    let test = |obj: u32, scratch: &mut Scratch, light: &mut f64| -> bool {
-        if let Some(h) = object_closest(scene, obj, o, d, inv_d, tmin, tmax, scratch) {
-            *light *= transparency_of(scene, &h);
-            return *light > 0.0;
-        }
-        true
-    };
-    let mut blocked = false;
-    for &obj in &scene.unbounded {
-        if !test(obj, scratch, &mut light) {
-            blocked = true;
-            blocker = obj;
+    let mut blocker = None;
+    for hp in &scene.unbounded_hot {
+        light *= hp.pass(scene, o, d, inv_d, tmin, tmax, scratch);
+        if !(light > 0.0) {
+            blocker = Some(hp.obj);
             break;
         }
     }
     match &scene.accel {
-        _ if blocked => {}
+        _ if blocker.is_some() => {}
         Some(acc) => {
             if let Some((ray, _, _)) = acc.ray32(o, d, inv_d, tmin, tmax) {
                 // obvhs's `ray_traverse_miss` with a reused state (see `TraversalSlot`),
@@ -458,19 +307,9 @@ pub(crate) fn transmission(
                         node.intersect_ray(&ray, state.oct_inv4),
                         {
                             if let Some(hp) = acc.hot.get(state.primitive_id as usize) {
-                                let pass = if hp.k > 0.0 {
-                                    match hp.sphere_hit(o, d, tmin, tmax) {
-                                        None => true,
-                                        Some(_) => {
-                                            light *= hp.transparency;
-                                            light > 0.0
-                                        }
-                                    }
-                                } else {
-                                    test(hp.obj, scratch, &mut light)
-                                };
-                                if !pass {
-                                    blocker = hp.obj;
+                                light *= hp.pass(scene, o, d, inv_d, tmin, tmax, scratch);
+                                if !(light > 0.0) {
+                                    blocker = Some(hp.obj);
                                     break 'feeler;
                                 }
                             }
@@ -481,43 +320,17 @@ pub(crate) fn transmission(
             }
         }
         None => {
-            for (k, &obj) in scene.finite.iter().enumerate() {
-                if cone.and_then(|(cs, _, _)| cs.get(k)).is_some_and(|c| {
-                    !c.admits(cone.map_or(DVec3::Z, |c| c.1), cone.map_or(0.0, |c| c.2))
-                }) {
-                    continue;
-                }
-                let Some(object) = scene.objects.get(obj as usize) else {
-                    continue;
-                };
-                if object.bounds.clip(o, inv_d, tmin, tmax).is_none() {
-                    continue;
-                }
-                if !test(obj, scratch, &mut light) {
-                    blocker = obj;
-                    break;
-                }
-            }
+            blocker = scene
+                .flat
+                .transmission(scene, o, d, inv_d, tmin, tmax, &mut light, scratch);
         }
     }
-    if blocker != u32::MAX {
-        *cache = blocker;
+    if let Some(b) = blocker {
+        *cache = b;
         return 0.0;
     }
     *cache = u32::MAX;
     light
-}
-
-/// The `transparency` a shadow feeler passes at a hit, clamped to [0, 1].
-fn transparency_of(scene: &Prepared, h: &Hit) -> f64 {
-    scene
-        .nodes
-        .get(h.prim as usize)
-        .and_then(|n| match n {
-            crate::scene::prepare::PNode::Prim(p) => scene.materials.get(p.material as usize),
-            _ => None,
-        })
-        .map_or(0.0, |m| m.transparency.clamp(0.0, 1.0))
 }
 
 #[cfg(test)]

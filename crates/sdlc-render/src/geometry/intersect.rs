@@ -59,6 +59,8 @@ pub(crate) struct Scratch {
     lists: Vec<Vec<Hit>>,
     inside: Vec<bool>,
     mesh: Vec<SurfaceHit>,
+    /// The boxes a ray crosses in a scene without a BVH: entry `t` and list position.
+    pub(crate) candidates: Vec<(f64, u32)>,
     /// The scene BVH's traversal state (see [`TraversalSlot`]).
     pub(crate) traversal: TraversalSlot,
 }
@@ -105,6 +107,71 @@ fn from_surface(h: &SurfaceHit, prim: u32) -> Hit {
     }
 }
 
+/// The closest crossing in `(tmin, tmax)` of the world-space sphere of centre `c` and
+/// reciprocal radius `k` (node `id`), with the same parameter `t` as the ray: the ray is
+/// scaled about the centre, not renormalised.
+#[inline(always)]
+pub(crate) fn world_sphere_hit(
+    c: DVec3,
+    k: f64,
+    id: u32,
+    o_w: DVec3,
+    d_w: DVec3,
+    tmin: f64,
+    tmax: f64,
+) -> Option<Hit> {
+    let (o, d) = ((o_w - c) * k, d_w * k);
+    Analytic::Sphere
+        .closest(o, d, tmin, tmax)
+        .map(|(b, entering)| Hit {
+            t: b.t,
+            n_obj: b.normal,
+            ng_obj: b.normal,
+            uv: DVec2::ZERO,
+            prim: id,
+            entering,
+            flip: false,
+            thin: false,
+            has_uv: false,
+            world: true,
+        })
+}
+
+/// The crossing in `(tmin, tmax)` of the world-space plane `n·x = c` (node `id`; its solid
+/// side is `n·x < c`). `z_obj(t) = n·o + t n·d − c`, so `t` is the object-space test's to
+/// rounding, and the object-space normal is +z as ever.
+#[inline(always)]
+pub(crate) fn world_plane_hit(
+    n: DVec3,
+    c: f64,
+    id: u32,
+    o_w: DVec3,
+    d_w: DVec3,
+    tmin: f64,
+    tmax: f64,
+) -> Option<Hit> {
+    let dz = n.dot(d_w);
+    if dz == 0.0 || !dz.is_finite() {
+        return None;
+    }
+    let t = -(n.dot(o_w) - c) / dz;
+    if !(t > tmin && t < tmax) {
+        return None;
+    }
+    Some(Hit {
+        t,
+        n_obj: DVec3::Z,
+        ng_obj: DVec3::Z,
+        uv: DVec2::ZERO,
+        prim: id,
+        entering: dz < 0.0,
+        flip: false,
+        thin: false,
+        has_uv: false,
+        world: false,
+    })
+}
+
 /// The closest crossing of a primitive in `(tmin, tmax)`.
 #[inline]
 pub(crate) fn prim_closest(
@@ -116,45 +183,10 @@ pub(crate) fn prim_closest(
     tmax: f64,
 ) -> Option<Hit> {
     if let Some((c, k)) = prim.world_sphere {
-        // The same parameter t: the ray scaled about the centre, not renormalised.
-        let (o, d) = ((o_w - c) * k, d_w * k);
-        return Analytic::Sphere
-            .closest(o, d, tmin, tmax)
-            .map(|(b, entering)| Hit {
-                t: b.t,
-                n_obj: b.normal,
-                ng_obj: b.normal,
-                uv: DVec2::ZERO,
-                prim: id,
-                entering,
-                flip: false,
-                thin: false,
-                has_uv: false,
-                world: true,
-            });
+        return world_sphere_hit(c, k, id, o_w, d_w, tmin, tmax);
     }
     if let Some((n, c)) = prim.world_plane {
-        // z_obj(t) = n·o + t n·d − c; the object-space normal is +z as ever.
-        let dz = n.dot(d_w);
-        if dz == 0.0 || !dz.is_finite() {
-            return None;
-        }
-        let t = -(n.dot(o_w) - c) / dz;
-        if !(t > tmin && t < tmax) {
-            return None;
-        }
-        return Some(Hit {
-            t,
-            n_obj: DVec3::Z,
-            ng_obj: DVec3::Z,
-            uv: DVec2::ZERO,
-            prim: id,
-            entering: dz < 0.0,
-            flip: false,
-            thin: false,
-            has_uv: false,
-            world: false,
-        });
+        return world_plane_hit(n, c, id, o_w, d_w, tmin, tmax);
     }
     let o = prim.inv.transform_point3(o_w);
     let d = prim.inv.transform_vector3(d_w);

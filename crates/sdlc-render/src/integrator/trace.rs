@@ -15,7 +15,7 @@
 //! point (the parent ray's origin and length); nothing is a fixed world-space epsilon, so
 //! scenes behave the same at any scale.
 
-use crate::accel::query::{closest, closest_with, transmission};
+use crate::accel::query::{closest, transmission};
 use crate::geometry::intersect::{Hit, Scratch};
 use crate::geometry::shapes::Analytic;
 use crate::scene::prepare::{Material, PNode, PShape, Prepared, Prim};
@@ -344,11 +344,6 @@ fn local<const SHADOWS: bool, const TEXTURES: bool>(
                 1e-13 * max_abs(origin) / dist,
                 &mut scratch.hits,
                 &mut cache,
-                scene
-                    .light_cones
-                    .get(li)
-                    .filter(|c| !c.is_empty())
-                    .map(|c| (c.as_slice(), -sdir, dist)),
             );
             if let Some(c) = scratch.shadow_cache.get_mut(li) {
                 *c = cache;
@@ -433,20 +428,13 @@ pub(crate) fn radiance<
     });
     let mut spawned = 0usize;
     while let Some(job) = jobs.pop() {
-        // Primary rays start at the eye: its cones cull objects for a few flops each.
-        let cones: &[crate::accel::query::Cone] = if job.depth == 0 && job.o == scene.camera.eye {
-            &scene.eye_cones
-        } else {
-            &[]
-        };
-        let Some((hit, obj)) = closest_with(
+        let Some((hit, obj)) = closest(
             scene,
             job.o,
             job.d,
             job.tmin,
             f64::INFINITY,
             &mut scratch.hits,
-            cones,
         ) else {
             color += scene.background * job.weight;
             continue;

@@ -240,9 +240,12 @@ pub(crate) struct Prepared {
     /// Objects with infinite bounds (planes and booleans that keep one), always tested.
     pub unbounded: Vec<u32>,
     pub accel: Option<crate::accel::query::Accel>,
-    /// Cones from the eye and from each light (see [`crate::accel::query::Cone`]); empty with a BVH.
-    pub eye_cones: Vec<crate::accel::query::Cone>,
-    pub light_cones: Vec<Vec<crate::accel::query::Cone>>,
+    /// The finite objects' boxes, four to a group, when there is no BVH (else empty).
+    pub flat: crate::accel::flat::Flat,
+    /// Per object (parallel to `objects`): the record the queries read.
+    pub hot: Vec<crate::accel::hot::HotPrim>,
+    /// The records of the `unbounded` objects, in that order.
+    pub unbounded_hot: Vec<crate::accel::hot::HotPrim>,
     pub materials: Vec<Material>,
     pub lights: Vec<Light>,
     pub background: DVec3,
@@ -608,8 +611,9 @@ pub(crate) fn prepare(
         finite,
         unbounded,
         accel: None,
-        eye_cones: Vec::new(),
-        light_cones: Vec::new(),
+        flat: Default::default(),
+        hot: Vec::new(),
+        unbounded_hot: Vec::new(),
         materials,
         lights,
         background: v3(s.background),
@@ -625,8 +629,18 @@ pub(crate) fn prepare(
         ),
         origin,
     };
+    prepared.hot = (0..prepared.objects.len() as u32)
+        .map(|o| crate::accel::hot::HotPrim::of(&prepared, o))
+        .collect();
+    prepared.unbounded_hot = prepared
+        .unbounded
+        .iter()
+        .map(|&o| crate::accel::hot::HotPrim::of(&prepared, o))
+        .collect();
     prepared.accel = crate::accel::query::Accel::build(&prepared);
-    prepared.build_cones();
+    if prepared.accel.is_none() {
+        prepared.flat = crate::accel::flat::Flat::build(&prepared);
+    }
     prepared
 }
 
@@ -682,17 +696,6 @@ impl Prepared {
             camera.up,
             camera.view_angle,
         );
-        self.build_cones();
-    }
-
-    /// Builds the eye and light cones.
-    fn build_cones(&mut self) {
-        self.eye_cones = crate::accel::query::cones(self, self.camera.eye);
-        self.light_cones = self
-            .lights
-            .iter()
-            .map(|l| crate::accel::query::cones(self, l.position))
-            .collect();
     }
 }
 
