@@ -276,43 +276,11 @@ pub fn render(
     base_dir: &Path,
     progress: &(dyn Fn(u32) + Sync),
 ) -> Result<RenderOutput, Vec<Diagnostic>> {
-    use rayon::prelude::*;
-    use std::sync::atomic::{AtomicU32, Ordering};
-
-    let (w, h) = (options.width, options.height);
-    let region = options.region();
-    let (rw, rh) = (region.width(), region.height());
-    let spp = options.spp.max(1);
     if let Some(d) = options.check_limits() {
         return Err(vec![d]);
     }
-
     let start = std::time::Instant::now();
-    // The one validation of the IR (sdlc-ir): preparation takes only a validated scene.
-    let (validated, diagnostics) = sdlc_ir::validated(scene, sdlc_span::FileId::default());
-    let Some(validated) = validated else {
-        return Err(diagnostics.into_iter().filter(|d| d.is_error()).collect());
-    };
-    let mut diagnostics = Vec::new();
-    let mut camera = options.camera(scene);
-    let mut prepared = prepare::prepare(validated, &camera, &mut diagnostics);
-    let mut fitted = None;
-    if options.fit
-        && let Some(fit) = prepare::fit_camera(&prepared, &camera, f64::from(w) / f64::from(h))
-    {
-        camera = fit;
-        fitted = Some(FittedCamera {
-            eye: fit.eye.to_array(),
-            look: fit.look.to_array(),
-        });
-        // The render frame follows the eye: prepare again only when the fitted eye moves it.
-        if prepare::render_origin(camera.eye) == prepared.origin {
-            prepared.set_camera(&camera);
-        } else {
-            diagnostics.clear();
-            prepared = prepare::prepare(validated, &camera, &mut diagnostics);
-        }
-    }
+    let (prepared, fitted, diagnostics) = prepare_scene(scene, options)?;
     let needs = effective_needs(scene);
     let tex = if needs.textures {
         Some(texture::adapter::Tex::load(
@@ -329,98 +297,20 @@ pub fn render(
         tex: tex.as_ref(),
     };
     // The worker threads are started (and warmed up) before the trace clock starts.
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(options.threads)
-        .build();
-    if let Ok(p) = &pool {
-        p.broadcast(|_| ());
-    }
+    let workers = Workers::start(options.threads);
     let prepare_seconds = start.elapsed().as_secs_f64();
 
     let start = std::time::Instant::now();
-    let done = AtomicU32::new(0);
-    type RowOut = (Vec<f64>, trace::Counts, u64);
-    let pool = pool.ok();
-    // Runs `f` on units 0..n in parallel, results in unit order.
-    let par_map =
-        |n: u32, f: &(dyn Fn(&mut trace::TraceScratch, u32) -> RowOut + Sync)| -> Vec<RowOut> {
-            let run = || -> Vec<RowOut> {
-                (0..n)
-                    .into_par_iter()
-                    .map_init(trace::TraceScratch::default, f)
-                    .collect()
-            };
-            match &pool {
-                Some(pool) => pool.install(run),
-                // No pool (resources exhausted): the same work on this thread gives the same image.
-                None => {
-                    let mut scratch = trace::TraceScratch::default();
-                    (0..n).map(|u| f(&mut scratch, u)).collect()
-                }
-            }
-        };
-    // Adaptive sampling first traces the (W+1)×(H+1) lattice of pixel corners (each shared by
-    // up to four pixels), then refines pixel by pixel.
-    let mut counts = trace::Counts::default();
-    let mut nonfinite_samples = 0;
-    let lattice: Vec<Vec<[f64; 3]>> = match options.adaptive {
-        Some(_) if !region.is_empty() => par_map(rh + 1, &|scratch, cy| {
-            let unit = Unit::Lattice(region, region.y0 + cy);
-            render_row(&ctx, options, needs, unit, scratch)
-        })
-        .into_iter()
-        .map(|(row, c, bad)| {
-            counts.add(&c);
-            nonfinite_samples += bad;
-            row.chunks_exact(3).map(|v| [v[0], v[1], v[2]]).collect()
-        })
-        .collect(),
-        _ => Vec::new(),
-    };
-    // Rows are traced in a spread-out order (see `spread_order`), so the rows finished at any
-    // moment sample the whole image and the progress estimate is the real rate, not the sky's.
-    let order = spread_order(rh);
-    let row_fn = |scratch: &mut trace::TraceScratch, u: u32| -> RowOut {
-        let r = order.get(u as usize).copied().unwrap_or(u);
-        let j = region.y0 + r;
-        let unit = match (
-            options.adaptive,
-            lattice.get(r as usize),
-            lattice.get(r as usize + 1),
-        ) {
-            (Some(a), Some(upper), Some(lower)) => Unit::Adaptive(a, region, j, upper, lower),
-            _ => Unit::Row(spp, region, j),
-        };
-        let r = render_row(&ctx, options, needs, unit, scratch);
-        let n = done.fetch_add(1, Ordering::Relaxed) + 1;
-        progress(n);
-        r
-    };
-    let rows = if region.is_empty() {
-        Vec::new()
-    } else {
-        par_map(rh, &row_fn)
-    };
+    let traced = trace_image(&ctx, options, needs, &workers, progress);
     let trace_seconds = start.elapsed().as_secs_f64();
 
-    let mut linear = Vec::with_capacity(rw as usize * rh as usize * 3);
-    // Back into image order; the sums are of integers, so the order does not change them.
-    let mut by_row: Vec<Option<Vec<f64>>> = vec![None; rows.len()];
-    for (u, (row, c, bad)) in rows.into_iter().enumerate() {
-        counts.add(&c);
-        nonfinite_samples += bad;
-        if let Some(slot) = order.get(u).and_then(|&r| by_row.get_mut(r as usize)) {
-            *slot = Some(row);
-        }
-    }
-    for row in by_row.into_iter().flatten() {
-        linear.extend_from_slice(&row);
-    }
-    let rgb = linear.iter().map(|&c| to_byte(c)).collect();
+    let region = options.region();
+    let rgb = traced.linear.iter().map(|&c| to_byte(c)).collect();
+    let counts = traced.counts;
     Ok(RenderOutput {
         image: Image {
-            width: rw,
-            height: rh,
+            width: region.width(),
+            height: region.height(),
             rgb,
         },
         stats: Stats {
@@ -432,10 +322,178 @@ pub fn render(
         prepare_seconds,
         trace_seconds,
         diagnostics,
-        nonfinite_samples,
-        linear,
+        nonfinite_samples: traced.nonfinite_samples,
+        linear: traced.linear,
         fitted,
     })
+}
+
+/// The prepared scene for `options` (validated by sdlc-ir first: preparation takes only a
+/// validated scene), with `--fit`'s camera when it was asked for and found, and the warnings
+/// of the preparation that was kept; the validation's errors when the IR is invalid.
+#[allow(clippy::type_complexity)]
+fn prepare_scene(
+    scene: &sdlc_ir::Scene,
+    options: &RenderOptions,
+) -> Result<(prepare::Prepared, Option<FittedCamera>, Vec<Diagnostic>), Vec<Diagnostic>> {
+    let (validated, diagnostics) = sdlc_ir::validated(scene, sdlc_span::FileId::default());
+    let Some(validated) = validated else {
+        return Err(diagnostics.into_iter().filter(|d| d.is_error()).collect());
+    };
+    let mut diagnostics = Vec::new();
+    let camera = options.camera(scene);
+    let mut prepared = prepare::prepare(validated, &camera, &mut diagnostics);
+    let aspect = f64::from(options.width) / f64::from(options.height);
+    let fit = if options.fit {
+        prepare::fit_camera(&prepared, &camera, aspect)
+    } else {
+        None
+    };
+    let Some(fit) = fit else {
+        return Ok((prepared, None, diagnostics));
+    };
+    // The render frame follows the eye: prepare again only when the fitted eye moves it.
+    if prepare::render_origin(fit.eye) == prepared.origin {
+        prepared.set_camera(&fit);
+    } else {
+        diagnostics.clear();
+        prepared = prepare::prepare(validated, &fit, &mut diagnostics);
+    }
+    let fitted = FittedCamera {
+        eye: fit.eye.to_array(),
+        look: fit.look.to_array(),
+    };
+    Ok((prepared, Some(fitted), diagnostics))
+}
+
+/// What one unit of work (a row of pixels, or of the adaptive lattice) gives back: its
+/// colours, its ray counts and how many of its samples were not finite.
+type RowOut = (Vec<f64>, trace::Counts, u64);
+
+/// The render's worker threads: a rayon pool of the asked size, or none when the system
+/// refuses one (then the same work runs on the calling thread, and gives the same image).
+struct Workers {
+    pool: Option<rayon::ThreadPool>,
+}
+
+impl Workers {
+    /// Starts `threads` workers (0: one per core) and waits until each has run once.
+    fn start(threads: usize) -> Workers {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .ok();
+        if let Some(p) = &pool {
+            p.broadcast(|_| ());
+        }
+        Workers { pool }
+    }
+
+    /// Runs `f` on units `0..n` in parallel, each worker with its own scratch; the results
+    /// in unit order.
+    fn map(
+        &self,
+        n: u32,
+        f: &(dyn Fn(&mut trace::TraceScratch, u32) -> RowOut + Sync),
+    ) -> Vec<RowOut> {
+        use rayon::prelude::*;
+        let run = || -> Vec<RowOut> {
+            (0..n)
+                .into_par_iter()
+                .map_init(trace::TraceScratch::default, f)
+                .collect()
+        };
+        match &self.pool {
+            Some(pool) => pool.install(run),
+            None => {
+                let mut scratch = trace::TraceScratch::default();
+                (0..n).map(|u| f(&mut scratch, u)).collect()
+            }
+        }
+    }
+}
+
+/// The traced region: linear colours row by row from the top, the ray counts and the number
+/// of non-finite samples.
+struct Traced {
+    linear: Vec<f64>,
+    counts: trace::Counts,
+    nonfinite_samples: u64,
+}
+
+/// Traces the region of `options`: with adaptive sampling the (W+1)×(H+1) lattice of pixel
+/// corners first (each shared by up to four pixels), then the rows, in a spread-out order
+/// (see [`spread_order`]) so that the rows finished at any moment sample the whole image and
+/// the progress estimate is the real rate, not the sky's.
+fn trace_image(
+    ctx: &trace::Ctx,
+    options: &RenderOptions,
+    needs: sdlc_ir::Needs,
+    workers: &Workers,
+    progress: &(dyn Fn(u32) + Sync),
+) -> Traced {
+    use std::sync::atomic::{AtomicU32, Ordering};
+    let region = options.region();
+    let (rw, rh) = (region.width(), region.height());
+    let spp = options.spp.max(1);
+    let mut counts = trace::Counts::default();
+    let mut nonfinite_samples = 0;
+    let lattice: Vec<Vec<[f64; 3]>> = match options.adaptive {
+        Some(_) if !region.is_empty() => workers
+            .map(rh + 1, &|scratch, cy| {
+                let unit = Unit::Lattice(region, region.y0 + cy);
+                render_row(ctx, options, needs, unit, scratch)
+            })
+            .into_iter()
+            .map(|(row, c, bad)| {
+                counts.add(&c);
+                nonfinite_samples += bad;
+                row.chunks_exact(3).map(|v| [v[0], v[1], v[2]]).collect()
+            })
+            .collect(),
+        _ => Vec::new(),
+    };
+    let order = spread_order(rh);
+    let done = AtomicU32::new(0);
+    let row_fn = |scratch: &mut trace::TraceScratch, u: u32| -> RowOut {
+        let r = order.get(u as usize).copied().unwrap_or(u);
+        let j = region.y0 + r;
+        let unit = match (
+            options.adaptive,
+            lattice.get(r as usize),
+            lattice.get(r as usize + 1),
+        ) {
+            (Some(a), Some(upper), Some(lower)) => Unit::Adaptive(a, region, j, upper, lower),
+            _ => Unit::Row(spp, region, j),
+        };
+        let r = render_row(ctx, options, needs, unit, scratch);
+        let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+        progress(n);
+        r
+    };
+    let rows = if region.is_empty() {
+        Vec::new()
+    } else {
+        workers.map(rh, &row_fn)
+    };
+    // Back into image order; the sums are of integers, so the order does not change them.
+    let mut by_row: Vec<Option<Vec<f64>>> = vec![None; rows.len()];
+    for (u, (row, c, bad)) in rows.into_iter().enumerate() {
+        counts.add(&c);
+        nonfinite_samples += bad;
+        if let Some(slot) = order.get(u).and_then(|&r| by_row.get_mut(r as usize)) {
+            *slot = Some(row);
+        }
+    }
+    let mut linear = Vec::with_capacity(rw as usize * rh as usize * 3);
+    for row in by_row.into_iter().flatten() {
+        linear.extend_from_slice(&row);
+    }
+    Traced {
+        linear,
+        counts,
+        nonfinite_samples,
+    }
 }
 
 /// The rows `0..n` in the order of the bit-reversed counter (0, n/2, n/4, 3n/4, …): every

@@ -15,92 +15,17 @@
 
 use crate::geometry::mesh_adapter::{self, MeshRef};
 use crate::geometry::shapes::Analytic;
+pub(crate) use crate::scene::bounds::Aabb64;
+use crate::scene::bounds::transform_box;
+#[cfg(test)]
+use crate::scene::camera::NEAR_ORIGIN;
+pub(crate) use crate::scene::camera::{Camera, CameraSpec, fit_camera, render_origin};
+pub(crate) use crate::scene::csg::CsgPlan;
+use crate::scene::csg::{MAX_PLAN_ENTRIES, csg_plan};
 use glam::{DAffine3, DMat3, DVec3};
 use sdlc_diag::{Diagnostic, registry};
 use sdlc_ir as ir;
 use sdlc_span::{FileId, Span};
-
-/// An axis-aligned box in world space; coordinates may be infinite (planes).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Aabb64 {
-    pub min: DVec3,
-    pub max: DVec3,
-}
-
-impl Aabb64 {
-    pub const EMPTY: Aabb64 = Aabb64 {
-        min: DVec3::splat(f64::INFINITY),
-        max: DVec3::splat(f64::NEG_INFINITY),
-    };
-    pub const ALL: Aabb64 = Aabb64 {
-        min: DVec3::splat(f64::NEG_INFINITY),
-        max: DVec3::splat(f64::INFINITY),
-    };
-
-    pub fn is_empty(&self) -> bool {
-        !(self.min.x <= self.max.x && self.min.y <= self.max.y && self.min.z <= self.max.z)
-    }
-
-    pub fn is_finite(&self) -> bool {
-        self.min.is_finite() && self.max.is_finite()
-    }
-
-    pub fn union(&self, o: &Aabb64) -> Aabb64 {
-        Aabb64 {
-            min: self.min.min(o.min),
-            max: self.max.max(o.max),
-        }
-    }
-
-    pub fn overlap(&self, o: &Aabb64) -> Aabb64 {
-        let b = Aabb64 {
-            min: self.min.max(o.min),
-            max: self.max.min(o.max),
-        };
-        if b.is_empty() { Aabb64::EMPTY } else { b }
-    }
-
-    /// Grown by a relative margin, so rounding in the shape tests and in f32 never cuts a
-    /// surface off.
-    pub fn widened(&self, rel: f64) -> Aabb64 {
-        if self.is_empty() || !self.is_finite() {
-            return *self;
-        }
-        let m = self.min.abs().max(self.max.abs()).max_element();
-        let pad = DVec3::splat(rel * m + f64::MIN_POSITIVE);
-        Aabb64 {
-            min: self.min - pad,
-            max: self.max + pad,
-        }
-    }
-
-    /// The parameter range `[t0, t1]` of `o + t·d` inside the box, clipped to `[tmin, tmax]`.
-    #[inline]
-    pub fn clip(&self, o: DVec3, inv_d: DVec3, tmin: f64, tmax: f64) -> Option<(f64, f64)> {
-        let mut t0 = tmin;
-        let mut t1 = tmax;
-        for a in 0..3 {
-            let (lo, hi) = (self.min[a], self.max[a]);
-            if lo == f64::NEG_INFINITY && hi == f64::INFINITY {
-                continue;
-            }
-            let ta = (lo - o[a]) * inv_d[a];
-            let tb = (hi - o[a]) * inv_d[a];
-            // NaN (0·∞ for a ray in a face plane) keeps the old bound: conservative.
-            let (near, far) = if ta <= tb { (ta, tb) } else { (tb, ta) };
-            if near > t0 {
-                t0 = near;
-            }
-            if far < t1 {
-                t1 = far;
-            }
-            if t0 > t1 {
-                return None;
-            }
-        }
-        Some((t0, t1))
-    }
-}
 
 #[derive(Clone, Debug)]
 pub(crate) enum PShape {
@@ -135,15 +60,6 @@ pub(crate) enum PNode {
     Empty,
 }
 
-/// Bottom-up evaluation order of one top-level boolean.
-#[derive(Clone, Debug)]
-pub(crate) struct CsgPlan {
-    /// Node indices (into [`Prepared::nodes`]), ascending; the object's own node last.
-    pub order: Vec<u32>,
-    /// Per entry of `order`: for a boolean, the positions of its operands in `order`.
-    pub operands: Vec<(u32, u32)>,
-}
-
 #[derive(Clone, Debug)]
 pub(crate) struct Object {
     pub node: u32,
@@ -176,60 +92,6 @@ pub(crate) struct Light {
     pub color: DVec3,
 }
 
-/// Hill's camera (docs/language.md §4.1).
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Camera {
-    pub eye: DVec3,
-    pub u: DVec3,
-    pub v: DVec3,
-    pub n: DVec3,
-    pub tan_half: f64,
-    /// Distance from the eye to the look-at point (scales the depth integrator).
-    pub focus: f64,
-}
-
-impl Camera {
-    pub fn new(eye: DVec3, look: DVec3, up: DVec3, view_angle_deg: f64) -> Camera {
-        let fin = |v: DVec3, d: DVec3| if v.is_finite() { v } else { d };
-        let eye = fin(eye, DVec3::splat(5.0));
-        let look = fin(look, DVec3::ZERO);
-        let up = fin(up, DVec3::Y);
-        let mut n = (eye - look).normalize_or_zero();
-        if n == DVec3::ZERO {
-            n = DVec3::Z;
-        }
-        let mut u = up.cross(n).normalize_or_zero();
-        if u == DVec3::ZERO {
-            // `up` parallel to the view direction: any perpendicular will do.
-            u = n.any_orthonormal_vector();
-        }
-        let v = n.cross(u);
-        let angle = if view_angle_deg.is_finite() {
-            view_angle_deg.clamp(1e-6, 179.999)
-        } else {
-            45.0
-        };
-        Camera {
-            eye,
-            u,
-            v,
-            n,
-            tan_half: (angle.to_radians() * 0.5).tan(),
-            focus: (eye - look).length().max(1e-300),
-        }
-    }
-
-    /// The unit direction through film point (x, y) of a `w × h` image, where pixel (i, j)'s
-    /// square is [i, i + 1] × [j, j + 1] and row 0 is at the top.
-    #[inline]
-    pub fn direction(&self, x: f64, y: f64, w: f64, h: f64) -> DVec3 {
-        let aspect = w / h;
-        let sx = (2.0 * x / w - 1.0) * aspect * self.tan_half;
-        let sy = (1.0 - 2.0 * y / h) * self.tan_half;
-        (-self.n + self.u * sx + self.v * sy).normalize()
-    }
-}
-
 #[derive(Debug)]
 pub(crate) struct Prepared {
     pub nodes: Vec<PNode>,
@@ -260,7 +122,7 @@ pub(crate) struct Prepared {
     pub origin: DVec3,
 }
 
-fn v3(a: ir::Vec3) -> DVec3 {
+pub(crate) fn v3(a: ir::Vec3) -> DVec3 {
     DVec3::from_array(a)
 }
 
@@ -271,49 +133,6 @@ fn node_span(scene: &ir::Scene, node: usize) -> Span {
         .get(node)
         .and_then(|o| Span::checked(FileId(0), o.span[0], o.span[1]))
         .unwrap_or_default()
-}
-
-/// Where the render frame's origin lies in world coordinates, for an effective eye `eye`.
-///
-/// A camera within [`NEAR_ORIGIN`] of the world origin keeps the world frame: subtracting
-/// zero changes no bit, so such scenes (all of the committed ones) render exactly as they did
-/// before the frame existed. Farther out the frame is centred on the eye itself: the
-/// subtraction `x - eye` is exact for every coordinate within a factor of two of the eye's
-/// (Sterbenz), primary rays start at exactly zero, and what is left of a coordinate's size is
-/// its distance from the camera, the only size that matters for what a pixel shows.
-pub(crate) fn render_origin(eye: DVec3) -> DVec3 {
-    if eye.is_finite() && eye.abs().max_element() >= NEAR_ORIGIN {
-        eye
-    } else {
-        DVec3::ZERO
-    }
-}
-
-/// Below this distance from the world origin (in every coordinate) the eye keeps the world
-/// frame: 2^20, where the translation sweep still keeps 100 % of whitted.sdl's pixels.
-pub(crate) const NEAR_ORIGIN: f64 = 1_048_576.0;
-
-/// The camera a render uses: the scene's, with any command-line overrides applied, in world
-/// coordinates.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct CameraSpec {
-    pub eye: DVec3,
-    pub look: DVec3,
-    pub up: DVec3,
-    pub view_angle: f64,
-}
-
-impl CameraSpec {
-    /// The scene's own camera.
-    pub(crate) fn of(scene: &ir::Scene) -> CameraSpec {
-        let c = &scene.settings.camera;
-        CameraSpec {
-            eye: v3(c.eye),
-            look: v3(c.look),
-            up: v3(c.up),
-            view_angle: c.view_angle,
-        }
-    }
 }
 
 /// The affine map of an IR transform and its inverse ([`ir::Transform::inverse`]) in the
@@ -348,21 +167,6 @@ fn similarity_scale(m: &DMat3) -> Option<f64> {
     (same && orthogonal && la > 0.0).then(|| la.sqrt())
 }
 
-fn transform_box(fwd: &DAffine3, b: [DVec3; 2]) -> Aabb64 {
-    let mut out = Aabb64::EMPTY;
-    for i in 0..8 {
-        let p = DVec3::new(
-            if i & 1 == 0 { b[0].x } else { b[1].x },
-            if i & 2 == 0 { b[0].y } else { b[1].y },
-            if i & 4 == 0 { b[0].z } else { b[1].z },
-        );
-        let q = fwd.transform_point3(p);
-        out.min = out.min.min(q);
-        out.max = out.max.max(q);
-    }
-    out
-}
-
 /// Builds the prepared scene as seen by `camera`, in the render frame of its eye
 /// ([`render_origin`]), from a validated scene (so indices are in range and numbers finite).
 /// Diagnostics for skipped objects go to `diags` (as warnings: the rest of the scene still
@@ -373,11 +177,58 @@ pub(crate) fn prepare(
     diags: &mut Vec<Diagnostic>,
 ) -> Prepared {
     let scene = scene.scene();
+    let origin = frame_origin(scene, camera);
+    let (nodes, node_bounds) = prepare_nodes(scene, origin, diags);
+    let top = top_level_objects(scene, &nodes, &node_bounds, diags);
+    let s = &scene.settings;
+    let mut prepared = Prepared {
+        nodes,
+        node_bounds,
+        objects: top.objects,
+        finite: top.finite,
+        unbounded: top.unbounded,
+        accel: None,
+        flat: Default::default(),
+        hot: Vec::new(),
+        unbounded_hot: Vec::new(),
+        materials: scene
+            .materials
+            .iter()
+            .enumerate()
+            .map(|(i, m)| prepare_material(i as u32, m))
+            .collect(),
+        lights: scene
+            .lights
+            .iter()
+            .map(|l| Light {
+                position: v3(l.position) - origin,
+                color: v3(l.color),
+            })
+            .collect(),
+        background: v3(s.background),
+        global_ambient: v3(s.global_ambient),
+        min_reflectivity: s.min_reflectivity,
+        min_transparency: s.min_transparency,
+        max_depth: s.max_recursion_depth,
+        camera: Camera::new(
+            camera.eye - origin,
+            camera.look - origin,
+            camera.up,
+            camera.view_angle,
+        ),
+        origin,
+    };
+    prepared.build_queries();
+    prepared
+}
+
+/// The render frame's origin for `camera` ([`render_origin`] of its eye), or the world's
+/// when shifting by it would overflow some position (an eye near -f64::MAX and a light near
+/// +f64::MAX would turn that light infinite).
+fn frame_origin(scene: &ir::Scene, camera: &CameraSpec) -> DVec3 {
     let origin = render_origin(camera.eye);
-    // A frame whose shift overflows some position (an eye near -f64::MAX and a light near
-    // +f64::MAX) would turn it infinite: keep the world frame for such a scene.
     let fits = |p: DVec3| (p - origin).is_finite();
-    let origin = if fits(camera.look)
+    if fits(camera.look)
         && scene.lights.iter().all(|l| fits(v3(l.position)))
         && scene
             .transforms
@@ -387,130 +238,177 @@ pub(crate) fn prepare(
         origin
     } else {
         DVec3::ZERO
-    };
+    }
+}
+
+/// Every node of the IR prepared in the frame of `origin`, and its world bounds (both
+/// parallel to the IR's nodes). A node that cannot be rendered is [`PNode::Empty`] with
+/// empty bounds.
+fn prepare_nodes(
+    scene: &ir::Scene,
+    origin: DVec3,
+    diags: &mut Vec<Diagnostic>,
+) -> (Vec<PNode>, Vec<Aabb64>) {
     let mut nodes = Vec::with_capacity(scene.nodes.len());
-    let mut node_bounds = Vec::with_capacity(scene.nodes.len());
+    let mut node_bounds: Vec<Aabb64> = Vec::with_capacity(scene.nodes.len());
     let mut meshes = mesh_adapter::MeshCache::new(scene);
     for (i, node) in scene.nodes.iter().enumerate() {
-        match node {
+        let (node, bounds) = match node {
             ir::Node::Primitive {
                 shape,
                 transform,
                 material,
-            } => {
-                let Some(t) = scene.transforms.get(transform.index()) else {
-                    nodes.push(PNode::Empty);
-                    node_bounds.push(Aabb64::EMPTY);
-                    continue;
-                };
-                let Some((fwd, inv)) = affine_pair(t, origin) else {
-                    diags.push(
-                        Diagnostic::new(
-                            registry::IR_INVALID_VALUE,
-                            node_span(scene, i),
-                            "this object's transformation is singular",
-                        )
-                        .with_severity(sdlc_diag::Severity::Warning)
-                        .with_note("the object is not rendered"),
-                    );
-                    nodes.push(PNode::Empty);
-                    node_bounds.push(Aabb64::EMPTY);
-                    continue;
-                };
-                let pshape = match *shape {
-                    ir::Shape::Sphere => PShape::Analytic(Analytic::Sphere),
-                    ir::Shape::Cube => PShape::Analytic(Analytic::Cube),
-                    ir::Shape::Cylinder => PShape::Analytic(Analytic::Tapered(1.0)),
-                    ir::Shape::TaperedCylinder(s) => PShape::Analytic(Analytic::Tapered(s)),
-                    ir::Shape::Cone => PShape::Analytic(Analytic::Tapered(0.0)),
-                    ir::Shape::Torus => PShape::Analytic(Analytic::Torus),
-                    ir::Shape::Plane => PShape::Analytic(Analytic::Plane),
-                    ir::Shape::Square => PShape::Analytic(Analytic::Square),
-                    ir::Shape::Tetrahedron
-                    | ir::Shape::Octahedron
-                    | ir::Shape::Dodecahedron
-                    | ir::Shape::Icosahedron
-                    | ir::Shape::Buckyball
-                    | ir::Shape::Diamond
-                    | ir::Shape::Teapot
-                    | ir::Shape::Mesh(_) => match meshes.get(shape) {
-                        Some(m) => PShape::Mesh(m),
-                        None => {
-                            nodes.push(PNode::Empty);
-                            node_bounds.push(Aabb64::EMPTY);
-                            continue;
-                        }
-                    },
-                };
-                let bounds = match &pshape {
-                    PShape::Analytic(a) => match a.bounds() {
-                        Some(b) => transform_box(&fwd, b),
-                        None => Aabb64::ALL,
-                    },
-                    PShape::Mesh(m) => match m.bounds() {
-                        Some(b) => transform_box(&fwd, b),
-                        None => Aabb64::EMPTY,
-                    },
-                };
-                let nmat = inv.matrix3.transpose();
-                let world_sphere = match pshape {
-                    PShape::Analytic(Analytic::Sphere) => similarity_scale(&fwd.matrix3)
-                        .map(|r| (fwd.translation, 1.0 / r))
-                        .filter(|(c, k)| c.is_finite() && k.is_finite() && *k > 0.0),
-                    _ => None,
-                };
-                // The object-space plane z = 0 is (inv x).z = 0, i.e. r·x + inv.t.z = 0 with r
-                // the third row of inv's 3×3 part: the same equation the object-space test
-                // solves, so t agrees to rounding.
-                let world_plane = match pshape {
-                    PShape::Analytic(Analytic::Plane) => {
-                        let r = inv.matrix3.row(2);
-                        Some((r, -inv.translation.z))
-                            .filter(|(n, c)| n.is_finite() && c.is_finite())
-                    }
-                    _ => None,
-                };
-                nodes.push(PNode::Prim(Box::new(Prim {
-                    shape: pshape,
-                    inv,
-                    nmat,
-                    material: material.raw(),
-                    world_sphere,
-                    world_plane,
-                })));
-                node_bounds.push(bounds.widened(1e-9));
-            }
+            } => scene
+                .transforms
+                .get(transform.index())
+                .and_then(|t| {
+                    prepare_primitive(
+                        scene,
+                        i,
+                        shape,
+                        t,
+                        material.raw(),
+                        origin,
+                        &mut meshes,
+                        diags,
+                    )
+                })
+                .unwrap_or((PNode::Empty, Aabb64::EMPTY)),
             ir::Node::Boolean { op, left, right } => {
-                let lb = node_bounds
-                    .get(left.index())
-                    .copied()
-                    .unwrap_or(Aabb64::EMPTY);
-                let rb = node_bounds
-                    .get(right.index())
-                    .copied()
-                    .unwrap_or(Aabb64::EMPTY);
-                let b = match op {
-                    ir::BoolOp::Union => {
-                        if lb.is_empty() {
-                            rb
-                        } else if rb.is_empty() {
-                            lb
-                        } else {
-                            lb.union(&rb)
-                        }
-                    }
-                    ir::BoolOp::Intersection => lb.overlap(&rb),
-                    ir::BoolOp::Difference => lb,
-                };
-                nodes.push(PNode::Bool { op: *op });
-                node_bounds.push(b);
+                let bounds_of = |n: usize| node_bounds.get(n).copied().unwrap_or(Aabb64::EMPTY);
+                (
+                    PNode::Bool { op: *op },
+                    boolean_bounds(*op, bounds_of(left.index()), bounds_of(right.index())),
+                )
+            }
+        };
+        nodes.push(node);
+        node_bounds.push(bounds);
+    }
+    (nodes, node_bounds)
+}
+
+/// Primitive node `i` and its world bounds, or `None` when it is not rendered: a singular
+/// transform (with a warning in `diags`) or a mesh that is not there.
+#[allow(clippy::too_many_arguments)]
+fn prepare_primitive(
+    scene: &ir::Scene,
+    i: usize,
+    shape: &ir::Shape,
+    t: &ir::Transform,
+    material: u32,
+    origin: DVec3,
+    meshes: &mut mesh_adapter::MeshCache,
+    diags: &mut Vec<Diagnostic>,
+) -> Option<(PNode, Aabb64)> {
+    let Some((fwd, inv)) = affine_pair(t, origin) else {
+        diags.push(
+            Diagnostic::new(
+                registry::IR_INVALID_VALUE,
+                node_span(scene, i),
+                "this object's transformation is singular",
+            )
+            .with_severity(sdlc_diag::Severity::Warning)
+            .with_note("the object is not rendered"),
+        );
+        return None;
+    };
+    let pshape = match *shape {
+        ir::Shape::Sphere => PShape::Analytic(Analytic::Sphere),
+        ir::Shape::Cube => PShape::Analytic(Analytic::Cube),
+        ir::Shape::Cylinder => PShape::Analytic(Analytic::Tapered(1.0)),
+        ir::Shape::TaperedCylinder(s) => PShape::Analytic(Analytic::Tapered(s)),
+        ir::Shape::Cone => PShape::Analytic(Analytic::Tapered(0.0)),
+        ir::Shape::Torus => PShape::Analytic(Analytic::Torus),
+        ir::Shape::Plane => PShape::Analytic(Analytic::Plane),
+        ir::Shape::Square => PShape::Analytic(Analytic::Square),
+        ir::Shape::Tetrahedron
+        | ir::Shape::Octahedron
+        | ir::Shape::Dodecahedron
+        | ir::Shape::Icosahedron
+        | ir::Shape::Buckyball
+        | ir::Shape::Diamond
+        | ir::Shape::Teapot
+        | ir::Shape::Mesh(_) => PShape::Mesh(meshes.get(shape)?),
+    };
+    let bounds = match &pshape {
+        PShape::Analytic(a) => match a.bounds() {
+            Some(b) => transform_box(&fwd, b),
+            None => Aabb64::ALL,
+        },
+        PShape::Mesh(m) => match m.bounds() {
+            Some(b) => transform_box(&fwd, b),
+            None => Aabb64::EMPTY,
+        },
+    };
+    let nmat = inv.matrix3.transpose();
+    let world_sphere = match pshape {
+        PShape::Analytic(Analytic::Sphere) => similarity_scale(&fwd.matrix3)
+            .map(|r| (fwd.translation, 1.0 / r))
+            .filter(|(c, k)| c.is_finite() && k.is_finite() && *k > 0.0),
+        _ => None,
+    };
+    // The object-space plane z = 0 is (inv x).z = 0, i.e. r·x + inv.t.z = 0 with r the third
+    // row of inv's 3×3 part: the same equation the object-space test solves, so t agrees to
+    // rounding.
+    let world_plane = match pshape {
+        PShape::Analytic(Analytic::Plane) => {
+            let r = inv.matrix3.row(2);
+            Some((r, -inv.translation.z)).filter(|(n, c)| n.is_finite() && c.is_finite())
+        }
+        _ => None,
+    };
+    let prim = Prim {
+        shape: pshape,
+        inv,
+        nmat,
+        material,
+        world_sphere,
+        world_plane,
+    };
+    Some((PNode::Prim(Box::new(prim)), bounds.widened(1e-9)))
+}
+
+/// A boolean's bounds from its operands': the hull of a union (of the non-empty ones), the
+/// overlap of an intersection, the left operand's for a difference.
+fn boolean_bounds(op: ir::BoolOp, left: Aabb64, right: Aabb64) -> Aabb64 {
+    match op {
+        ir::BoolOp::Union => {
+            if left.is_empty() {
+                right
+            } else if right.is_empty() {
+                left
+            } else {
+                left.union(&right)
             }
         }
+        ir::BoolOp::Intersection => left.overlap(&right),
+        ir::BoolOp::Difference => left,
     }
+}
 
-    let mut objects = Vec::new();
-    let mut finite = Vec::new();
-    let mut unbounded = Vec::new();
+/// The scene's top-level objects that can show, split into those with finite bounds and the
+/// unbounded ones (indices into `objects`).
+struct TopLevel {
+    objects: Vec<Object>,
+    finite: Vec<u32>,
+    unbounded: Vec<u32>,
+}
+
+/// The top-level objects in the IR's order, each boolean with its [`CsgPlan`]; objects with
+/// empty bounds or no renderable node are left out, and so (with a warning) is a boolean
+/// past the scene's budget of plan entries.
+fn top_level_objects(
+    scene: &ir::Scene,
+    nodes: &[PNode],
+    node_bounds: &[Aabb64],
+    diags: &mut Vec<Diagnostic>,
+) -> TopLevel {
+    let mut top = TopLevel {
+        objects: Vec::new(),
+        finite: Vec::new(),
+        unbounded: Vec::new(),
+    };
     let mut seen = vec![false; nodes.len()];
     // Booleans sharing operands could make the plans quadratic in the IR's size: bound them.
     let mut plan_budget = MAX_PLAN_ENTRIES;
@@ -543,150 +441,75 @@ pub(crate) fn prepare(
         } else {
             None
         };
-        let id = objects.len() as u32;
+        let id = top.objects.len() as u32;
         if bounds.is_finite() {
-            finite.push(id);
+            top.finite.push(id);
         } else {
-            unbounded.push(id);
+            top.unbounded.push(id);
         }
-        objects.push(Object {
+        top.objects.push(Object {
             node: n as u32,
             bounds,
             plan,
         });
     }
-
-    let materials = scene
-        .materials
-        .iter()
-        .enumerate()
-        .map(|(i, m)| {
-            // Every field named (no `..`): a new IR material field is a compile error here
-            // until the renderer decides what it means.
-            let ir::Material {
-                ambient,
-                diffuse,
-                specular,
-                emissive,
-                specular_exponent,
-                specular_fraction,
-                surface_roughness,
-                speed_of_light,
-                transparency,
-                reflectivity,
-                texture,
-                // Read by the texture evaluator, through `ir`.
-                parameters: _,
-            } = m;
-            Material {
-                ambient: v3(*ambient),
-                diffuse: v3(*diffuse),
-                specular: v3(*specular),
-                emissive: v3(*emissive),
-                exponent: *specular_exponent,
-                exponent_int: specular_exponent.fract() == 0.0 && specular_exponent.abs() <= 4096.0,
-                fraction: specular_fraction.clamp(0.0, 1.0),
-                roughness: *surface_roughness,
-                speed: *speed_of_light,
-                transparency: *transparency,
-                reflectivity: *reflectivity,
-                texture: *texture,
-                ir: i as u32,
-            }
-        })
-        .collect();
-    let lights = scene
-        .lights
-        .iter()
-        .map(|l| Light {
-            position: v3(l.position) - origin,
-            color: v3(l.color),
-        })
-        .collect();
-    let s = &scene.settings;
-    let mut prepared = Prepared {
-        nodes,
-        node_bounds,
-        objects,
-        finite,
-        unbounded,
-        accel: None,
-        flat: Default::default(),
-        hot: Vec::new(),
-        unbounded_hot: Vec::new(),
-        materials,
-        lights,
-        background: v3(s.background),
-        global_ambient: v3(s.global_ambient),
-        min_reflectivity: s.min_reflectivity,
-        min_transparency: s.min_transparency,
-        max_depth: s.max_recursion_depth,
-        camera: Camera::new(
-            camera.eye - origin,
-            camera.look - origin,
-            camera.up,
-            camera.view_angle,
-        ),
-        origin,
-    };
-    prepared.hot = (0..prepared.objects.len() as u32)
-        .map(|o| crate::accel::hot::HotPrim::of(&prepared, o))
-        .collect();
-    prepared.unbounded_hot = prepared
-        .unbounded
-        .iter()
-        .map(|&o| crate::accel::hot::HotPrim::of(&prepared, o))
-        .collect();
-    prepared.accel = crate::accel::query::Accel::build(&prepared);
-    if prepared.accel.is_none() {
-        prepared.flat = crate::accel::flat::Flat::build(&prepared);
-    }
-    prepared
+    top
 }
 
-/// The camera `--fit` makes of `camera` for an image of aspect `aspect` (width / height): the
-/// same view direction, up vector and angle, looking at the centre of the bounding sphere of
-/// every finite object (the sphere around their bounding box) from the distance at which that
-/// sphere touches the nearer pair of frame edges, plus 5 %. `None` when there is no finite
-/// object or the result would not be finite.
-pub(crate) fn fit_camera(p: &Prepared, camera: &CameraSpec, aspect: f64) -> Option<CameraSpec> {
-    let mut bounds = Aabb64::EMPTY;
-    for o in &p.objects {
-        if o.bounds.is_finite() && !o.bounds.is_empty() {
-            bounds = bounds.union(&o.bounds);
-        }
+/// The tracer's material `i` (the IR's `m`).
+fn prepare_material(i: u32, m: &ir::Material) -> Material {
+    // Every field named (no `..`): a new IR material field is a compile error here until the
+    // renderer decides what it means.
+    let ir::Material {
+        ambient,
+        diffuse,
+        specular,
+        emissive,
+        specular_exponent,
+        specular_fraction,
+        surface_roughness,
+        speed_of_light,
+        transparency,
+        reflectivity,
+        texture,
+        // Read by the texture evaluator, through `ir`.
+        parameters: _,
+    } = m;
+    Material {
+        ambient: v3(*ambient),
+        diffuse: v3(*diffuse),
+        specular: v3(*specular),
+        emissive: v3(*emissive),
+        exponent: *specular_exponent,
+        exponent_int: specular_exponent.fract() == 0.0 && specular_exponent.abs() <= 4096.0,
+        fraction: specular_fraction.clamp(0.0, 1.0),
+        roughness: *surface_roughness,
+        speed: *speed_of_light,
+        transparency: *transparency,
+        reflectivity: *reflectivity,
+        texture: *texture,
+        ir: i,
     }
-    if bounds.is_empty() || !bounds.is_finite() {
-        return None;
-    }
-    // In the render frame, then back to world coordinates.
-    let centre = (bounds.min + bounds.max) * 0.5;
-    let radius = ((bounds.max - bounds.min) * 0.5)
-        .length()
-        .max(f64::MIN_POSITIVE);
-    // The same view direction and angle rules as `Camera::new`.
-    let mut n = (camera.eye - camera.look).normalize_or_zero();
-    if n == DVec3::ZERO {
-        n = DVec3::Z;
-    }
-    let angle = if camera.view_angle.is_finite() {
-        camera.view_angle.clamp(1e-6, 179.999)
-    } else {
-        45.0
-    };
-    let tan_v = (angle.to_radians() * 0.5).tan();
-    let half = tan_v.atan().min((tan_v * aspect).atan());
-    let distance = 1.05 * radius / half.sin();
-    let look = centre + p.origin;
-    let eye = look + n * distance;
-    (eye.is_finite() && look.is_finite() && eye != look).then_some(CameraSpec {
-        eye,
-        look,
-        ..*camera
-    })
 }
 
 impl Prepared {
+    /// The records and structures the scene queries read: a [`crate::accel::hot::HotPrim`]
+    /// per object, the BVH, or for a small scene (or a failed build) the flat box list.
+    fn build_queries(&mut self) {
+        self.hot = (0..self.objects.len() as u32)
+            .map(|o| crate::accel::hot::HotPrim::of(self, o))
+            .collect();
+        self.unbounded_hot = self
+            .unbounded
+            .iter()
+            .map(|&o| crate::accel::hot::HotPrim::of(self, o))
+            .collect();
+        self.accel = crate::accel::query::Accel::build(self);
+        if self.accel.is_none() {
+            self.flat = crate::accel::flat::Flat::build(self);
+        }
+    }
+
     /// Points the camera elsewhere, keeping the render frame: `camera` is in world
     /// coordinates.
     pub(crate) fn set_camera(&mut self, camera: &CameraSpec) {
@@ -696,49 +519,6 @@ impl Prepared {
             camera.up,
             camera.view_angle,
         );
-    }
-}
-
-/// The most CSG plan entries (nodes reached by top-level booleans, counted per boolean).
-const MAX_PLAN_ENTRIES: usize = 1 << 22;
-
-/// The nodes a boolean reaches, ascending, with operand positions. Iterative (an explicit
-/// stack), so a deep chain of booleans cannot overflow the call stack; `seen` is scratch of
-/// the nodes' length, left all `false` on return. Stops once more than `budget` nodes are
-/// reached.
-fn csg_plan(scene: &ir::Scene, root: usize, seen: &mut [bool], budget: usize) -> CsgPlan {
-    let mut stack = vec![root];
-    let mut reached = Vec::new();
-    while let Some(n) = stack.pop() {
-        // Over budget: stop early (the caller drops the plan), so the work stays bounded.
-        if reached.len() > budget {
-            break;
-        }
-        if n >= seen.len() || seen[n] {
-            continue;
-        }
-        seen[n] = true;
-        reached.push(n as u32);
-        if let Some(ir::Node::Boolean { left, right, .. }) = scene.nodes.get(n) {
-            stack.push(left.index());
-            stack.push(right.index());
-        }
-    }
-    reached.sort_unstable();
-    for &n in &reached {
-        seen[n as usize] = false;
-    }
-    let pos = |n: usize| reached.binary_search(&(n as u32)).unwrap_or(0) as u32;
-    let operands = reached
-        .iter()
-        .map(|&n| match scene.nodes.get(n as usize) {
-            Some(ir::Node::Boolean { left, right, .. }) => (pos(left.index()), pos(right.index())),
-            _ => (0, 0),
-        })
-        .collect();
-    CsgPlan {
-        order: reached,
-        operands,
     }
 }
 
