@@ -292,8 +292,13 @@ pub fn render(
         None
     };
     // The background image is read only when the scene has one.
-    let backdrop = texture::Backdrop::load(scene, base_dir, &options.limits.pixmap, (w, h))
-        .map_err(|d| vec![*d])?;
+    let backdrop = texture::Backdrop::load(
+        scene,
+        base_dir,
+        &options.limits.pixmap,
+        (options.width, options.height),
+    )
+    .map_err(|d| vec![*d])?;
     let ctx = trace::Ctx {
         scene: &prepared,
         ir: scene,
