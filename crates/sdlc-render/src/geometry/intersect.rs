@@ -154,7 +154,13 @@ pub(crate) fn world_plane_hit(
     if dz == 0.0 || !dz.is_finite() {
         return None;
     }
-    let t = -(n.dot(o_w) - c) / dz;
+    let z = n.dot(o_w) - c;
+    // Moving away from the plane (or starting on it): t = −z/dz ≤ 0, refused by any
+    // `tmin ≥ 0` without the division (a third of a plane test's time).
+    if tmin >= 0.0 && (z >= 0.0) == (dz > 0.0) {
+        return None;
+    }
+    let t = -z / dz;
     if !(t > tmin && t < tmax) {
         return None;
     }

@@ -122,6 +122,10 @@ impl Analytic {
                 if d.z == 0.0 || !d.z.is_finite() {
                     return None;
                 }
+                // Moving away (or starting on it): t ≤ 0, refused without the division.
+                if tmin >= 0.0 && (o.z >= 0.0) == (d.z > 0.0) {
+                    return None;
+                }
                 let t = -o.z / d.z;
                 if !(t > tmin && t < tmax) {
                     return None;
@@ -249,6 +253,17 @@ fn sphere_closest(o: DVec3, d: DVec3, tmin: f64, tmax: f64) -> Option<(Bound, bo
     // Outside and moving away: no crossing ahead (tmin ≥ 0 for every ray the tracer casts).
     if c > 0.0 && b > 0.0 && tmin >= 0.0 {
         return None;
+    }
+    // A clear miss from well outside, decided without the robust form's division: the
+    // textbook quarter-discriminant b² − ac is off by a few ulps of b² + ac, so below
+    // −1e-10 (b² + ac) the exact one is negative by far more than the robust form's own
+    // error (a few ulps of a·|o|², which for |o|² > 1.1 is below 1e-15 (b² + ac)): both
+    // forms say "miss", and every ray that is not refused here gets the robust test.
+    if c > 0.1 {
+        let (bb, ac) = (b * b, a * c);
+        if ac > 1e-200 && bb - ac < -1e-10 * (bb + ac) {
+            return None;
+        }
     }
     let f = o - d * (b / a);
     let disc = a * (1.0 - f.length_squared());
