@@ -600,6 +600,15 @@ mod tests {
     }
 
     #[test]
+    fn text_in_messages_is_escaped_and_shortened() {
+        let e = parse_tile("\u{1b}[2J/3").err().unwrap_or_default();
+        assert!(!e.contains(char::is_control), "{e:?}");
+        assert!(e.contains("\\u{1b}[2J"), "{e}");
+        let e = parse_region(&"9".repeat(100)).err().unwrap_or_default();
+        assert!(e.contains(&format!("{}…`", "9".repeat(64))), "{e}");
+    }
+
+    #[test]
     fn a_plain_png_is_not_a_part() {
         let mut png = Vec::new();
         let mut enc = png::Encoder::new(&mut png, 1, 1);
