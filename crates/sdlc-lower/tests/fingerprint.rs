@@ -1,0 +1,181 @@
+//! The front end's output, fingerprinted: for every scene of `scenes/`, every file of the test
+//! corpora (`tests/corpus`, `tests/ui`, `tests/hostile`), the real-world corpus
+//! (`../shared/hill_sdl_corpus`, every file) and the benchmark scenes of `../shared/bench`, a
+//! hash of the parser's tree and diagnostics, of every diagnostic of `compile` (code,
+//! severity, message, every label and span, notes, help, fixes, expansion chain, in order) and
+//! of the IR's JSON bytes.
+//!
+//! The snapshot was taken before the front end was rewritten for speed (issue 12): a change
+//! to any of these outputs, however small, changes a line. Under `CI=true` a missing
+//! `../shared` fails the test instead of leaving its files out.
+
+use sdlc_lower::{Dialect, Options};
+use sdlc_span::{FileId, SourceMap};
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+
+/// FNV-1a, 64 bits: a stable hash with no dependency.
+fn fnv(bytes: &[u8]) -> u64 {
+    let mut h = Fnv(0xcbf2_9ce4_8422_2325);
+    h.add(bytes);
+    h.0
+}
+
+struct Fnv(u64);
+
+impl Fnv {
+    fn add(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+}
+
+impl Write for Fnv {
+    fn write_str(&mut self, s: &str) -> std::fmt::Result {
+        self.add(s.as_bytes());
+        Ok(())
+    }
+}
+
+/// The hash of `v`'s `Debug` text, without building the text.
+fn debug_hash(v: &impl std::fmt::Debug) -> u64 {
+    let mut h = Fnv(0xcbf2_9ce4_8422_2325);
+    let _ = write!(h, "{v:?}");
+    h.0
+}
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// Every file under `dir`, sorted, as paths relative to `root`.
+fn files(root: &Path, dir: &str, ext: Option<&str>) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut todo = vec![root.join(dir)];
+    while let Some(d) = todo.pop() {
+        let Ok(entries) = std::fs::read_dir(&d) else {
+            continue;
+        };
+        for e in entries.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                todo.push(p);
+            } else if ext.is_none_or(|x| p.extension().is_some_and(|e| e == x))
+                && let Ok(rel) = p.strip_prefix(root)
+            {
+                out.push(rel.to_string_lossy().replace('\\', "/"));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+fn shared() -> Option<PathBuf> {
+    let dir = repo().join("../shared");
+    if dir.join("hill_sdl_corpus").is_dir() {
+        return Some(dir);
+    }
+    assert!(
+        std::env::var("CI").as_deref() != Ok("true"),
+        "CI=true but {} is missing",
+        dir.display()
+    );
+    None
+}
+
+/// One line: the file (and its variant), then the hashes of its outputs.
+fn fingerprint(root: &Path, rel: &str, variant: &str, opts: &Options) -> String {
+    let path = root.join(rel);
+    let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{rel}: {e}"));
+    let (ast, parse_diags) = sdlc_parser::parse_in(FileId(0), &bytes, opts.dialect);
+    let ast_hash = debug_hash(&ast);
+    let parse_hash = debug_hash(&parse_diags);
+    let mut sources = SourceMap::new();
+    let file = sources.add(rel, bytes);
+    let base = path.parent().unwrap_or(Path::new("."));
+    let (scene, diags) = sdlc_lower::compile_with(&sources, file, base, opts);
+    let diag_hash = debug_hash(&diags);
+    let json = sdlc_ir::to_json(&scene, true);
+    format!(
+        "{rel}{variant}: ast {ast_hash:016x}, parse {} {parse_hash:016x}, diags {} {diag_hash:016x}, ir {} {:016x}\n",
+        parse_diags.len(),
+        diags.len(),
+        json.len(),
+        fnv(json.as_bytes())
+    )
+}
+
+fn variants() -> Vec<(String, Options)> {
+    let mut out = Vec::new();
+    for dialect in Dialect::ALL {
+        for allow_missing in [false, true] {
+            let name = format!(
+                " [{}{}]",
+                dialect.flag(),
+                if allow_missing { ", allow-missing" } else { "" }
+            );
+            let opts = Options {
+                dialect,
+                allow_missing,
+                ..Options::default()
+            };
+            out.push((name, opts));
+        }
+    }
+    out
+}
+
+#[test]
+fn front_end_outputs_are_unchanged() {
+    let root = repo();
+    let mut out = String::new();
+    // Scenes and the snapshot corpus under every dialect and flag; the ui and hostile files
+    // (hundreds, some expanding to millions of statements) in Hill's dialect.
+    let all = variants();
+    for rel in files(&root, "scenes", Some("sdl")).into_iter().chain(files(
+        &root,
+        "tests/corpus",
+        Some("sdl"),
+    )) {
+        for (name, opts) in &all {
+            out.push_str(&fingerprint(&root, &rel, name, opts));
+        }
+    }
+    for rel in files(&root, "tests/ui", Some("sdl"))
+        .into_iter()
+        .chain(files(&root, "tests/hostile", Some("sdl")))
+    {
+        out.push_str(&fingerprint(&root, &rel, "", &Options::default()));
+    }
+    // The fuzzer's slow inputs expand to about a million objects: under the fuzz bodies'
+    // limit of 10^5 statements, as `sdlc_tests::fuzz` runs them.
+    let mut fuzz = Options::default();
+    fuzz.expand.max_statements = 100_000;
+    for rel in files(&root, "tests/hostile/fuzz/pipeline", None) {
+        out.push_str(&fingerprint(&root, &rel, " [limit 1e5]", &fuzz));
+    }
+    insta::assert_snapshot!("repository", out);
+
+    let Some(shared) = shared() else {
+        return;
+    };
+    let mut out = String::new();
+    let mut corpus = files(&shared, "hill_sdl_corpus", None);
+    corpus.extend(
+        files(&shared, "bench", Some("sdl"))
+            .into_iter()
+            .filter(|f| {
+                // Scenes generated into the folder by `gen_many.py` are not part of it.
+                !f.contains("many_") || f.ends_with("many_32.sdl")
+            }),
+    );
+    assert!(corpus.len() >= 12, "only {} corpus files", corpus.len());
+    for rel in corpus {
+        for (name, opts) in &all {
+            let _ = write!(out, "{}", fingerprint(&shared, &rel, name, opts));
+        }
+    }
+    insta::assert_snapshot!("shared", out);
+}
