@@ -73,22 +73,45 @@ pub fn lex(src: &[u8]) -> Vec<(Token, Range<u32>)> {
     out
 }
 
-/// Lexes `src`, calling `sink` with each token and its span in source order. The parser uses
-/// this to build its own token vector in one pass.
+/// Lexes `src`, calling `sink` with each token and its span in source order.
 pub fn lex_into(src: &[u8], mut sink: impl FnMut(Token, Range<u32>)) {
-    let mut lexer = Raw::lexer(src);
-    while let Some(raw) = lexer.next() {
-        let range = lexer.span();
+    for (tok, span) in Lexer::new(src) {
+        sink(tok, span);
+    }
+}
+
+/// The tokens of a source, one at a time, with their byte spans: what [`lex`] collects. The
+/// parser pulls from it as it goes, so no token vector is ever built.
+#[derive(Debug)]
+pub struct Lexer<'a> {
+    raw: logos::Lexer<'a, Raw>,
+}
+
+impl<'a> Lexer<'a> {
+    pub fn new(src: &'a [u8]) -> Self {
+        Lexer {
+            raw: Raw::lexer(src),
+        }
+    }
+}
+
+impl Iterator for Lexer<'_> {
+    type Item = (Token, Range<u32>);
+
+    #[inline]
+    fn next(&mut self) -> Option<(Token, Range<u32>)> {
+        let raw = self.raw.next()?;
+        let range = self.raw.span();
         let span = to_u32(range.start)..to_u32(range.end);
         let tok = match raw {
             Ok(Raw::LBrace) => Token::LBrace,
             Ok(Raw::RBrace) => Token::RBrace,
-            Ok(Raw::Word) => classify(lexer.slice()),
+            Ok(Raw::Word) => classify(self.raw.slice()),
             // Every byte matches one of the patterns above, so logos has nothing to reject;
             // should that ever change, the bytes still become a token, never a failure.
-            Err(()) => classify(lexer.slice()),
+            Err(()) => classify(self.raw.slice()),
         };
-        sink(tok, span);
+        Some((tok, span))
     }
 }
 

@@ -2,8 +2,9 @@
 //!
 //! Pipeline: [`sdlc_lexer`] splits the bytes; `tokens` classifies words (keyword lookup is a
 //! compile-time hash table, [`Keyword::from_bytes`]), turns lexer problems into diagnostics,
-//! marks each `}` matched or stray and caps brace depth; `grammar` (chumsky) builds the
-//! statements, checking each command's arguments against its row in the keyword table.
+//! marks each `}` matched or stray and caps brace depth, one token at a time; `grammar` (a
+//! hand-written LL(1) parser) builds the statements, checking each command's arguments
+//! against its row in the keyword table.
 //!
 //! Invariants:
 //! - parsing never fails: [`parse`] returns a (possibly partial) AST and all diagnostics;
@@ -28,7 +29,6 @@ pub use keywords::{ArgKind, Dialect, Group, KEYWORDS, Keyword, KeywordInfo};
 pub use sdlc_lexer::lex_for_display;
 pub use tokens::MAX_DEPTH;
 
-use chumsky::Parser;
 use sdlc_diag::Diagnostic;
 use sdlc_span::FileId;
 
@@ -40,31 +40,68 @@ pub fn parse(file: FileId, src: &[u8]) -> (ast::Scene, Vec<Diagnostic>) {
 /// Lexes and parses one file written in `dialect` (docs/language.md §6): only that dialect's
 /// keywords are keywords.
 pub fn parse_in(file: FileId, src: &[u8], dialect: Dialect) -> (ast::Scene, Vec<Diagnostic>) {
-    let mut diags = Vec::new();
-    let toks = tokens::tokens(file, src, dialect, &mut diags);
-    let mut state = grammar::State::new(file, src);
-    state.dialect = dialect;
-    // At most one statement per two tokens is typical; the cap keeps a pathological input
-    // (millions of one-byte tokens) from reserving gigabytes up front.
-    state.stmt_hint = (toks.len() / 2 + 1).min(1 << 22);
-    let result = grammar::scene().parse_with_state(toks.as_slice(), &mut state);
-    // The grammar is total (every token starts a statement that cannot fail after its first
-    // token), so there is always an output; `unwrap_or_default` only keeps this panic-free.
-    let mut stmts = result.into_output().unwrap_or_default();
-    diags.append(&mut state.diags);
-    if state.nested_def_seen {
-        grammar::report_nested_defs(file, &mut stmts, &mut diags);
+    let mut it = statements_in(file, src, dialect);
+    // About one statement per 12 bytes is typical; the cap keeps a pathological input from
+    // reserving gigabytes up front (capacity never written costs address space only).
+    let mut stmts = Vec::with_capacity((src.len() / 12 + 1).min(1 << 22));
+    for s in &mut it {
+        grammar::push_merged(&mut stmts, s);
     }
-    sdlc_diag::sort(&mut diags);
-    if diags.len() >= MAX_DIAGNOSTICS {
-        // Each stage above stopped recording at the cap; keep the first ones by position.
-        diags.truncate(MAX_DIAGNOSTICS);
-        if let Some(last) = diags.last_mut() {
-            last.notes.push(format!(
-                "sdlc reports at most {MAX_DIAGNOSTICS} syntax diagnostics per file; \
-                 the rest of the file was checked but not reported"
-            ));
+    (ast::Scene { stmts }, it.finish())
+}
+
+/// The top-level statements of one file written in `dialect`, parsed one at a time as they
+/// are asked for: [`parse_in`] collects them, and a consumer that does not keep them (the
+/// front-end driver lowers each as it comes) never holds the whole tree. Error nodes come
+/// as found: [`parse_in`] merges adjacent ones.
+pub fn statements_in(file: FileId, src: &[u8], dialect: Dialect) -> Statements<'_> {
+    Statements {
+        file,
+        parser: grammar::Parser::new(file, src, dialect),
+        nested: Vec::new(),
+    }
+}
+
+/// The iterator of [`statements_in`]; [`Statements::finish`] gives the diagnostics.
+#[derive(Debug)]
+pub struct Statements<'s> {
+    file: FileId,
+    parser: grammar::Parser<'s>,
+    /// SDL1004, found as each top-level `def` is completed.
+    nested: Vec<Diagnostic>,
+}
+
+impl Iterator for Statements<'_> {
+    type Item = ast::Stmt;
+
+    fn next(&mut self) -> Option<ast::Stmt> {
+        let mut s = self.parser.next_stmt()?;
+        if matches!(s.kind, ast::StmtKind::Def(_)) {
+            grammar::report_nested_defs(self.file, std::slice::from_mut(&mut s), &mut self.nested);
         }
+        Some(s)
     }
-    (ast::Scene { stmts }, diags)
+}
+
+impl Statements<'_> {
+    /// Parses whatever is left (dropping it), then returns every diagnostic, sorted by
+    /// position, at most [`MAX_DIAGNOSTICS`] of them.
+    pub fn finish(mut self) -> Vec<Diagnostic> {
+        for _ in self.by_ref() {}
+        let (mut diags, mut grammar) = self.parser.finish();
+        diags.append(&mut grammar);
+        diags.append(&mut self.nested);
+        sdlc_diag::sort(&mut diags);
+        if diags.len() >= MAX_DIAGNOSTICS {
+            // Each stage above stopped recording at the cap; keep the first ones by position.
+            diags.truncate(MAX_DIAGNOSTICS);
+            if let Some(last) = diags.last_mut() {
+                last.notes.push(format!(
+                    "sdlc reports at most {MAX_DIAGNOSTICS} syntax diagnostics per file; \
+                     the rest of the file was checked but not reported"
+                ));
+            }
+        }
+        diags
+    }
 }

@@ -1,4 +1,4 @@
-//! From lexer tokens to parser tokens, in one pass: keywords are classified, lexer problems
+//! From lexer tokens to parser tokens, one at a time as the parser asks: keywords are classified, lexer problems
 //! become diagnostics (once: the token itself becomes [`Kind::Bad`], which the grammar skips
 //! silently), `}` is marked matched or stray, and brace depth is capped.
 //!
@@ -22,8 +22,7 @@ pub(crate) enum Kind {
     Kw(Keyword),
     /// A word that is not a keyword and not a number.
     Word,
-    /// A number; its value is read again from the source when an argument takes it
-    /// (`State::value`), which keeps tokens at 12 bytes instead of 24.
+    /// A number; its value is in [`Tok::value`].
     Num,
     LBrace,
     /// A `}` that closes an earlier `{`.
@@ -34,63 +33,106 @@ pub(crate) enum Kind {
     Bad,
 }
 
-/// A parser token with its byte span (carried in the token so that peeking gives the span).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// A parser token with its byte span (carried in the token so that peeking gives the span)
+/// and, for a number, its value as the lexer read it.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Tok {
     pub kind: Kind,
     pub start: u32,
     pub end: u32,
+    /// The value of a [`Kind::Num`] token (0 for every other kind).
+    pub value: f64,
 }
 
-/// Lexes `src` and prepares the tokens for the grammar, pushing lexer diagnostics to `diags`.
-/// Only the keywords of `dialect` are keywords; other words are [`Kind::Word`].
-pub(crate) fn tokens(
+impl Tok {
+    fn new(kind: Kind, start: u32, end: u32) -> Self {
+        Tok {
+            kind,
+            start,
+            end,
+            value: 0.0,
+        }
+    }
+}
+
+/// The parser's tokens, made from the lexer's one at a time (so no token vector is built):
+/// only the keywords of `dialect` are keywords, other words are [`Kind::Word`]; lexer
+/// problems become diagnostics in [`Tokens::diags`].
+#[derive(Debug)]
+pub(crate) struct Tokens<'s> {
     file: FileId,
-    src: &[u8],
+    src: &'s [u8],
     dialect: Dialect,
-    diags: &mut Vec<Diagnostic>,
-) -> Vec<Tok> {
-    let mut out = Vec::with_capacity(src.len() / 5 + 1);
-    let mut depth = 0u32;
-    // While cutting an over-deep region: (start of its `{`, depth inside the region).
-    let mut cut: Option<(u32, u32)> = None;
-    let mut last_end = 0u32;
-    sdlc_lexer::lex_into(src, |tok, range| {
-        let (start, end) = (range.start, range.end);
-        last_end = end;
-        if let Some((cut_start, inner)) = &mut cut {
+    lexer: sdlc_lexer::Lexer<'s>,
+    depth: u32,
+    /// The end of the last token the lexer gave.
+    last_end: u32,
+    /// The diagnostics of the lexer's problems and of the depth cap, in source order.
+    pub diags: Vec<Diagnostic>,
+}
+
+impl<'s> Tokens<'s> {
+    pub fn new(file: FileId, src: &'s [u8], dialect: Dialect) -> Self {
+        Tokens {
+            file,
+            src,
+            dialect,
+            lexer: sdlc_lexer::Lexer::new(src),
+            depth: 0,
+            last_end: 0,
+            diags: Vec::new(),
+        }
+    }
+
+    /// Skips the region of a `{` past the depth cap, which starts at `cut_start`: everything
+    /// up to its matching `}` (or the end of the file) becomes one [`Kind::Bad`] token.
+    fn cut(&mut self, cut_start: u32) -> Tok {
+        let mut inner = 1u32;
+        for (tok, range) in self.lexer.by_ref() {
+            self.last_end = range.end;
             match tok {
-                Token::LBrace => *inner += 1,
+                Token::LBrace => inner += 1,
                 Token::RBrace => {
-                    *inner -= 1;
-                    if *inner == 0 {
-                        out.push(Tok {
-                            kind: Kind::Bad,
-                            start: *cut_start,
-                            end,
-                        });
-                        cut = None;
+                    inner -= 1;
+                    if inner == 0 {
+                        return Tok::new(Kind::Bad, cut_start, range.end);
                     }
                 }
                 _ => {}
             }
-            return;
         }
+        Tok::new(Kind::Bad, cut_start, self.last_end)
+    }
+}
+
+impl Iterator for Tokens<'_> {
+    type Item = Tok;
+
+    #[inline]
+    fn next(&mut self) -> Option<Tok> {
+        let (tok, range) = self.lexer.next()?;
+        let (start, end) = (range.start, range.end);
+        self.last_end = end;
+        let mut value = 0.0;
         let kind = match tok {
-            Token::Word => match src.get(start as usize..end as usize) {
-                Some(word) => Keyword::from_bytes_in(word, dialect).map_or(Kind::Word, Kind::Kw),
+            Token::Word => match self.src.get(start as usize..end as usize) {
+                Some(word) => {
+                    Keyword::from_bytes_in(word, self.dialect).map_or(Kind::Word, Kind::Kw)
+                }
                 None => Kind::Word,
             },
-            Token::Number { dash, .. } => {
-                if dash > 0 && diags.len() < MAX_DIAGNOSTICS {
-                    diags.push(typographic_minus(file, src, start, dash));
+            Token::Number { value: v, dash } => {
+                if dash > 0 && self.diags.len() < MAX_DIAGNOSTICS {
+                    self.diags
+                        .push(typographic_minus(self.file, self.src, start, dash));
                 }
+                value = v;
                 Kind::Num
             }
             Token::LBrace => {
-                if depth >= MAX_DEPTH {
-                    let span = Span::new(file, start, end);
-                    diags.push(
+                if self.depth >= MAX_DEPTH {
+                    let span = Span::new(self.file, start, end);
+                    self.diags.push(
                         Diagnostic::new(
                             registry::NESTING_TOO_DEEP,
                             span,
@@ -102,37 +144,34 @@ pub(crate) fn tokens(
                              a `def` body cannot contain braces anyway",
                         ),
                     );
-                    cut = Some((start, 1));
-                    return;
+                    return Some(self.cut(start));
                 }
-                depth += 1;
+                self.depth += 1;
                 Kind::LBrace
             }
             Token::RBrace => {
-                if depth > 0 {
-                    depth -= 1;
+                if self.depth > 0 {
+                    self.depth -= 1;
                     Kind::RBrace
                 } else {
                     Kind::StrayRBrace
                 }
             }
             Token::Error(e) => {
-                if diags.len() < MAX_DIAGNOSTICS {
-                    diags.push(lex_error(file, src, start, end, e));
+                if self.diags.len() < MAX_DIAGNOSTICS {
+                    self.diags
+                        .push(lex_error(self.file, self.src, start, end, e));
                 }
                 Kind::Bad
             }
         };
-        out.push(Tok { kind, start, end });
-    });
-    if let Some((cut_start, _)) = cut {
-        out.push(Tok {
-            kind: Kind::Bad,
-            start: cut_start,
-            end: last_end,
-        });
+        Some(Tok {
+            kind,
+            start,
+            end,
+            value,
+        })
     }
-    out
 }
 
 fn typographic_minus(file: FileId, src: &[u8], start: u32, dash: u8) -> Diagnostic {
