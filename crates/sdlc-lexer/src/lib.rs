@@ -124,13 +124,21 @@ fn to_u32(n: usize) -> u32 {
 const DASHES: [&[u8]; 3] = [b"\xe2\x80\x93", b"\xe2\x88\x92", b"\x96"];
 
 /// Classifies one word (a maximal run of non-separator bytes).
+#[inline]
 pub fn classify(word: &[u8]) -> Token {
-    if word.is_ascii() {
-        return match number(word) {
-            Some(v) if v.is_finite() => Token::Number { value: v, dash: 0 },
-            Some(_) => Token::Error(LexError::NotFinite),
-            None => Token::Word,
+    // Most words are numbers, so they are read first, in one pass; a word `number` accepts
+    // is ASCII (its form allows no other byte).
+    if let Some(b'0'..=b'9' | b'+' | b'-' | b'.') = word.first()
+        && let Some(v) = number(word)
+    {
+        return if v.is_finite() {
+            Token::Number { value: v, dash: 0 }
+        } else {
+            Token::Error(LexError::NotFinite)
         };
+    }
+    if word.is_ascii() {
+        return Token::Word;
     }
     // docs/language.md §5: a typographic minus counts only directly before an unsigned number.
     for dash in DASHES {

@@ -1,6 +1,6 @@
 //! Lowering: expanded SDL statements to the scene IR (docs/language.md §2, ARCHITECTURE.md §3).
 //!
-//! [`compile`] runs parse → expand → lower on one file. The lowering is a state machine over
+//! [`compile`] runs parse → expand → lower on one file (streaming: see [`compile_with`]). The lowering is a state machine over
 //! the expanded stream ([`Lowerer`]): the current transformation (CT) stack with
 //! post-multiplication, the current material copied into each object, the settings, the
 //! camera, lights in world coordinates, and booleans that take the next two objects of the
@@ -35,7 +35,8 @@ pub use sdlc_parser::Dialect;
 pub use state::Lowerer;
 
 use sdlc_diag::Diagnostic;
-use sdlc_expand::{Expander, Expansion, Limits};
+use sdlc_expand::{ExpandedStmt, Expander, Expansion, Frames, Limits};
+use sdlc_parser::ast::StmtKind;
 use sdlc_span::{FileId, SourceFile, SourceMap};
 use std::path::Path;
 
@@ -79,6 +80,11 @@ pub fn compile(
 }
 
 /// [`compile`] with explicit limits.
+///
+/// Streaming: the statements before the first `def` or `use` need no expansion, so each is
+/// lowered as soon as it is parsed and then dropped; only from the first `def` or `use` on is
+/// the rest of the file kept as a tree, for the expander (whose analysis sees every
+/// definition before anything is expanded). A scene without macros is never held whole.
 pub fn compile_with(
     sources: &SourceMap,
     file: FileId,
@@ -88,8 +94,31 @@ pub fn compile_with(
     let Some(src) = sources.get(file) else {
         return (sdlc_ir::Scene::empty(), Vec::new());
     };
-    let (ast, mut diags) = sdlc_parser::parse_in(file, src.bytes(), opts.dialect);
-    let (scene, more) = lower_ast(&ast, src, base_dir, opts);
+    let mut stmts = sdlc_parser::statements_in(file, src.bytes(), opts.dialect);
+    let mut lowerer = Lowerer::new(src, base_dir, opts);
+    let top = Frames::default();
+    let mut rest = Vec::new();
+    for stmt in &mut stmts {
+        match stmt.kind {
+            StmtKind::Command(_) => lowerer.stmt(
+                ExpandedStmt {
+                    stmt: &stmt,
+                    frame: None,
+                },
+                &top,
+            ),
+            // Error nodes were reported by the parser; expansion skips them too.
+            StmtKind::Error => {}
+            StmtKind::Def(_) | StmtKind::Use(_) => {
+                rest.push(stmt);
+                break;
+            }
+        }
+    }
+    rest.extend(&mut stmts);
+    let mut diags = stmts.finish();
+    let rest = sdlc_parser::ast::Scene { stmts: rest };
+    let (scene, more) = expand_into(&rest, lowerer, opts);
     diags.extend(more);
     sdlc_diag::sort(&mut diags);
     (scene, diags)
@@ -103,8 +132,17 @@ pub fn lower_ast(
     base_dir: &Path,
     opts: &Options,
 ) -> (sdlc_ir::Scene, Vec<Diagnostic>) {
+    expand_into(ast, Lowerer::new(src, base_dir, opts), opts)
+}
+
+/// Expands `ast` into `lowerer` (which may have lowered statements before it), then finishes
+/// the scene: the expansion's diagnostics, then the lowering's.
+fn expand_into(
+    ast: &sdlc_parser::ast::Scene,
+    mut lowerer: Lowerer<'_>,
+    opts: &Options,
+) -> (sdlc_ir::Scene, Vec<Diagnostic>) {
     let mut ex = Expander::new(ast, opts.expand);
-    let mut lowerer = Lowerer::new(src, base_dir, opts);
     while let Some(s) = ex.next() {
         lowerer.stmt(s, ex.frames());
     }

@@ -109,12 +109,7 @@ pub struct SourceFile {
 
 impl SourceFile {
     pub fn new(name: impl Into<String>, bytes: Vec<u8>) -> Self {
-        let mut line_starts = vec![0u32];
-        for (i, &b) in bytes.iter().enumerate() {
-            if b == b'\n' {
-                line_starts.push(u32::try_from(i + 1).unwrap_or(u32::MAX));
-            }
-        }
+        let line_starts = line_starts(&bytes);
         SourceFile {
             name: name.into(),
             bytes,
@@ -200,6 +195,41 @@ impl SourceFile {
     }
 }
 
+/// The offset of the start of every line: 0, then one past each `\n`.
+///
+/// Eight bytes at a time: a word without a `\n` (most of them; lines are tens of bytes) is
+/// passed over with one test (the classic "has a zero byte" bit trick on the word XOR
+/// `\n\n\n\n\n\n\n\n`, which is exact: it flags a byte only when some byte is `\n`).
+fn line_starts(bytes: &[u8]) -> Vec<u32> {
+    const ONES: u64 = 0x0101_0101_0101_0101;
+    const HIGHS: u64 = 0x8080_8080_8080_8080;
+    const NEWLINES: u64 = ONES * b'\n' as u64;
+    let mut out = Vec::with_capacity(bytes.len() / 32 + 1);
+    out.push(0u32);
+    let offset = |i: usize| u32::try_from(i + 1).unwrap_or(u32::MAX);
+    let mut chunks = bytes.chunks_exact(8);
+    let mut base = 0usize;
+    for chunk in &mut chunks {
+        let mut word = [0u8; 8];
+        word.copy_from_slice(chunk);
+        let x = u64::from_le_bytes(word) ^ NEWLINES;
+        if x.wrapping_sub(ONES) & !x & HIGHS != 0 {
+            for (i, &b) in chunk.iter().enumerate() {
+                if b == b'\n' {
+                    out.push(offset(base + i));
+                }
+            }
+        }
+        base += 8;
+    }
+    for (i, &b) in chunks.remainder().iter().enumerate() {
+        if b == b'\n' {
+            out.push(offset(base + i));
+        }
+    }
+    out
+}
+
 /// All files of one compilation, indexed by [`FileId`].
 #[derive(Clone, Debug, Default)]
 pub struct SourceMap {
@@ -246,6 +276,41 @@ mod tests {
         assert_eq!(f.line_range(0), 0..2);
         assert_eq!(f.line_range(1), 4..11);
         assert_eq!(f.display_text().len(), f.len());
+    }
+
+    #[test]
+    fn line_starts_agree_with_a_byte_by_byte_scan() {
+        // Newlines at every position of an 8-byte word, runs of them, none at all, and
+        // bytes with the high bit set (which the bit trick must not mistake for `\n`).
+        let mut inputs: Vec<Vec<u8>> = vec![Vec::new(), b"\n".to_vec(), b"no newline".to_vec()];
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        for len in 0..200 {
+            let mut v = Vec::with_capacity(len);
+            for _ in 0..len {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                v.push(match x % 7 {
+                    0 => b'\n',
+                    1 => 0x8a,
+                    2 => 0x0b,
+                    3 => 0x09,
+                    _ => (x >> 8) as u8,
+                });
+            }
+            inputs.push(v);
+        }
+        for bytes in inputs {
+            let mut want = vec![0u32];
+            want.extend(
+                bytes
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, b)| **b == b'\n')
+                    .map(|(i, _)| i as u32 + 1),
+            );
+            assert_eq!(line_starts(&bytes), want, "{bytes:?}");
+        }
     }
 
     #[test]
