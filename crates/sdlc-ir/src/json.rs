@@ -14,19 +14,23 @@ use sdlc_span::{FileId, Span};
 /// The scene as JSON; `pretty` indents objects with two spaces, keeps arrays of numbers and
 /// strings on one line (`[1.0, 0.0, 0.0, 2.0]`), and ends with a newline.
 pub fn to_json(scene: &Scene, pretty: bool) -> String {
-    use serde::Serialize;
     let mut buf = Vec::new();
     // Serialising these plain structs into memory cannot fail (no maps with non-string keys).
-    let ok = if pretty {
-        let mut ser = serde_json::Serializer::with_formatter(&mut buf, Pretty::default());
-        scene.serialize(&mut ser).is_ok()
-    } else {
-        serde_json::to_writer(&mut buf, scene).is_ok()
-    };
-    if pretty && ok {
-        buf.push(b'\n');
-    }
+    let _ = write_json(scene, pretty, &mut buf);
     String::from_utf8(buf).unwrap_or_default()
+}
+
+/// Writes the bytes of [`to_json`] to `w` as they are made (`sdlc lower -o` streams them to
+/// a file through a buffer instead of building the text first).
+pub fn write_json(scene: &Scene, pretty: bool, w: &mut impl std::io::Write) -> std::io::Result<()> {
+    use serde::Serialize;
+    if pretty {
+        let mut ser = serde_json::Serializer::with_formatter(&mut *w, Pretty::default());
+        scene.serialize(&mut ser).map_err(std::io::Error::other)?;
+        w.write_all(b"\n")
+    } else {
+        serde_json::to_writer(&mut *w, scene).map_err(std::io::Error::other)
+    }
 }
 
 /// serde_json's pretty layout, except that an array holding only scalars stays on one line.

@@ -26,7 +26,7 @@ pub mod validate;
 
 pub use idx::Idx;
 pub use intern::Interner;
-pub use json::{from_json, to_json};
+pub use json::{from_json, to_json, write_json};
 pub use schema::schema_json;
 pub use types::*;
 pub use validate::{Validated, validate, validate_origins_within, validated};

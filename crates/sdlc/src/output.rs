@@ -32,8 +32,17 @@ pub fn print(text: &str) -> Result<(), Failure> {
 
 /// Writes `bytes` to stdout in one go. A closed pipe becomes [`Failure::BrokenPipe`].
 pub fn print_bytes(bytes: &[u8]) -> Result<(), Failure> {
-    let mut out = io::stdout().lock();
-    match out.write_all(bytes).and_then(|()| out.flush()) {
+    print_with(&mut |w| w.write_all(bytes))
+}
+
+/// A producer of output bytes, writing them to what it is given as it makes them.
+pub type Body<'a> = &'a mut dyn FnMut(&mut dyn Write) -> io::Result<()>;
+
+/// Writes what `body` produces to stdout through a buffer. A closed pipe becomes
+/// [`Failure::BrokenPipe`].
+pub fn print_with(body: Body<'_>) -> Result<(), Failure> {
+    let mut out = io::BufWriter::with_capacity(1 << 16, io::stdout().lock());
+    match body(&mut out).and_then(|()| out.flush()) {
         Ok(()) => Ok(()),
         Err(e) if e.kind() == io::ErrorKind::BrokenPipe => Err(Failure::BrokenPipe),
         Err(e) => Err(Failure::Message(format!(
@@ -270,26 +279,36 @@ pub fn is_stdout(path: &Path) -> bool {
 ///   the target, then renamed over it), so the link stays a link;
 /// - a regular file, or a name that does not exist yet, is replaced atomically.
 pub fn write_output(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
+    write_output_with(path, &mut |w| w.write_all(bytes))
+}
+
+/// [`write_output`] of what `body` produces, streamed through a buffer (so a large output
+/// is never held whole in memory), by the same rule.
+pub fn write_output_with(path: &Path, body: Body<'_>) -> Result<(), Failure> {
     if is_stdout(path) {
-        return print_bytes(bytes);
+        return print_with(body);
     }
     match std::fs::metadata(path) {
         Ok(m) if m.is_dir() => Err(cannot_write(path, "it is a directory")),
-        Ok(m) if !m.is_file() => write_through(path, bytes),
+        Ok(m) if !m.is_file() => write_through(path, body),
         _ => {
             let target = resolve_symlinks(path).map_err(|e| cannot_write(path, &io_reason(&e)))?;
-            write_atomic(&target, bytes).map_err(|e| cannot_write(path, &write_reason(&target, &e)))
+            write_atomic_with(&target, body)
+                .map_err(|e| cannot_write(path, &write_reason(&target, &e)))
         }
     }
 }
 
-/// Writes `bytes` into an existing file that is not a regular one (a device, a FIFO),
-/// without creating, truncating or renaming anything.
-fn write_through(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
+/// Writes into an existing file that is not a regular one (a device, a FIFO), without
+/// creating, truncating or renaming anything.
+fn write_through(path: &Path, body: Body<'_>) -> Result<(), Failure> {
     let result = std::fs::OpenOptions::new()
         .write(true)
         .open(path)
-        .and_then(|mut f| f.write_all(bytes).and_then(|()| f.flush()));
+        .and_then(|f| {
+            let mut w = io::BufWriter::with_capacity(1 << 16, f);
+            body(&mut w).and_then(|()| w.flush())
+        });
     result.map_err(|e| cannot_write(path, &write_reason(path, &e)))
 }
 
@@ -318,7 +337,13 @@ fn resolve_symlinks(path: &Path) -> io::Result<PathBuf> {
 /// Writes `bytes` to `path` whole or not at all: into a new temporary file in the same
 /// directory (so the rename cannot cross file systems), flushed to disk, then renamed over
 /// `path`. On any failure the temporary file is removed and `path` is left untouched.
+#[cfg(test)]
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    write_atomic_with(path, &mut |w| w.write_all(bytes))
+}
+
+/// [`write_atomic`] of what `body` produces, streamed through a buffer.
+pub fn write_atomic_with(path: &Path, body: Body<'_>) -> io::Result<()> {
     static COUNTER: AtomicU32 = AtomicU32::new(0);
     let dir = parent_dir(path);
     let file_name = path
@@ -334,11 +359,13 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
     let tmp = dir.join(tmp_name);
 
     let result = (|| -> io::Result<()> {
-        let mut f = std::fs::OpenOptions::new()
+        let f = std::fs::OpenOptions::new()
             .write(true)
             .create_new(true)
             .open(&tmp)?;
-        f.write_all(bytes)?;
+        let mut w = io::BufWriter::with_capacity(1 << 16, f);
+        body(&mut w)?;
+        let f = w.into_inner().map_err(io::IntoInnerError::into_error)?;
         f.sync_all()?;
         drop(f);
         std::fs::rename(&tmp, path)

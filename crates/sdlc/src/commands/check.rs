@@ -11,7 +11,7 @@ pub fn run(args: &CheckArgs, g: &Global) -> Result<u8, Failure> {
     let reporter = Reporter::new(&args.diag)?;
 
     let mut status = 0u8;
-    for path in &args.files {
+    for (i, path) in args.files.iter().enumerate() {
         let input = match output::read_input(path, g.limits.max_input_bytes()) {
             Ok(input) => input,
             Err(Failure::Message(m)) => {
@@ -36,6 +36,14 @@ pub fn run(args: &CheckArgs, g: &Global) -> Result<u8, Failure> {
         let counts = Counts::of(&diags);
         if counts.errors > 0 {
             status = status.max(INPUT_ERRORS);
+        }
+        if i + 1 == args.files.len() {
+            // The last file's structures die with the process: freeing them record by record
+            // costs time and nothing else (earlier files are freed, so memory stays bounded
+            // by the largest input; the library never does this).
+            std::mem::forget(compiled.scene);
+            std::mem::forget(diags);
+            std::mem::forget(sources);
         }
         if !g.quiet {
             match summary(g, "check", &name, counts) {

@@ -36,19 +36,27 @@ pub fn run(args: &LowerArgs, g: &Global) -> Result<u8, Failure> {
         scene.origins = sdlc_ir::Origins::default();
     }
     relocate_images(&mut scene, &compiled.base_dir, output_path);
-    let mut json = sdlc_ir::to_json(&scene, !args.compact);
-    if !json.ends_with('\n') {
-        json.push('\n');
-    }
+    // Streamed: the JSON (twice the source's size, or more) is never held whole. The pretty
+    // form ends with a newline, the compact form gets one.
+    let pretty = !args.compact;
+    let mut body = |w: &mut dyn std::io::Write| {
+        let mut w = w;
+        sdlc_ir::write_json(&scene, pretty, &mut w)?;
+        if pretty { Ok(()) } else { w.write_all(b"\n") }
+    };
     match &args.output {
         Some(path) => {
-            output::write_output(path, json.as_bytes())?;
+            output::write_output_with(path, &mut body)?;
             if g.verbose {
                 output::eprintln(&format!("wrote `{}`", path.display()));
             }
         }
-        None => output::print(&json)?,
+        None => output::print_with(&mut body)?,
     }
+    // The scene and its sources die with the process: freeing a quarter of a million
+    // records one by one costs time and nothing else (the library never does this).
+    std::mem::forget(scene);
+    std::mem::forget(sources);
     Ok(0)
 }
 
