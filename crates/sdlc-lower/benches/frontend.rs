@@ -1,55 +1,31 @@
-//! The whole front end (`sdlc_lower::compile`: lex, parse, expand, lower) on generated scenes.
+//! The whole front end (`sdlc_lower::compile`: lex, parse, expand, lower) on generated scenes
+//! (`sdlc-benchgen`):
 //!
 //! - `many_N`: the statement mix of `shared/bench/gen_many.py N 16` (N = 512 gives about
-//!   35 MB and 262k objects), regenerated here in Rust so the benchmark stands alone;
-//! - `macro`: a macro-heavy scene, a few kilobytes that expand to about a million statements.
+//!   35 MB and 262k objects);
+//! - `macro`: a macro-heavy scene, a few kilobytes that expand to up to a million objects.
 //!
-//! Before criterion runs, a table shows time and peak memory from 1k to 1M objects, to show
-//! that both grow linearly: each row runs in a fresh child process (this binary, with
-//! `SDLC_BENCH_MEASURE` set) and reports VmHWM from `/proc/self/status` above the resident
-//! size before the run, so no row inherits another's heap. The parser alone is measured too,
-//! since its AST is most of the memory. `SDLC_BENCH_N` sets the side of the main scene (default 512);
-//! `SDLC_BENCH_QUICK=1` skips the 1M-object row.
+//! Before criterion runs, a table shows each stage (and the whole) from 1k to 1M objects, to
+//! show that time and memory grow linearly. Each row runs in a fresh child process (this
+//! binary, with `SDLC_BENCH_MEASURE` set), which first times the lexer alone over the same
+//! bytes (the baseline: `sdlc_lexer::Lexer`, logos plus the number reader) and then the
+//! stage, and reports the stage's time, its ratio to the baseline's, and VmHWM from
+//! `/proc/self/status` above the resident size before the stage (so no row inherits
+//! another's heap, and the source itself is not counted). Stages: `lex` (the baseline
+//! itself), `parse` (the statements pulled one at a time and dropped), `tree` (the parser
+//! collecting the whole AST, as `sdlc_parser::parse` does), `lower` (expansion and lowering
+//! of an AST parsed before the clock starts), `compile` (the whole front end, streaming).
+//! `SDLC_BENCH_N` sets the side of the main scene (default 512); `SDLC_BENCH_QUICK=1` skips
+//! the 1M-object rows, `SDLC_BENCH_TABLE_ONLY=1` skips criterion.
 //!
 //! Run: `cargo bench -p sdlc-lower --bench frontend`.
 
 use criterion::{Criterion, Throughput, criterion_group};
+use sdlc_benchgen::{macro_heavy, many};
 use sdlc_span::SourceMap;
-use std::fmt::Write;
 use std::hint::black_box;
 use std::path::Path;
 use std::time::Instant;
-
-#[path = "../../sdlc-parser/benches/common/gen_many.rs"]
-mod gen_many;
-use gen_many::many;
-
-/// A macro-heavy scene: `grids` uses of a 32×32 grid of cells, each cell 5 statements, with
-/// a material change between grids: about 6.3k expanded statements per grid.
-fn macro_heavy(grids: usize) -> Vec<u8> {
-    let mut s = String::from("light 10 10 10 1 1 1\n");
-    s.push_str(
-        "def cell { push translate 0.1 0 0 scale 0.04 0.04 0.04 sphere pop translate 0.1 0 0 }\n",
-    );
-    s.push_str("def row { push");
-    for _ in 0..32 {
-        s.push_str(" use cell");
-    }
-    s.push_str(" pop translate 0 0.1 0 }\n");
-    s.push_str("def grid { push");
-    for _ in 0..32 {
-        s.push_str(" use row");
-    }
-    s.push_str(" pop translate 0 0 0.1 }\n");
-    for g in 0..grids {
-        let _ = writeln!(
-            s,
-            "diffuse {:.3} 0.5 0.5 use grid",
-            (g % 100) as f64 / 100.0
-        );
-    }
-    s.into_bytes()
-}
 
 fn sources(src: &[u8]) -> SourceMap {
     let mut sources = SourceMap::new();
@@ -73,41 +49,73 @@ fn memory() -> Option<(u64, u64)> {
     Some((field("VmRSS:")?, field("VmHWM:")?))
 }
 
+/// The lexer alone over `src`: the baseline every stage is compared with.
+fn lex_only(src: &[u8]) -> usize {
+    sdlc_lexer::Lexer::new(black_box(src)).count()
+}
+
 /// Measures one case in this (fresh) process and prints one line: `spec` is
-/// `many:SIDE` or `macro:GRIDS`, with `:parse` to run the parser alone.
+/// `many:SIDE:STAGE` or `macro:GRIDS:STAGE`.
 fn child(spec: &str) {
     let mut parts = spec.split(':');
     let kind = parts.next().unwrap_or("");
     let size: usize = parts.next().and_then(|v| v.parse().ok()).unwrap_or(1);
-    let mode = parts.next().unwrap_or("");
+    let stage = parts.next().unwrap_or("compile");
     let src = if kind == "macro" {
         macro_heavy(size)
     } else {
         many(size, 16)
     };
     let map = sources(&src);
+    let file = map.get(sdlc_span::FileId(0)).expect("the file");
     // `lower`: expansion and lowering alone, on an AST parsed before the clock starts.
-    let ast = (mode == "lower").then(|| sdlc_parser::parse(sdlc_span::FileId(0), &src).0);
+    let ast = (stage == "lower").then(|| sdlc_parser::parse(sdlc_span::FileId(0), &src).0);
+    // The baseline, best of three (it allocates nothing, so it leaves VmHWM alone).
+    let mut base = f64::INFINITY;
+    for _ in 0..3 {
+        let t = Instant::now();
+        black_box(lex_only(&src));
+        base = base.min(t.elapsed().as_secs_f64());
+    }
     let before = memory().map_or(0, |m| m.0);
     let t = Instant::now();
-    let (objects, diags) = if let Some(ast) = &ast {
-        let file = map.get(sdlc_span::FileId(0)).expect("the file");
-        let opts = sdlc_lower::Options::default();
-        let (scene, diags) = sdlc_lower::lower_ast(ast, file, Path::new("."), &opts);
-        let n = scene.objects.len();
-        std::mem::forget(scene);
-        (n, diags.len())
-    } else if mode == "parse" {
-        let (ast, diags) = sdlc_parser::parse(sdlc_span::FileId(0), &src);
-        (ast.stmts.len(), diags.len())
-    } else {
-        let (scene, diags) = compile(&map);
-        (scene.objects.len(), diags)
+    let objects = match stage {
+        "lex" => lex_only(&src),
+        "parse" => {
+            let mut it =
+                sdlc_parser::statements_in(sdlc_span::FileId(0), &src, sdlc_parser::Dialect::Hill);
+            let n = it.by_ref().count();
+            black_box(it.finish());
+            n
+        }
+        "tree" => {
+            let (ast, diags) = sdlc_parser::parse(sdlc_span::FileId(0), &src);
+            black_box(diags);
+            let n = ast.stmts.len();
+            std::mem::forget(ast);
+            n
+        }
+        "lower" => {
+            let ast = ast.as_ref().expect("parsed");
+            let opts = sdlc_lower::Options::default();
+            let (scene, diags) = sdlc_lower::lower_ast(ast, file, Path::new("."), &opts);
+            black_box(diags);
+            let n = scene.objects.len();
+            std::mem::forget(scene);
+            n
+        }
+        _ => {
+            let (scene, diags) = sdlc_lower::compile(&map, sdlc_span::FileId(0), Path::new("."));
+            black_box(diags);
+            let n = scene.objects.len();
+            std::mem::forget(scene);
+            n
+        }
     };
     let secs = t.elapsed().as_secs_f64();
-    // Peak resident memory of the run above the source held in memory before it.
+    // Peak resident memory of the run above what was resident before it.
     let peak = memory().map_or(0, |m| m.1).saturating_sub(before);
-    println!("{} {objects} {diags} {secs} {peak}", src.len());
+    println!("{} {objects} {secs} {base} {peak}", src.len());
 }
 
 /// The scaling table: each case in a child process, so peak memory is that case's alone.
@@ -116,23 +124,25 @@ fn linearity() {
         return;
     };
     let quick = std::env::var_os("SDLC_BENCH_QUICK").is_some();
-    println!("front end scaling (one run per row, each in a fresh process):");
+    println!("front end by stage (one run per row, each in a fresh process; `x lex` is the");
+    println!("stage's time over the lexer's on the same bytes in the same process):");
     println!(
-        "{:>16} {:>9} {:>9} {:>8} {:>8} {:>10} {:>10} {:>9}",
-        "scene", "MB", "objects", "s", "MB/s", "ns/object", "peak MB", "x source"
+        "{:>20} {:>8} {:>9} {:>8} {:>8} {:>7} {:>9} {:>8} {:>8}",
+        "scene, stage", "MB", "items", "s", "MB/s", "x lex", "ns/item", "peak MB", "x source"
     );
     let mut cases: Vec<String> = [32, 100, 316, 512, 1000]
         .iter()
         .filter(|&&n| !(quick && n > 512))
         .flat_map(|n| {
-            [
-                format!("many:{n}:parse"),
-                format!("many:{n}:lower"),
-                format!("many:{n}"),
-            ]
+            ["lex", "parse", "tree", "lower", "compile"].map(|stage| format!("many:{n}:{stage}"))
         })
         .collect();
-    cases.extend([2, 16, 160].map(|g| format!("macro:{g}")));
+    cases.extend(
+        [2, 16, 160, 1000]
+            .iter()
+            .filter(|&&g| !(quick && g > 160))
+            .map(|g| format!("macro:{g}:compile")),
+    );
     for spec in cases {
         let out = std::process::Command::new(&exe)
             .env("SDLC_BENCH_MEASURE", &spec)
@@ -145,18 +155,17 @@ fn linearity() {
             .split_whitespace()
             .filter_map(|w| w.parse().ok())
             .collect();
-        let [bytes, objects, _diags, secs, peak] = v[..] else {
+        let [bytes, items, secs, base, peak] = v[..] else {
             println!("{spec}: no result");
             continue;
         };
-        let label = spec
-            .replace(":parse", " (parse)")
-            .replace(":lower", " (lower)");
+        let label = spec.replacen(':', "_", 1).replace(':', " ");
         println!(
-            "{label:>16} {:>9.2} {objects:>9} {secs:>8.3} {:>8.1} {:>10.0} {:>10.1} {:>9.2}",
+            "{label:>20} {:>8.2} {items:>9} {secs:>8.3} {:>8.1} {:>7.2} {:>9.0} {:>8.1} {:>8.2}",
             bytes / 1e6,
             bytes / 1e6 / secs,
-            secs * 1e9 / objects.max(1.0),
+            secs / base,
+            secs * 1e9 / items.max(1.0),
             peak / 1e6,
             peak / bytes
         );
@@ -209,6 +218,9 @@ fn main() {
         return;
     }
     linearity();
+    if std::env::var_os("SDLC_BENCH_TABLE_ONLY").is_some() {
+        return;
+    }
     benches();
     Criterion::default().configure_from_args().final_summary();
 }

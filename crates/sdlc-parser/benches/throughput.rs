@@ -1,6 +1,6 @@
 //! Lexer and parser throughput on the "many objects" scene of `shared/bench/gen_many.py`,
-//! regenerated here in Rust (same statement mix, same number formats) so the benchmark stands
-//! alone. `SDLC_BENCH_N` sets the grid side (default 512: about 35 MB); the quarter-size scene
+//! regenerated in Rust by `sdlc-benchgen` (same statement mix, same number formats) so the
+//! benchmark stands alone. `SDLC_BENCH_N` sets the grid side (default 512: about 35 MB); the quarter-size scene
 //! (side N/2) is measured too, to show that time is linear in the input.
 //!
 //! Run: `cargo bench -p sdlc-parser --bench throughput`.
@@ -9,9 +9,7 @@ use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_mai
 use sdlc_span::FileId;
 use std::hint::black_box;
 
-#[path = "common/gen_many.rs"]
-mod gen_many;
-use gen_many::many;
+use sdlc_benchgen::many;
 
 fn bench(c: &mut Criterion) {
     let n: usize = std::env::var("SDLC_BENCH_N")

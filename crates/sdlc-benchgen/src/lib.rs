@@ -1,7 +1,10 @@
-//! The "many objects" scene of `shared/bench/gen_many.py`, regenerated in Rust (same
-//! statement mix, same number formats, the same bytes for the SDL file) so the front-end
-//! benchmarks stand alone. Shared by `sdlc-parser`'s and `sdlc-lower`'s benches through
-//! `#[path]`.
+//! Generated scenes for the front end's benchmarks (a dev-dependency of `sdlc-parser` and
+//! `sdlc-lower`, never of a product crate):
+//!
+//! - [`many`]: the "many objects" scene of `shared/bench/gen_many.py`, regenerated in Rust
+//!   (same statement mix, same number formats, the same bytes for the SDL file) so the
+//!   benchmarks stand alone;
+//! - [`macro_heavy`]: a few kilobytes of nested macros that expand to many objects.
 
 use std::fmt::Write;
 
@@ -71,6 +74,34 @@ pub fn many(n: usize, m: usize) -> Vec<u8> {
             s,
             "push translate {x:.4} 0.8 {z:.4} rotate {:.2} 0 1 0 scale 0.5 0.5 0.5 torus pop",
             a.to_degrees()
+        );
+    }
+    s.into_bytes()
+}
+
+/// A macro-heavy scene: `grids` uses of a 32×32 grid of cells, each cell 5 statements, with
+/// a material change between grids: 1,024 spheres and about 6.3k expanded statements per
+/// grid, each sphere three `use`s deep.
+pub fn macro_heavy(grids: usize) -> Vec<u8> {
+    let mut s = String::from("light 10 10 10 1 1 1\n");
+    s.push_str(
+        "def cell { push translate 0.1 0 0 scale 0.04 0.04 0.04 sphere pop translate 0.1 0 0 }\n",
+    );
+    s.push_str("def row { push");
+    for _ in 0..32 {
+        s.push_str(" use cell");
+    }
+    s.push_str(" pop translate 0 0.1 0 }\n");
+    s.push_str("def grid { push");
+    for _ in 0..32 {
+        s.push_str(" use row");
+    }
+    s.push_str(" pop translate 0 0 0.1 }\n");
+    for g in 0..grids {
+        let _ = writeln!(
+            s,
+            "diffuse {:.3} 0.5 0.5 use grid",
+            (g % 100) as f64 / 100.0
         );
     }
     s.into_bytes()
