@@ -259,7 +259,8 @@ impl Validator {
         }
     }
 
-    fn scene(&mut self, s: &Scene) {
+    /// The format and version, the settings and the lights.
+    fn settings(&mut self, s: &Scene) {
         if s.format != FORMAT || s.version != VERSION {
             self.report(
                 registry::IR_VERSION,
@@ -304,6 +305,10 @@ impl Validator {
             self.vec3(&|| format!("lights[{i}].position"), &l.position);
             self.vec3(&|| format!("lights[{i}].color"), &l.color);
         }
+    }
+
+    /// Every material's fields, by the one walk of `Material::fields`.
+    fn materials(&mut self, s: &Scene) {
         for (i, m) in s.materials.iter().enumerate() {
             let p = |f: &str| format!("materials[{i}].{f}");
             for field in m.fields() {
@@ -352,11 +357,19 @@ impl Validator {
                 );
             }
         }
+    }
+
+    /// Every transform: twelve finite numbers.
+    fn transforms(&mut self, s: &Scene) {
         for (i, t) in s.transforms.iter().enumerate() {
             for (k, v) in t.0.iter().enumerate() {
                 self.finite(&|| format!("transforms[{i}][{k}]"), *v);
             }
         }
+    }
+
+    /// The nodes and objects: indices in range, booleans referring backwards only.
+    fn nodes(&mut self, s: &Scene) {
         for (i, n) in s.nodes.iter().enumerate() {
             match n {
                 Node::Primitive {
@@ -425,6 +438,10 @@ impl Validator {
                 "nodes",
             );
         }
+    }
+
+    /// Meshes (faces against their vertex and normal lists) and pixmap slots.
+    fn meshes(&mut self, s: &Scene) {
         for (i, m) in s.meshes.iter().enumerate() {
             for (k, v) in m.vertices.iter().enumerate() {
                 self.vec3(&|| format!("meshes[{i}].vertices[{k}]"), v);
@@ -491,6 +508,14 @@ impl Validator {
                 );
             }
         }
+    }
+
+    fn scene(&mut self, s: &Scene) {
+        self.settings(s);
+        self.materials(s);
+        self.transforms(s);
+        self.nodes(s);
+        self.meshes(s);
         self.singular(s);
         self.origins(s);
         let o = &s.origins;

@@ -287,7 +287,7 @@ mod tests {
     }
 
     #[test]
-    fn numbers_from_crates_md_and_the_spec() {
+    fn numbers_of_every_c_form() {
         let cases: &[(&str, f64)] = &[
             ("1", 1.0),
             ("-2.", -2.0),
@@ -342,10 +342,9 @@ mod tests {
     }
 
     #[test]
-    fn crates_md_list_with_typographic_minus() {
-        // CRATES.md §2's list. Its prototype also read the dash inside `1.5e–2`;
+    fn a_list_with_typographic_minus() {
         // docs/language.md §5 accepts a typographic minus only directly before an unsigned
-        // number.
+        // number: `1.5e–2` (a dash inside the exponent) is not a number.
         let src = ".312 -5.33 1e-3 \u{2013}2.5 \u{2212}1 1.5e\u{2013}2 7. +4 1E+2";
         let values: Vec<Option<f64>> = kinds(src.as_bytes())
             .into_iter()

@@ -215,6 +215,67 @@ impl<'s> Lowerer<'s> {
         };
         let kw = cmd.keyword;
         match kw {
+            Keyword::Background
+            | Keyword::GlobalAmbient
+            | Keyword::MinReflectivity
+            | Keyword::MinTransparency
+            | Keyword::MaxRecursionDepth => self.setting(kw, cmd, site, frames),
+            Keyword::Light => self.light(cmd, site, frames),
+            Keyword::Camera => self.camera(cmd, site, frames),
+            Keyword::Translate
+            | Keyword::Scale
+            | Keyword::Rotate
+            | Keyword::IdentityAffine
+            | Keyword::Push
+            | Keyword::Pop => self.transform_stmt(kw, cmd, site, frames),
+            Keyword::Ambient
+            | Keyword::Diffuse
+            | Keyword::Specular
+            | Keyword::Emissive
+            | Keyword::SpecularExponent
+            | Keyword::SpecularFraction
+            | Keyword::SurfaceRoughness
+            | Keyword::SpeedOfLight
+            | Keyword::Transparency
+            | Keyword::Reflectivity
+            | Keyword::Texture
+            | Keyword::TextureType
+            | Keyword::Parameters
+            | Keyword::DefaultMaterials => self.material_stmt(kw, cmd, site, frames),
+            Keyword::MakePixmap => self.make_pixmap(cmd, site, frames),
+            Keyword::Mesh
+            | Keyword::Pawn
+            | Keyword::Wineglass
+            | Keyword::TaperedCylinder
+            | Keyword::Sphere
+            | Keyword::Cube
+            | Keyword::Cylinder
+            | Keyword::Cone
+            | Keyword::Torus
+            | Keyword::Plane
+            | Keyword::Square
+            | Keyword::Tetrahedron
+            | Keyword::Octahedron
+            | Keyword::Dodecahedron
+            | Keyword::Icosahedron
+            | Keyword::Buckyball
+            | Keyword::Diamond
+            | Keyword::Teapot => self.object(kw, cmd, site, frames),
+            Keyword::Extrude => self.extrude(cmd, site, frames),
+            Keyword::TaperedTube => self.tapered_tube(cmd, site, frames),
+            Keyword::TexturedCube => self.textured_cube(cmd, site, frames),
+            Keyword::BackgroundImage => self.background_image(cmd, site, frames),
+            Keyword::Union | Keyword::Intersection | Keyword::Difference => {
+                self.boolean(kw, cmd, site, frames)
+            }
+            // Parsed into `def`/`use` nodes, which expansion removes.
+            Keyword::Def | Keyword::Use => {}
+        }
+    }
+
+    /// The scene settings of docs/language.md §2.1 (other than lights and the camera).
+    fn setting(&mut self, kw: Keyword, cmd: &Command, site: Site, frames: &Frames<'_>) {
+        match kw {
             Keyword::Background => {
                 if let Some(c) = numbers::<3>(cmd) {
                     self.scene.settings.background = c;
@@ -232,7 +293,7 @@ impl<'s> Lowerer<'s> {
                 if v < 0.0 {
                     let d = invalid_setting(cmd, 0, format!("negative `{}`", kw.name()))
                         .with_primary_label("must be 0 or more");
-                    self.report(d, s.frame, frames);
+                    self.report(d, site.frame, frames);
                 } else if kw == Keyword::MinReflectivity {
                     self.scene.settings.min_reflectivity = v;
                 } else {
@@ -252,13 +313,18 @@ impl<'s> Lowerer<'s> {
                         format!("`maxRecursionDepth` {n} is outside 0 to {max}"),
                     )
                     .with_primary_label(format!("expected 0 to {max}"));
-                    self.report(d, s.frame, frames);
+                    self.report(d, site.frame, frames);
                 } else {
                     self.scene.settings.max_recursion_depth = n as u32;
                 }
             }
-            Keyword::Light => self.light(cmd, site, frames),
-            Keyword::Camera => self.camera(cmd, site, frames),
+            _ => {}
+        }
+    }
+
+    /// The transformations and the CT stack of docs/language.md §2.2.
+    fn transform_stmt(&mut self, kw: Keyword, cmd: &Command, site: Site, frames: &Frames<'_>) {
+        match kw {
             Keyword::Translate => {
                 if let Some([x, y, z]) = numbers::<3>(cmd) {
                     self.transform(Affine::translation(x, y, z), cmd, site, frames);
@@ -275,7 +341,7 @@ impl<'s> Lowerer<'s> {
                             .with_primary_label("this flattens every object to nothing")
                             .with_note("the statement is ignored")
                             .with_help("to make something thin, use a small factor such as 0.01");
-                    self.report(d, s.frame, frames);
+                    self.report(d, site.frame, frames);
                     return;
                 }
                 self.transform(Affine::scaling(x, y, z), cmd, site, frames);
@@ -299,7 +365,7 @@ impl<'s> Lowerer<'s> {
                         .with_primary_label("this axis has no direction")
                         .with_note("the statement is ignored")
                         .with_help("give the axis as a non-zero vector, such as `0 0 1` for z");
-                        self.report(d, s.frame, frames);
+                        self.report(d, site.frame, frames);
                     }
                 }
             }
@@ -308,7 +374,7 @@ impl<'s> Lowerer<'s> {
                 if self.overflow_pushes == 0 {
                     let d = Diagnostic::new(
                         registry::TRANSFORM_STACK_TOO_DEEP,
-                        s.stmt.span,
+                        site.span,
                         format!(
                             "`push` nests deeper than {} levels",
                             self.opts.max_push_depth
@@ -316,7 +382,7 @@ impl<'s> Lowerer<'s> {
                     )
                     .with_primary_label("the transform stack is full here")
                     .with_help("every `push` needs a matching `pop`; look for a macro that pushes without popping");
-                    self.report(d, s.frame, frames);
+                    self.report(d, site.frame, frames);
                 }
                 self.overflow_pushes += 1;
             }
@@ -334,18 +400,25 @@ impl<'s> Lowerer<'s> {
                 if self.stack.len() <= 1 {
                     let d = Diagnostic::new(
                         registry::POP_UNDERFLOW,
-                        s.stmt.span,
+                        site.span,
                         "`pop` without a matching `push`",
                     )
                     .with_primary_label("nothing to pop")
                     .with_note("the statement is ignored");
-                    self.report(d, s.frame, frames);
+                    self.report(d, site.frame, frames);
                 } else {
                     self.stack.pop();
                     self.pushes.pop();
                     self.ct_idx = None;
                 }
             }
+            _ => {}
+        }
+    }
+
+    /// The material statements of docs/language.md §2.3: the current material changes.
+    fn material_stmt(&mut self, kw: Keyword, cmd: &Command, site: Site, frames: &Frames<'_>) {
+        match kw {
             Keyword::Ambient
             | Keyword::Diffuse
             | Keyword::Specular
@@ -365,7 +438,7 @@ impl<'s> Lowerer<'s> {
                 material::apply(&mut self.cm, cmd, &mut scratch);
                 let rejected = scratch.len() > before && scratch.iter().any(|d| d.is_error());
                 for d in scratch.drain(..) {
-                    self.report(d, s.frame, frames);
+                    self.report(d, site.frame, frames);
                 }
                 self.scratch = scratch;
                 if !rejected {
@@ -383,7 +456,13 @@ impl<'s> Lowerer<'s> {
                     }
                 }
             }
-            Keyword::MakePixmap => self.make_pixmap(cmd, site, frames),
+            _ => {}
+        }
+    }
+
+    /// The objects of docs/language.md §2.4 that are one primitive (a shape or a mesh).
+    fn object(&mut self, kw: Keyword, cmd: &Command, site: Site, frames: &Frames<'_>) {
+        match kw {
             Keyword::Mesh => {
                 let Some(arg) = cmd.args.first() else {
                     return;
@@ -403,10 +482,6 @@ impl<'s> Lowerer<'s> {
                 site,
                 frames,
             ),
-            Keyword::Extrude => self.extrude(cmd, site, frames),
-            Keyword::TaperedTube => self.tapered_tube(cmd, site, frames),
-            Keyword::TexturedCube => self.textured_cube(cmd, site, frames),
-            Keyword::BackgroundImage => self.background_image(cmd, site, frames),
             Keyword::TaperedCylinder => {
                 if let Some([r]) = numbers::<1>(cmd) {
                     self.primitive(Shape::TaperedCylinder(r), site, frames);
@@ -430,6 +505,13 @@ impl<'s> Lowerer<'s> {
                     self.primitive(shape, site, frames);
                 }
             }
+            _ => {}
+        }
+    }
+
+    /// A boolean of docs/language.md §2.5: opens a node waiting for its two operands.
+    fn boolean(&mut self, kw: Keyword, cmd: &Command, site: Site, frames: &Frames<'_>) {
+        match kw {
             Keyword::Union | Keyword::Intersection | Keyword::Difference => {
                 let Some(op) = op_of(kw) else {
                     return;
@@ -448,13 +530,13 @@ impl<'s> Lowerer<'s> {
                     )
                     .with_primary_label("this boolean is ignored")
                     .with_note("its operands become ordinary objects");
-                    self.report(d, s.frame, frames);
+                    self.report(d, site.frame, frames);
                     return;
                 }
-                self.booleans.open(op, cmd.keyword_span, s.frame);
+                self.booleans.open(op, cmd.keyword_span, site.frame);
             }
             // Parsed into `def`/`use` nodes, which expansion removes.
-            Keyword::Def | Keyword::Use => {}
+            _ => {}
         }
     }
 
