@@ -86,9 +86,9 @@ pub fn compile(
 /// the rest of the file kept as a tree, for the expander (whose analysis sees every
 /// definition before anything is expanded). A scene without macros is never held whole.
 ///
-/// On an input of [`PIPELINE_BYTES`] or more the parser runs on a thread of its own, handing
-/// statements over in batches, in order, so that lexing and parsing overlap lowering; the
-/// consumer is the same either way, so the output is too.
+/// (Parsing on a second thread, handing batches of statements to the lowering, was measured
+/// and dropped: on this project's shared two-core machine it was slower, 0.60 s against
+/// 0.53 s best of 7 on the 35 MB scene at a load of 5.)
 pub fn compile_with(
     sources: &SourceMap,
     file: FileId,
@@ -103,15 +103,11 @@ pub fn compile_with(
         top: Frames::default(),
         rest: None,
     };
-    let mut diags = if src.len() < PIPELINE_BYTES {
-        let mut stmts = sdlc_parser::statements_in(file, src.bytes(), opts.dialect);
-        for stmt in &mut stmts {
-            consumer.take(stmt);
-        }
-        stmts.finish()
-    } else {
-        pipelined(file, src.bytes(), opts.dialect, &mut consumer)
-    };
+    let mut stmts = sdlc_parser::statements_in(file, src.bytes(), opts.dialect);
+    for stmt in &mut stmts {
+        consumer.take(stmt);
+    }
+    let mut diags = stmts.finish();
     let rest = sdlc_parser::ast::Scene {
         stmts: consumer.rest.unwrap_or_default(),
     };
@@ -120,13 +116,6 @@ pub fn compile_with(
     sdlc_diag::sort(&mut diags);
     (scene, diags)
 }
-
-/// The input size from which [`compile_with`] parses on a second thread (below it, the
-/// thread would cost more than it saves).
-pub const PIPELINE_BYTES: usize = 256 * 1024;
-
-/// Top-level statements handed from the parser's thread to the lowering at once.
-const BATCH: usize = 4096;
 
 /// Where [`compile_with`] puts each top-level statement.
 struct Consumer<'s> {
@@ -156,46 +145,6 @@ impl Consumer<'_> {
             StmtKind::Def(_) | StmtKind::Use(_) => self.rest = Some(vec![stmt]),
         }
     }
-}
-
-/// Parses `src` on a scoped thread while `consumer` takes the statements on this one; returns
-/// the parser's diagnostics. A panic on the parser's thread is resumed here.
-fn pipelined(
-    file: FileId,
-    src: &[u8],
-    dialect: Dialect,
-    consumer: &mut Consumer<'_>,
-) -> Vec<Diagnostic> {
-    let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<sdlc_parser::ast::Stmt>>(8);
-    std::thread::scope(|scope| {
-        let parser = scope.spawn(move || {
-            let mut stmts = sdlc_parser::statements_in(file, src, dialect);
-            let mut batch = Vec::with_capacity(BATCH);
-            for stmt in &mut stmts {
-                batch.push(stmt);
-                if batch.len() == BATCH {
-                    let full = std::mem::replace(&mut batch, Vec::with_capacity(BATCH));
-                    if tx.send(full).is_err() {
-                        break;
-                    }
-                }
-            }
-            if !batch.is_empty() {
-                let _ = tx.send(batch);
-            }
-            drop(tx);
-            stmts.finish()
-        });
-        for batch in rx {
-            for stmt in batch {
-                consumer.take(stmt);
-            }
-        }
-        match parser.join() {
-            Ok(diags) => diags,
-            Err(panic) => std::panic::resume_unwind(panic),
-        }
-    })
 }
 
 /// Expands and lowers a parsed scene, streaming: the expanded statements are lowered as they
@@ -270,63 +219,6 @@ mod tests {
         match &scene.nodes[node] {
             Node::Primitive { transform, .. } => scene.transforms[transform.index()].0,
             Node::Boolean { .. } => panic!("boolean"),
-        }
-    }
-
-    /// The pipelined driver (parser on its own thread) gives exactly what the sequential one
-    /// gives: every scene and error corpus file, and one long file of all of them, which
-    /// spans many batches and has macros from the middle on.
-    #[test]
-    fn pipelined_and_sequential_compiles_agree() {
-        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-        let mut inputs: Vec<Vec<u8>> = Vec::new();
-        for dir in [
-            "scenes",
-            "tests/corpus/err",
-            "tests/corpus/ok",
-            "tests/ui/syntax",
-        ] {
-            let mut paths: Vec<_> = std::fs::read_dir(root.join(dir))
-                .expect("readable")
-                .flatten()
-                .map(|e| e.path())
-                .filter(|p| p.extension().is_some_and(|e| e == "sdl"))
-                .collect();
-            paths.sort();
-            inputs.extend(paths.iter().map(|p| std::fs::read(p).expect("readable")));
-        }
-        let mut long = b"sphere cube push translate 1 2 3 ".repeat(BATCH + 100);
-        for i in &inputs {
-            long.extend_from_slice(i);
-            long.push(b'\n');
-        }
-        inputs.push(long);
-        for bytes in inputs {
-            let src = SourceFile::new("t.sdl", bytes.clone());
-            let opts = Options::default();
-            let run = |pipeline: bool| {
-                let mut c = Consumer {
-                    lowerer: Lowerer::new(&src, Path::new("."), &opts),
-                    top: Frames::default(),
-                    rest: None,
-                };
-                let mut diags = if pipeline {
-                    pipelined(FileId(0), &bytes, Dialect::Hill, &mut c)
-                } else {
-                    let mut it = sdlc_parser::statements_in(FileId(0), &bytes, Dialect::Hill);
-                    for s in &mut it {
-                        c.take(s);
-                    }
-                    it.finish()
-                };
-                let rest = sdlc_parser::ast::Scene {
-                    stmts: c.rest.unwrap_or_default(),
-                };
-                let (scene, more) = expand_into(&rest, c.lowerer, &opts);
-                diags.extend(more);
-                (sdlc_ir::to_json(&scene, false), format!("{diags:?}"))
-            };
-            assert_eq!(run(true), run(false));
         }
     }
 
