@@ -79,6 +79,8 @@ pub struct Lowerer<'s> {
     /// The last line looked up: (start, end, 1-based number); objects come in source order,
     /// so most lookups hit it.
     line_cache: std::cell::Cell<(u32, u32, u32)>,
+    /// The line and column of each frame's `use` (0 for not yet looked up; lines start at 1).
+    frame_lines: std::cell::RefCell<Vec<(u32, u32)>>,
     /// The 0-based index of the file's last line.
     last_line: usize,
     /// Diagnostics not recorded because [`MAX_DIAGNOSTICS`] were recorded already.
@@ -117,6 +119,7 @@ impl<'s> Lowerer<'s> {
             scratch: Vec::new(),
             repeats: HashMap::new(),
             line_cache: std::cell::Cell::new((1, 0, 0)),
+            frame_lines: std::cell::RefCell::new(Vec::new()),
             last_line: src.line_index(u32::MAX),
             suppressed: 0,
             overflow_pushes: 0,
@@ -185,23 +188,48 @@ impl<'s> Lowerer<'s> {
 
     fn origin(&self, site: Site, frames: &Frames<'_>) -> Origin {
         let (line, column) = self.line_col(site.span.start);
+        // The chain of `Frames::chain`, with each frame's id, so that the line and column of
+        // its `use` are looked up once per frame (a macro body's objects share their frames,
+        // and their `use`s sit on other lines than the body, which would defeat `line_col`'s
+        // one-line cache).
+        let mut expansion = Vec::new();
+        let mut next = site.frame;
+        while let Some(id) = next {
+            let Some(f) = frames.get(id) else {
+                break;
+            };
+            let (line, column) = self.use_line_col(id, f.use_span.start);
+            expansion.push(ExpansionSite {
+                name: f.name.to_string(),
+                span: [f.use_span.start, f.use_span.end],
+                line,
+                column,
+            });
+            // Parents point strictly backwards (`Frames`' invariant), so this ends.
+            next = f.parent.filter(|p| *p < id);
+        }
         Origin {
             span: [site.span.start, site.span.end],
             line,
             column,
-            expansion: frames
-                .chain(site.frame)
-                .map(|f| {
-                    let (line, column) = self.line_col(f.use_span.start);
-                    ExpansionSite {
-                        name: f.name.to_string(),
-                        span: [f.use_span.start, f.use_span.end],
-                        line,
-                        column,
-                    }
-                })
-                .collect(),
+            expansion,
         }
+    }
+
+    /// [`Lowerer::line_col`] of the `use` of frame `id` (at `offset`), remembered per frame.
+    fn use_line_col(&self, id: FrameId, offset: u32) -> (u32, u32) {
+        let mut cache = self.frame_lines.borrow_mut();
+        if let Some(&(line, column)) = cache.get(id.index())
+            && line > 0
+        {
+            return (line, column);
+        }
+        let lc = self.line_col(offset);
+        if cache.len() <= id.index() {
+            cache.resize(id.index() + 1, (0, 0));
+        }
+        cache[id.index()] = lc;
+        lc
     }
 
     /// Lowers one statement. `frames` must hold the statement's frame.
