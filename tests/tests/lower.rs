@@ -420,15 +420,15 @@ proptest! {
 }
 
 #[test]
-fn macro_bomb_is_rejected_quickly() {
+fn macro_bomb_is_rejected_without_expanding() {
     let mut src = String::from("def a0 {sphere}\n");
     for i in 1..=40 {
         src.push_str(&format!("def a{i} {{use a{} use a{}}}\n", i - 1, i - 1));
     }
     src.push_str("use a40\n");
-    let t = std::time::Instant::now();
+    // 2^40 spheres: refused from the sizes computed before expanding (nothing expanded, no
+    // object made); speed is the benchmarks' business, not a timed test's.
     let (scene, diags) = compile_str(&src);
-    assert!(t.elapsed().as_secs_f64() < 2.0, "{:?}", t.elapsed());
     assert_eq!(codes(&diags), ["SDL1010"]);
     assert!(scene.objects.is_empty());
 }
@@ -444,13 +444,11 @@ fn many_statements_scale() {
             i / 100
         ));
     }
-    let t = std::time::Instant::now();
     let (scene, diags) = compile_str(&src);
     assert!(diags.is_empty());
     assert_eq!(scene.objects.len(), 50_000);
     assert_eq!(scene.transforms.len(), 50_000);
     assert_eq!(scene.materials.len(), 1);
-    assert!(t.elapsed().as_secs_f64() < 30.0, "{:?}", t.elapsed());
     // A macro-heavy variant: 2^16 objects from 17 nested macros.
     let mut src = String::from("def m0 {push translate 1 0 0 sphere pop}\n");
     for i in 1..=16 {

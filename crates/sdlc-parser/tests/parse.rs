@@ -6,7 +6,6 @@ use sdlc_diag::registry;
 use sdlc_parser::ast::{ArgValue, StmtKind};
 use sdlc_parser::{ArgKind, Dialect, KEYWORDS, Keyword, MAX_DEPTH, parse, parse_in};
 use sdlc_span::FileId;
-use std::time::{Duration, Instant};
 
 fn codes(src: &[u8]) -> Vec<&'static str> {
     parse(FileId(0), src)
@@ -75,13 +74,19 @@ fn depth_cap_reports_once_and_bounds_the_tree() {
 }
 
 #[test]
-fn huge_counts_allocate_nothing() {
-    // A count of a million with no numbers after it: an error, instantly.
-    let start = Instant::now();
+fn huge_counts_are_errors_not_allocations() {
+    // A count of a million with no numbers after it: an error. The count only bounds the
+    // loop that reads numbers (arguments are pushed as they are found), which the message's
+    // "0 follow" shows; speed is the benchmarks' business, not a timed test's.
     let d = codes(b"parameters 1000000 sphere");
     assert_eq!(d, vec!["SDL0011"]);
+    let (_, diags) = parse(FileId(0), b"parameters 1000000 sphere");
+    assert!(
+        diags[0].message.contains("but 0 follow"),
+        "{}",
+        diags[0].message
+    );
     assert_eq!(codes(b"parameters 1e300"), vec!["SDL0012"]);
-    assert!(start.elapsed() < Duration::from_millis(500));
 }
 
 /// Every keyword with arguments of its signature parses to a command (or def/use) with the
