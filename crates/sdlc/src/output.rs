@@ -2,10 +2,11 @@
 //! a closed pipe, logging to stderr, atomic file writes, and the colour decision.
 
 use crate::args::ColorChoice;
+use std::cell::RefCell;
 use std::fmt;
 use std::io::{self, IsTerminal, Read, Write};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 
 /// Why a command stopped early. `BrokenPipe` is not a failure: the reader of stdout has gone
 /// (`sdlc check … | head`), so there is nobody left to tell anything.
@@ -25,6 +26,63 @@ impl fmt::Display for Failure {
     }
 }
 
+/// What the commands printed while [`capture`] ran them.
+#[derive(Debug, Default)]
+pub struct Captured {
+    pub stdout: Vec<u8>,
+    pub stderr: Vec<u8>,
+}
+
+thread_local! {
+    /// Set while [`capture`] runs: [`print`], [`print_bytes`] and [`eprint`] append here
+    /// instead of writing to the streams, and neither stream is a terminal.
+    static CAPTURED: RefCell<Option<Captured>> = const { RefCell::new(None) };
+}
+
+/// Runs `f` with this thread's stdout and stderr output collected instead of written (the
+/// in-process fuzz target `cli_args` and tests use it). Output from other threads is not
+/// collected.
+pub fn capture<R>(f: impl FnOnce() -> R) -> (R, Captured) {
+    let outer = CAPTURED.replace(Some(Captured::default()));
+    let r = f();
+    let captured = CAPTURED.replace(outer).unwrap_or_default();
+    (r, captured)
+}
+
+/// Appends to the captured stdout (`err: false`) or stderr; `false` when not capturing.
+fn captured(err: bool, bytes: &[u8]) -> bool {
+    CAPTURED.with_borrow_mut(|c| {
+        let Some(c) = c else { return false };
+        let out = if err { &mut c.stderr } else { &mut c.stdout };
+        out.extend_from_slice(bytes);
+        true
+    })
+}
+
+fn capturing() -> bool {
+    CAPTURED.with_borrow(Option::is_some)
+}
+
+/// Set by the binary: the process ends when its one command does.
+static EXITS_AFTER_RUN: AtomicBool = AtomicBool::new(false);
+
+/// Called by `main` before running the command line: the process ends when the command
+/// does, so a command may leave its last, largest structures to the exit ([`leave_to_exit`])
+/// instead of freeing them record by record. In-process callers (the fuzz targets, tests)
+/// never call it, so they free everything.
+pub fn set_exits_after_run() {
+    EXITS_AFTER_RUN.store(true, Ordering::Relaxed);
+}
+
+/// Drops `v`, or, in the binary (see [`set_exits_after_run`]), leaves it to the process exit.
+pub fn leave_to_exit<T>(v: T) {
+    if EXITS_AFTER_RUN.load(Ordering::Relaxed) {
+        std::mem::forget(v);
+    } else {
+        drop(v);
+    }
+}
+
 /// Writes `text` to stdout in one go. A closed pipe becomes [`Failure::BrokenPipe`].
 pub fn print(text: &str) -> Result<(), Failure> {
     print_bytes(text.as_bytes())
@@ -38,9 +96,16 @@ pub fn print_bytes(bytes: &[u8]) -> Result<(), Failure> {
 /// A producer of output bytes, writing them to what it is given as it makes them.
 pub type Body<'a> = &'a mut dyn FnMut(&mut dyn Write) -> io::Result<()>;
 
-/// Writes what `body` produces to stdout through a buffer. A closed pipe becomes
-/// [`Failure::BrokenPipe`].
+/// Writes what `body` produces to stdout through a buffer (or to the captured stdout). A
+/// closed pipe becomes [`Failure::BrokenPipe`].
 pub fn print_with(body: Body<'_>) -> Result<(), Failure> {
+    if capturing() {
+        let mut buf = Vec::new();
+        body(&mut buf)
+            .map_err(|e| Failure::Message(format!("cannot write to standard output: {e}")))?;
+        captured(false, &buf);
+        return Ok(());
+    }
     let mut out = io::BufWriter::with_capacity(1 << 16, io::stdout().lock());
     match body(&mut out).and_then(|()| out.flush()) {
         Ok(()) => Ok(()),
@@ -53,6 +118,9 @@ pub fn print_with(body: Body<'_>) -> Result<(), Failure> {
 
 /// Writes `text` to stderr, ignoring failures (there is nowhere left to report them).
 pub fn eprint(text: &str) {
+    if captured(true, text.as_bytes()) {
+        return;
+    }
     let mut err = io::stderr().lock();
     let _ = err.write_all(text.as_bytes());
     let _ = err.flush();
@@ -75,11 +143,11 @@ pub fn use_color(choice: ColorChoice, is_terminal: bool) -> bool {
 }
 
 pub fn stdout_is_terminal() -> bool {
-    io::stdout().is_terminal()
+    !capturing() && io::stdout().is_terminal()
 }
 
 pub fn stderr_is_terminal() -> bool {
-    io::stderr().is_terminal()
+    !capturing() && io::stderr().is_terminal()
 }
 
 /// An input named on the command line, read whole.

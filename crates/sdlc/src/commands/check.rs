@@ -38,12 +38,12 @@ pub fn run(args: &CheckArgs, g: &Global) -> Result<u8, Failure> {
             status = status.max(INPUT_ERRORS);
         }
         if i + 1 == args.files.len() {
-            // The last file's structures die with the process: freeing them record by record
-            // costs time and nothing else (earlier files are freed, so memory stays bounded
-            // by the largest input; the library never does this).
-            std::mem::forget(compiled.scene);
-            std::mem::forget(diags);
-            std::mem::forget(sources);
+            // The last file's structures die with the process (in the binary): freeing them
+            // record by record costs time and nothing else. Earlier files are freed, so
+            // memory stays bounded by the largest input.
+            output::leave_to_exit(compiled.scene);
+            output::leave_to_exit(diags);
+            output::leave_to_exit(sources);
         }
         if !g.quiet {
             match summary(g, "check", &name, counts) {

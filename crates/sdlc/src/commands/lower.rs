@@ -53,10 +53,10 @@ pub fn run(args: &LowerArgs, g: &Global) -> Result<u8, Failure> {
         }
         None => output::print_with(&mut body)?,
     }
-    // The scene and its sources die with the process: freeing a quarter of a million
-    // records one by one costs time and nothing else (the library never does this).
-    std::mem::forget(scene);
-    std::mem::forget(sources);
+    // The scene and its sources die with the process (in the binary): freeing a quarter of
+    // a million records one by one costs time and nothing else.
+    output::leave_to_exit(scene);
+    output::leave_to_exit(sources);
     Ok(0)
 }
 
