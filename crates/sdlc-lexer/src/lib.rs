@@ -73,22 +73,45 @@ pub fn lex(src: &[u8]) -> Vec<(Token, Range<u32>)> {
     out
 }
 
-/// Lexes `src`, calling `sink` with each token and its span in source order. The parser uses
-/// this to build its own token vector in one pass.
+/// Lexes `src`, calling `sink` with each token and its span in source order.
 pub fn lex_into(src: &[u8], mut sink: impl FnMut(Token, Range<u32>)) {
-    let mut lexer = Raw::lexer(src);
-    while let Some(raw) = lexer.next() {
-        let range = lexer.span();
+    for (tok, span) in Lexer::new(src) {
+        sink(tok, span);
+    }
+}
+
+/// The tokens of a source, one at a time, with their byte spans: what [`lex`] collects. The
+/// parser pulls from it as it goes, so no token vector is ever built.
+#[derive(Debug)]
+pub struct Lexer<'a> {
+    raw: logos::Lexer<'a, Raw>,
+}
+
+impl<'a> Lexer<'a> {
+    pub fn new(src: &'a [u8]) -> Self {
+        Lexer {
+            raw: Raw::lexer(src),
+        }
+    }
+}
+
+impl Iterator for Lexer<'_> {
+    type Item = (Token, Range<u32>);
+
+    #[inline]
+    fn next(&mut self) -> Option<(Token, Range<u32>)> {
+        let raw = self.raw.next()?;
+        let range = self.raw.span();
         let span = to_u32(range.start)..to_u32(range.end);
         let tok = match raw {
             Ok(Raw::LBrace) => Token::LBrace,
             Ok(Raw::RBrace) => Token::RBrace,
-            Ok(Raw::Word) => classify(lexer.slice()),
+            Ok(Raw::Word) => classify(self.raw.slice()),
             // Every byte matches one of the patterns above, so logos has nothing to reject;
             // should that ever change, the bytes still become a token, never a failure.
-            Err(()) => classify(lexer.slice()),
+            Err(()) => classify(self.raw.slice()),
         };
-        sink(tok, span);
+        Some((tok, span))
     }
 }
 
@@ -101,13 +124,21 @@ fn to_u32(n: usize) -> u32 {
 const DASHES: [&[u8]; 3] = [b"\xe2\x80\x93", b"\xe2\x88\x92", b"\x96"];
 
 /// Classifies one word (a maximal run of non-separator bytes).
+#[inline]
 pub fn classify(word: &[u8]) -> Token {
-    if word.is_ascii() {
-        return match number(word) {
-            Some(v) if v.is_finite() => Token::Number { value: v, dash: 0 },
-            Some(_) => Token::Error(LexError::NotFinite),
-            None => Token::Word,
+    // Most words are numbers, so they are read first, in one pass; a word `number` accepts
+    // is ASCII (its form allows no other byte).
+    if let Some(b'0'..=b'9' | b'+' | b'-' | b'.') = word.first()
+        && let Some(v) = number(word)
+    {
+        return if v.is_finite() {
+            Token::Number { value: v, dash: 0 }
+        } else {
+            Token::Error(LexError::NotFinite)
         };
+    }
+    if word.is_ascii() {
+        return Token::Word;
     }
     // docs/language.md §5: a typographic minus counts only directly before an unsigned number.
     for dash in DASHES {
@@ -256,7 +287,7 @@ mod tests {
     }
 
     #[test]
-    fn numbers_from_crates_md_and_the_spec() {
+    fn numbers_of_every_c_form() {
         let cases: &[(&str, f64)] = &[
             ("1", 1.0),
             ("-2.", -2.0),
@@ -311,10 +342,9 @@ mod tests {
     }
 
     #[test]
-    fn crates_md_list_with_typographic_minus() {
-        // CRATES.md §2's list. Its prototype also read the dash inside `1.5e–2`;
+    fn a_list_with_typographic_minus() {
         // docs/language.md §5 accepts a typographic minus only directly before an unsigned
-        // number.
+        // number: `1.5e–2` (a dash inside the exponent) is not a number.
         let src = ".312 -5.33 1e-3 \u{2013}2.5 \u{2212}1 1.5e\u{2013}2 7. +4 1E+2";
         let values: Vec<Option<f64>> = kinds(src.as_bytes())
             .into_iter()

@@ -1,6 +1,6 @@
 //! Lowering: expanded SDL statements to the scene IR (docs/language.md §2, ARCHITECTURE.md §3).
 //!
-//! [`compile`] runs parse → expand → lower on one file. The lowering is a state machine over
+//! [`compile`] runs parse → expand → lower on one file (streaming: see [`compile_with`]). The lowering is a state machine over
 //! the expanded stream ([`Lowerer`]): the current transformation (CT) stack with
 //! post-multiplication, the current material copied into each object, the settings, the
 //! camera, lights in world coordinates, and booleans that take the next two objects of the
@@ -35,7 +35,8 @@ pub use sdlc_parser::Dialect;
 pub use state::Lowerer;
 
 use sdlc_diag::Diagnostic;
-use sdlc_expand::{Expander, Expansion, Limits};
+use sdlc_expand::{ExpandedStmt, Expander, Expansion, Frames, Limits};
+use sdlc_parser::ast::StmtKind;
 use sdlc_span::{FileId, SourceFile, SourceMap};
 use std::path::Path;
 
@@ -79,6 +80,15 @@ pub fn compile(
 }
 
 /// [`compile`] with explicit limits.
+///
+/// Streaming: the statements before the first `def` or `use` need no expansion, so each is
+/// lowered as soon as it is parsed and then dropped; only from the first `def` or `use` on is
+/// the rest of the file kept as a tree, for the expander (whose analysis sees every
+/// definition before anything is expanded). A scene without macros is never held whole.
+///
+/// (Parsing on a second thread, handing batches of statements to the lowering, was measured
+/// and dropped: on this project's shared two-core machine it was slower, 0.60 s against
+/// 0.53 s best of 7 on the 35 MB scene at a load of 5.)
 pub fn compile_with(
     sources: &SourceMap,
     file: FileId,
@@ -88,11 +98,53 @@ pub fn compile_with(
     let Some(src) = sources.get(file) else {
         return (sdlc_ir::Scene::empty(), Vec::new());
     };
-    let (ast, mut diags) = sdlc_parser::parse_in(file, src.bytes(), opts.dialect);
-    let (scene, more) = lower_ast(&ast, src, base_dir, opts);
+    let mut consumer = Consumer {
+        lowerer: Lowerer::new(src, base_dir, opts),
+        top: Frames::default(),
+        rest: None,
+    };
+    let mut stmts = sdlc_parser::statements_in(file, src.bytes(), opts.dialect);
+    for stmt in &mut stmts {
+        consumer.take(stmt);
+    }
+    let mut diags = stmts.finish();
+    let rest = sdlc_parser::ast::Scene {
+        stmts: consumer.rest.unwrap_or_default(),
+    };
+    let (scene, more) = expand_into(&rest, consumer.lowerer, opts);
     diags.extend(more);
     sdlc_diag::sort(&mut diags);
     (scene, diags)
+}
+
+/// Where [`compile_with`] puts each top-level statement.
+struct Consumer<'s> {
+    lowerer: Lowerer<'s>,
+    /// The (empty) frames of top-level statements.
+    top: Frames<'static>,
+    /// From the first `def` or `use` on, every statement, for the expander.
+    rest: Option<Vec<sdlc_parser::ast::Stmt>>,
+}
+
+impl Consumer<'_> {
+    fn take(&mut self, stmt: sdlc_parser::ast::Stmt) {
+        if let Some(rest) = &mut self.rest {
+            rest.push(stmt);
+            return;
+        }
+        match stmt.kind {
+            StmtKind::Command(_) => self.lowerer.stmt(
+                ExpandedStmt {
+                    stmt: &stmt,
+                    frame: None,
+                },
+                &self.top,
+            ),
+            // Error nodes were reported by the parser; expansion skips them too.
+            StmtKind::Error => {}
+            StmtKind::Def(_) | StmtKind::Use(_) => self.rest = Some(vec![stmt]),
+        }
+    }
 }
 
 /// Expands and lowers a parsed scene, streaming: the expanded statements are lowered as they
@@ -103,8 +155,17 @@ pub fn lower_ast(
     base_dir: &Path,
     opts: &Options,
 ) -> (sdlc_ir::Scene, Vec<Diagnostic>) {
+    expand_into(ast, Lowerer::new(src, base_dir, opts), opts)
+}
+
+/// Expands `ast` into `lowerer` (which may have lowered statements before it), then finishes
+/// the scene: the expansion's diagnostics, then the lowering's.
+fn expand_into(
+    ast: &sdlc_parser::ast::Scene,
+    mut lowerer: Lowerer<'_>,
+    opts: &Options,
+) -> (sdlc_ir::Scene, Vec<Diagnostic>) {
     let mut ex = Expander::new(ast, opts.expand);
-    let mut lowerer = Lowerer::new(src, base_dir, opts);
     while let Some(s) = ex.next() {
         lowerer.stmt(s, ex.frames());
     }

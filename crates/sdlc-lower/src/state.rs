@@ -79,6 +79,8 @@ pub struct Lowerer<'s> {
     /// The last line looked up: (start, end, 1-based number); objects come in source order,
     /// so most lookups hit it.
     line_cache: std::cell::Cell<(u32, u32, u32)>,
+    /// The line and column of each frame's `use` (0 for not yet looked up; lines start at 1).
+    frame_lines: std::cell::RefCell<Vec<(u32, u32)>>,
     /// The 0-based index of the file's last line.
     last_line: usize,
     /// Diagnostics not recorded because [`MAX_DIAGNOSTICS`] were recorded already.
@@ -117,6 +119,7 @@ impl<'s> Lowerer<'s> {
             scratch: Vec::new(),
             repeats: HashMap::new(),
             line_cache: std::cell::Cell::new((1, 0, 0)),
+            frame_lines: std::cell::RefCell::new(Vec::new()),
             last_line: src.line_index(u32::MAX),
             suppressed: 0,
             overflow_pushes: 0,
@@ -185,23 +188,48 @@ impl<'s> Lowerer<'s> {
 
     fn origin(&self, site: Site, frames: &Frames<'_>) -> Origin {
         let (line, column) = self.line_col(site.span.start);
+        // The chain of `Frames::chain`, with each frame's id, so that the line and column of
+        // its `use` are looked up once per frame (a macro body's objects share their frames,
+        // and their `use`s sit on other lines than the body, which would defeat `line_col`'s
+        // one-line cache).
+        let mut expansion = Vec::new();
+        let mut next = site.frame;
+        while let Some(id) = next {
+            let Some(f) = frames.get(id) else {
+                break;
+            };
+            let (line, column) = self.use_line_col(id, f.use_span.start);
+            expansion.push(ExpansionSite {
+                name: f.name.to_string(),
+                span: [f.use_span.start, f.use_span.end],
+                line,
+                column,
+            });
+            // Parents point strictly backwards (`Frames`' invariant), so this ends.
+            next = f.parent.filter(|p| *p < id);
+        }
         Origin {
             span: [site.span.start, site.span.end],
             line,
             column,
-            expansion: frames
-                .chain(site.frame)
-                .map(|f| {
-                    let (line, column) = self.line_col(f.use_span.start);
-                    ExpansionSite {
-                        name: f.name.to_string(),
-                        span: [f.use_span.start, f.use_span.end],
-                        line,
-                        column,
-                    }
-                })
-                .collect(),
+            expansion,
         }
+    }
+
+    /// [`Lowerer::line_col`] of the `use` of frame `id` (at `offset`), remembered per frame.
+    fn use_line_col(&self, id: FrameId, offset: u32) -> (u32, u32) {
+        let mut cache = self.frame_lines.borrow_mut();
+        if let Some(&(line, column)) = cache.get(id.index())
+            && line > 0
+        {
+            return (line, column);
+        }
+        let lc = self.line_col(offset);
+        if cache.len() <= id.index() {
+            cache.resize(id.index() + 1, (0, 0));
+        }
+        cache[id.index()] = lc;
+        lc
     }
 
     /// Lowers one statement. `frames` must hold the statement's frame.
@@ -214,6 +242,67 @@ impl<'s> Lowerer<'s> {
             frame: s.frame,
         };
         let kw = cmd.keyword;
+        match kw {
+            Keyword::Background
+            | Keyword::GlobalAmbient
+            | Keyword::MinReflectivity
+            | Keyword::MinTransparency
+            | Keyword::MaxRecursionDepth => self.setting(kw, cmd, site, frames),
+            Keyword::Light => self.light(cmd, site, frames),
+            Keyword::Camera => self.camera(cmd, site, frames),
+            Keyword::Translate
+            | Keyword::Scale
+            | Keyword::Rotate
+            | Keyword::IdentityAffine
+            | Keyword::Push
+            | Keyword::Pop => self.transform_stmt(kw, cmd, site, frames),
+            Keyword::Ambient
+            | Keyword::Diffuse
+            | Keyword::Specular
+            | Keyword::Emissive
+            | Keyword::SpecularExponent
+            | Keyword::SpecularFraction
+            | Keyword::SurfaceRoughness
+            | Keyword::SpeedOfLight
+            | Keyword::Transparency
+            | Keyword::Reflectivity
+            | Keyword::Texture
+            | Keyword::TextureType
+            | Keyword::Parameters
+            | Keyword::DefaultMaterials => self.material_stmt(kw, cmd, site, frames),
+            Keyword::MakePixmap => self.make_pixmap(cmd, site, frames),
+            Keyword::Mesh
+            | Keyword::Pawn
+            | Keyword::Wineglass
+            | Keyword::TaperedCylinder
+            | Keyword::Sphere
+            | Keyword::Cube
+            | Keyword::Cylinder
+            | Keyword::Cone
+            | Keyword::Torus
+            | Keyword::Plane
+            | Keyword::Square
+            | Keyword::Tetrahedron
+            | Keyword::Octahedron
+            | Keyword::Dodecahedron
+            | Keyword::Icosahedron
+            | Keyword::Buckyball
+            | Keyword::Diamond
+            | Keyword::Teapot => self.object(kw, cmd, site, frames),
+            Keyword::Extrude => self.extrude(cmd, site, frames),
+            Keyword::TaperedTube => self.tapered_tube(cmd, site, frames),
+            Keyword::TexturedCube => self.textured_cube(cmd, site, frames),
+            Keyword::BackgroundImage => self.background_image(cmd, site, frames),
+            Keyword::Union | Keyword::Intersection | Keyword::Difference => {
+                self.boolean(kw, cmd, site, frames)
+            }
+            // Parsed into `def`/`use` nodes, which expansion removes.
+            Keyword::Def | Keyword::Use => {}
+        }
+    }
+
+    /// The scene settings of docs/language.md §2.1 (other than lights and the camera).
+    fn setting(&mut self, kw: Keyword, cmd: &Command, site: Site, frames: &Frames<'_>) {
         match kw {
             Keyword::Background => {
                 if let Some(c) = numbers::<3>(cmd) {
@@ -232,7 +321,7 @@ impl<'s> Lowerer<'s> {
                 if v < 0.0 {
                     let d = invalid_setting(cmd, 0, format!("negative `{}`", kw.name()))
                         .with_primary_label("must be 0 or more");
-                    self.report(d, s.frame, frames);
+                    self.report(d, site.frame, frames);
                 } else if kw == Keyword::MinReflectivity {
                     self.scene.settings.min_reflectivity = v;
                 } else {
@@ -252,13 +341,18 @@ impl<'s> Lowerer<'s> {
                         format!("`maxRecursionDepth` {n} is outside 0 to {max}"),
                     )
                     .with_primary_label(format!("expected 0 to {max}"));
-                    self.report(d, s.frame, frames);
+                    self.report(d, site.frame, frames);
                 } else {
                     self.scene.settings.max_recursion_depth = n as u32;
                 }
             }
-            Keyword::Light => self.light(cmd, site, frames),
-            Keyword::Camera => self.camera(cmd, site, frames),
+            _ => {}
+        }
+    }
+
+    /// The transformations and the CT stack of docs/language.md §2.2.
+    fn transform_stmt(&mut self, kw: Keyword, cmd: &Command, site: Site, frames: &Frames<'_>) {
+        match kw {
             Keyword::Translate => {
                 if let Some([x, y, z]) = numbers::<3>(cmd) {
                     self.transform(Affine::translation(x, y, z), cmd, site, frames);
@@ -275,7 +369,7 @@ impl<'s> Lowerer<'s> {
                             .with_primary_label("this flattens every object to nothing")
                             .with_note("the statement is ignored")
                             .with_help("to make something thin, use a small factor such as 0.01");
-                    self.report(d, s.frame, frames);
+                    self.report(d, site.frame, frames);
                     return;
                 }
                 self.transform(Affine::scaling(x, y, z), cmd, site, frames);
@@ -299,7 +393,7 @@ impl<'s> Lowerer<'s> {
                         .with_primary_label("this axis has no direction")
                         .with_note("the statement is ignored")
                         .with_help("give the axis as a non-zero vector, such as `0 0 1` for z");
-                        self.report(d, s.frame, frames);
+                        self.report(d, site.frame, frames);
                     }
                 }
             }
@@ -308,7 +402,7 @@ impl<'s> Lowerer<'s> {
                 if self.overflow_pushes == 0 {
                     let d = Diagnostic::new(
                         registry::TRANSFORM_STACK_TOO_DEEP,
-                        s.stmt.span,
+                        site.span,
                         format!(
                             "`push` nests deeper than {} levels",
                             self.opts.max_push_depth
@@ -316,7 +410,7 @@ impl<'s> Lowerer<'s> {
                     )
                     .with_primary_label("the transform stack is full here")
                     .with_help("every `push` needs a matching `pop`; look for a macro that pushes without popping");
-                    self.report(d, s.frame, frames);
+                    self.report(d, site.frame, frames);
                 }
                 self.overflow_pushes += 1;
             }
@@ -334,18 +428,25 @@ impl<'s> Lowerer<'s> {
                 if self.stack.len() <= 1 {
                     let d = Diagnostic::new(
                         registry::POP_UNDERFLOW,
-                        s.stmt.span,
+                        site.span,
                         "`pop` without a matching `push`",
                     )
                     .with_primary_label("nothing to pop")
                     .with_note("the statement is ignored");
-                    self.report(d, s.frame, frames);
+                    self.report(d, site.frame, frames);
                 } else {
                     self.stack.pop();
                     self.pushes.pop();
                     self.ct_idx = None;
                 }
             }
+            _ => {}
+        }
+    }
+
+    /// The material statements of docs/language.md §2.3: the current material changes.
+    fn material_stmt(&mut self, kw: Keyword, cmd: &Command, site: Site, frames: &Frames<'_>) {
+        match kw {
             Keyword::Ambient
             | Keyword::Diffuse
             | Keyword::Specular
@@ -365,7 +466,7 @@ impl<'s> Lowerer<'s> {
                 material::apply(&mut self.cm, cmd, &mut scratch);
                 let rejected = scratch.len() > before && scratch.iter().any(|d| d.is_error());
                 for d in scratch.drain(..) {
-                    self.report(d, s.frame, frames);
+                    self.report(d, site.frame, frames);
                 }
                 self.scratch = scratch;
                 if !rejected {
@@ -383,7 +484,13 @@ impl<'s> Lowerer<'s> {
                     }
                 }
             }
-            Keyword::MakePixmap => self.make_pixmap(cmd, site, frames),
+            _ => {}
+        }
+    }
+
+    /// The objects of docs/language.md §2.4 that are one primitive (a shape or a mesh).
+    fn object(&mut self, kw: Keyword, cmd: &Command, site: Site, frames: &Frames<'_>) {
+        match kw {
             Keyword::Mesh => {
                 let Some(arg) = cmd.args.first() else {
                     return;
@@ -403,10 +510,6 @@ impl<'s> Lowerer<'s> {
                 site,
                 frames,
             ),
-            Keyword::Extrude => self.extrude(cmd, site, frames),
-            Keyword::TaperedTube => self.tapered_tube(cmd, site, frames),
-            Keyword::TexturedCube => self.textured_cube(cmd, site, frames),
-            Keyword::BackgroundImage => self.background_image(cmd, site, frames),
             Keyword::TaperedCylinder => {
                 if let Some([r]) = numbers::<1>(cmd) {
                     self.primitive(Shape::TaperedCylinder(r), site, frames);
@@ -430,6 +533,13 @@ impl<'s> Lowerer<'s> {
                     self.primitive(shape, site, frames);
                 }
             }
+            _ => {}
+        }
+    }
+
+    /// A boolean of docs/language.md §2.5: opens a node waiting for its two operands.
+    fn boolean(&mut self, kw: Keyword, cmd: &Command, site: Site, frames: &Frames<'_>) {
+        match kw {
             Keyword::Union | Keyword::Intersection | Keyword::Difference => {
                 let Some(op) = op_of(kw) else {
                     return;
@@ -448,13 +558,13 @@ impl<'s> Lowerer<'s> {
                     )
                     .with_primary_label("this boolean is ignored")
                     .with_note("its operands become ordinary objects");
-                    self.report(d, s.frame, frames);
+                    self.report(d, site.frame, frames);
                     return;
                 }
-                self.booleans.open(op, cmd.keyword_span, s.frame);
+                self.booleans.open(op, cmd.keyword_span, site.frame);
             }
             // Parsed into `def`/`use` nodes, which expansion removes.
-            Keyword::Def | Keyword::Use => {}
+            _ => {}
         }
     }
 

@@ -7,6 +7,7 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     install_panic_hook();
+    sdlc::output::set_exits_after_run();
     ExitCode::from(sdlc::main_with(std::env::args_os().collect()))
 }
 
