@@ -717,3 +717,92 @@ pub fn check_ir(scene: &sdlc_ir::Scene, source_len: usize) {
         }
     }
 }
+
+/// Fuzz target `fmt`: on any input without syntax errors (in Hill's dialect) the formatter
+/// ([`fmt_in`]) is idempotent, keeps every token and comment and keeps the IR.
+pub fn fmt(data: &[u8]) {
+    fmt_in(data, sdlc_parser::Dialect::Hill, Path::new(FUZZ_BASE_DIR));
+}
+
+/// The formatter's properties on `data` in `dialect`, with mesh and pixmap paths resolved
+/// against `base_dir`; panics when one breaks. Returns whether the input was formatted (it
+/// had no syntax errors).
+///
+/// - `format` refuses exactly the inputs whose parse has an error;
+/// - the output has the same tokens (kinds and bytes) as the input, and the same comments
+///   (trailing whitespace aside), in order;
+/// - formatting the output changes nothing;
+/// - the IR without origins, and the diagnostics' codes, severities and messages, are equal.
+pub fn fmt_in(data: &[u8], dialect: sdlc_parser::Dialect, base_dir: &Path) -> bool {
+    let has_errors = sdlc_parser::parse_in(FileId(0), data, dialect)
+        .1
+        .iter()
+        .any(Diagnostic::is_error);
+    let formatted = match sdlc_fmt::format(data, dialect) {
+        Ok(f) => f,
+        Err(errors) => {
+            assert!(has_errors && !errors.is_empty(), "refused without errors");
+            return false;
+        }
+    };
+    assert!(!has_errors, "formatted an input with syntax errors");
+    assert_eq!(
+        token_texts(data),
+        token_texts(&formatted),
+        "the formatter changed the tokens"
+    );
+    assert_eq!(
+        comments(data),
+        comments(&formatted),
+        "the formatter changed the comments"
+    );
+    let again = sdlc_fmt::format(&formatted, dialect).expect("formatted output parses");
+    assert!(again == formatted, "the formatter is not idempotent");
+    let mut opts = fuzz_options();
+    opts.dialect = dialect;
+    let compiled = |bytes: &[u8]| {
+        let mut sources = SourceMap::new();
+        let file = sources.add(FILE_NAME, bytes.to_vec());
+        let (mut scene, diags) = sdlc_lower::compile_with(&sources, file, base_dir, &opts);
+        scene.origins = sdlc_ir::Origins::default();
+        let diags: Vec<_> = diags
+            .iter()
+            .map(|d| (d.code, d.severity, d.message.clone()))
+            .collect();
+        (sdlc_ir::to_json(&scene, false), diags)
+    };
+    let (ir, diags) = compiled(data);
+    let (ir2, diags2) = compiled(&formatted);
+    assert!(ir == ir2, "the formatter changed the IR");
+    assert_eq!(diags, diags2, "the formatter changed the diagnostics");
+    true
+}
+
+/// Every token's kind and bytes, in order.
+fn token_texts(data: &[u8]) -> Vec<(String, &[u8])> {
+    sdlc_lexer::lex(data)
+        .into_iter()
+        .map(|(t, s)| {
+            (
+                format!("{t:?}"),
+                data.get(s.start as usize..s.end as usize).unwrap_or(&[]),
+            )
+        })
+        .collect()
+}
+
+/// Every comment's text without trailing whitespace, in order. A comment starts at the first
+/// `!` of a line (no token contains one) and runs to the end of the line.
+fn comments(data: &[u8]) -> Vec<&[u8]> {
+    data.split(|&b| b == b'\n')
+        .filter_map(|line| {
+            let at = line.iter().position(|&b| b == b'!')?;
+            let text = &line[at..];
+            let end = text
+                .iter()
+                .rposition(|b| !matches!(b, b' ' | b'\t' | b'\r' | b'\x0b' | b'\x0c'))
+                .map_or(0, |i| i + 1);
+            Some(&text[..end])
+        })
+        .collect()
+}

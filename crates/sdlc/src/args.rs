@@ -236,7 +236,51 @@ pub enum Command {
     Explain(ExplainArgs),
     /// Put the parts of one frame (`render --tile`/`--region`) together into the whole image.
     Assemble(AssembleArgs),
+    #[command(flatten)]
+    Editor(EditorCommand),
 }
+
+/// The editor tools (docs/editors.md, docs/formatting.md).
+#[derive(Subcommand, Debug)]
+pub enum EditorCommand {
+    /// Format scenes in place (only whitespace changes; see docs/formatting.md).
+    Fmt(FmtArgs),
+    /// Print a shell completion script (bash, zsh or fish) to standard output.
+    Completions(CompletionsArgs),
+    /// Print the man page (roff) of sdlc to standard output.
+    Man(ManArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct FmtArgs {
+    /// Scene files to format in place (each written whole or not at all); `-` reads standard
+    /// input and writes the formatted scene to standard output.
+    #[arg(required = true, value_name = "FILE")]
+    pub files: Vec<PathBuf>,
+    /// Write nothing: name each file that would change and exit with 1 if any would.
+    #[arg(long)]
+    pub check: bool,
+    /// The SDL dialect (its keywords are checked for syntax errors).
+    #[arg(long, value_enum, default_value_t = DialectArg::Hill)]
+    pub dialect: DialectArg,
+}
+
+#[derive(Args, Debug)]
+pub struct CompletionsArgs {
+    /// The shell.
+    #[arg(value_enum)]
+    pub shell: ShellArg,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ShellArg {
+    Bash,
+    Zsh,
+    Fish,
+}
+
+#[derive(Args, Debug)]
+pub struct ManArgs {}
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum ColorChoice {

@@ -39,6 +39,7 @@ fn main() -> ExitCode {
             image: a.image,
         },
         args::Command::Explain(_) => args::Limits::default(),
+        args::Command::Editor(_) => args::Limits::default(),
         args::Command::Assemble(a) => args::Limits {
             image: a.image,
             ..Default::default()
@@ -48,7 +49,9 @@ fn main() -> ExitCode {
         args::Command::Check(a) => a.scene,
         args::Command::Lower(a) => a.scene,
         args::Command::Render(a) => a.scene,
-        args::Command::Explain(_) | args::Command::Assemble(_) => Default::default(),
+        args::Command::Explain(_) | args::Command::Assemble(_) | args::Command::Editor(_) => {
+            Default::default()
+        }
     };
     let global = commands::Global {
         color: cli.color,
@@ -63,6 +66,7 @@ fn main() -> ExitCode {
         args::Command::Render(a) => commands::render::run(a, &global),
         args::Command::Explain(a) => commands::explain::run(a, &global),
         args::Command::Assemble(a) => commands::assemble::run(a, &global),
+        args::Command::Editor(e) => commands::editor(e, &global),
     };
     match result {
         Ok(status) => ExitCode::from(status),

@@ -3,7 +3,9 @@
 
 pub mod assemble;
 pub mod check;
+pub mod completions;
 pub mod explain;
+pub mod fmt;
 pub mod lower;
 pub mod render;
 pub mod report;
@@ -21,6 +23,16 @@ pub struct Global {
     pub verbose: bool,
     pub limits: crate::args::Limits,
     pub scene: crate::args::SceneOptions,
+}
+
+/// Runs one of the editor tools.
+pub fn editor(command: &crate::args::EditorCommand, g: &Global) -> Result<u8, output::Failure> {
+    use crate::args::EditorCommand;
+    match command {
+        EditorCommand::Fmt(a) => fmt::run(a, g),
+        EditorCommand::Completions(a) => completions::completions(a),
+        EditorCommand::Man(_) => completions::man(),
+    }
 }
 
 /// Exit status: the input has errors.
