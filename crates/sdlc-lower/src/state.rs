@@ -630,10 +630,25 @@ impl<'s> Lowerer<'s> {
                 self.scene.objects.push(left);
             }
         }
+        // The fix (docs/editors.md): a `pop` at the end of the file, on a line of its own;
+        // it changes no object, since none follows it.
+        let bytes = self.src.bytes();
+        let end = u32::try_from(bytes.len()).unwrap_or(u32::MAX);
+        let pop = if bytes.is_empty() || bytes.ends_with(b"\n") {
+            "pop\n"
+        } else {
+            "\npop\n"
+        };
         for site in std::mem::take(&mut self.pushes) {
             let d = Diagnostic::new(registry::UNCLOSED_PUSH, site.span, "`push` is never popped")
                 .with_primary_label("still open at the end of the file")
-                .with_help("add a matching `pop`");
+                .with_help("add a matching `pop`")
+                .with_fix(
+                    "add `pop` at the end of the file",
+                    Span::new(site.span.file, end, end),
+                    pop,
+                    sdlc_diag::Applicability::MachineApplicable,
+                );
             self.report(d, site.frame, frames);
         }
         self.finish_pixmaps(frames);

@@ -282,6 +282,22 @@ pub enum ShellArg {
 #[derive(Args, Debug)]
 pub struct ManArgs {}
 
+/// `check --fix`: apply the diagnostics' suggested edits (docs/editors.md).
+#[derive(Args, Debug, Clone, Copy, Default)]
+#[command(next_help_heading = "Fixes")]
+pub struct FixArgs {
+    /// Apply every machine-applicable fix in place (atomically), then report what remains.
+    #[arg(long)]
+    pub fix: bool,
+    /// With `--fix` or `--diff`: also apply the fixes that may be incorrect (did-you-mean).
+    #[arg(long)]
+    pub unsafe_fixes: bool,
+    /// Print the fixes as a unified diff instead of writing them (implies `--fix`'s choice of
+    /// fixes; nothing is written).
+    #[arg(long)]
+    pub diff: bool,
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum ColorChoice {
     Auto,
@@ -313,6 +329,8 @@ pub struct CheckArgs {
     pub front: FrontLimits,
     #[command(flatten)]
     pub pixmap: PixmapLimits,
+    #[command(flatten)]
+    pub fixes: FixArgs,
 }
 
 #[derive(Args, Debug)]

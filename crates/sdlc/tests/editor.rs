@@ -123,3 +123,50 @@ fn completions_and_man_page_name_every_subcommand() {
     assert!(man.stdout.contains(".TH sdlc 1"));
     assert!(man.stdout.contains("fmt"));
 }
+
+#[test]
+fn check_diff_prints_the_safe_fixes_and_writes_nothing() {
+    let dir = scratch("fix-diff", &["fixable.sdl"]);
+    let before = read(&dir, "fixable.sdl");
+    let run = sdlc_in(&dir, &["check", "--diff", "fixable.sdl"], b"");
+    insta::assert_snapshot!(run.transcript());
+    assert_eq!(read(&dir, "fixable.sdl"), before);
+    let unsafe_run = sdlc_in(
+        &dir,
+        &["check", "--diff", "--unsafe-fixes", "-"],
+        before.as_bytes(),
+    );
+    insta::assert_snapshot!(unsafe_run.transcript());
+}
+
+#[test]
+fn check_fix_rewrites_and_reports_what_remains() {
+    let dir = scratch("fix-write", &["fixable.sdl"]);
+    let run = sdlc_in(
+        &dir,
+        &["check", "--fix", "--format", "short", "fixable.sdl"],
+        b"",
+    );
+    insta::assert_snapshot!(format!(
+        "{}--- file\n{}",
+        run.transcript(),
+        read(&dir, "fixable.sdl")
+    ));
+    // Nothing safe is left to fix; the unsafe fix then leaves a clean scene.
+    let again = sdlc_in(&dir, &["check", "--diff", "fixable.sdl"], b"");
+    assert_eq!((again.status, again.stdout.as_str()), (0, ""));
+    let run = sdlc_in(
+        &dir,
+        &["check", "--fix", "--unsafe-fixes", "fixable.sdl"],
+        b"",
+    );
+    assert_eq!(run.status, 0, "{}", run.transcript());
+    assert!(read(&dir, "fixable.sdl").starts_with("! fixable problems\nsphere\n"));
+}
+
+#[test]
+fn check_fix_refuses_standard_input() {
+    let run = sdlc_in(&editor_dir(), &["check", "--fix", "-"], b"spher\n");
+    assert_eq!(run.status, 2, "{}", run.transcript());
+    assert!(run.stderr.contains("use `--diff`"), "{}", run.stderr);
+}

@@ -1,7 +1,7 @@
 //! `sdlc check FILE|- …`: compile each file and print every diagnostic to stdout.
 
 use super::report::Reporter;
-use super::{Counts, FAILED, Global, INPUT_ERRORS, summary};
+use super::{Counts, FAILED, Global, INPUT_ERRORS, fix, summary};
 use crate::args::CheckArgs;
 use crate::output::{self, Failure};
 use sdlc_diag::Severity;
@@ -23,6 +23,17 @@ pub fn run(args: &CheckArgs, g: &Global) -> Result<u8, Failure> {
             Err(e) => return Err(e),
         };
         let name = input.name.clone();
+        let input = if args.fixes.fix || args.fixes.diff {
+            match fixed(args, g, &reporter, path, input)? {
+                Fixed::Checked(input) => input,
+                Fixed::Done(s) => {
+                    status = status.max(s);
+                    continue;
+                }
+            }
+        } else {
+            input
+        };
         // A source map per file: nothing refers across files, and memory stays bounded by
         // the largest input rather than growing with the number of files.
         let mut sources = SourceMap::new();
@@ -46,6 +57,83 @@ pub fn run(args: &CheckArgs, g: &Global) -> Result<u8, Failure> {
         }
     }
     Ok(status)
+}
+
+/// What `--fix`/`--diff` left to do with one input.
+enum Fixed {
+    /// Check this (the fixed text, or the input when nothing was fixed).
+    Checked(output::Input),
+    /// Nothing more: `--diff` printed the diff, or the input could not be fixed; the status.
+    Done(u8),
+}
+
+/// `--fix` and `--diff` on one input: check, apply the chosen fixes, check again, until no
+/// fix is left (or [`fix::MAX_ROUNDS`]); then write the file (`--fix`) or print the diff
+/// (`--diff`, exit status 1 when it is not empty).
+fn fixed(
+    args: &CheckArgs,
+    g: &Global,
+    reporter: &Reporter,
+    path: &std::path::Path,
+    input: output::Input,
+) -> Result<Fixed, Failure> {
+    let is_ir = input.json_name || super::looks_like_json(&input.bytes);
+    if input.too_large || is_ir {
+        return Ok(Fixed::Checked(input));
+    }
+    let stdin = output::is_stdout(path);
+    if stdin && !args.fixes.diff {
+        output::eprintln(&format!(
+            "{}: `--fix` cannot rewrite standard input: use `--diff` to see the fixes",
+            super::level(g, Severity::Error)
+        ));
+        return Ok(Fixed::Done(FAILED));
+    }
+    let original = input.bytes.clone();
+    let mut text = input.bytes;
+    let mut applied = 0usize;
+    for _ in 0..fix::MAX_ROUNDS {
+        let mut sources = SourceMap::new();
+        let round = output::Input {
+            name: input.name.clone(),
+            bytes: text.clone(),
+            base_dir: input.base_dir.clone(),
+            json_name: input.json_name,
+            too_large: false,
+        };
+        let mut compiled = super::compile(&mut sources, round, g);
+        reporter.apply(&mut compiled.diags);
+        let edits = fix::chosen(
+            &compiled.diags,
+            compiled.file,
+            args.fixes.unsafe_fixes,
+            text.len(),
+        );
+        if edits.is_empty() {
+            break;
+        }
+        applied += edits.len();
+        text = fix::apply(&text, &edits);
+    }
+    if args.fixes.diff {
+        let diff = fix::unified_diff(&input.name, &original, &text);
+        output::print(&diff)?;
+        return Ok(Fixed::Done(if diff.is_empty() { 0 } else { INPUT_ERRORS }));
+    }
+    if text != original {
+        output::write_output(path, &text)?;
+        if !g.quiet {
+            output::eprintln(&format!(
+                "fixed {} in `{}`",
+                super::plural(applied, "problem"),
+                input.name
+            ));
+        }
+    }
+    Ok(Fixed::Checked(output::Input {
+        bytes: text,
+        ..input
+    }))
 }
 
 /// The whole-scene lints (SDL3009, SDL3010; docs/language.md §2.1), only for a scene without

@@ -5,6 +5,7 @@ pub mod assemble;
 pub mod check;
 pub mod completions;
 pub mod explain;
+pub mod fix;
 pub mod fmt;
 pub mod lower;
 pub mod render;
