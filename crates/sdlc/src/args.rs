@@ -245,6 +245,8 @@ pub enum Command {
 pub enum EditorCommand {
     /// Format scenes in place (only whitespace changes; see docs/formatting.md).
     Fmt(FmtArgs),
+    /// Run the language server on standard input and output (see docs/editors.md).
+    Lsp(LspArgs),
     /// Print a shell completion script (bash, zsh or fish) to standard output.
     Completions(CompletionsArgs),
     /// Print the man page (roff) of sdlc to standard output.
@@ -263,6 +265,20 @@ pub struct FmtArgs {
     /// The SDL dialect (its keywords are checked for syntax errors).
     #[arg(long, value_enum, default_value_t = DialectArg::Hill)]
     pub dialect: DialectArg,
+}
+
+#[derive(Args, Debug)]
+pub struct LspArgs {
+    /// Accepted for editors that pass it (VS Code's client does); the server always speaks
+    /// over standard input and output.
+    #[arg(long, hide = true)]
+    pub stdio: bool,
+    #[command(flatten)]
+    pub scene: SceneOptions,
+    #[command(flatten)]
+    pub front: FrontLimits,
+    #[command(flatten)]
+    pub pixmap: PixmapLimits,
 }
 
 #[derive(Args, Debug)]

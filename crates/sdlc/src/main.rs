@@ -39,6 +39,11 @@ fn main() -> ExitCode {
             image: a.image,
         },
         args::Command::Explain(_) => args::Limits::default(),
+        args::Command::Editor(args::EditorCommand::Lsp(a)) => args::Limits {
+            front: a.front,
+            pixmap: a.pixmap,
+            ..Default::default()
+        },
         args::Command::Editor(_) => args::Limits::default(),
         args::Command::Assemble(a) => args::Limits {
             image: a.image,
@@ -49,6 +54,7 @@ fn main() -> ExitCode {
         args::Command::Check(a) => a.scene,
         args::Command::Lower(a) => a.scene,
         args::Command::Render(a) => a.scene,
+        args::Command::Editor(args::EditorCommand::Lsp(a)) => a.scene,
         args::Command::Explain(_) | args::Command::Assemble(_) | args::Command::Editor(_) => {
             Default::default()
         }

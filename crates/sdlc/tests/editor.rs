@@ -170,3 +170,171 @@ fn check_fix_refuses_standard_input() {
     assert_eq!(run.status, 2, "{}", run.transcript());
     assert!(run.stderr.contains("use `--diff`"), "{}", run.stderr);
 }
+
+/// Reads one framed message from the server.
+fn read_message(out: &mut impl std::io::BufRead) -> Option<serde_json::Value> {
+    let mut length = None;
+    loop {
+        let mut line = String::new();
+        if out.read_line(&mut line).ok()? == 0 {
+            return None;
+        }
+        let line = line.trim();
+        if line.is_empty() {
+            break;
+        }
+        if let Some(v) = line.strip_prefix("Content-Length:") {
+            length = v.trim().parse::<usize>().ok();
+        }
+    }
+    let mut body = vec![0; length?];
+    out.read_exact(&mut body).ok()?;
+    serde_json::from_slice(&body).ok()
+}
+
+/// Runs the JSON-RPC script `tests/editor/lsp/NAME.jsonl` against `sdlc lsp ARGS…`: each line
+/// is a message (`$URI` is `broken.sdl` in a scratch directory, `$TEXT` its text as a JSON
+/// string) or `RAW body` sent as it is. After a request (or a raw body) the runner waits for
+/// its response, after `didOpen`/`didChange` for the diagnostics, so the transcript is
+/// deterministic. Returns the transcript: each message received, one per line, with the
+/// scratch directory written `$DIR`, then the exit status.
+fn lsp_script(name: &str, args: &[&str]) -> String {
+    use std::io::BufRead;
+    let dir = scratch(&format!("lsp-{name}"), &["broken.sdl"]);
+    let dir = dir.canonicalize().expect("canonical scratch dir");
+    let uri = format!("file://{}/broken.sdl", dir.display());
+    let text = serde_json::to_string(&read(&dir, "broken.sdl")).expect("json");
+    let script =
+        std::fs::read_to_string(editor_dir().join(format!("lsp/{name}.jsonl"))).expect("script");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_sdlc"))
+        .arg("lsp")
+        .args(args)
+        .current_dir(&dir)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn sdlc lsp");
+    let mut stdin = child.stdin.take().expect("stdin");
+    let mut stdout = std::io::BufReader::new(child.stdout.take().expect("stdout"));
+    let mut transcript = String::new();
+    let record = |v: &serde_json::Value, t: &mut String| {
+        let s = v.to_string().replace(&dir.display().to_string(), "$DIR");
+        t.push_str(&format!("<- {s}\n"));
+    };
+    for line in script
+        .lines()
+        .filter(|l| !l.is_empty() && !l.starts_with('#'))
+    {
+        let (body, wait_any_response) = match line.strip_prefix("RAW ") {
+            Some(raw) => (raw.to_string(), true),
+            None => (line.replace("$URI", &uri).replace("$TEXT", &text), false),
+        };
+        let sent: serde_json::Value = serde_json::from_str(&body).unwrap_or_default();
+        transcript.push_str(&format!(
+            "-> {}\n",
+            line.chars().take(120).collect::<String>()
+        ));
+        write!(stdin, "Content-Length: {}\r\n\r\n{body}", body.len()).expect("write");
+        stdin.flush().expect("flush");
+        let method = sent.get("method").and_then(|m| m.as_str()).unwrap_or("");
+        let id = sent.get("id").filter(|_| !method.is_empty()).cloned();
+        let wants_diagnostics = matches!(method, "textDocument/didOpen" | "textDocument/didChange");
+        if !(wait_any_response || id.is_some() || wants_diagnostics) {
+            continue;
+        }
+        loop {
+            let Some(m) = read_message(&mut stdout) else {
+                transcript.push_str("(the server closed its output)\n");
+                break;
+            };
+            record(&m, &mut transcript);
+            let is_response = m.get("method").is_none();
+            let done = if wait_any_response {
+                is_response
+            } else if let Some(id) = &id {
+                is_response && m.get("id") == Some(id)
+            } else {
+                m.get("method").and_then(|x| x.as_str()) == Some("textDocument/publishDiagnostics")
+            };
+            if done {
+                break;
+            }
+        }
+    }
+    drop(stdin);
+    while let Some(m) = read_message(&mut stdout) {
+        record(&m, &mut transcript);
+    }
+    let mut rest = String::new();
+    let _ = stdout.read_line(&mut rest);
+    let status = child.wait().expect("wait");
+    transcript.push_str(&format!("exit status: {:?}\n", status.code()));
+    transcript
+}
+
+#[test]
+fn lsp_session_script() {
+    insta::assert_snapshot!(lsp_script("session", &[]));
+}
+
+#[test]
+fn lsp_malformed_script() {
+    // The dialect comes from the initialization options (ece661: `taperedTube` is a keyword).
+    insta::assert_snapshot!(lsp_script("malformed", &[]));
+}
+
+/// The diagnostics the server publishes for a file are `sdlc check --format json`'s: the
+/// same codes, severities, messages and primary positions (1-based character columns there,
+/// 0-based UTF-16 columns here; the file is such that both agree).
+#[test]
+fn lsp_diagnostics_equal_check_json() {
+    let t = lsp_script("session", &[]);
+    let published: serde_json::Value = t
+        .lines()
+        .find(|l| l.contains("publishDiagnostics"))
+        .and_then(|l| serde_json::from_str(l.trim_start_matches("<- ")).ok())
+        .expect("diagnostics published");
+    let lsp: Vec<(String, String, String, u64, u64)> = published["params"]["diagnostics"]
+        .as_array()
+        .expect("array")
+        .iter()
+        .map(|d| {
+            let sev = if d["severity"] == 1 {
+                "error"
+            } else {
+                "warning"
+            };
+            (
+                d["code"].as_str().unwrap_or("").to_string(),
+                sev.to_string(),
+                d["message"].as_str().unwrap_or("").to_string(),
+                d["range"]["start"]["line"].as_u64().unwrap_or(0) + 1,
+                d["range"]["start"]["character"].as_u64().unwrap_or(0) + 1,
+            )
+        })
+        .collect();
+    let dir = scratch("lsp-vs-check", &["broken.sdl"]);
+    let run = sdlc_in(&dir, &["check", "--format", "json", "broken.sdl"], b"");
+    let check: Vec<(String, String, String, u64, u64)> = run
+        .stdout
+        .lines()
+        .map(|l| {
+            let d: serde_json::Value = serde_json::from_str(l).expect("json line");
+            let span = d["spans"]
+                .as_array()
+                .and_then(|s| s.iter().find(|s| s["is_primary"] == true))
+                .cloned()
+                .unwrap_or_default();
+            (
+                d["code"]["code"].as_str().unwrap_or("").to_string(),
+                d["level"].as_str().unwrap_or("").to_string(),
+                d["message"].as_str().unwrap_or("").to_string(),
+                span["line_start"].as_u64().unwrap_or(0),
+                span["column_start"].as_u64().unwrap_or(0),
+            )
+        })
+        .collect();
+    assert!(check.len() >= 5, "{}", run.stdout);
+    assert_eq!(lsp, check);
+}

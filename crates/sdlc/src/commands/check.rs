@@ -37,9 +37,11 @@ pub fn run(args: &CheckArgs, g: &Global) -> Result<u8, Failure> {
         // A source map per file: nothing refers across files, and memory stays bounded by
         // the largest input rather than growing with the number of files.
         let mut sources = SourceMap::new();
-        let mut compiled = super::compile(&mut sources, input, g);
-        super::check_pixmaps(&mut compiled, &sources, &g.limits.render_limits().pixmap);
-        diags_of_empty_scene(&mut compiled);
+        let compiled = sdlc_driver::check(
+            &mut sources,
+            super::driver_input(input),
+            &super::driver_options(g),
+        );
         let mut diags = compiled.diags;
         reporter.apply(&mut diags);
         output::print(&reporter.render(g, &diags, &sources, output::stdout_is_terminal()))?;
@@ -134,13 +136,4 @@ fn fixed(
         bytes: text,
         ..input
     }))
-}
-
-/// The whole-scene lints (SDL3009, SDL3010; docs/language.md §2.1), only for a scene without
-/// errors: a scene that lost objects to an error is not empty on purpose.
-fn diags_of_empty_scene(c: &mut super::Compiled) {
-    if !c.diags.iter().any(sdlc_diag::Diagnostic::is_error) {
-        let found = sdlc_lower::empty_scene(&c.scene, c.file);
-        c.diags.extend(found);
-    }
 }
