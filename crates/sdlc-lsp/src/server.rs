@@ -931,10 +931,13 @@ pub fn diagnostics(
         .as_ref()
         .and_then(|p| p.parent())
         .map_or_else(|| PathBuf::from("."), PathBuf::from);
-    let json_name = path
-        .as_ref()
-        .and_then(|p| p.extension())
-        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+    let ext = |x: &str| {
+        path.as_ref()
+            .and_then(|p| p.extension())
+            .is_some_and(|e| e.eq_ignore_ascii_case(x))
+    };
+    let json_name = ext("json");
+    let sdl_name = ext("sdl") || ext("dat");
     let bytes = text.text.as_bytes().to_vec();
     let max = config.options.max_input_mib.saturating_mul(1 << 20);
     let too_large = max > 0 && bytes.len() as u64 > max;
@@ -943,6 +946,7 @@ pub fn diagnostics(
         bytes: if too_large { Vec::new() } else { bytes },
         base_dir,
         json_name,
+        sdl_name,
         too_large,
     };
     let mut sources = SourceMap::new();

@@ -79,7 +79,7 @@ fn fixed(
     path: &std::path::Path,
     input: output::Input,
 ) -> Result<Fixed, Failure> {
-    let is_ir = input.json_name || super::looks_like_json(&input.bytes);
+    let is_ir = input.json_name || (!input.sdl_name && super::looks_like_json(&input.bytes));
     if input.too_large || is_ir {
         return Ok(Fixed::Checked(input));
     }
@@ -101,6 +101,7 @@ fn fixed(
             bytes: text.clone(),
             base_dir: input.base_dir.clone(),
             json_name: input.json_name,
+            sdl_name: input.sdl_name,
             too_large: false,
         };
         let mut compiled = super::compile(&mut sources, round, g);

@@ -109,7 +109,7 @@ pub fn summary(g: &Global, verb: &str, name: &str, counts: Counts) -> Option<Str
     }
 }
 
-pub use sdlc_driver::{Compiled, locate_pixmap, looks_like_json, origin_file};
+pub use sdlc_driver::{Compiled, image_paths, locate_pixmap, looks_like_json, origin_file};
 
 /// The driver's options for this run (limits, dialect, `--allow-missing`).
 pub fn driver_options(global: &Global) -> sdlc_driver::Options {
@@ -130,6 +130,7 @@ pub fn driver_input(input: output::Input) -> sdlc_driver::Input {
         bytes: input.bytes,
         base_dir: input.base_dir,
         json_name: input.json_name,
+        sdl_name: input.sdl_name,
         too_large: input.too_large,
     }
 }

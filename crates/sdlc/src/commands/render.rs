@@ -101,7 +101,7 @@ pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
             };
             let mut diags: Vec<_> = diags
                 .into_iter()
-                .map(|d| super::locate_pixmap(d, &sources, file, &scene.pixmaps))
+                .map(|d| super::locate_pixmap(d, &sources, file, &super::image_paths(&scene)))
                 .collect();
             reporter.apply(&mut diags);
             reporter.eprint(g, &diags, &sources);
@@ -368,6 +368,7 @@ fn usage_of_flags(args: &RenderArgs, d: &sdlc_diag::Diagnostic) -> Failure {
     for help in &d.help {
         m.push_str(&format!("\nhelp: {help}"));
     }
+    m.push_str(&format!("\nhelp: for more, run `sdlc explain {}`", d.code));
     Failure::Message(m)
 }
 
