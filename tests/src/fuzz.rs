@@ -806,3 +806,153 @@ fn comments(data: &[u8]) -> Vec<&[u8]> {
         })
         .collect()
 }
+
+/// Fuzz target `lsp`: the bytes are a session, one JSON-RPC message body per line (as
+/// [`lsp_session`] writes them, or anything else), fed in order to the language server with
+/// its check options for fuzzing. The server never panics; every request before `exit`
+/// gets exactly one response with its id, and every line that is not a message an error.
+pub fn lsp(data: &[u8]) {
+    let incoming: Vec<sdlc_lsp::Incoming> = data
+        .split(|&b| b == b'\n')
+        .filter(|l| !l.is_empty())
+        .map(sdlc_lsp::parse_body)
+        .collect();
+    // What must be answered: requests (by id) and malformed lines, up to `exit`.
+    let mut expected_ids = Vec::new();
+    let mut malformed = 0usize;
+    for m in &incoming {
+        match m {
+            sdlc_lsp::Incoming::Message(lsp_server::Message::Request(r)) => {
+                expected_ids.push(serde_json::to_value(&r.id).unwrap_or_default());
+            }
+            sdlc_lsp::Incoming::Message(lsp_server::Message::Notification(n))
+                if n.method == "exit" =>
+            {
+                break;
+            }
+            sdlc_lsp::Incoming::Malformed(_) => malformed += 1,
+            sdlc_lsp::Incoming::Message(_) => {}
+        }
+    }
+    let mut options = sdlc_driver::Options {
+        lower: fuzz_options(),
+        ..Default::default()
+    };
+    options.max_input_mib = 64;
+    let out = sdlc_lsp::run_script(sdlc_lsp::Config { options }, incoming);
+    let responses: Vec<&serde_json::Value> =
+        out.iter().filter(|m| m.get("method").is_none()).collect();
+    let null_errors = responses
+        .iter()
+        .filter(|r| r.get("id") == Some(&serde_json::Value::Null))
+        .count();
+    let answered: Vec<serde_json::Value> = responses
+        .iter()
+        .filter_map(|r| r.get("id").cloned())
+        .filter(|id| !id.is_null())
+        .collect();
+    assert!(
+        responses.len() == expected_ids.len() + malformed,
+        "{} responses to {} requests and {malformed} malformed messages",
+        responses.len(),
+        expected_ids.len()
+    );
+    for id in &expected_ids {
+        assert!(answered.contains(id), "request {id} was not answered");
+    }
+    assert!(
+        null_errors <= malformed,
+        "an id-less response to a well-formed message"
+    );
+    for m in &out {
+        assert!(m.get("jsonrpc").is_some() || m.get("id").is_some() || m.get("method").is_some());
+    }
+}
+
+/// A session over the document `text` (lossily decoded), in the format [`lsp`] reads:
+/// initialize, open, then hover, completion, definition, references, rename, formatting,
+/// range formatting, symbols, tokens, folding and code actions at positions spread over the
+/// text and past its end (including inside multi-byte characters), a change, shutdown, exit.
+pub fn lsp_session(text: &[u8]) -> Vec<u8> {
+    use serde_json::json;
+    let text = String::from_utf8_lossy(text).into_owned();
+    let uri = format!("file://{FUZZ_BASE_DIR}/scene.sdl");
+    let doc = json!({"uri": uri});
+    let lines = text.split('\n').count() as u32;
+    let mut msgs = vec![
+        json!({"jsonrpc": "2.0", "id": 0, "method": "initialize", "params": {"capabilities": {}}}),
+        json!({"jsonrpc": "2.0", "method": "initialized", "params": {}}),
+        json!({"jsonrpc": "2.0", "method": "textDocument/didOpen", "params": {"textDocument": {"uri": uri, "languageId": "sdl", "version": 1, "text": text}}}),
+    ];
+    let mut id = 1;
+    let mut req = |method: &str, params: serde_json::Value, msgs: &mut Vec<serde_json::Value>| {
+        msgs.push(json!({"jsonrpc": "2.0", "id": id, "method": method, "params": params}));
+        id += 1;
+    };
+    for (line, character) in [
+        (0, 0),
+        (0, 3),
+        (lines / 2, 1),
+        (lines.saturating_sub(1), 2),
+        (lines + 5, 0),
+        (1, 999),
+    ] {
+        let pos = json!({"textDocument": doc, "position": {"line": line, "character": character}});
+        req("textDocument/hover", pos.clone(), &mut msgs);
+        req("textDocument/completion", pos.clone(), &mut msgs);
+        req("textDocument/definition", pos.clone(), &mut msgs);
+        let mut refs = pos.clone();
+        refs["context"] = json!({"includeDeclaration": true});
+        req("textDocument/references", refs, &mut msgs);
+        req("textDocument/prepareRename", pos.clone(), &mut msgs);
+        let mut rename = pos.clone();
+        rename["newName"] = json!("renamed");
+        req("textDocument/rename", rename, &mut msgs);
+    }
+    let range = json!({"start": {"line": 0, "character": 0}, "end": {"line": lines / 2 + 1, "character": 0}});
+    let opts = json!({"tabSize": 2, "insertSpaces": true});
+    req(
+        "textDocument/formatting",
+        json!({"textDocument": doc, "options": opts}),
+        &mut msgs,
+    );
+    req(
+        "textDocument/rangeFormatting",
+        json!({"textDocument": doc, "range": range, "options": opts}),
+        &mut msgs,
+    );
+    req(
+        "textDocument/documentSymbol",
+        json!({"textDocument": doc}),
+        &mut msgs,
+    );
+    req(
+        "textDocument/semanticTokens/full",
+        json!({"textDocument": doc}),
+        &mut msgs,
+    );
+    req(
+        "textDocument/foldingRange",
+        json!({"textDocument": doc}),
+        &mut msgs,
+    );
+    req(
+        "textDocument/codeAction",
+        json!({"textDocument": doc, "range": range, "context": {"diagnostics": []}}),
+        &mut msgs,
+    );
+    msgs.push(json!({"jsonrpc": "2.0", "method": "textDocument/didChange", "params": {"textDocument": {"uri": uri, "version": 2}, "contentChanges": [{"range": range, "text": "sphere\n"}]}}));
+    req(
+        "textDocument/semanticTokens/full",
+        json!({"textDocument": doc}),
+        &mut msgs,
+    );
+    req("shutdown", serde_json::Value::Null, &mut msgs);
+    msgs.push(json!({"jsonrpc": "2.0", "method": "exit"}));
+    let mut out = Vec::new();
+    for m in msgs {
+        out.extend_from_slice(m.to_string().as_bytes());
+        out.push(b'\n');
+    }
+    out
+}

@@ -113,6 +113,16 @@ impl Analysis {
         a
     }
 
+    /// The top-level `def` whose statement holds `offset` (defs do not nest, and are sorted).
+    pub fn def_around(&self, offset: usize) -> Option<usize> {
+        let i = self
+            .defs
+            .partition_point(|d| d.span.start < offset)
+            .checked_sub(1)?;
+        let d = self.defs.get(i)?;
+        (offset < d.span.end).then_some(i)
+    }
+
     /// The token whose bytes hold `offset` (or end at it), if any.
     pub fn token_at(&self, offset: usize) -> Option<(Token, Range<usize>)> {
         let i = self

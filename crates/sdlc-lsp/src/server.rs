@@ -606,7 +606,7 @@ impl Server {
         let doc = self.doc(uri)?;
         let a = &doc.analysis;
         let mut out = Vec::new();
-        let in_def = |at: usize| a.defs.iter().any(|d| d.span.start < at && at < d.span.end);
+        let in_def = |at: usize| a.def_around(at).is_some();
         for d in &a.defs {
             out.push((
                 d.span.start,
@@ -706,9 +706,10 @@ impl Server {
         spans.sort_unstable();
         let mut data = Vec::with_capacity(spans.len());
         let (mut last_line, mut last_col) = (0u32, 0u32);
+        let mut cursor = (0usize, Position::new(0, 0));
         for (start, end, ty) in spans {
-            let p = doc.text.position(start);
-            let e = doc.text.position(end);
+            let p = doc.text.position_from(&mut cursor, start);
+            let e = doc.text.position_from(&mut cursor, end);
             if e.line != p.line || e.character <= p.character {
                 continue;
             }
@@ -757,11 +758,7 @@ impl Server {
         // push…pop, matched within each def body and at top level.
         let mut open: Vec<(usize, usize)> = Vec::new(); // (push start, def index or MAX)
         for c in &a.commands {
-            let def = a
-                .defs
-                .iter()
-                .position(|d| d.span.start < c.span.start && c.span.start < d.span.end)
-                .unwrap_or(usize::MAX);
+            let def = a.def_around(c.span.start).unwrap_or(usize::MAX);
             match c.keyword {
                 Keyword::Push => open.push((c.span.start, def)),
                 Keyword::Pop => {

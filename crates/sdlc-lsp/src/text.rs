@@ -13,6 +13,9 @@ pub struct Text {
     pub text: String,
     /// Byte offset of the start of each line (the first is 0).
     line_starts: Vec<usize>,
+    /// Whether each line is ASCII: then a column is a byte count, found in O(1), so that
+    /// converting every token of a 100 KB one-line scene stays linear.
+    ascii: Vec<bool>,
 }
 
 impl Text {
@@ -28,7 +31,18 @@ impl Text {
             }
             i += 1;
         }
-        Text { text, line_starts }
+        let ascii = (0..line_starts.len())
+            .map(|i| {
+                let start = line_starts[i];
+                let end = line_starts.get(i + 1).copied().unwrap_or(bytes.len());
+                bytes.get(start..end).is_some_and(<[u8]>::is_ascii)
+            })
+            .collect();
+        Text {
+            text,
+            line_starts,
+            ascii,
+        }
     }
 
     pub fn len(&self) -> usize {
@@ -76,6 +90,9 @@ impl Text {
         let offset = floor_char_boundary(&self.text, offset.min(self.text.len()));
         let line = self.line_of(offset);
         let start = self.line_starts.get(line).copied().unwrap_or(0).min(offset);
+        if self.ascii.get(line).copied().unwrap_or(false) {
+            return Position::new(to_u32(line), to_u32(offset - start));
+        }
         let col: usize = self
             .text
             .get(start..offset)
@@ -84,6 +101,32 @@ impl Text {
             .map(char::len_utf16)
             .sum();
         Position::new(to_u32(line), to_u32(col))
+    }
+
+    /// [`Text::position`] of `offset`, continuing from `cursor` (an earlier offset and its
+    /// position) when `offset` is on the same line after it: converting sorted offsets one
+    /// after the other is then linear even on one long non-ASCII line. Updates `cursor`.
+    pub fn position_from(&self, cursor: &mut (usize, Position), offset: usize) -> Position {
+        let offset = floor_char_boundary(&self.text, offset.min(self.text.len()));
+        let (at, pos) = *cursor;
+        let line = self.line_of(offset);
+        let p = if offset >= at
+            && line == pos.line as usize
+            && !self.ascii.get(line).copied().unwrap_or(true)
+        {
+            let more: usize = self
+                .text
+                .get(at..offset)
+                .unwrap_or("")
+                .chars()
+                .map(char::len_utf16)
+                .sum();
+            Position::new(pos.line, pos.character.saturating_add(to_u32(more)))
+        } else {
+            self.position(offset)
+        };
+        *cursor = (offset, p);
+        p
     }
 
     pub fn range(&self, start: usize, end: usize) -> Range {
@@ -97,8 +140,11 @@ impl Text {
             return self.text.len();
         }
         let r = self.line_range(line);
-        let mut units = 0usize;
         let want = p.character as usize;
+        if self.ascii.get(line).copied().unwrap_or(false) {
+            return (r.start + want).min(r.end);
+        }
+        let mut units = 0usize;
         for (i, c) in self.text.get(r.clone()).unwrap_or("").char_indices() {
             if units >= want {
                 return r.start + i;
