@@ -1230,3 +1230,242 @@ pub fn check_ir(scene: &sdlc_ir::Scene, source_len: usize) {
         }
     }
 }
+
+/// Fuzz target `fmt`: on any input without syntax errors (in Hill's dialect) the formatter
+/// ([`fmt_in`]) is idempotent, keeps every token and comment and keeps the IR.
+pub fn fmt(data: &[u8]) {
+    fmt_in(data, sdlc_parser::Dialect::Hill, Path::new(FUZZ_BASE_DIR));
+}
+
+/// The formatter's properties on `data` in `dialect`, with mesh and pixmap paths resolved
+/// against `base_dir`; panics when one breaks. Returns whether the input was formatted (it
+/// had no syntax errors).
+///
+/// - `format` refuses exactly the inputs whose parse has an error;
+/// - the output has the same tokens (kinds and bytes) as the input, and the same comments
+///   (trailing whitespace aside), in order;
+/// - formatting the output changes nothing;
+/// - the IR without origins, and the diagnostics' codes, severities and messages, are equal.
+pub fn fmt_in(data: &[u8], dialect: sdlc_parser::Dialect, base_dir: &Path) -> bool {
+    let has_errors = sdlc_parser::parse_in(FileId(0), data, dialect)
+        .1
+        .iter()
+        .any(Diagnostic::is_error);
+    let formatted = match sdlc_fmt::format(data, dialect) {
+        Ok(f) => f,
+        Err(errors) => {
+            assert!(has_errors && !errors.is_empty(), "refused without errors");
+            return false;
+        }
+    };
+    assert!(!has_errors, "formatted an input with syntax errors");
+    assert_eq!(
+        token_texts(data),
+        token_texts(&formatted),
+        "the formatter changed the tokens"
+    );
+    assert_eq!(
+        comments(data),
+        comments(&formatted),
+        "the formatter changed the comments"
+    );
+    let again = sdlc_fmt::format(&formatted, dialect).expect("formatted output parses");
+    assert!(again == formatted, "the formatter is not idempotent");
+    let mut opts = fuzz_options();
+    opts.dialect = dialect;
+    let compiled = |bytes: &[u8]| {
+        let mut sources = SourceMap::new();
+        let file = sources.add(FILE_NAME, bytes.to_vec());
+        let (mut scene, diags) = sdlc_lower::compile_with(&sources, file, base_dir, &opts);
+        scene.origins = sdlc_ir::Origins::default();
+        let diags: Vec<_> = diags
+            .iter()
+            .map(|d| (d.code, d.severity, d.message.clone()))
+            .collect();
+        (sdlc_ir::to_json(&scene, false), diags)
+    };
+    let (ir, diags) = compiled(data);
+    let (ir2, diags2) = compiled(&formatted);
+    assert!(ir == ir2, "the formatter changed the IR");
+    assert_eq!(diags, diags2, "the formatter changed the diagnostics");
+    true
+}
+
+/// Every token's kind and bytes, in order.
+fn token_texts(data: &[u8]) -> Vec<(String, &[u8])> {
+    sdlc_lexer::lex(data)
+        .into_iter()
+        .map(|(t, s)| {
+            (
+                format!("{t:?}"),
+                data.get(s.start as usize..s.end as usize).unwrap_or(&[]),
+            )
+        })
+        .collect()
+}
+
+/// Every comment's text without trailing whitespace, in order. A comment starts at the first
+/// `!` of a line (no token contains one) and runs to the end of the line.
+fn comments(data: &[u8]) -> Vec<&[u8]> {
+    data.split(|&b| b == b'\n')
+        .filter_map(|line| {
+            let at = line.iter().position(|&b| b == b'!')?;
+            let text = &line[at..];
+            let end = text
+                .iter()
+                .rposition(|b| !matches!(b, b' ' | b'\t' | b'\r' | b'\x0b' | b'\x0c'))
+                .map_or(0, |i| i + 1);
+            Some(&text[..end])
+        })
+        .collect()
+}
+
+/// Fuzz target `lsp`: the bytes are a session, one JSON-RPC message body per line (as
+/// [`lsp_session`] writes them, or anything else), fed in order to the language server with
+/// its check options for fuzzing. The server never panics; every request before `exit`
+/// gets exactly one response with its id, and every line that is not a message an error.
+pub fn lsp(data: &[u8]) {
+    let incoming: Vec<sdlc_lsp::Incoming> = data
+        .split(|&b| b == b'\n')
+        .filter(|l| !l.is_empty())
+        .map(sdlc_lsp::parse_body)
+        .collect();
+    // What must be answered: requests (by id) and malformed lines, up to `exit`.
+    let mut expected_ids = Vec::new();
+    let mut malformed = 0usize;
+    for m in &incoming {
+        match m {
+            sdlc_lsp::Incoming::Message(lsp_server::Message::Request(r)) => {
+                expected_ids.push(serde_json::to_value(&r.id).unwrap_or_default());
+            }
+            sdlc_lsp::Incoming::Message(lsp_server::Message::Notification(n))
+                if n.method == "exit" =>
+            {
+                break;
+            }
+            sdlc_lsp::Incoming::Malformed(_) => malformed += 1,
+            sdlc_lsp::Incoming::Message(_) => {}
+        }
+    }
+    let mut options = sdlc_driver::Options {
+        lower: fuzz_options(),
+        ..Default::default()
+    };
+    options.max_input_mib = 64;
+    let out = sdlc_lsp::run_script(sdlc_lsp::Config { options }, incoming);
+    let responses: Vec<&serde_json::Value> =
+        out.iter().filter(|m| m.get("method").is_none()).collect();
+    let null_errors = responses
+        .iter()
+        .filter(|r| r.get("id") == Some(&serde_json::Value::Null))
+        .count();
+    let answered: Vec<serde_json::Value> = responses
+        .iter()
+        .filter_map(|r| r.get("id").cloned())
+        .filter(|id| !id.is_null())
+        .collect();
+    assert!(
+        responses.len() == expected_ids.len() + malformed,
+        "{} responses to {} requests and {malformed} malformed messages",
+        responses.len(),
+        expected_ids.len()
+    );
+    for id in &expected_ids {
+        assert!(answered.contains(id), "request {id} was not answered");
+    }
+    assert!(
+        null_errors <= malformed,
+        "an id-less response to a well-formed message"
+    );
+    for m in &out {
+        assert!(m.get("jsonrpc").is_some() || m.get("id").is_some() || m.get("method").is_some());
+    }
+}
+
+/// A session over the document `text` (lossily decoded), in the format [`lsp`] reads:
+/// initialize, open, then hover, completion, definition, references, rename, formatting,
+/// range formatting, symbols, tokens, folding and code actions at positions spread over the
+/// text and past its end (including inside multi-byte characters), a change, shutdown, exit.
+pub fn lsp_session(text: &[u8]) -> Vec<u8> {
+    use serde_json::json;
+    let text = String::from_utf8_lossy(text).into_owned();
+    let uri = format!("file://{FUZZ_BASE_DIR}/scene.sdl");
+    let doc = json!({"uri": uri});
+    let lines = text.split('\n').count() as u32;
+    let mut msgs = vec![
+        json!({"jsonrpc": "2.0", "id": 0, "method": "initialize", "params": {"capabilities": {}}}),
+        json!({"jsonrpc": "2.0", "method": "initialized", "params": {}}),
+        json!({"jsonrpc": "2.0", "method": "textDocument/didOpen", "params": {"textDocument": {"uri": uri, "languageId": "sdl", "version": 1, "text": text}}}),
+    ];
+    let mut id = 1;
+    let mut req = |method: &str, params: serde_json::Value, msgs: &mut Vec<serde_json::Value>| {
+        msgs.push(json!({"jsonrpc": "2.0", "id": id, "method": method, "params": params}));
+        id += 1;
+    };
+    for (line, character) in [
+        (0, 0),
+        (0, 3),
+        (lines / 2, 1),
+        (lines.saturating_sub(1), 2),
+        (lines + 5, 0),
+        (1, 999),
+    ] {
+        let pos = json!({"textDocument": doc, "position": {"line": line, "character": character}});
+        req("textDocument/hover", pos.clone(), &mut msgs);
+        req("textDocument/completion", pos.clone(), &mut msgs);
+        req("textDocument/definition", pos.clone(), &mut msgs);
+        let mut refs = pos.clone();
+        refs["context"] = json!({"includeDeclaration": true});
+        req("textDocument/references", refs, &mut msgs);
+        req("textDocument/prepareRename", pos.clone(), &mut msgs);
+        let mut rename = pos.clone();
+        rename["newName"] = json!("renamed");
+        req("textDocument/rename", rename, &mut msgs);
+    }
+    let range = json!({"start": {"line": 0, "character": 0}, "end": {"line": lines / 2 + 1, "character": 0}});
+    let opts = json!({"tabSize": 2, "insertSpaces": true});
+    req(
+        "textDocument/formatting",
+        json!({"textDocument": doc, "options": opts}),
+        &mut msgs,
+    );
+    req(
+        "textDocument/rangeFormatting",
+        json!({"textDocument": doc, "range": range, "options": opts}),
+        &mut msgs,
+    );
+    req(
+        "textDocument/documentSymbol",
+        json!({"textDocument": doc}),
+        &mut msgs,
+    );
+    req(
+        "textDocument/semanticTokens/full",
+        json!({"textDocument": doc}),
+        &mut msgs,
+    );
+    req(
+        "textDocument/foldingRange",
+        json!({"textDocument": doc}),
+        &mut msgs,
+    );
+    req(
+        "textDocument/codeAction",
+        json!({"textDocument": doc, "range": range, "context": {"diagnostics": []}}),
+        &mut msgs,
+    );
+    msgs.push(json!({"jsonrpc": "2.0", "method": "textDocument/didChange", "params": {"textDocument": {"uri": uri, "version": 2}, "contentChanges": [{"range": range, "text": "sphere\n"}]}}));
+    req(
+        "textDocument/semanticTokens/full",
+        json!({"textDocument": doc}),
+        &mut msgs,
+    );
+    req("shutdown", serde_json::Value::Null, &mut msgs);
+    msgs.push(json!({"jsonrpc": "2.0", "method": "exit"}));
+    let mut out = Vec::new();
+    for m in msgs {
+        out.extend_from_slice(m.to_string().as_bytes());
+        out.push(b'\n');
+    }
+    out
+}

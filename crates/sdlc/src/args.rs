@@ -236,6 +236,82 @@ pub enum Command {
     Explain(ExplainArgs),
     /// Put the parts of one frame (`render --tile`/`--region`) together into the whole image.
     Assemble(AssembleArgs),
+    #[command(flatten)]
+    Editor(EditorCommand),
+}
+
+/// The editor tools (docs/editors.md, docs/formatting.md).
+#[derive(Subcommand, Debug)]
+pub enum EditorCommand {
+    /// Format scenes in place (only whitespace changes; see docs/formatting.md).
+    Fmt(FmtArgs),
+    /// Run the language server on standard input and output (see docs/editors.md).
+    Lsp(LspArgs),
+    /// Print a shell completion script (bash, zsh or fish) to standard output.
+    Completions(CompletionsArgs),
+    /// Print the man page (roff) of sdlc to standard output.
+    Man(ManArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct FmtArgs {
+    /// Scene files to format in place (each written whole or not at all); `-` reads standard
+    /// input and writes the formatted scene to standard output.
+    #[arg(required = true, value_name = "FILE")]
+    pub files: Vec<PathBuf>,
+    /// Write nothing: name each file that would change and exit with 1 if any would.
+    #[arg(long)]
+    pub check: bool,
+    /// The SDL dialect (its keywords are checked for syntax errors).
+    #[arg(long, value_enum, default_value_t = DialectArg::Hill)]
+    pub dialect: DialectArg,
+}
+
+#[derive(Args, Debug)]
+pub struct LspArgs {
+    /// Accepted for editors that pass it (VS Code's client does); the server always speaks
+    /// over standard input and output.
+    #[arg(long, hide = true)]
+    pub stdio: bool,
+    #[command(flatten)]
+    pub scene: SceneOptions,
+    #[command(flatten)]
+    pub front: FrontLimits,
+    #[command(flatten)]
+    pub pixmap: PixmapLimits,
+}
+
+#[derive(Args, Debug)]
+pub struct CompletionsArgs {
+    /// The shell.
+    #[arg(value_enum)]
+    pub shell: ShellArg,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ShellArg {
+    Bash,
+    Zsh,
+    Fish,
+}
+
+#[derive(Args, Debug)]
+pub struct ManArgs {}
+
+/// `check --fix`: apply the diagnostics' suggested edits (docs/editors.md).
+#[derive(Args, Debug, Clone, Copy, Default)]
+#[command(next_help_heading = "Fixes")]
+pub struct FixArgs {
+    /// Apply every machine-applicable fix in place (atomically), then report what remains.
+    #[arg(long)]
+    pub fix: bool,
+    /// With `--fix` or `--diff`: also apply the fixes that may be incorrect (did-you-mean).
+    #[arg(long)]
+    pub unsafe_fixes: bool,
+    /// Print the fixes as a unified diff instead of writing them (implies `--fix`'s choice of
+    /// fixes; nothing is written).
+    #[arg(long)]
+    pub diff: bool,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -269,6 +345,8 @@ pub struct CheckArgs {
     pub front: FrontLimits,
     #[command(flatten)]
     pub pixmap: PixmapLimits,
+    #[command(flatten)]
+    pub fixes: FixArgs,
 }
 
 #[derive(Args, Debug)]

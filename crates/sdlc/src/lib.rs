@@ -71,6 +71,12 @@ pub fn run(cli: &args::Cli) -> u8 {
             image: a.image,
         },
         args::Command::Explain(_) => args::Limits::default(),
+        args::Command::Editor(args::EditorCommand::Lsp(a)) => args::Limits {
+            front: a.front,
+            pixmap: a.pixmap,
+            ..Default::default()
+        },
+        args::Command::Editor(_) => args::Limits::default(),
         args::Command::Assemble(a) => args::Limits {
             image: a.image,
             ..Default::default()
@@ -80,7 +86,10 @@ pub fn run(cli: &args::Cli) -> u8 {
         args::Command::Check(a) => a.scene,
         args::Command::Lower(a) => a.scene,
         args::Command::Render(a) => a.scene,
-        args::Command::Explain(_) | args::Command::Assemble(_) => Default::default(),
+        args::Command::Editor(args::EditorCommand::Lsp(a)) => a.scene,
+        args::Command::Explain(_) | args::Command::Assemble(_) | args::Command::Editor(_) => {
+            Default::default()
+        }
     };
     let global = commands::Global {
         color: cli.color,
@@ -95,6 +104,7 @@ pub fn run(cli: &args::Cli) -> u8 {
         args::Command::Render(a) => commands::render::run(a, &global),
         args::Command::Explain(a) => commands::explain::run(a, &global),
         args::Command::Assemble(a) => commands::assemble::run(a, &global),
+        args::Command::Editor(e) => commands::editor(e, &global),
     };
     match result {
         Ok(status) => status,
