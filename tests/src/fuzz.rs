@@ -327,6 +327,9 @@ pub const ASSEMBLE_MAX_PIXELS: u64 = 1 << 16;
 /// The most parts one `assemble` input makes.
 const MAX_PARTS: usize = 8;
 
+/// The most pixels the `assemble` generator encodes in one part.
+const GENERATED_PIXELS: usize = 4096;
+
 /// Separates the parts in the raw mode of the `assemble` body.
 pub const PART_SEPARATOR: &[u8] = b"\xffSDLC-PART\xff";
 
@@ -531,14 +534,48 @@ fn generated_parts_from(u: &mut arbitrary::Unstructured<'_>) -> arbitrary::Resul
         let len = (pw as usize)
             .saturating_mul(ph as usize)
             .saturating_mul(channels);
-        if len > ASSEMBLE_MAX_PIXELS as usize * 8 {
-            files.push(Vec::new());
+        // Pixels for at most GENERATED_PIXELS: a bigger part is a 1×1 PNG whose header says
+        // its size, which is all the size checks read (encoding and decoding megabytes per
+        // input made the fuzzer favour them, at a tenth of the speed).
+        if len > GENERATED_PIXELS * channels {
+            // (png's encoder itself overflows on a header of 2^32 × 2^32 pixels.)
+            let one = encode_png(1, 1, color, depth, &chunks, &vec![fill; channels]);
+            files.push(with_ihdr_size(one, pw, ph));
             continue;
         }
         let pixels: Vec<u8> = (0..len).map(|k| fill.wrapping_add(k as u8)).collect();
         files.push(encode_png(pw, ph, color, depth, &chunks, &pixels));
     }
     Ok(files)
+}
+
+/// PNG's CRC-32 (ISO 3309), for patching a chunk.
+fn crc32(bytes: &[u8]) -> u32 {
+    let mut crc = 0xffff_ffffu32;
+    for &b in bytes {
+        crc ^= u32::from(b);
+        for _ in 0..8 {
+            crc = if crc & 1 == 1 {
+                (crc >> 1) ^ 0xedb8_8320
+            } else {
+                crc >> 1
+            };
+        }
+    }
+    !crc
+}
+
+/// `png` with the width and height in its IHDR chunk replaced (and the chunk's CRC fixed).
+pub fn with_ihdr_size(mut png: Vec<u8>, w: u32, h: u32) -> Vec<u8> {
+    // 8-byte signature, 4-byte length, "IHDR", then width and height; the CRC follows the
+    // 13 data bytes and covers the type and the data.
+    if png.len() >= 33 {
+        png[16..20].copy_from_slice(&w.to_be_bytes());
+        png[20..24].copy_from_slice(&h.to_be_bytes());
+        let crc = crc32(&png[12..29]);
+        png[29..33].copy_from_slice(&crc.to_be_bytes());
+    }
+    png
 }
 
 /// A PNG with these text chunks (one that png cannot write is left out) and pixels; the

@@ -205,35 +205,6 @@ fn cli_args_seeds() -> Vec<(String, Vec<u8>)> {
         .collect()
 }
 
-/// PNG's CRC-32 (ISO 3309), for patching a chunk of a seed.
-fn crc32(bytes: &[u8]) -> u32 {
-    let mut crc = 0xffff_ffffu32;
-    for &b in bytes {
-        crc ^= u32::from(b);
-        for _ in 0..8 {
-            crc = if crc & 1 == 1 {
-                (crc >> 1) ^ 0xedb8_8320
-            } else {
-                crc >> 1
-            };
-        }
-    }
-    !crc
-}
-
-/// `png` with the width and height in its IHDR chunk replaced (and the chunk's CRC fixed).
-fn with_ihdr_size(mut png: Vec<u8>, w: u32, h: u32) -> Vec<u8> {
-    // 8-byte signature, 4-byte length, "IHDR", then width and height; the CRC follows the
-    // 13 data bytes and covers the type and the data.
-    if png.len() >= 33 {
-        png[16..20].copy_from_slice(&w.to_be_bytes());
-        png[20..24].copy_from_slice(&h.to_be_bytes());
-        let crc = crc32(&png[12..29]);
-        png[29..33].copy_from_slice(&crc.to_be_bytes());
-    }
-    png
-}
-
 fn part_png(
     w: u32,
     h: u32,
@@ -284,7 +255,7 @@ fn assemble_seeds() -> Vec<(String, Vec<u8>)> {
     let big = Region::full(900, 900);
     let bomb = part_png(900, 900, big, None, 0);
     let small = Region::full(1, 1);
-    let hidden = with_ihdr_size(part_png(900, 900, big, None, 0), 1, 1);
+    let hidden = sdlc_tests::fuzz::with_ihdr_size(part_png(900, 900, big, None, 0), 1, 1);
     let hidden = {
         // The same zero pixels, but the chunks say 1×1 as well: only the IDAT is a bomb.
         let good = part_png(1, 1, small, None, 0);
@@ -320,7 +291,11 @@ fn assemble_seeds() -> Vec<(String, Vec<u8>)> {
         ("raw-bomb-idat-behind-1x1".to_string(), raw(&[hidden])),
         (
             "raw-huge-ihdr".to_string(),
-            raw(&[with_ihdr_size(part_png(1, 1, small, None, 0), 65535, 65535)]),
+            raw(&[sdlc_tests::fuzz::with_ihdr_size(
+                part_png(1, 1, small, None, 0),
+                65535,
+                65535,
+            )]),
         ),
     ];
     let mut state = 0x9e37_79b9_7f4a_7c15_u64;
