@@ -693,6 +693,14 @@ fn cli_dir() -> &'static CliDir {
     })
 }
 
+/// Removes `cli_args`'s temporary directory (the test calls it when done; a fuzzer process
+/// leaves its one directory, `sdlc-fuzz-cli-PID` in the temporary directory, behind).
+pub fn cli_args_cleanup() {
+    let root = std::env::temp_dir().join(format!("sdlc-fuzz-cli-{}", std::process::id()));
+    let _ = std::env::set_current_dir(std::env::temp_dir());
+    let _ = std::fs::remove_dir_all(root);
+}
+
 /// Empties the work directory and writes the fixtures again.
 fn reset_cli_dir(dir: &CliDir) {
     for entry in std::fs::read_dir(&dir.work).into_iter().flatten().flatten() {

@@ -22,6 +22,7 @@ fn cli_args_over_its_seeds_and_findings() {
             Err(_) => failures.push(path.display().to_string()),
         }
     }
+    fuzz::cli_args_cleanup();
     assert!(
         failures.is_empty(),
         "cli_args failed on:\n{}",
