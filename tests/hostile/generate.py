@@ -497,12 +497,9 @@ def meshes():
     scene("mesh-missing", "mesh meshes/does-not-exist.3vn\n", "SDL2007", why="no such file")
     scene("mesh-directory", "mesh meshes\n", "SDL2007", why="a directory as a mesh")
     scene("mesh-dot", "mesh .\n", "SDL2007", why="the scene's own directory as a mesh")
-    # A device is not a mesh file: refused before reading (it might never end).
-    scene("mesh-dev-zero", "mesh /dev/zero\n", "SDL2007", allow="SDL2008",
-          cli_only=True, why="an endless device: never read to the end")
-    scene("mesh-dev-urandom", "mesh /dev/urandom\n", "SDL2007", allow="SDL2008",
-          cli_only=True, why="an endless random device")
-    scene("mesh-dev-null", "mesh /dev/null\n", "SDL2007", allow="SDL2008", cli_only=True, why="an empty device")
+    # Devices and FIFOs as meshes and pixmaps (refused before reading: they might never end)
+    # are made at test time in a private directory by crates/sdlc/tests/hostile.rs; the
+    # corpus names none of the machine's own.
     scene("mesh-scene-as-mesh", "mesh mesh-missing.sdl\n", "SDL2008",
           why="a scene file read as a mesh")
     scene("mesh-errors-continue",
@@ -552,8 +549,6 @@ def pixmaps():
 
     scene("pixmap-missing", use("pixmaps/nope.bmp"), "SDL2009", why="no such file")
     scene("pixmap-directory", use("."), "SDL2009", why="a directory as an image")
-    scene("pixmap-dev-zero", use("/dev/zero"), "SDL2009", allow="SDL5001",
-          cli_only=True, why="an endless device as an image: refused before reading")
     scene("pixmap-garbage", use("pixmaps/garbage.bmp"), "SDL5001", lower="none",
           why="binary garbage with an image name")
     scene("pixmap-empty", use("pixmaps/empty.bmp"), "SDL5001", allow="SDL2009",

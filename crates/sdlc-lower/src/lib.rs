@@ -389,13 +389,26 @@ mod tests {
         assert!(s.needs.meshes);
     }
 
+    /// A FIFO with no writer (which would block any reader forever) and a directory, made in
+    /// a private temporary directory: only regular files are read, everything else is refused
+    /// from its metadata. (The machine's own devices are never touched.)
     #[test]
-    fn devices_are_not_read() {
-        if !Path::new("/dev/zero").exists() {
-            return;
-        }
-        let (s, d) = run("mesh /dev/zero mesh /dev/null makePixmap 1 /dev/zero texture 1 sphere");
-        let codes: Vec<&str> = d.iter().map(|(c, _)| c.as_str()).collect();
+    fn files_that_are_not_regular_are_not_read() {
+        let dir = std::env::temp_dir().join(format!("sdlc-lower-fifo-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(dir.join("folder.3vn")).expect("scratch directory");
+        let made = std::process::Command::new("mkfifo")
+            .arg(dir.join("endless.3vn"))
+            .arg(dir.join("endless.bmp"))
+            .status()
+            .expect("mkfifo runs");
+        assert!(made.success(), "mkfifo failed");
+        let mut sources = SourceMap::new();
+        let src = "mesh endless.3vn mesh folder.3vn makePixmap 1 endless.bmp texture 1 sphere";
+        let file = sources.add("t.sdl", src.as_bytes().to_vec());
+        let (s, d) = compile(&sources, file, &dir);
+        let _ = std::fs::remove_dir_all(&dir);
+        let codes: Vec<&str> = d.iter().map(|d| d.code.as_str()).collect();
         assert_eq!(codes, ["SDL2007", "SDL2007", "SDL2009"]);
         assert_eq!(s.objects.len(), 3);
     }

@@ -2,7 +2,8 @@
 //! file exits with status 1 (never 2, never a signal, never a hang) and prints the codes the
 //! file's expectation lines announce; the inputs of `tests/hostile/robust/` exit 0 or 1. Every
 //! run is a child process under a memory limit (`ulimit -v`) and a wall-clock deadline, so a
-//! reader of `/dev/zero` fails this test instead of exhausting the machine.
+//! reader of an endless stream fails this test instead of exhausting the machine. Devices and
+//! FIFOs are made in private temporary directories; the machine's own are never touched.
 //!
 //! The expectation format is documented (and its parser kept) in `sdlc_tests::hostile`.
 
@@ -339,6 +340,48 @@ fn a_1_gib_input_is_refused_quickly() {
         // Refused within REFUSAL_KIB of address space: judged by its size (or, from stdin,
         // by the first bytes past the limit), never held whole.
     }
+}
+
+/// Meshes and pixmaps that are FIFOs (with no writer: a reader would block forever) or
+/// private copies of the endless `/dev/zero` (made with `mknod` where that is allowed) are
+/// refused from their metadata, never read: SDL2007 and SDL2009, within the refusal memory.
+#[test]
+fn devices_and_fifos_are_not_read() {
+    let dir = std::env::temp_dir().join(format!("sdlc-hostile-fifo-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+    let made = Command::new("mkfifo")
+        .arg(dir.join("fifo.3vn"))
+        .arg(dir.join("fifo.bmp"))
+        .status()
+        .unwrap_or_else(|e| panic!("mkfifo: {e}"));
+    assert!(made.success(), "mkfifo failed");
+    let mut scene = String::from("mesh fifo.3vn\nmakePixmap 1 fifo.bmp\ntexture 1\nsphere\n");
+    let mut want = (1, 1);
+    // A character device like /dev/zero (1, 5), if this user may make one (root).
+    let zero = Command::new("mknod")
+        .arg(dir.join("zero.3vn"))
+        .args(["c", "1", "5"])
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if zero {
+        scene.push_str("mesh zero.3vn\n");
+        want.0 += 1;
+    }
+    let path = dir.join("scene.sdl");
+    std::fs::write(&path, scene).unwrap_or_else(|e| panic!("{e}"));
+    let args: Vec<&std::ffi::OsStr> = ["--color", "never", "check", "--format", "short"]
+        .iter()
+        .map(std::ffi::OsStr::new)
+        .chain([path.as_os_str()])
+        .collect();
+    let run = run_within(&args, REFUSAL_KIB, Stdio::null());
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!(run.status, Some(1), "stderr: {}", run.stderr);
+    let count = |code: &str| run.stdout.matches(&format!("error[{code}]")).count();
+    // fifo.3vn (and zero.3vn) are SDL2007, fifo.bmp SDL2009; the sphere keeps the scene valid.
+    assert_eq!((count("SDL2007"), count("SDL2009")), want, "{}", run.stdout);
 }
 
 #[test]
