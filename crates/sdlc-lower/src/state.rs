@@ -446,45 +446,28 @@ impl<'s> Lowerer<'s> {
 
     /// The material statements of docs/language.md §2.3: the current material changes.
     fn material_stmt(&mut self, kw: Keyword, cmd: &Command, site: Site, frames: &Frames<'_>) {
-        match kw {
-            Keyword::Ambient
-            | Keyword::Diffuse
-            | Keyword::Specular
-            | Keyword::Emissive
-            | Keyword::SpecularExponent
-            | Keyword::SpecularFraction
-            | Keyword::SurfaceRoughness
-            | Keyword::SpeedOfLight
-            | Keyword::Transparency
-            | Keyword::Reflectivity
-            | Keyword::Texture
-            | Keyword::TextureType
-            | Keyword::Parameters
-            | Keyword::DefaultMaterials => {
-                let mut scratch = std::mem::take(&mut self.scratch);
-                let before = scratch.len();
-                material::apply(&mut self.cm, cmd, &mut scratch);
-                let rejected = scratch.len() > before && scratch.iter().any(|d| d.is_error());
-                for d in scratch.drain(..) {
-                    self.report(d, site.frame, frames);
-                }
-                self.scratch = scratch;
-                if !rejected {
-                    self.cm_idx = None;
-                    self.cm_site = Some(site);
-                    if matches!(kw, Keyword::Texture | Keyword::TextureType) {
-                        let span = cmd.args.first().map_or(site.span, |a| a.span);
-                        self.texture_site = Some(Site { span, ..site });
-                        // Checked at the end even if no object takes this texture (SDL2010).
-                        if self.cm.texture > 0 {
-                            self.texture_sites
-                                .entry(self.cm.texture)
-                                .or_insert(Site { span, ..site });
-                        }
-                    }
+        // Only the material keywords come here (`stmt`'s exhaustive dispatch).
+        let mut scratch = std::mem::take(&mut self.scratch);
+        let before = scratch.len();
+        material::apply(&mut self.cm, cmd, &mut scratch);
+        let rejected = scratch.len() > before && scratch.iter().any(|d| d.is_error());
+        for d in scratch.drain(..) {
+            self.report(d, site.frame, frames);
+        }
+        self.scratch = scratch;
+        if !rejected {
+            self.cm_idx = None;
+            self.cm_site = Some(site);
+            if matches!(kw, Keyword::Texture | Keyword::TextureType) {
+                let span = cmd.args.first().map_or(site.span, |a| a.span);
+                self.texture_site = Some(Site { span, ..site });
+                // Checked at the end even if no object takes this texture (SDL2010).
+                if self.cm.texture > 0 {
+                    self.texture_sites
+                        .entry(self.cm.texture)
+                        .or_insert(Site { span, ..site });
                 }
             }
-            _ => {}
         }
     }
 
