@@ -1,10 +1,11 @@
 //! The `human` format: a rustc-like header and an ariadne snippet.
 //!
 //! ariadne draws the snippet; sdlc writes the header (`error[SDL0004]: message`, which
-//! ariadne cannot spell) and the `note:` / `help:` lines itself. Pitfalls handled here
-//! (CRATES.md §4): byte indexing is mandatory, colour is decided by the caller, ASCII glyphs
-//! are used without colour so snapshots are stable, trailing spaces are trimmed, and each
-//! file's `Source` is built once.
+//! ariadne cannot spell) and the `note:` / `help:` lines itself. ariadne's pitfalls handled
+//! here: it counts characters unless told to index bytes (our spans are bytes, so byte
+//! indexing is mandatory), colour is decided by the caller, ASCII glyphs are used without
+//! colour so snapshots are stable, trailing spaces are trimmed, and each file's `Source` is
+//! built once (building one is linear in the file).
 
 use super::{describe_location, fix_help, is_bidi_control, printable};
 use crate::model::{Diagnostic, Severity};
