@@ -498,25 +498,12 @@ impl<'s> Lowerer<'s> {
                     self.primitive(Shape::TaperedCylinder(r), site, frames);
                 }
             }
-            Keyword::Sphere
-            | Keyword::Cube
-            | Keyword::Cylinder
-            | Keyword::Cone
-            | Keyword::Torus
-            | Keyword::Plane
-            | Keyword::Square
-            | Keyword::Tetrahedron
-            | Keyword::Octahedron
-            | Keyword::Dodecahedron
-            | Keyword::Icosahedron
-            | Keyword::Buckyball
-            | Keyword::Diamond
-            | Keyword::Teapot => {
+            // The argument-free shapes: shapes::builtin is their one list.
+            _ => {
                 if let Some(shape) = shapes::builtin(kw) {
                     self.primitive(shape, site, frames);
                 }
             }
-            _ => {}
         }
     }
 
