@@ -635,7 +635,11 @@ mod tests {
 
     /// Exact-ish pixel coverage of the disc by 64×64 supersampling.
     fn disc_reference(w: u32) -> Vec<f64> {
-        let f = disc(f64::from(w));
+        supersampled(w, disc(f64::from(w)))
+    }
+
+    /// The first channel of `f` averaged over 64×64 points of each pixel of a `w`×`w` image.
+    fn supersampled(w: u32, f: impl Fn(u32, u32, f64, f64) -> [f64; 3]) -> Vec<f64> {
         let n = 64;
         let mut out = Vec::new();
         for py in 0..w {
@@ -754,21 +758,7 @@ mod tests {
     #[test]
     fn sobol_refinement_averages_texture_the_grid_aliases() {
         let w = 16u32;
-        let n = 64;
-        let mut reference = Vec::new();
-        for py in 0..w {
-            for px in 0..w {
-                let mut s = 0.0;
-                for j in 0..n {
-                    for i in 0..n {
-                        let sx = (f64::from(i) + 0.5) / f64::from(n);
-                        let sy = (f64::from(j) + 0.5) / f64::from(n);
-                        s += fine_checker(px, py, sx, sy)[0];
-                    }
-                }
-                reference.push(s / f64::from(n * n));
-            }
-        }
+        let reference = supersampled(w, fine_checker);
         let run = |pattern| {
             let opts = AdaptiveOptions {
                 threshold: 0.05,
