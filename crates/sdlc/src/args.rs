@@ -333,8 +333,8 @@ pub enum FormatArg {
 
 #[derive(Args, Debug)]
 pub struct CheckArgs {
-    /// Scene files: SDL, or IR JSON (a `.json` name or content starting with `{`), which is
-    /// validated; `-` reads standard input.
+    /// Scene files: SDL, or IR JSON (a `.json` name, or content starting with `{` under a
+    /// name other than `.sdl`/`.dat`), which is validated; `-` reads standard input.
     #[arg(required = true, value_name = "FILE")]
     pub files: Vec<PathBuf>,
     #[command(flatten)]
@@ -411,8 +411,8 @@ pub enum EncodingArg {
 
 #[derive(Args, Debug)]
 pub struct RenderArgs {
-    /// Scene: SDL, or IR JSON (a `.json` name or content starting with `{`); `-` reads
-    /// standard input.
+    /// Scene: SDL, or IR JSON (a `.json` name, or content starting with `{` under a name
+    /// other than `.sdl`/`.dat`); `-` reads standard input.
     #[arg(value_name = "FILE")]
     pub file: PathBuf,
     /// The image to write (whole or not at all), in the format its extension names: `.png`,
