@@ -1,18 +1,123 @@
-//! Small scenes: no BVH, every finite object's box is tested against the ray four at a time
-//! (`wide::f64x4`, two SSE2 operations each on the baseline target), and only the objects
-//! whose boxes the ray crosses get their own test, nearest box first, stopping once a box
-//! starts beyond the closest hit so far.
+//! Small scenes: no BVH, every finite object's box is tested against the ray eight at a time,
+//! and only the objects whose boxes the ray crosses get their own test, nearest box first,
+//! stopping once a box starts beyond the closest hit so far.
 //!
-//! The box test is the scalar [`Aabb64::clip`]'s arithmetic lane by lane (the same f64
-//! operations in the same order, so the same verdicts); it runs only for rays whose
-//! reciprocal direction is finite in every component, where no lane can meet `0·∞`. Other
-//! rays (a direction component of exactly zero, or below ~1e-308) take the scalar clip.
+//! The usual box test is f32, eight lanes (`wide::f32x8`, two SSE2 operations each on the
+//! baseline target), in coordinates normalised to the list's box (centre 0, half-size 1) with
+//! every box widened by [`PAD32`] before it is rounded outwards. It only culls: an object
+//! whose box it passes still gets its own f64 test, which alone decides every hit. It is
+//! conservative (never refuses a ray the exact slab test accepts) for the rays it takes: origin
+//! within [`REACH32`] half-sizes of the centre, every reciprocal direction component (times
+//! the half-size) within 1e-30..1e30 in magnitude. Then each computed slab distance is
+//! `(x′)(1 ± 3u)·s` with `x′` the padded box side minus the rounded origin, `u = 2⁻²⁴` and
+//! `|x′| ≤ REACH32 + 2`: the pad (2⁻¹³) exceeds the origin's rounding (`REACH32 · u = 2⁻¹⁹`)
+//! plus `3u·|x′|` (below 2⁻¹⁶) many times over, so every near distance comes out below the
+//! exact one of the unwidened box and every far distance above it; `tmin` is rounded down and
+//! `tmax` up. The near and far face of each axis are picked once per ray from the signs of
+//! its direction, so a lane does two subtractions, two products, a max and a min per axis.
+//!
+//! Other rays take the f64 test, four boxes at a time (`wide::f64x4`): the scalar
+//! [`Aabb64::clip`]'s arithmetic lane by lane (the same f64 operations in the same order, so
+//! the same verdicts), for rays whose reciprocal direction is finite in every component, where
+//! no lane can meet `0·∞`; the rest (a direction component of exactly zero, or below
+//! ~1e-308) take the scalar clip.
 
 use crate::accel::hot::HotPrim;
 use crate::geometry::intersect::{Hit, Scratch};
 use crate::scene::prepare::{Aabb64, Prepared};
 use glam::DVec3;
-use wide::{CmpLe, f64x4};
+use wide::{CmpLe, f32x8, f64x4};
+
+/// How far (in half-sizes of the list's box) from its centre a ray may start and still take
+/// the f32 box test.
+const REACH32: f64 = 32.0;
+/// The widening of every box for the f32 test, in half-sizes of the list's box (2⁻¹³).
+const PAD32: f64 = 1.0 / 8192.0;
+
+/// Eight boxes in f32, normalised and widened, by corner (0: low, 1: high) and axis; lanes
+/// past the end of the list are masked off.
+#[derive(Clone, Copy, Debug)]
+struct Group8 {
+    b: [[f32x8; 3]; 2],
+    /// Bit `k` set when lane `k` holds an object.
+    lanes: i32,
+}
+
+/// The normalisation of the f32 boxes: normalised = (world − centre) · inv_scale.
+#[derive(Clone, Copy, Debug)]
+struct Frame32 {
+    centre: DVec3,
+    inv_scale: f64,
+    scale: f64,
+}
+
+/// A ray for the f32 test: normalised origin, reciprocal direction in world `t` per
+/// normalised unit, and per axis the corner its near face is (0: low, 1: high).
+struct NarrowRay {
+    o: [f32x8; 3],
+    inv: [f32x8; 3],
+    near: [usize; 3],
+}
+
+/// The largest f32 not above `x` (NaN stays NaN).
+#[inline(always)]
+fn down32(x: f64) -> f32 {
+    let f = x as f32;
+    if f as f64 > x { f.next_down() } else { f }
+}
+
+/// The smallest f32 not below `x` (NaN stays NaN).
+#[inline(always)]
+fn up32(x: f64) -> f32 {
+    let f = x as f32;
+    if (f as f64) < x { f.next_up() } else { f }
+}
+
+impl Group8 {
+    /// The lanes whose widened box the ray crosses within `[tmin, tmax]`, and each box's entry
+    /// `t` (never above the exact entry of the object's own box).
+    #[inline(always)]
+    fn test(&self, r: &NarrowRay, tmin: f32, tmax: f32) -> (i32, [f32; 8]) {
+        let mut t0 = f32x8::splat(tmin);
+        let mut t1 = f32x8::splat(tmax);
+        for a in 0..3 {
+            let n = r.near[a] & 1;
+            let near = (self.b[n][a] - r.o[a]) * r.inv[a];
+            let far = (self.b[n ^ 1][a] - r.o[a]) * r.inv[a];
+            // No lane is NaN (finite boxes, origin and reciprocals), so the fast forms are
+            // exact.
+            t0 = t0.fast_max(near);
+            t1 = t1.fast_min(far);
+        }
+        (t0.cmp_le(t1).move_mask() & self.lanes, t0.to_array())
+    }
+}
+
+impl Frame32 {
+    /// The f32 form of a ray, or `None` when it is outside what the f32 test covers.
+    #[inline(always)]
+    fn ray(&self, o: DVec3, inv_d: DVec3) -> Option<NarrowRay> {
+        let on = (o - self.centre) * self.inv_scale;
+        if !(on.abs().max_element() <= REACH32) {
+            return None;
+        }
+        let inv = inv_d * self.scale;
+        let a = inv.abs();
+        if !(a.max_element() <= 1e30 && a.min_element() >= 1e-30) {
+            return None;
+        }
+        let s = |v: f64| f32x8::splat(v as f32);
+        Some(NarrowRay {
+            o: [s(on.x), s(on.y), s(on.z)],
+            inv: [s(inv.x), s(inv.y), s(inv.z)],
+            near: [
+                (inv.x < 0.0) as usize,
+                (inv.y < 0.0) as usize,
+                (inv.z < 0.0) as usize,
+            ],
+        })
+    }
+}
 
 /// Four boxes, by axis and lane; lanes past the end of the list are masked off.
 #[derive(Clone, Copy, Debug)]
@@ -26,6 +131,9 @@ struct Group {
 /// The finite objects of a scene without a BVH (parallel to [`Prepared::finite`]).
 #[derive(Debug, Default)]
 pub(crate) struct Flat {
+    /// The f32 groups and their frame (`None` when the list's box is not finite).
+    groups8: Vec<Group8>,
+    frame: Option<Frame32>,
     groups: Vec<Group>,
     hot: Vec<HotPrim>,
     boxes: Vec<Aabb64>,
@@ -115,7 +223,64 @@ impl Flat {
                 }
             })
             .collect();
-        Flat { groups, hot, boxes }
+        let (frame, groups8) = match Self::frame(&boxes) {
+            Some(f) => (Some(f), Self::groups8(&boxes, &f)),
+            None => (None, Vec::new()),
+        };
+        Flat {
+            groups8,
+            frame,
+            groups,
+            hot,
+            boxes,
+        }
+    }
+
+    /// The normalisation of the f32 test: the list's box to centre 0, half-size 1.
+    fn frame(boxes: &[Aabb64]) -> Option<Frame32> {
+        let mut root = Aabb64::EMPTY;
+        for b in boxes.iter().filter(|b| !b.is_empty()) {
+            root = root.union(b);
+        }
+        if root.is_empty() || !root.is_finite() {
+            return None;
+        }
+        let centre = (root.min + root.max) * 0.5;
+        let half = ((root.max - root.min) * 0.5).max_element();
+        let scale = if half > 0.0 { half } else { 1.0 };
+        let inv_scale = 1.0 / scale;
+        (centre.is_finite() && scale.is_finite() && inv_scale.is_finite() && inv_scale > 0.0)
+            .then_some(Frame32 {
+                centre,
+                inv_scale,
+                scale,
+            })
+    }
+
+    fn groups8(boxes: &[Aabb64], f: &Frame32) -> Vec<Group8> {
+        boxes
+            .chunks(8)
+            .map(|c| {
+                let mut b = [[[0.0f32; 8]; 3]; 2];
+                let mut lanes = 0;
+                for (k, bx) in c.iter().enumerate() {
+                    if bx.is_empty() || !bx.is_finite() {
+                        continue;
+                    }
+                    let lo = (bx.min - f.centre) * f.inv_scale - PAD32;
+                    let hi = (bx.max - f.centre) * f.inv_scale + PAD32;
+                    lanes |= 1 << k;
+                    for a in 0..3 {
+                        b[0][a][k] = down32(lo[a]);
+                        b[1][a][k] = up32(hi[a]);
+                    }
+                }
+                Group8 {
+                    b: b.map(|c| c.map(f32x8::from)),
+                    lanes,
+                }
+            })
+            .collect()
     }
 
     /// The closest hit in `(tmin, tbest)` among the finite objects, updating `tbest` and
@@ -134,18 +299,30 @@ impl Flat {
         best: &mut Option<(Hit, u32)>,
         scratch: &mut Scratch,
     ) {
-        let Some(r) = WideRay::new(o, inv_d) else {
-            return self.closest_scalar(scene, o, d, inv_d, tmin, tbest, best, scratch);
-        };
         let mut cand = std::mem::take(&mut scratch.candidates);
         cand.clear();
-        for (g, group) in self.groups.iter().enumerate() {
-            let (mut mask, t0) = group.test(&r, tmin, *tbest);
-            while mask != 0 {
-                let lane = mask.trailing_zeros() as usize;
-                mask &= mask - 1;
-                cand.push((t0[lane], (4 * g + lane) as u32));
+        if let Some(r) = self.frame.and_then(|f| f.ray(o, inv_d)) {
+            let (lo, hi) = (down32(tmin), up32(*tbest));
+            for (g, group) in self.groups8.iter().enumerate() {
+                let (mut mask, t0) = group.test(&r, lo, hi);
+                while mask != 0 {
+                    let lane = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    cand.push((f64::from(t0[lane]), (8 * g + lane) as u32));
+                }
             }
+        } else if let Some(r) = WideRay::new(o, inv_d) {
+            for (g, group) in self.groups.iter().enumerate() {
+                let (mut mask, t0) = group.test(&r, tmin, *tbest);
+                while mask != 0 {
+                    let lane = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    cand.push((t0[lane], (4 * g + lane) as u32));
+                }
+            }
+        } else {
+            scratch.candidates = cand;
+            return self.closest_scalar(scene, o, d, inv_d, tmin, tbest, best, scratch);
         }
         // Nearest box first (ties in list order): most rays meet one or two boxes.
         if cand.len() > 1 {
@@ -218,6 +395,24 @@ impl Flat {
         light: &mut f64,
         scratch: &mut Scratch,
     ) -> Option<u32> {
+        if let Some(r) = self.frame.and_then(|f| f.ray(o, inv_d)) {
+            let (lo, hi) = (down32(tmin), up32(tmax));
+            for (g, group) in self.groups8.iter().enumerate() {
+                let (mut mask, _) = group.test(&r, lo, hi);
+                while mask != 0 {
+                    let lane = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    let Some(hp) = self.hot.get(8 * g + lane) else {
+                        continue;
+                    };
+                    *light *= hp.pass(scene, o, d, inv_d, tmin, tmax, scratch);
+                    if !(*light > 0.0) {
+                        return Some(hp.obj);
+                    }
+                }
+            }
+            return None;
+        }
         let Some(r) = WideRay::new(o, inv_d) else {
             for (hp, b) in self.hot.iter().zip(&self.boxes) {
                 if b.clip(o, inv_d, tmin, tmax).is_none() {
@@ -245,5 +440,150 @@ impl Flat {
             }
         }
         None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testkit::Rng;
+
+    /// A random point of the box's surface, often on an edge or at a corner (the grazing
+    /// cases), sometimes a little outside it.
+    fn surface_point(rng: &mut Rng, b: &Aabb64) -> DVec3 {
+        let mut p = DVec3::ZERO;
+        for a in 0..3 {
+            p[a] = match rng.next_u64() % 4 {
+                0 => b.min[a],
+                1 => b.max[a],
+                _ => b.min[a] + (b.max[a] - b.min[a]) * rng.next_f64(),
+            };
+        }
+        let a = (rng.next_u64() % 3) as usize;
+        p[a] = if rng.next_u64().is_multiple_of(2) {
+            b.min[a]
+        } else {
+            b.max[a]
+        };
+        if rng.next_u64().is_multiple_of(8) {
+            let size = (b.max - b.min).max_element();
+            p[a] += size * 1e-9 * (rng.next_f64() - 0.5);
+        }
+        p
+    }
+
+    /// Every ray the exact f64 clip lets through a box, the f32 test lets through too, with an
+    /// entry `t` no later than the f64 one: at scales from 1e-150 to 1e40, 1e8 from the
+    /// origin, for rays aimed at faces, edges and corners (grazing) from near and far.
+    #[test]
+    fn the_f32_box_test_passes_every_ray_the_f64_clip_passes() {
+        let mut rng = Rng(20261218);
+        let (mut taken, mut passed, mut total) = (0usize, 0usize, 0usize);
+        for &(scale, shift) in &[
+            (1.0, 0.0),
+            (1e-150, 0.0),
+            (1e-3, 1e8),
+            (1.0, 1e8),
+            (1e40, -3e41),
+            (0.37, -12345.678),
+        ] {
+            let centre = DVec3::new(shift, -0.5 * shift, 0.25 * shift);
+            let boxes: Vec<Aabb64> = (0..13)
+                .map(|_| {
+                    let c = centre
+                        + DVec3::new(rng.next_f64(), rng.next_f64(), rng.next_f64()) * 8.0 * scale;
+                    let h = DVec3::new(rng.next_f64(), rng.next_f64(), rng.next_f64())
+                        * scale
+                        * if rng.next_u64().is_multiple_of(4) {
+                            1e-6
+                        } else {
+                            1.0
+                        };
+                    Aabb64 {
+                        min: c - h,
+                        max: c + h,
+                    }
+                })
+                .collect();
+            let frame = Flat::frame(&boxes).expect("finite boxes");
+            let groups = Flat::groups8(&boxes, &frame);
+            for _ in 0..20_000 {
+                let k = (rng.next_u64() % boxes.len() as u64) as usize;
+                let target = surface_point(&mut rng, &boxes[k]);
+                let reach = (REACH32 * 0.95) * frame.scale;
+                let o = match rng.next_u64() % 3 {
+                    // From a point of another box's surface (a secondary ray or a feeler).
+                    0 => surface_point(&mut rng, &boxes[(k + 1) % boxes.len()]),
+                    // From anywhere the f32 test covers.
+                    _ => {
+                        frame.centre
+                            + DVec3::new(
+                                rng.next_f64() - 0.5,
+                                rng.next_f64() - 0.5,
+                                rng.next_f64() - 0.5,
+                            ) * (2.0 * reach)
+                    }
+                };
+                let d = target - o;
+                if d == DVec3::ZERO {
+                    continue;
+                }
+                let inv_d = d.recip();
+                let (tmin, tmax) = match rng.next_u64() % 3 {
+                    0 => (0.0, f64::INFINITY),
+                    // Up to the target exactly: the far end of a feeler.
+                    1 => (0.0, 1.0),
+                    _ => (1e-13, 1.0 + 1e-12),
+                };
+                total += 1;
+                let Some(r) = frame.ray(o, inv_d) else {
+                    continue;
+                };
+                taken += 1;
+                for (i, b) in boxes.iter().enumerate() {
+                    let Some((t0, _)) = b.clip(o, inv_d, tmin, tmax) else {
+                        continue;
+                    };
+                    passed += 1;
+                    let (mask, t32) = groups[i / 8].test(&r, down32(tmin), up32(tmax));
+                    assert!(
+                        mask & (1 << (i % 8)) != 0,
+                        "box {i} {b:?} refused: o {o}, d {d}, t in ({tmin}, {tmax})"
+                    );
+                    assert!(
+                        f64::from(t32[i % 8]) <= t0,
+                        "box {i}: f32 entry {} after the f64 one {t0}",
+                        t32[i % 8]
+                    );
+                }
+            }
+        }
+        // The test means something only if most rays took the f32 path and met boxes.
+        assert!(
+            taken * 10 > total * 9,
+            "{taken} of {total} rays took the f32 test"
+        );
+        assert!(
+            passed > total / 2,
+            "only {passed} box crossings in {total} rays"
+        );
+    }
+
+    /// Rays the f32 test does not cover are refused by it (and take the f64 test).
+    #[test]
+    fn the_f32_test_refuses_far_origins_and_extreme_directions() {
+        let boxes = [Aabb64 {
+            min: DVec3::splat(-1.0),
+            max: DVec3::splat(1.0),
+        }];
+        let f = Flat::frame(&boxes).expect("a finite box");
+        let ok = |o: DVec3, d: DVec3| f.ray(o, d.recip()).is_some();
+        assert!(ok(DVec3::new(0.0, 0.0, -10.0), DVec3::new(0.1, 0.2, 1.0)));
+        assert!(!ok(DVec3::new(0.0, 0.0, -40.0), DVec3::new(0.1, 0.2, 1.0)));
+        assert!(!ok(DVec3::new(0.0, 0.0, f64::NAN), DVec3::ONE));
+        assert!(!ok(DVec3::ZERO, DVec3::new(0.0, 0.2, 1.0)));
+        assert!(!ok(DVec3::ZERO, DVec3::new(1e-31, 0.2, 1.0)));
+        assert!(!ok(DVec3::ZERO, DVec3::new(1e31, 0.2, 1.0)));
+        assert!(Flat::frame(&[Aabb64::EMPTY]).is_none());
     }
 }
