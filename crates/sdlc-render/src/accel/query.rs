@@ -212,6 +212,7 @@ fn ray_f32(origin: Vec3A, direction: Vec3A, far: f32) -> Ray {
 }
 
 /// The closest hit in `(tmin, tmax)` and the object it belongs to.
+#[inline(always)]
 pub(crate) fn closest(
     scene: &Prepared,
     o: DVec3,

@@ -168,7 +168,7 @@ pub(crate) struct Surface<'a> {
     pub(crate) ng: DVec3,
 }
 
-#[inline]
+#[inline(always)]
 pub(crate) fn surface<'a>(
     scene: &'a Prepared,
     hit: &Hit,
@@ -261,7 +261,7 @@ fn cook_torrance(m: DVec3, s: DVec3, v: DVec3, h: DVec3, rough: f64, eta: f64) -
 }
 
 /// Local shading at a hit (docs/language.md §4.3): emissive + ambient + Σ unshadowed lights.
-#[inline]
+#[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn local<const SHADOWS: bool, const TEXTURES: bool>(
     ctx: &Ctx,
