@@ -287,7 +287,7 @@ impl Flat {
     /// `best`. On equal `t` the object earlier in the list wins, as if they were tested in
     /// list order (unbounded objects, tested before, win every tie).
     #[allow(clippy::too_many_arguments)]
-    #[inline]
+    #[inline(always)]
     pub(crate) fn closest(
         &self,
         scene: &Prepared,

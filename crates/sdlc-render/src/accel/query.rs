@@ -124,7 +124,7 @@ impl Accel {
     /// The f32 ray for obvhs in the BVH's normalised coordinates, starting where the f64
     /// ray enters the scene box, with a unit direction; and `(shift, λ)` such that the f64
     /// ray's `t` is `shift + t32 / λ`. `None` when the ray misses the scene box in range.
-    #[inline]
+    #[inline(always)]
     fn ray32(
         &self,
         o: DVec3,
