@@ -113,7 +113,7 @@ impl Analytic {
     /// The first crossing with `tmin < t < tmax` and whether it enters the solid (for the
     /// square: whether the ray runs against its normal). The same answer as the first bound
     /// of [`Analytic::spans`] in range, with less work for the common shapes.
-    #[inline]
+    #[inline(always)]
     pub fn closest(self, o: DVec3, d: DVec3, tmin: f64, tmax: f64) -> Option<(Bound, bool)> {
         match self {
             Analytic::Sphere => sphere_closest(o, d, tmin, tmax),
@@ -245,7 +245,7 @@ fn sphere(o: DVec3, d: DVec3) -> Spans {
     s
 }
 
-#[inline]
+#[inline(always)]
 fn sphere_closest(o: DVec3, d: DVec3, tmin: f64, tmax: f64) -> Option<(Bound, bool)> {
     let a = d.length_squared();
     let b = o.dot(d);

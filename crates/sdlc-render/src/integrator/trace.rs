@@ -405,6 +405,7 @@ fn powi(mut x: f64, n: i32) -> f64 {
 
 /// The colour seen along the primary ray `o + t·d` (Whitted); `backdrop` is what it shows if
 /// it hits nothing (secondary rays that hit nothing show the background colour).
+#[inline(always)]
 pub(crate) fn radiance<
     const REFLECT: bool,
     const REFRACT: bool,
