@@ -12,51 +12,134 @@
 //!
 //! Cost is bounded whatever the input: a word far longer than every candidate is rejected by
 //! the length check before any distance is computed, and the distance works on two rows.
+//! The parser's error recovery asks for a suggestion at every unknown word it skips, so the
+//! search is also cheap per candidate: two lower bounds of the distance (the difference in
+//! length, and the letters one word has that the other lacks) reject almost every candidate
+//! before the quadratic distance is computed, and the limit tightens to the best distance
+//! found so far. Neither changes which candidate wins.
 
 /// The closest candidate to `word`, if one is close enough to be worth suggesting.
 pub fn suggest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
-    if word.is_empty() {
-        return None;
+    Candidates::new(candidates).suggest(word)
+}
+
+/// A candidate list prepared once for many searches (the parser's keyword table): each
+/// candidate's letters are counted in advance.
+#[derive(Debug)]
+pub struct Candidates<'a> {
+    items: Vec<Candidate<'a>>,
+}
+
+#[derive(Debug)]
+struct Candidate<'a> {
+    text: &'a str,
+    /// Characters (not bytes): the length bound needs the count the distance works on.
+    chars: usize,
+    letters: Letters,
+}
+
+impl<'a> Candidates<'a> {
+    /// The candidates in the order ties are broken in.
+    pub fn new(candidates: impl IntoIterator<Item = &'a str>) -> Candidates<'a> {
+        let items = candidates
+            .into_iter()
+            .map(|text| Candidate {
+                text,
+                chars: text.chars().count(),
+                letters: Letters::of(text.chars().map(|c| c.to_ascii_lowercase())),
+            })
+            .collect();
+        Candidates { items }
     }
-    let candidates: Vec<&'a str> = candidates.into_iter().collect();
-    if let Some(c) = candidates.iter().find(|c| c.eq_ignore_ascii_case(word)) {
-        return Some(c);
-    }
-    let a: Vec<char> = word.chars().map(|c| c.to_ascii_lowercase()).collect();
-    let limit = (a.len() / 3).max(1);
-    let mut rows = Rows::default();
-    let mut best: Option<(usize, &'a str)> = None;
-    for &c in &candidates {
-        if let Some(d) = rows.distance(&a, c, limit)
-            && best.is_none_or(|(bd, _)| d < bd)
-        {
-            best = Some((d, c));
+
+    /// The closest candidate to `word`, by the rules of the module documentation.
+    pub fn suggest(&self, word: &str) -> Option<&'a str> {
+        if word.is_empty() {
+            return None;
         }
-    }
-    if let Some((_, c)) = best {
-        return Some(c);
-    }
-    if word.len() >= 4 {
-        let mut found: Option<&'a str> = None;
-        for &c in &candidates {
-            if contains_part(c, word) && found.is_none_or(|f| c.len() < f.len()) {
-                found = Some(c);
+        if let Some(c) = self
+            .items
+            .iter()
+            .find(|c| c.text.eq_ignore_ascii_case(word))
+        {
+            return Some(c.text);
+        }
+        let a: Vec<char> = word.chars().map(|c| c.to_ascii_lowercase()).collect();
+        let a_letters = Letters::of(a.iter().copied());
+        let limit = (a.len() / 3).max(1);
+        let mut rows = Rows::default();
+        let mut best: Option<(usize, &'a str)> = None;
+        for c in &self.items {
+            // Only a strictly closer candidate replaces the best one (ties keep the earlier).
+            let limit = best.map_or(limit, |(bd, _)| bd - 1);
+            if a.len().abs_diff(c.chars) > limit || a_letters.unmatched(&c.letters) > limit {
+                continue;
+            }
+            if let Some(d) = rows.distance(&a, c.text, limit) {
+                best = Some((d, c.text));
+                if d == 0 {
+                    break; // nothing is closer (and `bd - 1` above needs `bd > 0`)
+                }
             }
         }
-        return found;
+        if let Some((_, c)) = best {
+            return Some(c);
+        }
+        if word.len() >= 4 {
+            let mut found: Option<&'a str> = None;
+            for c in &self.items {
+                if contains_part(c.text, word) && found.is_none_or(|f| c.text.len() < f.len()) {
+                    found = Some(c.text);
+                }
+            }
+            return found;
+        }
+        None
     }
-    None
+}
+
+/// How many characters of a word fall in each of 32 buckets (the low five bits of the
+/// lowercase code point: every ASCII letter has its own).
+#[derive(Clone, Copy, Debug)]
+struct Letters([u16; 32]);
+
+impl Letters {
+    fn of(chars: impl Iterator<Item = char>) -> Letters {
+        let mut n = [0u16; 32];
+        for c in chars {
+            let b = &mut n[(c as u32 & 31) as usize];
+            *b = b.saturating_add(1);
+        }
+        Letters(n)
+    }
+
+    /// A lower bound of the edit distance between the two words: each edit removes at most
+    /// one unmatched character from either side (a substitution one from each, a swap none),
+    /// so the distance is at least the larger of the two unmatched counts. Sharing buckets
+    /// only hides differences, so the bound stays a lower bound.
+    fn unmatched(&self, other: &Letters) -> usize {
+        let (mut more, mut fewer) = (0usize, 0usize);
+        for (&x, &y) in self.0.iter().zip(&other.0) {
+            if x > y {
+                more += usize::from(x - y);
+            } else {
+                fewer += usize::from(y - x);
+            }
+        }
+        more.max(fewer)
+    }
 }
 
 /// Whether `candidate` contains `word` (ignoring ASCII case) starting at a camel-case
 /// boundary: the start of the candidate or an uppercase letter.
 fn contains_part(candidate: &str, word: &str) -> bool {
-    let bytes = candidate.as_bytes();
-    (0..bytes.len()).any(|i| {
+    let (bytes, word) = (candidate.as_bytes(), word.as_bytes());
+    let Some(last) = bytes.len().checked_sub(word.len()) else {
+        return false; // the word is longer than the candidate
+    };
+    (0..=last).any(|i| {
         (i == 0 || bytes[i].is_ascii_uppercase())
-            && bytes
-                .get(i..i + word.len())
-                .is_some_and(|s| s.eq_ignore_ascii_case(word.as_bytes()))
+            && bytes[i..i + word.len()].eq_ignore_ascii_case(word)
     })
 }
 
@@ -171,6 +254,66 @@ mod tests {
         assert_eq!(s("zz"), None);
         assert_eq!(s(&"a".repeat(100_000)), None);
         assert_eq!(suggest("sphere", []), None);
+    }
+
+    /// The search without its lower bounds: every candidate's distance, the first smallest.
+    fn reference<'a>(word: &str, candidates: &[&'a str]) -> Option<&'a str> {
+        if word.is_empty() {
+            return None;
+        }
+        if let Some(c) = candidates.iter().find(|c| c.eq_ignore_ascii_case(word)) {
+            return Some(c);
+        }
+        let limit = (word.chars().count() / 3).max(1);
+        let mut best: Option<(usize, &'a str)> = None;
+        for &c in candidates {
+            if let Some(d) = distance(word, c, limit)
+                && best.is_none_or(|(bd, _)| d < bd)
+            {
+                best = Some((d, c));
+            }
+        }
+        if best.is_some() || word.len() < 4 {
+            return best.map(|(_, c)| c);
+        }
+        candidates
+            .iter()
+            .copied()
+            .filter(|c| contains_part(c, word))
+            .fold(None, |f: Option<&str>, c| match f {
+                Some(f) if f.len() <= c.len() => Some(f),
+                _ => Some(c),
+            })
+    }
+
+    /// The pruned search finds what the exhaustive one finds, on words made by editing the
+    /// candidates (where pruning matters: near misses, ties, case and non-ASCII letters).
+    #[test]
+    fn lower_bounds_change_no_answer() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = |n: usize| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state % n as u64) as usize
+        };
+        let alphabet: Vec<char> = "aeiourstnlpcSRxé–0 ".chars().collect();
+        for _ in 0..20_000 {
+            let mut w: Vec<char> = WORDS[next(WORDS.len())].chars().collect();
+            for _ in 0..next(5) {
+                let at = next(w.len() + 1);
+                match next(4) {
+                    0 if at < w.len() => {
+                        w.remove(at);
+                    }
+                    1 if at < w.len() => w[at] = alphabet[next(alphabet.len())],
+                    2 if at + 1 < w.len() => w.swap(at, at + 1),
+                    _ => w.insert(at, alphabet[next(alphabet.len())]),
+                }
+            }
+            let w: String = w.into_iter().collect();
+            assert_eq!(s(&w), reference(&w, WORDS), "{w:?}");
+        }
     }
 
     #[test]

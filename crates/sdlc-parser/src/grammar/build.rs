@@ -272,7 +272,7 @@ pub(crate) fn build_unknown(st: &mut State, word: Tok, end: Option<u32>) -> Stmt
                 dl.title(),
                 dl.flag()
             ));
-    } else if let Some(best) = sdlc_diag::suggest::suggest(text, keyword_names(st.dialect)) {
+    } else if let Some(best) = keyword_names(st.dialect).suggest(text) {
         d = d.with_help(format!("did you mean `{best}`?")).with_fix(
             format!("replace with `{best}`"),
             span,

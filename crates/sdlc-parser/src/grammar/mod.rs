@@ -42,7 +42,9 @@ use build::{
     build_block, build_def, build_stray_close, build_stray_numbers, build_unknown, build_use,
 };
 use sdlc_diag::Diagnostic;
+use sdlc_diag::suggest::Candidates;
 use sdlc_span::{FileId, Span};
+use std::sync::OnceLock;
 
 pub(crate) use build::report_nested_defs;
 
@@ -424,15 +426,21 @@ fn looks_like_keyword(st: &mut State, t: &Tok) -> bool {
         return false;
     }
     st.suggest_budget -= 1;
-    sdlc_diag::suggest::suggest(st.text(t), keyword_names(st.dialect)).is_some()
+    keyword_names(st.dialect).suggest(st.text(t)).is_some()
 }
 
-/// The spellings of the keywords of `dialect`, for did-you-mean.
-pub(crate) fn keyword_names(dialect: Dialect) -> impl Iterator<Item = &'static str> + Clone {
-    KEYWORDS
-        .iter()
-        .filter(move |k| k.in_dialect(dialect))
-        .map(|k| k.name)
+/// The keywords of `dialect`, prepared once per process for did-you-mean searches.
+pub(crate) fn keyword_names(dialect: Dialect) -> &'static Candidates<'static> {
+    static SETS: [OnceLock<Candidates<'static>>; Dialect::ALL.len()] =
+        [const { OnceLock::new() }; Dialect::ALL.len()];
+    SETS[dialect as usize].get_or_init(|| {
+        Candidates::new(
+            KEYWORDS
+                .iter()
+                .filter(move |k| k.in_dialect(dialect))
+                .map(|k| k.name),
+        )
+    })
 }
 
 /// How many did-you-mean searches resynchronisation may make in one file.
