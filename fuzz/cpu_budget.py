@@ -6,7 +6,11 @@ left, so `-max_total_time` (wall time) says little about how much it explored. T
 runs the target's libFuzzer binary in plain mode, reads its CPU time from /proc, and sends
 SIGINT (libFuzzer then prints its final statistics) once the budget is spent. A crash,
 timeout or OOM ends a plain-mode run early: the finding is saved and the run resumes on the
-same corpus until the budget is used. It prints one summary line per process and a total.
+same corpus until the budget is used. Every finding is replayed alone at once (at normal
+priority): libFuzzer's timeouts are wall-clock, so a run paused by a benchmark (SIGSTOP, see
+a benchmark wrapper) reports the unit it was in as a timeout or slow unit;
+one that passes when replayed is moved to `artifacts/not-reproduced/`. It prints one
+summary line per process and a total.
 
     python3 fuzz/cpu_budget.py TARGET SECONDS WORKDIR [--nice N]
 
@@ -31,6 +35,24 @@ def cpu_seconds(pid):
     with open(f"/proc/{pid}/stat") as f:
         fields = f.read().rsplit(")", 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / TICK  # utime + stime
+
+
+def reproduces(target, artifact):
+    """Whether the finding fails again when run alone (a slow unit: takes a second or more,
+    a tenth of libFuzzer's threshold); if not, it is set aside."""
+    t0 = time.time()
+    replay = subprocess.run(
+        [os.path.join(BIN, target), "-timeout=5", "-rss_limit_mb=2048", artifact],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    slow = os.path.basename(artifact).startswith("slow-unit")
+    if (slow and time.time() - t0 < 1) or (not slow and replay.returncode == 0):
+        aside = os.path.join(os.path.dirname(artifact), "not-reproduced")
+        os.makedirs(aside, exist_ok=True)
+        os.rename(artifact, os.path.join(aside, os.path.basename(artifact)))
+        return False
+    return True
 
 
 def main():
@@ -82,7 +104,7 @@ def main():
         ran = int(n[-1]) if n else (int(last[-1][0]) if last else 0)
         used += spent
         execs += ran
-        found = re.findall(r"Test unit written to (\S+)", text)
+        found = [f for f in re.findall(r"Test unit written to (\S+)", text) if reproduces(target, f)]
         cov = last[-1][1:] if last else ("?", "?", "?")
         print(
             f"{target} run {run}: {spent:.0f} CPU-s, {ran} execs, "

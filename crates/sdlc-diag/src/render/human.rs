@@ -326,11 +326,17 @@ impl ariadne::Cache<FileId> for SourceCache<'_> {
 /// lines are trimmed, so the space never shows.
 fn ariadne_text(text: &str) -> String {
     let mut out = String::with_capacity(text.len() + 1);
-    let mut chars = text.chars().peekable();
-    while let Some(c) = chars.next() {
+    let mut rest = text;
+    // Printable ASCII, tabs and line feeds (nearly every byte of a scene) are copied in runs.
+    let plain = |b: &u8| matches!(b, b' '..=b'~' | b'\t' | b'\n');
+    while let Some(i) = rest.bytes().position(|b| !plain(&b)) {
+        out.push_str(&rest[..i]);
+        rest = &rest[i..];
+        let mut chars = rest.chars();
+        let Some(c) = chars.next() else { break };
+        rest = chars.as_str();
         match c {
-            '\t' | '\n' => out.push(c),
-            '\r' if chars.peek() == Some(&'\n') => out.push(c),
+            '\r' if rest.starts_with('\n') => out.push(c),
             '\x0B' | '\x0C' | '\r' => out.push(' '),
             c if c.is_ascii_control() => out.push('?'),
             '\u{80}'..='\u{9F}' => out.push('\u{B7}'), // 2 bytes -> `·`, 2 bytes
@@ -341,6 +347,56 @@ fn ariadne_text(text: &str) -> String {
             c => out.push(c),
         }
     }
+    out.push_str(rest);
     out.push(' ');
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// [`ariadne_text`] one character at a time, without the fast path for plain runs.
+    fn reference(text: &str) -> String {
+        let mut out = String::new();
+        let mut chars = text.chars().peekable();
+        while let Some(c) = chars.next() {
+            match c {
+                '\t' | '\n' => out.push(c),
+                '\r' if chars.peek() == Some(&'\n') => out.push(c),
+                '\x0B' | '\x0C' | '\r' => out.push(' '),
+                c if c.is_ascii_control() => out.push('?'),
+                '\u{80}'..='\u{9F}' => out.push('\u{B7}'),
+                '\u{FEFF}' => out.push('\u{2007}'),
+                '\u{2028}' | '\u{2029}' => out.push('\u{FFFD}'),
+                c if is_bidi_control(c) && c.len_utf8() == 3 => out.push('\u{FFFD}'),
+                c if is_bidi_control(c) => out.push('\u{B7}'),
+                c => out.push(c),
+            }
+        }
+        out.push(' ');
+        out
+    }
+
+    #[test]
+    fn ariadne_text_keeps_lengths_and_matches_the_slow_path() {
+        let alphabet: Vec<char> =
+            "a \t\n\r\x0B\x0C\x1B\x7F\u{85}\u{FEFF}\u{2028}\u{202E}\u{061C}é–\u{1F600}"
+                .chars()
+                .collect();
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        for _ in 0..5_000 {
+            let mut text = String::new();
+            for _ in 0..(state % 12) {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                text.push(alphabet[(state % alphabet.len() as u64) as usize]);
+            }
+            state = state.wrapping_add(1);
+            let out = ariadne_text(&text);
+            assert_eq!(out, reference(&text), "{text:?}");
+            assert_eq!(out.len(), text.len() + 1, "{text:?}");
+        }
+    }
 }
