@@ -258,7 +258,8 @@ fn syntax(file: FileId, bytes: &[u8], e: &serde_json::Error, what: &str) -> Diag
     let offset = offset_of(bytes, e.line(), e.column());
     let end = (offset + 1).min(bytes.len());
     let span = Span::from_range(file, offset.min(end)..end);
-    let message = e.to_string();
+    let e = escape_controls(&e.to_string());
+    let message = &e;
     let non_finite = if message.starts_with("number out of range") {
         Some("a number in the IR is too large for a 64-bit float")
     } else if message.starts_with("invalid type: null, expected f64") {
@@ -273,6 +274,21 @@ fn syntax(file: FileId, bytes: &[u8], e: &serde_json::Error, what: &str) -> Diag
         );
     }
     Diagnostic::new(registry::IR_SYNTAX, span, format!("{what}: {e}"))
+}
+
+/// serde_json quotes the document's strings in its messages (`unknown variant `sph\re``), and
+/// a string's escapes are undone by then: control characters are escaped again, so the
+/// message stays one line and cannot drive a terminal.
+fn escape_controls(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        if c.is_control() {
+            out.extend(c.escape_debug());
+        } else {
+            out.push(c);
+        }
+    }
+    out
 }
 
 fn offset_of(bytes: &[u8], line: usize, column: usize) -> usize {
