@@ -384,6 +384,14 @@ pub enum IntegratorArg {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum AdaptivePatternArg {
+    /// Corners of four squares, recursively (POV-Ray's `+AM2`).
+    Grid,
+    /// Whole-pixel Owen-scrambled Sobol rounds of 4, 16, … samples.
+    Sobol,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum SamplerArg {
     /// Jittered √n × √n grid (n-rooks when n is not a square).
     Stratified,
@@ -442,6 +450,12 @@ pub struct RenderArgs {
     #[arg(long, value_name = "N", default_value_t = 3, requires = "adaptive",
           value_parser = clap::value_parser!(u32).range(0..=4))]
     pub adaptive_depth: u32,
+    /// How adaptive anti-aliasing refines a pixel: `grid` (POV-Ray's `+AM2`, corners of
+    /// ever smaller squares) or `sobol` (whole-pixel rounds of 4, 16, … Owen-scrambled
+    /// samples, which average texture finer than a pixel instead of aliasing it).
+    #[arg(long, value_enum, value_name = "PATTERN", default_value_t = AdaptivePatternArg::Grid,
+          requires = "adaptive")]
+    pub adaptive_pattern: AdaptivePatternArg,
     /// Sampling picked from the measured time-against-error curve (docs/accuracy.md): preset
     /// N, 1 to 4, reaches the mean FLIP of POV-Ray's N-th usual setting (`-A`,
     /// `+A0.3 +AM1 +R3`, `+A0.1 +AM2 +R3`, `+A0.05 +AM2 +R4`) in a fraction of its time.

@@ -489,6 +489,17 @@ fn render_sampling_and_encoding_options() {
         &["--spp", "4", "--sampler", "sobol", "--filter", "gaussian"],
     );
     let quality = render_bytes("opts-quality", &["--quality", "2"]);
+    let grid = render_bytes("opts-grid", &["--adaptive", "0.05"]);
+    let rounds = ["--adaptive", "0.05", "--adaptive-pattern", "sobol"];
+    let sobol_rounds = render_bytes("opts-sobol-rounds", &rounds);
+    assert_ne!(grid, sobol_rounds);
+    assert_eq!(
+        sobol_rounds,
+        render_bytes(
+            "opts-sobol-rounds-1",
+            &[&rounds[..], &["--threads", "1"]].concat()
+        )
+    );
     assert_ne!(strat, sobol);
     assert_ne!(sobol, gauss);
     assert_ne!(quality, plain);
@@ -514,6 +525,18 @@ snap!(
 snap!(
     render_quality_out_of_range,
     ["render", "clean.sdl", "-o", "never.png", "--quality", "5"]
+);
+
+snap!(
+    render_adaptive_pattern_needs_adaptive,
+    [
+        "render",
+        "clean.sdl",
+        "-o",
+        "never.png",
+        "--adaptive-pattern",
+        "sobol"
+    ]
 );
 
 snap!(

@@ -239,7 +239,8 @@ fn stats_json(
 }
 
 fn render_options(args: &RenderArgs, g: &Global) -> RenderOptions {
-    use crate::args::{EncodingArg, FilterArg, SamplerArg};
+    use crate::args::{AdaptivePatternArg, EncodingArg, FilterArg, SamplerArg};
+    use sdlc_render::film::adaptive::Pattern;
     use sdlc_render::film::{encoding::Encoding, filter::Filter, sampler::SamplerKind};
     let options = RenderOptions {
         width: args.width,
@@ -261,6 +262,10 @@ fn render_options(args: &RenderArgs, g: &Global) -> RenderOptions {
             .map(|threshold| sdlc_render::film::adaptive::AdaptiveOptions {
                 threshold,
                 max_depth: args.adaptive_depth,
+                pattern: match args.adaptive_pattern {
+                    AdaptivePatternArg::Grid => Pattern::Grid,
+                    AdaptivePatternArg::Sobol => Pattern::Sobol,
+                },
                 ..Default::default()
             }),
         limits: g.limits.render_limits(),
@@ -379,8 +384,12 @@ fn usage_of_flags(args: &RenderArgs, d: &sdlc_diag::Diagnostic) -> Failure {
     match (args.quality, args.adaptive) {
         (Some(q), _) => flags.push_str(&format!(" --quality {q}")),
         (None, Some(t)) => flags.push_str(&format!(
-            " --adaptive {t} --adaptive-depth {}",
-            args.adaptive_depth
+            " --adaptive {t} --adaptive-depth {}{}",
+            args.adaptive_depth,
+            match args.adaptive_pattern {
+                crate::args::AdaptivePatternArg::Grid => "",
+                crate::args::AdaptivePatternArg::Sobol => " --adaptive-pattern sobol",
+            }
         )),
         (None, None) => flags.push_str(&format!(" --spp {}", args.spp)),
     }
