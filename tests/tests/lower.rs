@@ -233,7 +233,8 @@ fn lstack_macro_gives_twelve_cubes() {
         s.origins
             .nodes
             .iter()
-            .all(|o| o.expansion.len() == 1 && o.expansion[0].name == "Lstack")
+            .all(|o| o.expansion.len() == 1
+                && o.expansion.first().is_some_and(|s| s.name == "Lstack"))
     );
     assert_eq!(s.materials.len(), 1);
     assert_eq!(s.lights.len(), 2);
@@ -480,6 +481,12 @@ fn macro_bodies_may_pop_and_leave_operands_outside() {
     let objects: Vec<usize> = s.objects.iter().map(|o| o.index()).collect();
     assert_eq!(objects, [0, 3]);
     // The boolean's origin is the `union` inside the body, with its expansion.
-    assert_eq!(s.origins.nodes[3].expansion[0].name, "half");
+    assert_eq!(
+        s.origins.nodes[3]
+            .expansion
+            .first()
+            .map(|e| e.name.as_str()),
+        Some("half")
+    );
     assert_eq!(s.origins.nodes[2].expansion.len(), 0);
 }

@@ -16,6 +16,7 @@
 //! - serialisation is deterministic: the same scene gives the same bytes.
 
 mod camera;
+mod expansion;
 mod idx;
 mod intern;
 pub mod json;
@@ -24,6 +25,7 @@ pub mod schema;
 mod types;
 pub mod validate;
 
+pub use expansion::Expansion;
 pub use idx::Idx;
 pub use intern::Interner;
 pub use json::{from_json, to_json, write_json};

@@ -2,7 +2,7 @@
 //! fields may be added (with `#[serde(default)]`), never removed, renamed or given another
 //! meaning without bumping [`crate::VERSION`].
 
-use crate::Idx;
+use crate::{Expansion, Idx};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
@@ -503,8 +503,10 @@ pub struct Origin {
     pub span: [u32; 2],
     pub line: u32,
     pub column: u32,
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub expansion: Vec<ExpansionSite>,
+    // Shared between the origins of one expansion (see `Expansion`); a doc comment here
+    // would change the schema.
+    #[serde(default, skip_serializing_if = "Expansion::is_empty")]
+    pub expansion: Expansion,
 }
 
 /// One `use` that led to a statement.

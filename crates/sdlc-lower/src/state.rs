@@ -13,7 +13,7 @@ use crate::{Options, shapes};
 use sdlc_diag::{Diagnostic, registry};
 use sdlc_expand::{ExpandedStmt, FrameId, Frames};
 use sdlc_ir::{
-    ExpansionSite, Idx, Interner, Material, Mesh, Node, Origin, Scene, Shape, Transform,
+    Expansion, ExpansionSite, Idx, Interner, Material, Mesh, Node, Origin, Scene, Shape, Transform,
 };
 use sdlc_parser::Keyword;
 use sdlc_parser::MAX_DIAGNOSTICS;
@@ -79,8 +79,8 @@ pub struct Lowerer<'s> {
     /// The last line looked up: (start, end, 1-based number); objects come in source order,
     /// so most lookups hit it.
     line_cache: std::cell::Cell<(u32, u32, u32)>,
-    /// The line and column of each frame's `use` (0 for not yet looked up; lines start at 1).
-    frame_lines: std::cell::RefCell<Vec<(u32, u32)>>,
+    /// The chain of `use` sites of each frame, once an origin in it was made.
+    frame_chains: std::cell::RefCell<Vec<Option<Expansion>>>,
     /// The 0-based index of the file's last line.
     last_line: usize,
     /// Diagnostics not recorded because [`MAX_DIAGNOSTICS`] were recorded already.
@@ -119,7 +119,7 @@ impl<'s> Lowerer<'s> {
             scratch: Vec::new(),
             repeats: HashMap::new(),
             line_cache: std::cell::Cell::new((1, 0, 0)),
-            frame_lines: std::cell::RefCell::new(Vec::new()),
+            frame_chains: std::cell::RefCell::new(Vec::new()),
             last_line: src.line_index(u32::MAX),
             suppressed: 0,
             overflow_pushes: 0,
@@ -188,48 +188,61 @@ impl<'s> Lowerer<'s> {
 
     fn origin(&self, site: Site, frames: &Frames<'_>) -> Origin {
         let (line, column) = self.line_col(site.span.start);
-        // The chain of `Frames::chain`, with each frame's id, so that the line and column of
-        // its `use` are looked up once per frame (a macro body's objects share their frames,
-        // and their `use`s sit on other lines than the body, which would defeat `line_col`'s
-        // one-line cache).
-        let mut expansion = Vec::new();
-        let mut next = site.frame;
-        while let Some(id) = next {
-            let Some(f) = frames.get(id) else {
-                break;
-            };
-            let (line, column) = self.use_line_col(id, f.use_span.start);
-            expansion.push(ExpansionSite {
-                name: f.name.to_string(),
-                span: [f.use_span.start, f.use_span.end],
-                line,
-                column,
-            });
-            // Parents point strictly backwards (`Frames`' invariant), so this ends.
-            next = f.parent.filter(|p| *p < id);
-        }
         Origin {
             span: [site.span.start, site.span.end],
             line,
             column,
-            expansion,
+            expansion: site
+                .frame
+                .map_or_else(Expansion::new, |id| self.chain(id, frames)),
         }
     }
 
-    /// [`Lowerer::line_col`] of the `use` of frame `id` (at `offset`), remembered per frame.
-    fn use_line_col(&self, id: FrameId, offset: u32) -> (u32, u32) {
-        let mut cache = self.frame_lines.borrow_mut();
-        if let Some(&(line, column)) = cache.get(id.index())
-            && line > 0
-        {
-            return (line, column);
+    /// The chain of `use` sites of frame `id` (`Frames::chain`, innermost first), built once
+    /// per frame and shared by every origin in it: a macro body's objects share their
+    /// frames, so no origin copies a site, and the line and column of each `use` (which sits
+    /// on another line than the body, defeating `line_col`'s one-line cache) are looked up
+    /// once.
+    fn chain(&self, id: FrameId, frames: &Frames<'_>) -> Expansion {
+        let mut cache = self.frame_chains.borrow_mut();
+        if let Some(Some(chain)) = cache.get(id.index()) {
+            return chain.clone();
         }
-        let lc = self.line_col(offset);
+        // The frames from `id` outwards up to the first one built already (parents point
+        // strictly backwards, `Frames`' invariant, so this ends), then built outside in.
+        let mut todo = Vec::new();
+        let mut next = Some(id);
+        let mut outer = Expansion::new();
+        while let Some(at) = next {
+            if let Some(Some(chain)) = cache.get(at.index()) {
+                outer = chain.clone();
+                break;
+            }
+            let Some(f) = frames.get(at) else {
+                break;
+            };
+            todo.push((at, f));
+            next = f.parent.filter(|p| *p < at);
+        }
         if cache.len() <= id.index() {
-            cache.resize(id.index() + 1, (0, 0));
+            cache.resize(id.index() + 1, None);
         }
-        cache[id.index()] = lc;
-        lc
+        for (at, f) in todo.into_iter().rev() {
+            let (line, column) = self.line_col(f.use_span.start);
+            outer = Expansion::within(
+                ExpansionSite {
+                    name: f.name.to_string(),
+                    span: [f.use_span.start, f.use_span.end],
+                    line,
+                    column,
+                },
+                &outer,
+            );
+            if let Some(slot) = cache.get_mut(at.index()) {
+                *slot = Some(outer.clone());
+            }
+        }
+        outer
     }
 
     /// Lowers one statement. `frames` must hold the statement's frame.
