@@ -79,6 +79,9 @@ pub struct Lowerer<'s> {
     /// The last line looked up: (start, end, 1-based number); objects come in source order,
     /// so most lookups hit it.
     line_cache: std::cell::Cell<(u32, u32, u32)>,
+    /// The same for the `use` sites of expansion chains, which sit on other lines than the
+    /// statements in the macro bodies, so that neither lookup evicts the other.
+    use_line_cache: std::cell::Cell<(u32, u32, u32)>,
     /// The chain of `use` sites of each frame, once an origin in it was made.
     frame_chains: std::cell::RefCell<Vec<Option<Expansion>>>,
     /// The 0-based index of the file's last line.
@@ -119,6 +122,7 @@ impl<'s> Lowerer<'s> {
             scratch: Vec::new(),
             repeats: HashMap::new(),
             line_cache: std::cell::Cell::new((1, 0, 0)),
+            use_line_cache: std::cell::Cell::new((1, 0, 0)),
             frame_chains: std::cell::RefCell::new(Vec::new()),
             last_line: src.line_index(u32::MAX),
             suppressed: 0,
@@ -159,7 +163,12 @@ impl<'s> Lowerer<'s> {
     /// 1-based line and column of a byte offset, as `SourceFile::line_col` computes them,
     /// with a fast path for ASCII lines and a one-line cache.
     fn line_col(&self, offset: u32) -> (u32, u32) {
-        let (start, end, line) = self.line_cache.get();
+        self.line_col_cached(&self.line_cache, offset)
+    }
+
+    /// [`Lowerer::line_col`] with the one-line cache `cache`.
+    fn line_col_cached(&self, cache: &std::cell::Cell<(u32, u32, u32)>, offset: u32) -> (u32, u32) {
+        let (start, end, line) = cache.get();
         let (start, line) = if start <= offset && offset <= end {
             (start, line)
         } else {
@@ -173,7 +182,7 @@ impl<'s> Lowerer<'s> {
             let r = self.src.line_range(i);
             let (s, e) = (r.start as u32, r.end as u32);
             let line = u32::try_from(i + 1).unwrap_or(u32::MAX);
-            self.line_cache.set((s, e, line));
+            cache.set((s, e, line));
             (s, line)
         };
         let prefix = self.src.bytes().get(start as usize..offset as usize);
@@ -228,7 +237,7 @@ impl<'s> Lowerer<'s> {
             cache.resize(id.index() + 1, None);
         }
         for (at, f) in todo.into_iter().rev() {
-            let (line, column) = self.line_col(f.use_span.start);
+            let (line, column) = self.line_col_cached(&self.use_line_cache, f.use_span.start);
             outer = Expansion::within(
                 ExpansionSite {
                     name: f.name.to_string(),

@@ -347,12 +347,35 @@ pub fn is_stdout(path: &Path) -> bool {
 ///   the target, then renamed over it), so the link stays a link;
 /// - a regular file, or a name that does not exist yet, is replaced atomically.
 pub fn write_output(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
-    write_output_with(path, &mut |w| w.write_all(bytes))
+    write_output_with(path, Durability::Synced, &mut |w| w.write_all(bytes))
+}
+
+/// Whether an atomically replaced file is flushed to disk before the rename.
+///
+/// Either way the rename is atomic for every reader while the system runs: `path` holds the
+/// old bytes or all of the new ones, never part. Only a crash of the whole system (power
+/// loss) can tell the two apart: without the flush, some file systems may then show the new
+/// name with an empty or partial file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Durability {
+    /// `fsync` before the rename, so even a system crash leaves the old file or the new one:
+    /// for everything written over a user's own files (`fmt`, `check --fix`) and small
+    /// outputs, where the flush costs nothing noticeable.
+    Synced,
+    /// No `fsync` (as compilers write their outputs): for a large product that the same
+    /// command makes again (`sdlc lower -o`, where flushing 80 MB of JSON to disk was a
+    /// fifth of the command's time). After a system crash a damaged IR file is refused by
+    /// its reader (SDL4001), never rendered wrong.
+    Regenerable,
 }
 
 /// [`write_output`] of what `body` produces, streamed through a buffer (so a large output
 /// is never held whole in memory), by the same rule.
-pub fn write_output_with(path: &Path, body: Body<'_>) -> Result<(), Failure> {
+pub fn write_output_with(
+    path: &Path,
+    durability: Durability,
+    body: Body<'_>,
+) -> Result<(), Failure> {
     if is_stdout(path) {
         return print_with(body);
     }
@@ -361,7 +384,7 @@ pub fn write_output_with(path: &Path, body: Body<'_>) -> Result<(), Failure> {
         Ok(m) if !m.is_file() => write_through(path, body),
         _ => {
             let target = resolve_symlinks(path).map_err(|e| cannot_write(path, &io_reason(&e)))?;
-            write_atomic_with(&target, body)
+            write_atomic_with(&target, durability, body)
                 .map_err(|e| cannot_write(path, &write_reason(&target, &e)))
         }
     }
@@ -407,11 +430,12 @@ fn resolve_symlinks(path: &Path) -> io::Result<PathBuf> {
 /// `path`. On any failure the temporary file is removed and `path` is left untouched.
 #[cfg(test)]
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
-    write_atomic_with(path, &mut |w| w.write_all(bytes))
+    write_atomic_with(path, Durability::Synced, &mut |w| w.write_all(bytes))
 }
 
-/// [`write_atomic`] of what `body` produces, streamed through a buffer.
-pub fn write_atomic_with(path: &Path, body: Body<'_>) -> io::Result<()> {
+/// [`write_atomic`] of what `body` produces, streamed through a buffer; flushed to disk
+/// before the rename only when `durability` asks for it.
+pub fn write_atomic_with(path: &Path, durability: Durability, body: Body<'_>) -> io::Result<()> {
     static COUNTER: AtomicU32 = AtomicU32::new(0);
     let dir = parent_dir(path);
     let file_name = path
@@ -434,7 +458,9 @@ pub fn write_atomic_with(path: &Path, body: Body<'_>) -> io::Result<()> {
         let mut w = io::BufWriter::with_capacity(1 << 16, f);
         body(&mut w)?;
         let f = w.into_inner().map_err(io::IntoInnerError::into_error)?;
-        f.sync_all()?;
+        if durability == Durability::Synced {
+            f.sync_all()?;
+        }
         drop(f);
         std::fs::rename(&tmp, path)
     })();
@@ -456,6 +482,12 @@ mod tests {
         write_atomic(&path, b"first").expect("write");
         write_atomic(&path, b"second").expect("overwrite");
         assert_eq!(std::fs::read(&path).expect("read"), b"second");
+        // Unflushed (`lower -o`): the same replacement, the same clean directory.
+        write_atomic_with(&path, Durability::Regenerable, &mut |w| {
+            w.write_all(b"third")
+        })
+        .expect("overwrite unflushed");
+        assert_eq!(std::fs::read(&path).expect("read"), b"third");
         let names: Vec<_> = std::fs::read_dir(&dir)
             .expect("list")
             .filter_map(|e| e.ok())

@@ -46,7 +46,9 @@ pub fn run(args: &LowerArgs, g: &Global) -> Result<u8, Failure> {
     };
     match &args.output {
         Some(path) => {
-            output::write_output_with(path, &mut body)?;
+            // A product `lower` makes again: replaced atomically, not flushed to disk
+            // (`output::Durability`).
+            output::write_output_with(path, output::Durability::Regenerable, &mut body)?;
             if g.verbose {
                 output::eprintln(&format!("wrote `{}`", path.display()));
             }
