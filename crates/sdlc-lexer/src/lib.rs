@@ -323,9 +323,21 @@ mod tests {
             "99999999999999999999".into(),
             ".0000000000000000000001234".into(),
             "-0.0".into(),
+            // Around the fast path's bounds: 2^53, 19 and 20 digits, 22 and 23 decimals.
+            "9007199254740992".into(),
+            "9007199254740993".into(),
+            "900719925474099.3".into(),
+            "0.9007199254740993".into(),
+            "9999999999999999999".into(),
+            "1000000000000000000".into(),
+            "0.0000000000000000000001".into(),
+            "0.00000000000000000000001".into(),
+            "4503599627370497.5".into(),
+            "-.0".into(),
+            "+7.".into(),
         ];
         let mut x = 0x9e3779b97f4a7c15u64;
-        for _ in 0..20_000 {
+        for i in 0..40_000 {
             x ^= x << 13;
             x ^= x >> 7;
             x ^= x << 17;
@@ -333,6 +345,15 @@ mod tests {
             let frac = (x >> 20) % 1_000_000;
             let width = ((x >> 40) % 7) as usize;
             cases.push(format!("{int}.{frac:0width$}"));
+            if i % 2 == 0 {
+                // Long ones: up to 21 digits, either side of the point.
+                let big = x % 10_000_000_000_000_000_000;
+                let at = ((x >> 50) % 20) as usize;
+                let digits = big.to_string();
+                let at = at.min(digits.len());
+                cases.push(format!("{}.{}", &digits[..at], &digits[at..]));
+                cases.push(format!("{digits}{}", (x >> 60) % 10));
+            }
         }
         for c in cases {
             let want: f64 = c.parse().expect("valid");

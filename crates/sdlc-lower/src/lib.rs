@@ -104,8 +104,10 @@ pub fn compile_with(
         rest: None,
     };
     let mut stmts = sdlc_parser::statements_in(file, src.bytes(), opts.dialect);
-    for stmt in &mut stmts {
-        consumer.take(stmt);
+    while let Some(stmt) = stmts.next() {
+        if let Some(done) = consumer.take(stmt) {
+            stmts.recycle(done);
+        }
     }
     let mut diags = stmts.finish();
     let rest = sdlc_parser::ast::Scene {
@@ -127,22 +129,29 @@ struct Consumer<'s> {
 }
 
 impl Consumer<'_> {
-    fn take(&mut self, stmt: sdlc_parser::ast::Stmt) {
+    /// Lowers or keeps `stmt`; gives it back when it is done with.
+    fn take(&mut self, stmt: sdlc_parser::ast::Stmt) -> Option<sdlc_parser::ast::Stmt> {
         if let Some(rest) = &mut self.rest {
             rest.push(stmt);
-            return;
+            return None;
         }
         match stmt.kind {
-            StmtKind::Command(_) => self.lowerer.stmt(
-                ExpandedStmt {
-                    stmt: &stmt,
-                    frame: None,
-                },
-                &self.top,
-            ),
+            StmtKind::Command(_) => {
+                self.lowerer.stmt(
+                    ExpandedStmt {
+                        stmt: &stmt,
+                        frame: None,
+                    },
+                    &self.top,
+                );
+                Some(stmt)
+            }
             // Error nodes were reported by the parser; expansion skips them too.
-            StmtKind::Error => {}
-            StmtKind::Def(_) | StmtKind::Use(_) => self.rest = Some(vec![stmt]),
+            StmtKind::Error => None,
+            StmtKind::Def(_) | StmtKind::Use(_) => {
+                self.rest = Some(vec![stmt]);
+                None
+            }
         }
     }
 }

@@ -84,6 +84,15 @@ impl Iterator for Statements<'_> {
 }
 
 impl Statements<'_> {
+    /// Hands back a statement this iterator gave and the caller is done with: its storage
+    /// is reused for the next statements (the front-end driver lowers each statement and
+    /// recycles it, so a scene without macros costs no allocation per statement).
+    pub fn recycle(&mut self, stmt: ast::Stmt) {
+        if let ast::StmtKind::Command(c) = stmt.kind {
+            self.parser.give_args(c.args);
+        }
+    }
+
     /// Parses whatever is left (dropping it), then returns every diagnostic, sorted by
     /// position, at most [`MAX_DIAGNOSTICS`] of them.
     pub fn finish(mut self) -> Vec<Diagnostic> {

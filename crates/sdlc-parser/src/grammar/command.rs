@@ -40,7 +40,7 @@ pub(crate) fn command(p: &mut Parser<'_>, kw_tok: Tok, kw: Keyword) -> Stmt {
     let mut c = Cmd {
         kw,
         kw_span: Span::new(file, kw_tok.start, kw_tok.end),
-        args: Vec::with_capacity(sig.len()),
+        args: p.take_args(sig.len()),
         end: kw_tok.end,
         ok: true,
         numbers: 0,
@@ -102,6 +102,7 @@ pub(crate) fn command(p: &mut Parser<'_>, kw_tok: Tok, kw: Keyword) -> Stmt {
         }
     } else {
         p.st.last_command = None;
+        p.give_args(c.args);
         Stmt {
             kind: StmtKind::Error,
             span,

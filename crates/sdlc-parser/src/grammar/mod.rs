@@ -35,7 +35,7 @@ mod build;
 mod command;
 mod messages;
 
-use crate::ast::{Stmt, StmtKind};
+use crate::ast::{Arg, Stmt, StmtKind};
 use crate::keywords::{Dialect, KEYWORDS, Keyword};
 use crate::tokens::{Kind, Tok, Tokens};
 use build::{
@@ -191,6 +191,8 @@ pub(crate) struct Parser<'s> {
     /// The next tokens, read from `toks` but not consumed yet (`n` of them).
     ahead: [Tok; 2],
     n: usize,
+    /// An empty argument vector to build the next command in (see [`Parser::give_args`]).
+    spare_args: Vec<Arg>,
 }
 
 impl<'s> Parser<'s> {
@@ -208,6 +210,24 @@ impl<'s> Parser<'s> {
             toks: Tokens::new(file, src, dialect),
             ahead: [none; 2],
             n: 0,
+            spare_args: Vec::new(),
+        }
+    }
+
+    /// An empty vector for the arguments of a command with `n` of them: the spare one when
+    /// there is one.
+    pub(crate) fn take_args(&mut self, n: usize) -> Vec<Arg> {
+        let mut args = std::mem::take(&mut self.spare_args);
+        args.reserve(n);
+        args
+    }
+
+    /// Keeps `args` (emptied) for the next command, so that a consumer that hands each
+    /// statement back (`Statements::recycle`) costs no allocation per command.
+    pub(crate) fn give_args(&mut self, mut args: Vec<Arg>) {
+        args.clear();
+        if args.capacity() > self.spare_args.capacity() {
+            self.spare_args = args;
         }
     }
 
