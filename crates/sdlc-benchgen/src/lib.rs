@@ -4,7 +4,8 @@
 //! - [`many`]: the "many objects" scene of `shared/bench/gen_many.py`, regenerated in Rust
 //!   (same statement mix, same number formats, the same bytes for the SDL file) so the
 //!   benchmarks stand alone;
-//! - [`macro_heavy`]: a few kilobytes of nested macros that expand to many objects.
+//! - [`macro_heavy`]: a few kilobytes of nested macros that expand to many objects, and
+//!   [`macro_heavy_flat`], the same statements written out without macros.
 
 use std::fmt::Write;
 
@@ -105,4 +106,44 @@ pub fn macro_heavy(grids: usize) -> Vec<u8> {
         );
     }
     s.into_bytes()
+}
+
+/// The statements [`macro_heavy`] expands to, written out without macros (one macro body per
+/// line): the same objects, materials and transforms, so reading this file is what the
+/// expansion is compared with.
+pub fn macro_heavy_flat(grids: usize) -> Vec<u8> {
+    let cell = "push translate 0.1 0 0 scale 0.04 0.04 0.04 sphere pop translate 0.1 0 0\n";
+    let mut row = String::from("push\n");
+    for _ in 0..32 {
+        row.push_str(cell);
+    }
+    row.push_str("pop translate 0 0.1 0\n");
+    let mut grid = String::from("push\n");
+    for _ in 0..32 {
+        grid.push_str(&row);
+    }
+    grid.push_str("pop translate 0 0 0.1\n");
+    let mut s = String::with_capacity(grids * (grid.len() + 32) + 32);
+    s.push_str("light 10 10 10 1 1 1\n");
+    for g in 0..grids {
+        let _ = writeln!(s, "diffuse {:.3} 0.5 0.5", (g % 100) as f64 / 100.0);
+        s.push_str(&grid);
+    }
+    s.into_bytes()
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_flat_twin_has_the_macro_scene_s_words() {
+        // Same words in the same order once `def`s are inlined: count the object words.
+        let count = |src: &[u8]| {
+            String::from_utf8_lossy(src)
+                .split_whitespace()
+                .filter(|w| *w == "sphere")
+                .count()
+        };
+        assert_eq!(count(&super::macro_heavy_flat(3)), 3 * 32 * 32);
+        assert_eq!(count(&super::macro_heavy(3)), 1);
+    }
 }

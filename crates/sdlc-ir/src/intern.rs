@@ -73,6 +73,7 @@ struct Chained {
 }
 
 impl Chained {
+    #[cfg(test)]
     fn find(&self, h: u64, mut eq: impl FnMut(usize) -> bool) -> Option<u32> {
         let mut at = *self.heads.get(&h)?;
         while at != END {
@@ -84,8 +85,43 @@ impl Chained {
         None
     }
 
+    #[cfg(test)]
     fn insert(&mut self, h: u64, idx: u32) {
         let prev = self.heads.insert(h, idx).unwrap_or(END);
+        self.link(idx, prev);
+    }
+
+    /// The entry equal to the new value (`eq` of an index), or else `new`, the index the new
+    /// value gets, recorded: one probe of the table either way (a scene of a million distinct
+    /// transforms misses every time, and each probe is a cache miss).
+    fn find_or_insert(
+        &mut self,
+        h: u64,
+        new: u32,
+        mut eq: impl FnMut(usize) -> bool,
+    ) -> Option<u32> {
+        use std::collections::hash_map::Entry;
+        let prev = match self.heads.entry(h) {
+            Entry::Occupied(mut e) => {
+                let mut at = *e.get();
+                while at != END {
+                    if eq(at as usize) {
+                        return Some(at);
+                    }
+                    at = self.next.get(at as usize).copied().unwrap_or(END);
+                }
+                std::mem::replace(e.get_mut(), new)
+            }
+            Entry::Vacant(e) => {
+                e.insert(new);
+                END
+            }
+        };
+        self.link(new, prev);
+        None
+    }
+
+    fn link(&mut self, idx: u32, prev: u32) {
         if self.next.len() <= idx as usize {
             self.next.resize(idx as usize + 1, END);
         }
@@ -109,15 +145,13 @@ impl Interner {
     /// The index of `m` in `arena`, pushing it if it is new; the flag says whether it was.
     pub fn material(&mut self, arena: &mut Vec<Material>, m: &Material) -> (Idx<Material>, bool) {
         let h = hash_material(m);
-        if let Some(i) = self
-            .materials
-            .find(h, |i| arena.get(i).is_some_and(|a| same_material(a, m)))
-        {
+        let idx = Idx::next(arena);
+        if let Some(i) = self.materials.find_or_insert(h, idx.raw(), |i| {
+            arena.get(i).is_some_and(|a| same_material(a, m))
+        }) {
             return (Idx::new(i), false);
         }
-        let idx = Idx::next(arena);
         arena.push(m.clone());
-        self.materials.insert(h, idx.raw());
         (idx, true)
     }
 
@@ -133,12 +167,14 @@ impl Interner {
                 .zip(&t.0)
                 .all(|(x, y)| x.to_bits() == y.to_bits())
         };
-        if let Some(i) = self.transforms.find(h, |i| arena.get(i).is_some_and(same)) {
+        let idx = Idx::next(arena);
+        if let Some(i) = self
+            .transforms
+            .find_or_insert(h, idx.raw(), |i| arena.get(i).is_some_and(same))
+        {
             return (Idx::new(i), false);
         }
-        let idx = Idx::next(arena);
         arena.push(*t);
-        self.transforms.insert(h, idx.raw());
         (idx, true)
     }
 }
@@ -208,5 +244,15 @@ mod tests {
         }
         assert_eq!(c.find(7, |_| false), None);
         assert_eq!(c.find(8, |_| true), None);
+        // One probe: a match in the chain, or the new index linked in front of it.
+        assert_eq!(
+            c.find_or_insert(7, 3, |k| vals.get(k) == Some(&20)),
+            Some(1)
+        );
+        assert_eq!(c.find_or_insert(7, 3, |_| false), None);
+        assert_eq!(c.find(7, |k| k == 3), Some(3));
+        assert_eq!(c.find(7, |k| k == 0), Some(0));
+        assert_eq!(c.find_or_insert(9, 4, |_| true), None);
+        assert_eq!(c.find(9, |_| true), Some(4));
     }
 }

@@ -3,25 +3,33 @@
 //!
 //! - `many_N`: the statement mix of `shared/bench/gen_many.py N 16` (N = 512 gives about
 //!   35 MB and 262k objects);
-//! - `macro`: a macro-heavy scene, a few kilobytes that expand to up to a million objects.
+//! - `macro_G`: a macro-heavy scene, a few kilobytes of three-deep `use`s that expand to
+//!   G × 1,024 objects, and its flat twin (`macro_heavy_flat`: the same statements written
+//!   out, G × 75 KB).
 //!
 //! Before criterion runs, a table shows each stage (and the whole) from 1k to 1M objects, to
 //! show that time and memory grow linearly. Each row runs in a fresh child process (this
-//! binary, with `SDLC_BENCH_MEASURE` set), which first times the lexer alone over the same
-//! bytes (the baseline: `sdlc_lexer::Lexer`, logos plus the number reader) and then the
-//! stage, and reports the stage's time, its ratio to the baseline's, and VmHWM from
-//! `/proc/self/status` above the resident size before the stage (so no row inherits
-//! another's heap, and the source itself is not counted). Stages: `lex` (the baseline
-//! itself), `parse` (the statements pulled one at a time and dropped), `tree` (the parser
-//! collecting the whole AST, as `sdlc_parser::parse` does), `lower` (expansion and lowering
-//! of an AST parsed before the clock starts), `compile` (the whole front end, streaming).
-//! `SDLC_BENCH_N` sets the side of the main scene (default 512); `SDLC_BENCH_QUICK=1` skips
-//! the 1M-object rows, `SDLC_BENCH_TABLE_ONLY=1` skips criterion.
+//! binary, with `SDLC_BENCH_MEASURE` set), which first times the baseline over the row's
+//! bytes and then the stage, and reports the stage's time, its ratio to the baseline's, and
+//! VmHWM from `/proc/self/status` above the resident size before the stage (so no row
+//! inherits another's heap, and the source itself is not counted). The baseline is the raw
+//! logos lexer (`sdlc_lexer::Lexer`, logos plus the number reader) over the scene, and for a
+//! macro row over its flat twin: the bytes the expansion stands for, so `MB/s` and `x lex`
+//! of a macro row compare expanding the macros with reading the same statements written out.
+//!
+//! Stages: `lex` (the baseline itself), `parse` (the statements pulled one at a time and
+//! dropped), `tree` (the parser collecting the whole AST, as `sdlc_parser::parse` does),
+//! `lower` (expansion and lowering of an AST parsed before the clock starts), `compile` (the
+//! whole front end, streaming); for macro rows `expand` (the expander alone over an AST
+//! parsed before the clock starts: what "expands at N objects/s" means), `compile`, and
+//! `flat` (the whole front end over the flat twin). `SDLC_BENCH_N` sets the side of the main
+//! scene (default 512); `SDLC_BENCH_QUICK=1` skips the 1M-object rows,
+//! `SDLC_BENCH_TABLE_ONLY=1` skips criterion.
 //!
 //! Run: `cargo bench -p sdlc-lower --bench frontend`.
 
 use criterion::{Criterion, Throughput, criterion_group};
-use sdlc_benchgen::{macro_heavy, many};
+use sdlc_benchgen::{macro_heavy, macro_heavy_flat, many};
 use sdlc_span::SourceMap;
 use std::hint::black_box;
 use std::path::Path;
@@ -61,25 +69,30 @@ fn child(spec: &str) {
     let kind = parts.next().unwrap_or("");
     let size: usize = parts.next().and_then(|v| v.parse().ok()).unwrap_or(1);
     let stage = parts.next().unwrap_or("compile");
-    let src = if kind == "macro" {
-        macro_heavy(size)
+    // `flat`: the bytes the stage reads; `src`: the scene (the macro source for a macro row,
+    // whose stage `flat` reads the flat twin instead).
+    let (src, flat) = if kind == "macro" {
+        (macro_heavy(size), macro_heavy_flat(size))
     } else {
-        many(size, 16)
+        let s = many(size, 16);
+        (s.clone(), s)
     };
-    let map = sources(&src);
+    let input = if stage == "flat" { &flat } else { &src };
+    let map = sources(input);
     let file = map.get(sdlc_span::FileId(0)).expect("the file");
-    // `lower`: expansion and lowering alone, on an AST parsed before the clock starts.
-    let ast = (stage == "lower").then(|| sdlc_parser::parse(sdlc_span::FileId(0), &src).0);
+    // `lower`, `expand`: on an AST parsed before the clock starts.
+    let ast = matches!(stage, "lower" | "expand")
+        .then(|| sdlc_parser::parse(sdlc_span::FileId(0), &src).0);
     // The baseline, best of three (it allocates nothing, so it leaves VmHWM alone).
     let mut base = f64::INFINITY;
     for _ in 0..3 {
         let t = Instant::now();
-        black_box(lex_only(&src));
+        black_box(lex_only(&flat));
         base = base.min(t.elapsed().as_secs_f64());
     }
     let before = memory().map_or(0, |m| m.0);
     let t = Instant::now();
-    let objects = match stage {
+    let items = match stage {
         "lex" => lex_only(&src),
         "parse" => {
             let mut it =
@@ -104,9 +117,28 @@ fn child(spec: &str) {
             std::mem::forget(scene);
             n
         }
+        "expand" => {
+            let ast = ast.as_ref().expect("parsed");
+            let mut ex = sdlc_expand::Expander::new(ast, sdlc_expand::Limits::default());
+            let mut objects = 0;
+            for s in ex.by_ref() {
+                if s.command().is_some_and(|c| c.keyword.is_object()) {
+                    objects += 1;
+                }
+            }
+            let (frames, diags) = ex.finish();
+            assert!(diags.is_empty(), "{spec}: the scene must expand");
+            std::mem::forget(frames);
+            objects
+        }
         _ => {
             let (scene, diags) = sdlc_lower::compile(&map, sdlc_span::FileId(0), Path::new("."));
-            black_box(diags);
+            assert!(
+                !diags
+                    .iter()
+                    .any(|d| d.severity == sdlc_diag::Severity::Error),
+                "{spec}: the scene must compile"
+            );
             let n = scene.objects.len();
             std::mem::forget(scene);
             n
@@ -115,7 +147,7 @@ fn child(spec: &str) {
     let secs = t.elapsed().as_secs_f64();
     // Peak resident memory of the run above what was resident before it.
     let peak = memory().map_or(0, |m| m.1).saturating_sub(before);
-    println!("{} {objects} {secs} {base} {peak}", src.len());
+    println!("{} {items} {secs} {base} {peak}", flat.len());
 }
 
 /// The scaling table: each case in a child process, so peak memory is that case's alone.
@@ -125,7 +157,10 @@ fn linearity() {
     };
     let quick = std::env::var_os("SDLC_BENCH_QUICK").is_some();
     println!("front end by stage (one run per row, each in a fresh process; `x lex` is the");
-    println!("stage's time over the lexer's on the same bytes in the same process):");
+    println!("stage's time over the lexer's on the same bytes in the same process; for the");
+    println!(
+        "macro rows MB and the lexer are those of the flat twin, the statements written out):"
+    );
     println!(
         "{:>20} {:>8} {:>9} {:>8} {:>8} {:>7} {:>9} {:>8} {:>8}",
         "scene, stage", "MB", "items", "s", "MB/s", "x lex", "ns/item", "peak MB", "x source"
@@ -137,11 +172,12 @@ fn linearity() {
             ["lex", "parse", "tree", "lower", "compile"].map(|stage| format!("many:{n}:{stage}"))
         })
         .collect();
+    // 900 grids (921,600 objects) stay under the expansion limit of 10 million.
     cases.extend(
-        [2, 16, 160, 1000]
+        [2, 16, 160, 900]
             .iter()
             .filter(|&&g| !(quick && g > 160))
-            .map(|g| format!("macro:{g}:compile")),
+            .flat_map(|g| ["expand", "compile", "flat"].map(|stage| format!("macro:{g}:{stage}"))),
     );
     for spec in cases {
         let out = std::process::Command::new(&exe)
@@ -194,10 +230,17 @@ fn bench(c: &mut Criterion) {
 
     let src = macro_heavy(160);
     let map = sources(&src);
-    let (scene, diags) = compile(&map);
+    let (mut scene, diags) = compile(&map);
     assert_eq!(diags, 0);
     let objects = scene.objects.len();
-    drop(scene);
+    // The flat twin is the same scene, origins aside: the table's macro rows compare like
+    // with like.
+    let (mut flat, diags) = compile(&sources(&macro_heavy_flat(160)));
+    assert_eq!(diags, 0);
+    scene.origins = sdlc_ir::Origins::default();
+    flat.origins = sdlc_ir::Origins::default();
+    assert!(scene == flat, "the flat twin must lower to the same scene");
+    drop((scene, flat));
     let mut g = c.benchmark_group(format!(
         "compile macro-heavy ({} bytes, {objects} objects)",
         src.len()

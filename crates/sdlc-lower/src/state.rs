@@ -38,6 +38,27 @@ struct PixmapDef {
     missing: bool,
 }
 
+/// The last line a lookup found (see `Lowerer::line_col_cached`).
+#[derive(Clone, Copy, Debug)]
+struct LineCache {
+    start: u32,
+    end: u32,
+    /// 1-based; 0 before the first lookup.
+    line: u32,
+    /// The whole line is ASCII.
+    ascii: bool,
+}
+
+impl LineCache {
+    /// Holds no offset (`start > end`).
+    const EMPTY: LineCache = LineCache {
+        start: 1,
+        end: 0,
+        line: 0,
+        ascii: false,
+    };
+}
+
 /// Singular-value ratio below which a transform is reported as nearly singular
 /// (docs/language.md §5).
 const NEAR_SINGULAR: f64 = 1e-10;
@@ -78,12 +99,14 @@ pub struct Lowerer<'s> {
     repeats: HashMap<(sdlc_diag::Code, Span), (usize, u64)>,
     /// The last line looked up: (start, end, 1-based number); objects come in source order,
     /// so most lookups hit it.
-    line_cache: std::cell::Cell<(u32, u32, u32)>,
+    line_cache: std::cell::Cell<LineCache>,
     /// The same for the `use` sites of expansion chains, which sit on other lines than the
     /// statements in the macro bodies, so that neither lookup evicts the other.
-    use_line_cache: std::cell::Cell<(u32, u32, u32)>,
+    use_line_cache: std::cell::Cell<LineCache>,
     /// The chain of `use` sites of each frame, once an origin in it was made.
     frame_chains: std::cell::RefCell<Vec<Option<Expansion>>>,
+    /// The frames `chain` is building (kept to save an allocation per new frame).
+    chain_scratch: std::cell::RefCell<Vec<FrameId>>,
     /// The 0-based index of the file's last line.
     last_line: usize,
     /// Diagnostics not recorded because [`MAX_DIAGNOSTICS`] were recorded already.
@@ -121,9 +144,10 @@ impl<'s> Lowerer<'s> {
             texture_sites: BTreeMap::new(),
             scratch: Vec::new(),
             repeats: HashMap::new(),
-            line_cache: std::cell::Cell::new((1, 0, 0)),
-            use_line_cache: std::cell::Cell::new((1, 0, 0)),
+            line_cache: std::cell::Cell::new(LineCache::EMPTY),
+            use_line_cache: std::cell::Cell::new(LineCache::EMPTY),
             frame_chains: std::cell::RefCell::new(Vec::new()),
+            chain_scratch: std::cell::RefCell::new(Vec::new()),
             last_line: src.line_index(u32::MAX),
             suppressed: 0,
             overflow_pushes: 0,
@@ -166,28 +190,43 @@ impl<'s> Lowerer<'s> {
         self.line_col_cached(&self.line_cache, offset)
     }
 
-    /// [`Lowerer::line_col`] with the one-line cache `cache`.
-    fn line_col_cached(&self, cache: &std::cell::Cell<(u32, u32, u32)>, offset: u32) -> (u32, u32) {
-        let (start, end, line) = cache.get();
-        let (start, line) = if start <= offset && offset <= end {
-            (start, line)
+    /// [`Lowerer::line_col`] with the one-line cache `cache`: the line's start, end and
+    /// 1-based number, and whether it is all ASCII (so a column is an offset, without
+    /// scanning the line again for every lookup: `use`s of a body sit on one long line).
+    fn line_col_cached(&self, cache: &std::cell::Cell<LineCache>, offset: u32) -> (u32, u32) {
+        let c = cache.get();
+        let c = if c.start <= offset && offset <= c.end {
+            c
         } else {
             // Usually one of the next few lines (objects come in order); otherwise a binary
             // search.
-            let ahead = (line as usize..(line as usize + 4).min(self.last_line + 1)).find(|&i| {
-                let r = self.src.line_range(i);
-                offset > end && r.start as u32 <= offset && offset <= r.end as u32
-            });
+            let ahead =
+                (c.line as usize..(c.line as usize + 4).min(self.last_line + 1)).find(|&i| {
+                    let r = self.src.line_range(i);
+                    offset > c.end && r.start as u32 <= offset && offset <= r.end as u32
+                });
             let i = ahead.unwrap_or_else(|| self.src.line_index(offset));
             let r = self.src.line_range(i);
-            let (s, e) = (r.start as u32, r.end as u32);
-            let line = u32::try_from(i + 1).unwrap_or(u32::MAX);
-            cache.set((s, e, line));
-            (s, line)
+            let ascii = self
+                .src
+                .bytes()
+                .get(r.clone())
+                .is_some_and(<[u8]>::is_ascii);
+            let c = LineCache {
+                start: r.start as u32,
+                end: r.end as u32,
+                line: u32::try_from(i + 1).unwrap_or(u32::MAX),
+                ascii,
+            };
+            cache.set(c);
+            c
         };
-        let prefix = self.src.bytes().get(start as usize..offset as usize);
-        match prefix {
-            Some(p) if p.is_ascii() => (line, offset - start + 1),
+        // (An offset between lines, in a CRLF, is not in the line found: the general case.)
+        if c.ascii && c.start <= offset && offset <= c.end {
+            return (c.line, offset - c.start + 1);
+        }
+        match self.src.bytes().get(c.start as usize..offset as usize) {
+            Some(p) if p.is_ascii() => (c.line, offset - c.start + 1),
             _ => {
                 let lc = self.src.line_col(offset);
                 (lc.line, lc.column)
@@ -219,7 +258,8 @@ impl<'s> Lowerer<'s> {
         }
         // The frames from `id` outwards up to the first one built already (parents point
         // strictly backwards, `Frames`' invariant, so this ends), then built outside in.
-        let mut todo = Vec::new();
+        let mut todo = std::mem::take(&mut *self.chain_scratch.borrow_mut());
+        todo.clear();
         let mut next = Some(id);
         let mut outer = Expansion::new();
         while let Some(at) = next {
@@ -230,13 +270,16 @@ impl<'s> Lowerer<'s> {
             let Some(f) = frames.get(at) else {
                 break;
             };
-            todo.push((at, f));
+            todo.push(at);
             next = f.parent.filter(|p| *p < at);
         }
         if cache.len() <= id.index() {
             cache.resize(id.index() + 1, None);
         }
-        for (at, f) in todo.into_iter().rev() {
+        for &at in todo.iter().rev() {
+            let Some(f) = frames.get(at) else {
+                continue;
+            };
             let (line, column) = self.line_col_cached(&self.use_line_cache, f.use_span.start);
             outer = Expansion::within(
                 ExpansionSite {
@@ -251,6 +294,7 @@ impl<'s> Lowerer<'s> {
                 *slot = Some(outer.clone());
             }
         }
+        *self.chain_scratch.borrow_mut() = todo;
         outer
     }
 
