@@ -39,10 +39,17 @@ pub fn run(args: &LowerArgs, g: &Global) -> Result<u8, Failure> {
     // Streamed: the JSON (twice the source's size, or more) is never held whole. The pretty
     // form ends with a newline, the compact form gets one.
     let pretty = !args.compact;
+    // The serializer makes many tiny writes: they go into a buffer of a concrete type
+    // (inlined copies), which hands the writer behind `dyn` large chunks only (through the
+    // dynamic call, each tiny write cost a call into the outer buffer).
     let mut body = |w: &mut dyn std::io::Write| {
-        let mut w = w;
+        use std::io::Write;
+        let mut w = std::io::BufWriter::with_capacity(1 << 16, w);
         sdlc_ir::write_json(&scene, pretty, &mut w)?;
-        if pretty { Ok(()) } else { w.write_all(b"\n") }
+        if !pretty {
+            w.write_all(b"\n")?;
+        }
+        w.flush()
     };
     match &args.output {
         Some(path) => {
