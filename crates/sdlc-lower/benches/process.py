@@ -9,7 +9,8 @@ Usage: python3 crates/sdlc-lower/benches/process.py [SDLC [ROUNDS [BASELINE_SDLC
                  same rounds, for before/after ratios
 
 The 35 MB scene is `gen_many.py 512 16` from ../shared/bench, written to a temporary
-directory. Each round runs every command once, interleaved, and also `cat FILE` (read the
+directory, and the macro scene the twin of `sdlc_benchgen::macro_heavy(500)` (512,000
+objects from 16 KB of three-deep `use`s; its objects/s are printed after the table). Each round runs every command once, interleaved, and also `cat FILE` (read the
 file and exit: the process baseline). Wall time is the best and the median of the rounds,
 with the spread (max/min); peak RSS is the child's ru_maxrss. Run it under the machine's
 bench lock: `flock /work/bench.lock python3 ...`.
@@ -37,6 +38,17 @@ def run(argv):
     return secs, usage.ru_maxrss * 1024
 
 
+def macro_heavy(grids):
+    """The twin of sdlc_benchgen::macro_heavy: `grids` uses of a 32x32 grid of cells."""
+    s = "light 10 10 10 1 1 1\n"
+    s += "def cell { push translate 0.1 0 0 scale 0.04 0.04 0.04 sphere pop translate 0.1 0 0 }\n"
+    s += "def row { push" + " use cell" * 32 + " pop translate 0 0.1 0 }\n"
+    s += "def grid { push" + " use row" * 32 + " pop translate 0 0 0.1 }\n"
+    for g in range(grids):
+        s += "diffuse %.3f 0.5 0.5 use grid\n" % ((g % 100) / 100)
+    return s
+
+
 def main():
     sdlc = sys.argv[1] if len(sys.argv) > 1 else os.path.join(REPO, "target/release/sdlc")
     rounds = int(sys.argv[2]) if len(sys.argv) > 2 else 5
@@ -46,6 +58,10 @@ def main():
         subprocess.run([sys.executable, gen, "512", "16", tmp], check=True,
                        stdout=subprocess.DEVNULL)
         big = os.path.join(tmp, "many_512.sdl")
+        grids = 500
+        mac = os.path.join(tmp, "macro_500.sdl")
+        with open(mac, "w") as f:
+            f.write(macro_heavy(grids))
         small = os.path.join(REPO, "scenes/seed-glowing.sdl")
         out = os.path.join(tmp, "out.json")
         cases = [("cat (baseline)", ["cat", big], big)]
@@ -54,6 +70,7 @@ def main():
                 (f"{name}check 35 MB", [exe, "check", big], big),
                 (f"{name}lower -o 35 MB", [exe, "lower", big, "-o", out], big),
                 (f"{name}check 0.7 KB", [exe, "check", small], small),
+                (f"{name}check macro", [exe, "check", mac], mac),
             ]
         results = {c[0]: [] for c in cases}
         for _ in range(rounds):
@@ -74,6 +91,12 @@ def main():
             print(f"{name:>22} {best:>8.3f} {statistics.median(secs):>8.3f} "
                   f"{max(secs) / best:>7.2f} {size / 1e6 / best:>7.1f} {best / base:>7.2f} "
                   f"{peak / 1e6:>8.1f} {peak / size:>8.2f}")
+        objects = grids * 1024
+        for name, _, _ in cases:
+            if name.endswith("check macro"):
+                best = min(s for s, _ in results[name])
+                print(f"{name}: {objects} objects from {grids} three-deep `use grid`s, "
+                      f"{objects / best / 1e6:.2f} M objects/s (best)")
 
 
 if __name__ == "__main__":
