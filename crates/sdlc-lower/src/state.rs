@@ -13,7 +13,7 @@ use crate::{Options, shapes};
 use sdlc_diag::{Diagnostic, registry};
 use sdlc_expand::{ExpandedStmt, FrameId, Frames};
 use sdlc_ir::{
-    ExpansionSite, Idx, Interner, Material, Mesh, Node, Origin, Scene, Shape, Transform,
+    Expansion, ExpansionSite, Idx, Interner, Material, Mesh, Node, Origin, Scene, Shape, Transform,
 };
 use sdlc_parser::Keyword;
 use sdlc_parser::MAX_DIAGNOSTICS;
@@ -36,6 +36,27 @@ struct PixmapDef {
     site: Site,
     /// Missing under `--allow-missing`: the IR marks it for a placeholder.
     missing: bool,
+}
+
+/// The last line a lookup found (see `Lowerer::line_col_cached`).
+#[derive(Clone, Copy, Debug)]
+struct LineCache {
+    start: u32,
+    end: u32,
+    /// 1-based; 0 before the first lookup.
+    line: u32,
+    /// The whole line is ASCII.
+    ascii: bool,
+}
+
+impl LineCache {
+    /// Holds no offset (`start > end`).
+    const EMPTY: LineCache = LineCache {
+        start: 1,
+        end: 0,
+        line: 0,
+        ascii: false,
+    };
 }
 
 /// Singular-value ratio below which a transform is reported as nearly singular
@@ -78,9 +99,14 @@ pub struct Lowerer<'s> {
     repeats: HashMap<(sdlc_diag::Code, Span), (usize, u64)>,
     /// The last line looked up: (start, end, 1-based number); objects come in source order,
     /// so most lookups hit it.
-    line_cache: std::cell::Cell<(u32, u32, u32)>,
-    /// The line and column of each frame's `use` (0 for not yet looked up; lines start at 1).
-    frame_lines: std::cell::RefCell<Vec<(u32, u32)>>,
+    line_cache: std::cell::Cell<LineCache>,
+    /// The same for the `use` sites of expansion chains, which sit on other lines than the
+    /// statements in the macro bodies, so that neither lookup evicts the other.
+    use_line_cache: std::cell::Cell<LineCache>,
+    /// The chain of `use` sites of each frame, once an origin in it was made.
+    frame_chains: std::cell::RefCell<Vec<Option<Expansion>>>,
+    /// The frames `chain` is building (kept to save an allocation per new frame).
+    chain_scratch: std::cell::RefCell<Vec<FrameId>>,
     /// The 0-based index of the file's last line.
     last_line: usize,
     /// Diagnostics not recorded because [`MAX_DIAGNOSTICS`] were recorded already.
@@ -118,8 +144,10 @@ impl<'s> Lowerer<'s> {
             texture_sites: BTreeMap::new(),
             scratch: Vec::new(),
             repeats: HashMap::new(),
-            line_cache: std::cell::Cell::new((1, 0, 0)),
-            frame_lines: std::cell::RefCell::new(Vec::new()),
+            line_cache: std::cell::Cell::new(LineCache::EMPTY),
+            use_line_cache: std::cell::Cell::new(LineCache::EMPTY),
+            frame_chains: std::cell::RefCell::new(Vec::new()),
+            chain_scratch: std::cell::RefCell::new(Vec::new()),
             last_line: src.line_index(u32::MAX),
             suppressed: 0,
             overflow_pushes: 0,
@@ -159,26 +187,46 @@ impl<'s> Lowerer<'s> {
     /// 1-based line and column of a byte offset, as `SourceFile::line_col` computes them,
     /// with a fast path for ASCII lines and a one-line cache.
     fn line_col(&self, offset: u32) -> (u32, u32) {
-        let (start, end, line) = self.line_cache.get();
-        let (start, line) = if start <= offset && offset <= end {
-            (start, line)
+        self.line_col_cached(&self.line_cache, offset)
+    }
+
+    /// [`Lowerer::line_col`] with the one-line cache `cache`: the line's start, end and
+    /// 1-based number, and whether it is all ASCII (so a column is an offset, without
+    /// scanning the line again for every lookup: `use`s of a body sit on one long line).
+    fn line_col_cached(&self, cache: &std::cell::Cell<LineCache>, offset: u32) -> (u32, u32) {
+        let c = cache.get();
+        let c = if c.start <= offset && offset <= c.end {
+            c
         } else {
             // Usually one of the next few lines (objects come in order); otherwise a binary
             // search.
-            let ahead = (line as usize..(line as usize + 4).min(self.last_line + 1)).find(|&i| {
-                let r = self.src.line_range(i);
-                offset > end && r.start as u32 <= offset && offset <= r.end as u32
-            });
+            let ahead =
+                (c.line as usize..(c.line as usize + 4).min(self.last_line + 1)).find(|&i| {
+                    let r = self.src.line_range(i);
+                    offset > c.end && r.start as u32 <= offset && offset <= r.end as u32
+                });
             let i = ahead.unwrap_or_else(|| self.src.line_index(offset));
             let r = self.src.line_range(i);
-            let (s, e) = (r.start as u32, r.end as u32);
-            let line = u32::try_from(i + 1).unwrap_or(u32::MAX);
-            self.line_cache.set((s, e, line));
-            (s, line)
+            let ascii = self
+                .src
+                .bytes()
+                .get(r.clone())
+                .is_some_and(<[u8]>::is_ascii);
+            let c = LineCache {
+                start: r.start as u32,
+                end: r.end as u32,
+                line: u32::try_from(i + 1).unwrap_or(u32::MAX),
+                ascii,
+            };
+            cache.set(c);
+            c
         };
-        let prefix = self.src.bytes().get(start as usize..offset as usize);
-        match prefix {
-            Some(p) if p.is_ascii() => (line, offset - start + 1),
+        // (An offset between lines, in a CRLF, is not in the line found: the general case.)
+        if c.ascii && c.start <= offset && offset <= c.end {
+            return (c.line, offset - c.start + 1);
+        }
+        match self.src.bytes().get(c.start as usize..offset as usize) {
+            Some(p) if p.is_ascii() => (c.line, offset - c.start + 1),
             _ => {
                 let lc = self.src.line_col(offset);
                 (lc.line, lc.column)
@@ -188,48 +236,66 @@ impl<'s> Lowerer<'s> {
 
     fn origin(&self, site: Site, frames: &Frames<'_>) -> Origin {
         let (line, column) = self.line_col(site.span.start);
-        // The chain of `Frames::chain`, with each frame's id, so that the line and column of
-        // its `use` are looked up once per frame (a macro body's objects share their frames,
-        // and their `use`s sit on other lines than the body, which would defeat `line_col`'s
-        // one-line cache).
-        let mut expansion = Vec::new();
-        let mut next = site.frame;
-        while let Some(id) = next {
-            let Some(f) = frames.get(id) else {
-                break;
-            };
-            let (line, column) = self.use_line_col(id, f.use_span.start);
-            expansion.push(ExpansionSite {
-                name: f.name.to_string(),
-                span: [f.use_span.start, f.use_span.end],
-                line,
-                column,
-            });
-            // Parents point strictly backwards (`Frames`' invariant), so this ends.
-            next = f.parent.filter(|p| *p < id);
-        }
         Origin {
             span: [site.span.start, site.span.end],
             line,
             column,
-            expansion,
+            expansion: site
+                .frame
+                .map_or_else(Expansion::new, |id| self.chain(id, frames)),
         }
     }
 
-    /// [`Lowerer::line_col`] of the `use` of frame `id` (at `offset`), remembered per frame.
-    fn use_line_col(&self, id: FrameId, offset: u32) -> (u32, u32) {
-        let mut cache = self.frame_lines.borrow_mut();
-        if let Some(&(line, column)) = cache.get(id.index())
-            && line > 0
-        {
-            return (line, column);
+    /// The chain of `use` sites of frame `id` (`Frames::chain`, innermost first), built once
+    /// per frame and shared by every origin in it: a macro body's objects share their
+    /// frames, so no origin copies a site, and the line and column of each `use` (which sits
+    /// on another line than the body, defeating `line_col`'s one-line cache) are looked up
+    /// once.
+    fn chain(&self, id: FrameId, frames: &Frames<'_>) -> Expansion {
+        let mut cache = self.frame_chains.borrow_mut();
+        if let Some(Some(chain)) = cache.get(id.index()) {
+            return chain.clone();
         }
-        let lc = self.line_col(offset);
+        // The frames from `id` outwards up to the first one built already (parents point
+        // strictly backwards, `Frames`' invariant, so this ends), then built outside in.
+        let mut todo = std::mem::take(&mut *self.chain_scratch.borrow_mut());
+        todo.clear();
+        let mut next = Some(id);
+        let mut outer = Expansion::new();
+        while let Some(at) = next {
+            if let Some(Some(chain)) = cache.get(at.index()) {
+                outer = chain.clone();
+                break;
+            }
+            let Some(f) = frames.get(at) else {
+                break;
+            };
+            todo.push(at);
+            next = f.parent.filter(|p| *p < at);
+        }
         if cache.len() <= id.index() {
-            cache.resize(id.index() + 1, (0, 0));
+            cache.resize(id.index() + 1, None);
         }
-        cache[id.index()] = lc;
-        lc
+        for &at in todo.iter().rev() {
+            let Some(f) = frames.get(at) else {
+                continue;
+            };
+            let (line, column) = self.line_col_cached(&self.use_line_cache, f.use_span.start);
+            outer = Expansion::within(
+                ExpansionSite {
+                    name: f.name.to_string(),
+                    span: [f.use_span.start, f.use_span.end],
+                    line,
+                    column,
+                },
+                &outer,
+            );
+            if let Some(slot) = cache.get_mut(at.index()) {
+                *slot = Some(outer.clone());
+            }
+        }
+        *self.chain_scratch.borrow_mut() = todo;
+        outer
     }
 
     /// Lowers one statement. `frames` must hold the statement's frame.

@@ -35,14 +35,16 @@ mod build;
 mod command;
 mod messages;
 
-use crate::ast::{Stmt, StmtKind};
+use crate::ast::{Arg, Stmt, StmtKind};
 use crate::keywords::{Dialect, KEYWORDS, Keyword};
 use crate::tokens::{Kind, Tok, Tokens};
 use build::{
     build_block, build_def, build_stray_close, build_stray_numbers, build_unknown, build_use,
 };
 use sdlc_diag::Diagnostic;
+use sdlc_diag::suggest::Candidates;
 use sdlc_span::{FileId, Span};
+use std::sync::OnceLock;
 
 pub(crate) use build::report_nested_defs;
 
@@ -189,6 +191,8 @@ pub(crate) struct Parser<'s> {
     /// The next tokens, read from `toks` but not consumed yet (`n` of them).
     ahead: [Tok; 2],
     n: usize,
+    /// An empty argument vector to build the next command in (see [`Parser::give_args`]).
+    spare_args: Vec<Arg>,
 }
 
 impl<'s> Parser<'s> {
@@ -206,6 +210,24 @@ impl<'s> Parser<'s> {
             toks: Tokens::new(file, src, dialect),
             ahead: [none; 2],
             n: 0,
+            spare_args: Vec::new(),
+        }
+    }
+
+    /// An empty vector for the arguments of a command with `n` of them: the spare one when
+    /// there is one.
+    pub(crate) fn take_args(&mut self, n: usize) -> Vec<Arg> {
+        let mut args = std::mem::take(&mut self.spare_args);
+        args.reserve(n);
+        args
+    }
+
+    /// Keeps `args` (emptied) for the next command, so that a consumer that hands each
+    /// statement back (`Statements::recycle`) costs no allocation per command.
+    pub(crate) fn give_args(&mut self, mut args: Vec<Arg>) {
+        args.clear();
+        if args.capacity() > self.spare_args.capacity() {
+            self.spare_args = args;
         }
     }
 
@@ -424,15 +446,21 @@ fn looks_like_keyword(st: &mut State, t: &Tok) -> bool {
         return false;
     }
     st.suggest_budget -= 1;
-    sdlc_diag::suggest::suggest(st.text(t), keyword_names(st.dialect)).is_some()
+    keyword_names(st.dialect).suggest(st.text(t)).is_some()
 }
 
-/// The spellings of the keywords of `dialect`, for did-you-mean.
-pub(crate) fn keyword_names(dialect: Dialect) -> impl Iterator<Item = &'static str> + Clone {
-    KEYWORDS
-        .iter()
-        .filter(move |k| k.in_dialect(dialect))
-        .map(|k| k.name)
+/// The keywords of `dialect`, prepared once per process for did-you-mean searches.
+pub(crate) fn keyword_names(dialect: Dialect) -> &'static Candidates<'static> {
+    static SETS: [OnceLock<Candidates<'static>>; Dialect::ALL.len()] =
+        [const { OnceLock::new() }; Dialect::ALL.len()];
+    SETS[dialect as usize].get_or_init(|| {
+        Candidates::new(
+            KEYWORDS
+                .iter()
+                .filter(move |k| k.in_dialect(dialect))
+                .map(|k| k.name),
+        )
+    })
 }
 
 /// How many did-you-mean searches resynchronisation may make in one file.
