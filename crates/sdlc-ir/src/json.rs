@@ -50,7 +50,14 @@ enum Level {
 }
 
 impl Pretty {
+    /// A line break and two spaces per level, in one write for the usual depths (the IR
+    /// nests a few levels; a write per level was a call per two bytes).
     fn indent<W: ?Sized + std::io::Write>(&self, w: &mut W) -> std::io::Result<()> {
+        const LINE: &[u8; 33] = b"\n                                ";
+        let n = 1 + 2 * self.levels.len();
+        if let Some(line) = LINE.get(..n) {
+            return w.write_all(line);
+        }
         w.write_all(b"\n")?;
         for _ in 0..self.levels.len() {
             w.write_all(b"  ")?;
