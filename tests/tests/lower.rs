@@ -229,13 +229,9 @@ fn lstack_macro_gives_twelve_cubes() {
         assert_eq!(shape(&s, i), "Cube");
     }
     // Every cube came from `use Lstack`, with the chain in its origin.
-    assert!(
-        s.origins
-            .nodes
-            .iter()
-            .all(|o| o.expansion.len() == 1
-                && o.expansion.first().is_some_and(|s| s.name == "Lstack"))
-    );
+    assert!(s.origins.nodes.iter().all(
+        |o| o.expansion.len() == 1 && o.expansion.first().is_some_and(|s| &*s.name == "Lstack")
+    ));
     assert_eq!(s.materials.len(), 1);
     assert_eq!(s.lights.len(), 2);
     assert_eq!(s.settings.camera.eye, [12.0, 10.0, 16.0]);
@@ -482,10 +478,7 @@ fn macro_bodies_may_pop_and_leave_operands_outside() {
     assert_eq!(objects, [0, 3]);
     // The boolean's origin is the `union` inside the body, with its expansion.
     assert_eq!(
-        s.origins.nodes[3]
-            .expansion
-            .first()
-            .map(|e| e.name.as_str()),
+        s.origins.nodes[3].expansion.first().map(|e| &*e.name),
         Some("half")
     );
     assert_eq!(s.origins.nodes[2].expansion.len(), 0);

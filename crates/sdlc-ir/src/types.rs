@@ -514,7 +514,7 @@ pub struct Origin {
 #[cfg_attr(feature = "arbitrary", derive(arbitrary::Arbitrary))]
 pub struct ExpansionSite {
     /// The macro's name.
-    pub name: String,
+    pub name: std::sync::Arc<str>,
     /// The `use` statement's span, line and column.
     pub span: [u32; 2],
     pub line: u32,

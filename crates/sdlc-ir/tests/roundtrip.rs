@@ -163,7 +163,7 @@ fn scene(seed: u64) -> Scene {
                 column: 1 + g.below(50) as u32,
                 expansion: (0..g.below(3))
                     .map(|k| ExpansionSite {
-                        name: format!("m{k}"),
+                        name: format!("m{k}").into(),
                         span: [1, 2],
                         line: 1,
                         column: 2,

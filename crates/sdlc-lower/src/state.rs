@@ -38,6 +38,14 @@ struct PixmapDef {
     missing: bool,
 }
 
+/// The names of the macros expanded so far, by the span of the name in the `def`, and the
+/// last one looked up.
+#[derive(Debug, Default)]
+struct MacroNames {
+    last: Option<(Span, std::sync::Arc<str>)>,
+    all: HashMap<Span, std::sync::Arc<str>>,
+}
+
 /// The last line a lookup found (see `Lowerer::line_col_cached`).
 #[derive(Clone, Copy, Debug)]
 struct LineCache {
@@ -107,6 +115,8 @@ pub struct Lowerer<'s> {
     frame_chains: std::cell::RefCell<Vec<Option<Expansion>>>,
     /// The frames `chain` is building (kept to save an allocation per new frame).
     chain_scratch: std::cell::RefCell<Vec<FrameId>>,
+    /// Each macro's name, by the span of the name in its `def`.
+    macro_names: std::cell::RefCell<MacroNames>,
     /// The 0-based index of the file's last line.
     last_line: usize,
     /// Diagnostics not recorded because [`MAX_DIAGNOSTICS`] were recorded already.
@@ -148,6 +158,7 @@ impl<'s> Lowerer<'s> {
             use_line_cache: std::cell::Cell::new(LineCache::EMPTY),
             frame_chains: std::cell::RefCell::new(Vec::new()),
             chain_scratch: std::cell::RefCell::new(Vec::new()),
+            macro_names: std::cell::RefCell::new(MacroNames::default()),
             last_line: src.line_index(u32::MAX),
             suppressed: 0,
             overflow_pushes: 0,
@@ -283,7 +294,7 @@ impl<'s> Lowerer<'s> {
             let (line, column) = self.line_col_cached(&self.use_line_cache, f.use_span.start);
             outer = Expansion::within(
                 ExpansionSite {
-                    name: f.name.to_string(),
+                    name: self.macro_name(f),
                     span: [f.use_span.start, f.use_span.end],
                     line,
                     column,
@@ -296,6 +307,25 @@ impl<'s> Lowerer<'s> {
         }
         *self.chain_scratch.borrow_mut() = todo;
         outer
+    }
+
+    /// The name of the macro a frame expands, shared by every site of that macro (one
+    /// string per `def`, not one per expansion).
+    fn macro_name(&self, f: &sdlc_expand::Frame<'_>) -> std::sync::Arc<str> {
+        let mut names = self.macro_names.borrow_mut();
+        // Most new frames expand the macro the previous one did: check it before hashing.
+        if let Some((span, name)) = &names.last
+            && *span == f.def_span
+        {
+            return name.clone();
+        }
+        let name = names
+            .all
+            .entry(f.def_span)
+            .or_insert_with(|| f.name.into())
+            .clone();
+        names.last = Some((f.def_span, name.clone()));
+        name
     }
 
     /// Lowers one statement. `frames` must hold the statement's frame.
