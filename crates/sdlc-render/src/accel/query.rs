@@ -124,7 +124,7 @@ impl Accel {
     /// The f32 ray for obvhs in the BVH's normalised coordinates, starting where the f64
     /// ray enters the scene box, with a unit direction; and `(shift, λ)` such that the f64
     /// ray's `t` is `shift + t32 / λ`. `None` when the ray misses the scene box in range.
-    #[inline]
+    #[inline(always)]
     fn ray32(
         &self,
         o: DVec3,
@@ -212,6 +212,7 @@ fn ray_f32(origin: Vec3A, direction: Vec3A, far: f32) -> Ray {
 }
 
 /// The closest hit in `(tmin, tmax)` and the object it belongs to.
+#[inline(always)]
 pub(crate) fn closest(
     scene: &Prepared,
     o: DVec3,
