@@ -32,9 +32,10 @@ TICK = os.sysconf("SC_CLK_TCK")
 
 
 def cpu_seconds(pid):
+    """CPU time used so far, and whether the process is asleep (not runnable, not stopped)."""
     with open(f"/proc/{pid}/stat") as f:
         fields = f.read().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / TICK  # utime + stime
+    return (int(fields[11]) + int(fields[12])) / TICK, fields[0] in "SD"  # utime + stime
 
 
 def reproduces(target, artifact):
@@ -81,19 +82,29 @@ def main():
         ]
         if target in SDL_TARGETS:
             cmd.append("-dict=" + os.path.join(FUZZ, "sdl.dict"))
+        artifacts = os.path.join(work, "artifacts")
+        before = set(os.listdir(artifacts))
         log_path = os.path.join(work, f"log-{run}.txt")
         with open(log_path, "w") as log:
             p = subprocess.Popen(
                 cmd, stdout=log, stderr=log, preexec_fn=lambda: os.nice(nice)
             )
-            spent = 0.0
+            spent, idle = 0.0, 0
             while p.poll() is None:
                 try:
-                    spent = cpu_seconds(p.pid)
+                    now, asleep = cpu_seconds(p.pid)
                 except (FileNotFoundError, ProcessLookupError, IndexError):
                     break
+                # Asleep without using CPU for two minutes is stuck, not starved or paused
+                # (libFuzzer's timeout handler has been seen to deadlock after a pause).
+                idle = idle + 1 if now == spent and asleep else 0
+                spent = now
                 if used + spent >= budget:
                     p.send_signal(signal.SIGINT)
+                    p.wait()
+                    break
+                if idle > 60:
+                    p.kill()
                     p.wait()
                     break
                 time.sleep(2)
@@ -104,7 +115,9 @@ def main():
         ran = int(n[-1]) if n else (int(last[-1][0]) if last else 0)
         used += spent
         execs += ran
-        found = [f for f in re.findall(r"Test unit written to (\S+)", text) if reproduces(target, f)]
+        # The artifacts this process wrote (its log may stop before naming one).
+        new = sorted(set(os.listdir(artifacts)) - before - {"not-reproduced"})
+        found = [f for f in new if reproduces(target, os.path.join(artifacts, f))]
         cov = last[-1][1:] if last else ("?", "?", "?")
         print(
             f"{target} run {run}: {spent:.0f} CPU-s, {ran} execs, "
