@@ -169,16 +169,12 @@ impl Data {
     }
 }
 
-/// CPU time of this process (all threads, user + system) from `/proc/self/stat`, in seconds,
-/// assuming the kernel's usual 100 ticks a second; `None` where /proc is missing.
-pub fn process_cpu_seconds() -> Option<f64> {
-    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
-    // Fields after the command name, which is in parentheses and may contain spaces.
-    let rest = stat.rsplit_once(')')?.1;
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    let utime: f64 = f.get(11)?.parse().ok()?;
-    let stime: f64 = f.get(12)?.parse().ok()?;
-    Some((utime + stime) / 100.0)
+/// CPU time of this process (all threads, live and exited, user + system) in seconds, from
+/// the kernel's per-process CPU clock (`CLOCK_PROCESS_CPUTIME_ID`, nanosecond resolution: the
+/// tick counts of `/proc/self/stat` are 10 ms, as coarse as a small render's whole time).
+pub fn process_cpu_seconds() -> f64 {
+    let t = rustix::time::clock_gettime(rustix::time::ClockId::ProcessCPUTime);
+    t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
 }
 
 /// `path` relative to the repository root when it is inside the repository's parent (so the
@@ -293,16 +289,15 @@ mod tests {
     use super::*;
 
     #[test]
-    fn cpu_time_is_readable_and_grows() {
+    fn cpu_time_resolves_far_below_a_tick() {
+        // A few hundred microseconds of work: a 10 ms tick clock would mostly read no change.
         let a = process_cpu_seconds();
         let mut x = 0u64;
-        for i in 0..30_000_000u64 {
-            x = x.wrapping_mul(31).wrapping_add(i);
+        for i in 0..200_000u64 {
+            x = std::hint::black_box(x.wrapping_mul(31).wrapping_add(i));
         }
-        std::hint::black_box(x);
         let b = process_cpu_seconds();
-        if let (Some(a), Some(b)) = (a, b) {
-            assert!(b >= a);
-        }
+        assert!(b > a, "CPU clock did not advance: {a} -> {b}");
+        assert!(b - a < 1.0, "implausible CPU time for the loop: {}", b - a);
     }
 }

@@ -99,9 +99,9 @@ fn intro(md: &mut String, cfg: &Config, machine: &str) {
          (PSNR is on the same bytes). Times: *trace* is the renderer's own tracing time (sdlc \
          `trace_seconds`, POV-Ray \"Trace Time\"), *wall* the whole render (sdlc: `render()` \
          including preparation; POV-Ray: the process, including its start-up), *CPU* user + \
-         system time of all threads (sdlc: this process's /proc/self/stat around `render()`, in \
-         10 ms ticks; POV-Ray: its own \"CPU-seconds\"). Ray counts: sdlc's `Stats`; POV-Ray's \
-         camera rays are its \"Rays\" less reflected and refracted ones.\n"
+         system time of all threads (sdlc: this process's CPU clock around `render()`; \
+         POV-Ray: its own \"CPU-seconds\"). Ray counts: sdlc's `Stats`; POV-Ray's camera rays \
+         are its \"Rays\" less reflected and refracted ones.\n"
     );
     let _ = writeln!(
         md,

@@ -43,7 +43,7 @@ pub(crate) fn timed_render(
     let (mut min_wall, mut min_cpu) = (f64::INFINITY, f64::INFINITY);
     let mut max_trace = 0.0f64;
     for _ in 0..runs.max(1) {
-        let cpu0 = super::process_cpu_seconds().unwrap_or(f64::NAN);
+        let cpu0 = super::process_cpu_seconds();
         let t0 = Instant::now();
         let out = sdlc_render::render(scene, opts, base, &|_| {}).map_err(|d| {
             let msgs: Vec<String> = d.iter().map(|d| d.message.clone()).collect();
@@ -57,7 +57,7 @@ pub(crate) fn timed_render(
             )
         })?;
         let wall = t0.elapsed().as_secs_f64();
-        let cpu = super::process_cpu_seconds().unwrap_or(f64::NAN) - cpu0;
+        let cpu = super::process_cpu_seconds() - cpu0;
         min_wall = min_wall.min(wall);
         min_cpu = min_cpu.min(cpu);
         max_trace = max_trace.max(out.trace_seconds);
