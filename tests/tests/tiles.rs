@@ -116,6 +116,16 @@ fn bands_and_rectangles_reassemble_every_scene_bit_for_bit() {
             }),
             ..uniform.clone()
         };
+        // The neighbour test needs a one-pixel margin of samples around every part.
+        let neighbours = RenderOptions {
+            adaptive: Some(AdaptiveOptions {
+                threshold: 0.05,
+                max_depth: 2,
+                neighbours: true,
+                ..AdaptiveOptions::default()
+            }),
+            ..uniform.clone()
+        };
         // The Sobol sampler through a wide filter written as sRGB, and the `--quality`
         // presets (Sobol refinement; preset 1 on half the corner lattice).
         let filtered = RenderOptions {
@@ -131,7 +141,7 @@ fn bands_and_rectangles_reassemble_every_scene_bit_for_bit() {
                 .apply(&uniform)
         };
         let (coarse, fine) = (preset(1), preset(4));
-        for o in [&filtered, &coarse, &fine] {
+        for o in [&filtered, &coarse, &fine, &neighbours] {
             let one = RenderOptions {
                 threads: 1,
                 ..o.clone()
@@ -145,6 +155,7 @@ fn bands_and_rectangles_reassemble_every_scene_bit_for_bit() {
         for (mode, o) in [
             ("uniform", &uniform),
             ("adaptive", &adaptive),
+            ("adaptive neighbours", &neighbours),
             ("sobol mitchell srgb", &filtered),
             ("quality 1", &coarse),
             ("quality 4", &fine),

@@ -37,6 +37,7 @@ pub fn adaptive_options(
         },
         min_depth: a.min_depth,
         sparse: a.sparse,
+        neighbours: a.neighbours,
         ..adaptive::AdaptiveOptions::default()
     });
     Some(o)

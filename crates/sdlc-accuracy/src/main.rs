@@ -19,7 +19,7 @@ use std::process::ExitCode;
 
 const USAGE: &str = "usage: sdlc-accuracy time-vs-error [--scenes A.sdl,B.sdl] [--out DIR] \
 [--size WxH] [--ref-spp N] [--spp 1,4,16,64] [--sobol 4,16,64] [--filters gaussian:16,...] \
-[--quality 1,2,3,4] [--adaptive A:R[:c][:s[:mN]][:h],...] [--threads N] [--runs N] \
+[--quality 1,2,3,4] [--adaptive A:R[:c][:n][:s[:mN]][:h],...] [--threads N] [--runs N] \
 [--pov-ref-k K] [--no-pov]
        sdlc-accuracy tessellation [--out DIR] [--size WxH] [--spp N] [--runs N] [--threads N] \
 [--images DIR]
@@ -56,15 +56,17 @@ fn parse_adaptive(s: &str) -> Result<Vec<AdaptiveSetting>, String> {
         .map(|x| {
             let mut parts = x.split(':');
             let bad =
-                || format!("--adaptive wants THRESHOLD:DEPTH[:c][:s[:mN]][:h],..., not `{x}`");
+                || format!("--adaptive wants THRESHOLD:DEPTH[:c][:n][:s[:mN]][:h],..., not `{x}`");
             let threshold = parts.next().and_then(|v| v.parse().ok()).ok_or_else(bad)?;
             let depth = parts.next().and_then(|v| v.parse().ok()).ok_or_else(bad)?;
             let (mut centre, mut sobol, mut min_depth, mut sparse) = (false, false, 0, false);
+            let mut neighbours = false;
             for flag in parts {
                 match flag {
                     "c" if !centre => centre = true,
                     "s" if !sobol => sobol = true,
                     "h" if !sparse => sparse = true,
+                    "n" if !neighbours => neighbours = true,
                     m if m.starts_with('m') && sobol && min_depth == 0 => {
                         min_depth = m
                             .strip_prefix('m')
@@ -82,6 +84,7 @@ fn parse_adaptive(s: &str) -> Result<Vec<AdaptiveSetting>, String> {
                 sobol,
                 min_depth,
                 sparse,
+                neighbours,
             })
         })
         .collect()
@@ -159,12 +162,14 @@ fn parse(args: &[String]) -> Result<Config, String> {
         quality: vec![1, 2, 3, 4],
         // POV-Ray's square subdivision (corners only, then with centre samples), from coarse to
         // fine; then the Sobol refinement (`:s`), at the coarse end with half the corner
-        // lattice traced (`:h`), at the fine end with a floor of 4 samples a pixel (`:m1`). Measured on whitted, the showcase and the horizon: these span each
-        // front from 1 to ~30 camera rays a pixel. The `--quality` presets are added to them.
+        // lattice traced (`:h`), at the fine end with a floor of 4 samples a pixel (`:m1`),
+        // and with the neighbour test (`:n`) where it pays, at depth 2 and 3. Measured on
+        // whitted, the showcase and the horizon: these span each front from 1 to ~30 camera
+        // rays a pixel. The `--quality` presets are added to them.
         adaptive: parse_adaptive(
             "0.3:1,0.15:2,0.1:2,0.05:2:c,0.05:3:c,0.02:3:c,\
              0.5:1:s:h,0.3:1:s:h,0.2:1:s:h,0.3:1:s,0.2:2:s,0.25:2:c:s,0.15:2:c:s,0.1:2:c:s,\
-             0.05:2:c:s,0.05:3:c:s,0.03:3:c:s,0.02:3:c:s:m1",
+             0.1:2:c:n:s,0.05:2:c:s,0.05:3:c:s,0.03:3:c:s,0.03:3:c:n:s,0.02:3:c:s:m1",
         )?,
         threads: 2,
         pov: true,

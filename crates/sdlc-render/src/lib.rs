@@ -462,32 +462,80 @@ fn trace_image(
     let spp = options.spp.max(1);
     let mut counts = trace::Counts::default();
     let mut nonfinite_samples = 0;
-    let lattice: Vec<Vec<[f64; 3]>> = match options.adaptive {
-        Some(_) if !region.is_empty() => workers
-            .map(rh + 1, &|scratch, cy| {
-                let unit = Unit::Lattice(region, region.y0 + cy);
-                render_row(ctx, options, needs, unit, scratch)
-            })
-            .into_iter()
+    let adaptive = options.adaptive.filter(|_| !region.is_empty());
+    // With the neighbour test the lattice and the level-0 samples also cover a one-pixel
+    // margin around the region (inside the image), so that a tile's border pixels compare
+    // themselves with the same neighbours as in the whole image.
+    let outer = match adaptive {
+        Some(a) if a.neighbours => region.grown(1, options.width, options.height),
+        _ => region,
+    };
+    let mut gather = |out: Vec<RowOut>| -> Vec<Vec<f64>> {
+        out.into_iter()
             .map(|(row, c, bad)| {
                 counts.add(&c);
                 nonfinite_samples += bad;
-                row.chunks_exact(3).map(|v| [v[0], v[1], v[2]]).collect()
+                row
             })
-            .collect(),
+            .collect()
+    };
+    let lattice: Vec<Vec<[f64; 3]>> = match adaptive {
+        Some(_) => gather(workers.map(outer.height() + 1, &|scratch, cy| {
+            let unit = Unit::Lattice(outer, outer.y0 + cy);
+            render_row(ctx, options, needs, unit, scratch)
+        }))
+        .into_iter()
+        .map(|row| row.chunks_exact(3).map(|v| [v[0], v[1], v[2]]).collect())
+        .collect(),
+        None => Vec::new(),
+    };
+    let level0: Vec<Vec<adaptive::Level0>> = match adaptive {
+        Some(a) if a.neighbours => gather(workers.map(outer.height(), &|scratch, r| match (
+            lattice.get(r as usize),
+            lattice.get(r as usize + 1),
+        ) {
+            (Some(upper), Some(lower)) => {
+                let unit = Unit::Level0(a, outer, outer.y0 + r, upper, lower);
+                render_row(ctx, options, needs, unit, scratch)
+            }
+            _ => (Vec::new(), trace::Counts::default(), 0),
+        }))
+        .into_iter()
+        .map(|row| {
+            row.chunks_exact(LEVEL0_WORDS)
+                .map(|v| unpack_level0(&a, v))
+                .collect()
+        })
+        .collect(),
         _ => Vec::new(),
     };
+    // The lattice rows of the region's pixels start at corner `region.x0`, `dx` into the
+    // (possibly wider) rows computed.
+    let (dx, dy) = ((region.x0 - outer.x0) as usize, region.y0 - outer.y0);
     let order = spread_order(rh);
     let done = AtomicU32::new(0);
     let row_fn = |scratch: &mut trace::TraceScratch, u: u32| -> RowOut {
         let r = order.get(u as usize).copied().unwrap_or(u);
         let j = region.y0 + r;
-        let unit = match (
-            options.adaptive,
-            lattice.get(r as usize),
-            lattice.get(r as usize + 1),
-        ) {
-            (Some(a), Some(upper), Some(lower)) => Unit::Adaptive(a, region, j, upper, lower),
+        let k = (r + dy) as usize;
+        let unit = match (adaptive, lattice.get(k), lattice.get(k + 1)) {
+            (Some(a), Some(upper), Some(lower)) => {
+                let around = level0.get(k).map(|row| adaptive::Around {
+                    x0: outer.x0,
+                    above: k
+                        .checked_sub(1)
+                        .and_then(|k| level0.get(k))
+                        .map(Vec::as_slice),
+                    row,
+                    below: level0.get(k + 1).map(Vec::as_slice),
+                });
+                let span = dx..=dx + region.width() as usize;
+                let (upper, lower) = (
+                    upper.get(span.clone()).unwrap_or(&[]),
+                    lower.get(span).unwrap_or(&[]),
+                );
+                Unit::Adaptive(a, region, j, (upper, lower), around)
+            }
             _ => Unit::Row(spp, region, j),
         };
         let r = render_row(ctx, options, needs, unit, scratch);
@@ -573,14 +621,45 @@ enum Unit<'a> {
     /// Row `cy` of the adaptive sampler's pixel-corner lattice: the region's corners
     /// (`width + 1` colours).
     Lattice(Region, u32),
-    /// The region's pixels of row `j`, adaptively sampled from its upper and lower lattice rows.
-    Adaptive(
+    /// The level-0 samples of the region's pixels of row `j` from its upper and lower lattice
+    /// rows, packed by [`pack_level0`].
+    Level0(
         adaptive::AdaptiveOptions,
         Region,
         u32,
         &'a [[f64; 3]],
         &'a [[f64; 3]],
     ),
+    /// The region's pixels of row `j`, adaptively sampled from its upper and lower lattice rows
+    /// (each starting at the region's first corner) and, with the neighbour test, the level-0
+    /// rows around it.
+    Adaptive(
+        adaptive::AdaptiveOptions,
+        Region,
+        u32,
+        (&'a [[f64; 3]], &'a [[f64; 3]]),
+        Option<adaptive::Around<'a>>,
+    ),
+}
+
+/// Words of one packed [`adaptive::Level0`]: flat colour, centre (zero when there is none),
+/// and 1 or 0 for contrasty. The render loop returns rows of `f64`s, so the level-0 pass
+/// packs its results into them.
+const LEVEL0_WORDS: usize = 7;
+
+fn pack_level0(l: &adaptive::Level0, out: &mut Vec<f64>) {
+    out.extend_from_slice(&l.flat);
+    out.extend_from_slice(&l.centre.unwrap_or([0.0; 3]));
+    out.push(if l.contrasty { 1.0 } else { 0.0 });
+}
+
+fn unpack_level0(a: &adaptive::AdaptiveOptions, v: &[f64]) -> adaptive::Level0 {
+    let at = |i: usize| v.get(i).copied().unwrap_or(0.0);
+    adaptive::Level0 {
+        flat: [at(0), at(1), at(2)],
+        centre: a.centre.then(|| [at(3), at(4), at(5)]),
+        contrasty: at(6) != 0.0,
+    }
 }
 
 fn render_row(
@@ -684,8 +763,8 @@ where
             let row = adaptive::lattice_row_with(&a, region.x0, region.x1, cy, &mut radiance!());
             return (row.into_iter().flatten().collect(), counts, bad);
         }
-        Unit::Adaptive(a, region, j, upper, lower) => {
-            let px = adaptive::render_row(
+        Unit::Level0(a, region, j, upper, lower) => {
+            let row = adaptive::level0_row(
                 &a,
                 options.seed,
                 region.x0,
@@ -694,6 +773,28 @@ where
                 lower,
                 &mut radiance!(),
             );
+            let mut out = Vec::with_capacity(row.len() * LEVEL0_WORDS);
+            for l in &row {
+                pack_level0(l, &mut out);
+            }
+            return (out, counts, bad);
+        }
+        Unit::Adaptive(a, region, j, (upper, lower), around) => {
+            let seed = options.seed;
+            let px = match around {
+                Some(around) => adaptive::render_row_neighbours(
+                    &a,
+                    seed,
+                    region.x0,
+                    j,
+                    (upper, lower),
+                    around,
+                    &mut radiance!(),
+                ),
+                None => {
+                    adaptive::render_row(&a, seed, region.x0, j, upper, lower, &mut radiance!())
+                }
+            };
             return (px.iter().flat_map(|p| p.color).collect(), counts, bad);
         }
     };

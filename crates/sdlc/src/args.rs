@@ -456,6 +456,12 @@ pub struct RenderArgs {
     #[arg(long, value_enum, value_name = "PATTERN", default_value_t = AdaptivePatternArg::Grid,
           requires = "adaptive")]
     pub adaptive_pattern: AdaptivePatternArg,
+    /// Refine a pixel also when its first samples differ by more than THRESHOLD from one of
+    /// its four neighbours' (POV-Ray's `+AM1` test, on top of the corners): catches fine
+    /// texture whose few first samples agree by chance, at the price of more rays next to
+    /// every edge.
+    #[arg(long, requires = "adaptive")]
+    pub adaptive_neighbours: bool,
     /// Sampling picked from the measured time-against-error curve (docs/accuracy.md): preset
     /// N, 1 to 4, reaches the mean FLIP of POV-Ray's N-th usual setting (`-A`,
     /// `+A0.3 +AM1 +R3`, `+A0.1 +AM2 +R3`, `+A0.05 +AM2 +R4`) in a fraction of its time.

@@ -500,6 +500,17 @@ fn render_sampling_and_encoding_options() {
             &[&rounds[..], &["--threads", "1"]].concat()
         )
     );
+    // The neighbour test refines more pixels (next to every edge), the same on any thread count.
+    let near = [&rounds[..], &["--adaptive-neighbours"]].concat();
+    let neighbours = render_bytes("opts-neighbours", &near);
+    assert_ne!(neighbours, sobol_rounds);
+    assert_eq!(
+        neighbours,
+        render_bytes(
+            "opts-neighbours-1",
+            &[&near[..], &["--threads", "1"]].concat()
+        )
+    );
     assert_ne!(strat, sobol);
     assert_ne!(sobol, gauss);
     assert_ne!(quality, plain);
@@ -536,6 +547,17 @@ snap!(
         "never.png",
         "--adaptive-pattern",
         "sobol"
+    ]
+);
+
+snap!(
+    render_adaptive_neighbours_needs_adaptive,
+    [
+        "render",
+        "clean.sdl",
+        "-o",
+        "never.png",
+        "--adaptive-neighbours"
     ]
 );
 

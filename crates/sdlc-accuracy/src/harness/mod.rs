@@ -70,6 +70,8 @@ pub struct AdaptiveSetting {
     pub min_depth: u32,
     /// Half the corner lattice traced, odd corners interpolated where flat.
     pub sparse: bool,
+    /// A pixel unlike a neighbour at level 0 is refined too.
+    pub neighbours: bool,
 }
 
 impl AdaptiveSetting {
@@ -82,12 +84,14 @@ impl AdaptiveSetting {
             (true, m) => format!(" sobol m{m}"),
         };
         let h = if self.sparse { " half" } else { "" };
-        format!("A{} R{}{c}{s}{h}", self.threshold, self.depth)
+        let n = if self.neighbours { " +n" } else { "" };
+        format!("A{} R{}{c}{n}{s}{h}", self.threshold, self.depth)
     }
 
     /// The kind of row (the figure's series).
     pub fn kind(&self) -> &'static str {
         match (self.sobol, self.centre) {
+            (true, _) if self.neighbours => "adaptive sobol +n",
             (true, _) => "adaptive sobol",
             (false, true) => "adaptive+c",
             (false, false) => "adaptive",
@@ -204,6 +208,7 @@ pub fn preset_setting(n: u32) -> Option<AdaptiveSetting> {
         sobol: a.pattern == sdlc_render::film::adaptive::Pattern::Sobol,
         min_depth: a.min_depth,
         sparse: a.sparse,
+        neighbours: a.neighbours,
     })
 }
 

@@ -33,7 +33,7 @@ impl Preset {
 
 /// Preset `n` (1 to [`MAX`]); `None` outside.
 pub fn preset(n: u32) -> Option<Preset> {
-    let adaptive = |threshold, max_depth, centre, sparse| Preset {
+    let adaptive = |threshold, max_depth, centre, sparse, neighbours| Preset {
         adaptive: Some(AdaptiveOptions {
             threshold,
             max_depth,
@@ -41,6 +41,7 @@ pub fn preset(n: u32) -> Option<Preset> {
             pattern: Pattern::Sobol,
             min_depth: 0,
             sparse,
+            neighbours,
             ..AdaptiveOptions::default()
         }),
         spp: 1,
@@ -49,12 +50,13 @@ pub fn preset(n: u32) -> Option<Preset> {
     // Each the cheapest measured setting whose mean FLIP was at most POV-Ray's N-th on every
     // benchmark scene (docs/accuracy.md, "Quality presets").
     match n {
-        1 => Some(adaptive(0.2, 1, false, true)),
-        2 => Some(adaptive(0.25, 2, true, false)),
-        3 => Some(adaptive(0.1, 2, true, false)),
-        // 0.05 would do for POV-Ray's `+A0.05 +AM2 +R4` too, but on the textured scenes it was
-        // beaten by uniform Sobol sampling at equal time; 0.03 is not.
-        4 => Some(adaptive(0.03, 3, true, false)),
+        1 => Some(adaptive(0.2, 1, false, true, false)),
+        2 => Some(adaptive(0.25, 2, true, false, false)),
+        3 => Some(adaptive(0.1, 2, true, false, false)),
+        // Without the neighbour test 0.05 was beaten by uniform Sobol sampling at equal time on
+        // the textured scenes (pixels of fine texture whose five first samples agree by
+        // chance); with it, 0.05 reaches a lower FLIP than 0.03 without, in fewer rays.
+        4 => Some(adaptive(0.05, 3, true, false, true)),
         _ => None,
     }
 }

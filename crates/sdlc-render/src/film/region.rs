@@ -59,6 +59,17 @@ impl Region {
         self.width() == 0 || self.height() == 0
     }
 
+    /// This rectangle grown by `by` pixels on every side, clipped to the `w × h` image.
+    pub fn grown(&self, by: u32, w: u32, h: u32) -> Region {
+        Region {
+            x0: self.x0.saturating_sub(by),
+            y0: self.y0.saturating_sub(by),
+            x1: self.x1.saturating_add(by),
+            y1: self.y1.saturating_add(by),
+        }
+        .clip(w, h)
+    }
+
     /// This rectangle clipped to the `w × h` image (empty, at the image's corner, when they do
     /// not meet).
     pub fn clip(&self, w: u32, h: u32) -> Region {

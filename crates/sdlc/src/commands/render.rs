@@ -266,6 +266,7 @@ fn render_options(args: &RenderArgs, g: &Global) -> RenderOptions {
                     AdaptivePatternArg::Grid => Pattern::Grid,
                     AdaptivePatternArg::Sobol => Pattern::Sobol,
                 },
+                neighbours: args.adaptive_neighbours,
                 ..Default::default()
             }),
         limits: g.limits.render_limits(),

@@ -55,6 +55,10 @@ pub struct AdaptiveOptions {
     /// even neighbours differ by more than the threshold (else it is their mean): about half
     /// the corner rays in flat regions. Used by [`lattice_row_with`].
     pub sparse: bool,
+    /// Refine a pixel also when its level-0 colour differs by more than the threshold from a
+    /// neighbour's (see [`render_row_neighbours`]): catches fine texture whose level-0
+    /// samples agree by chance, at the price of refining the pixels next to every edge.
+    pub neighbours: bool,
 }
 
 /// How [`sample_pixel`] refines a contrasty pixel.
@@ -84,6 +88,7 @@ impl Default for AdaptiveOptions {
             pattern: Pattern::Grid,
             min_depth: 0,
             sparse: false,
+            neighbours: false,
         }
     }
 }
@@ -103,14 +108,19 @@ pub struct PixelResult {
 pub struct BandResult {
     /// `width × (y1 − y0)` pixels, row-major, row `y0` first.
     pub pixels: Vec<PixelResult>,
-    /// Lattice corner samples evaluated for the band: `(W+1)·(rows+1)`.
+    /// Lattice corner samples evaluated for the band: `(W+1)·(rows+1)`, or with
+    /// [`AdaptiveOptions::neighbours`] those of the rows just above and below too.
     pub corner_samples: u64,
+    /// With [`AdaptiveOptions::neighbours`], the centre samples of the rows just above and
+    /// below the band (0 otherwise).
+    pub margin_samples: u64,
 }
 
 impl BandResult {
     /// All radiance evaluations of the band.
     pub fn total_samples(&self) -> u64 {
         self.corner_samples
+            + self.margin_samples
             + self
                 .pixels
                 .iter()
@@ -145,22 +155,56 @@ fn clamp01(c: [f64; 3]) -> [f64; 3] {
     c.map(|v| v.clamp(0.0, 1.0))
 }
 
-/// Largest per-channel spread (max − min) of `samples`, on colours clamped to [0, 1].
+/// `v` clamped to [0, 1] for a finite `v`: `f64::clamp` with its NaN rules costs several times
+/// as many instructions, and the contrast tests clamp every channel of every sample.
+#[inline]
+#[allow(clippy::manual_clamp)]
+fn clamp(v: f64) -> f64 {
+    if v < 0.0 {
+        0.0
+    } else if v > 1.0 {
+        1.0
+    } else {
+        v
+    }
+}
+
+/// Largest per-channel spread (max − min) of `samples`, on colours clamped to [0, 1]. Samples
+/// are finite ([`sanitize`]d), so plain comparisons do what `f64::clamp`, `min` and `max` do
+/// at a fraction of their instructions (their NaN rules cost ~300 a call here).
+#[inline]
 fn contrast(samples: &[[f64; 3]]) -> f64 {
-    let mut worst = 0.0f64;
-    for ch in 0..3 {
-        let mut lo = f64::INFINITY;
-        let mut hi = f64::NEG_INFINITY;
-        for s in samples {
-            let v = clamp01(*s)[ch];
-            lo = lo.min(v);
-            hi = hi.max(v);
+    let mut lo = [1.0f64; 3];
+    let mut hi = [0.0f64; 3];
+    for s in samples {
+        for k in 0..3 {
+            let v = clamp(s[k]);
+            if v < lo[k] {
+                lo[k] = v;
+            }
+            if v > hi[k] {
+                hi[k] = v;
+            }
         }
-        if hi >= lo {
-            worst = worst.max(hi - lo);
+    }
+    let mut worst = 0.0f64;
+    for k in 0..3 {
+        let d = hi[k] - lo[k];
+        if d > worst {
+            worst = d;
         }
     }
     worst
+}
+
+/// `contrast(&[a, b]) > threshold`, without the general loop (the neighbour test asks it four
+/// times a pixel): the largest per-channel difference of the clamped colours.
+#[inline]
+fn unlike(a: [f64; 3], b: [f64; 3], threshold: f64) -> bool {
+    a.into_iter().zip(b).any(|(x, y)| {
+        let d = clamp(x) - clamp(y);
+        d > threshold || -d > threshold
+    })
 }
 
 fn add_scaled(acc: &mut [f64; 3], c: [f64; 3], w: f64) {
@@ -183,5 +227,8 @@ mod sobol;
 #[cfg(test)]
 mod tests;
 
-pub use pixel::sample_pixel;
-pub use rows::{lattice_row, lattice_row_with, render_band, render_row};
+pub use pixel::{Level0, level0, refine, sample_pixel};
+pub use rows::{
+    Around, lattice_row, lattice_row_with, level0_row, render_band, render_row,
+    render_row_neighbours,
+};

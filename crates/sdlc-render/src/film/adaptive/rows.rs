@@ -1,6 +1,7 @@
 //! Rows and bands: the shared corner lattice ([`lattice_row`], [`lattice_row_with`]) and the
 //! pixels of a row from two lattice rows ([`render_row`], [`render_band`]).
 
+use super::pixel::Settings;
 use super::*;
 
 /// The corners `cx ∈ x0..=x1` of lattice row `cy`: `radiance(cx, cy, 0, 0)`, what the pixels
@@ -58,7 +59,7 @@ where
                 return at(cx);
             }
             let (a, b) = (at(cx - 1), at(cx + 1));
-            if contrast(&[a, b]) <= threshold {
+            if !unlike(a, b, threshold) {
                 let mut m = [0.0; 3];
                 add_scaled(&mut m, a, 0.5);
                 add_scaled(&mut m, b, 0.5);
@@ -85,27 +86,117 @@ pub fn render_row<F>(
 where
     F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
 {
-    let mut pixels = Vec::with_capacity(upper.len().saturating_sub(1));
-    for (px, (top, bottom)) in (x0..).zip(upper.windows(2).zip(lower.windows(2))) {
-        let (Some(&tl), Some(&tr), Some(&bl), Some(&br)) =
-            (top.first(), top.get(1), bottom.first(), bottom.get(1))
-        else {
-            continue;
-        };
-        let corners = [tl, tr, bl, br].map(sanitize);
-        pixels.push(sample_pixel(options, seed, px, py, corners, radiance));
-    }
-    pixels
+    pixel_corners(x0, upper, lower)
+        .map(|(px, corners)| sample_pixel(options, seed, px, py, corners, radiance))
+        .collect()
 }
 
-/// Renders rows `y0..y1` of a `width`-pixel-wide image adaptively, evaluating the band's
-/// `rows + 1` lattice rows (see [`lattice_row`]) as it goes. Memory is two lattice rows plus
-/// the output. Splitting an image into bands changes only how many corner samples are
-/// evaluated twice, never a pixel's value.
+/// The level-0 samples ([`level0`]) of the pixels `x0..` of row `py`, from its two lattice rows
+/// as in [`render_row`]: what [`render_row_neighbours`] compares between neighbours.
+pub fn level0_row<F>(
+    options: &AdaptiveOptions,
+    seed: u64,
+    x0: u32,
+    py: u32,
+    upper: &[[f64; 3]],
+    lower: &[[f64; 3]],
+    radiance: &mut F,
+) -> Vec<Level0>
+where
+    F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
+{
+    pixel_corners(x0, upper, lower)
+        .map(|(px, corners)| level0(options, seed, px, py, corners, radiance))
+        .collect()
+}
+
+/// The level-0 rows around a pixel row, for [`render_row_neighbours`]: each slice holds the
+/// pixels `x0..` of its row ([`level0_row`]); `above` and `below` are `None` at the image's
+/// top and bottom edges.
+#[derive(Clone, Copy, Debug)]
+pub struct Around<'a> {
+    /// The pixel column of each slice's first element.
+    pub x0: u32,
+    /// Row `py − 1`.
+    pub above: Option<&'a [Level0]>,
+    /// Row `py` itself.
+    pub row: &'a [Level0],
+    /// Row `py + 1`.
+    pub below: Option<&'a [Level0]>,
+}
+
+/// [`render_row`] for [`AdaptiveOptions::neighbours`]: a pixel is refined when its own level-0
+/// samples are contrasty, or when its level-0 colour differs by more than the threshold (in
+/// some channel, clamped to [0, 1], as every contrast here) from that of one of its four
+/// neighbours in `around` (POV-Ray's `+AM1` test, on top of the corners). The neighbours
+/// catch texture whose few level-0 samples agree by chance: in a field of fine detail a
+/// pixel whose five samples happen to be alike sits next to pixels whose samples are not.
+pub fn render_row_neighbours<F>(
+    options: &AdaptiveOptions,
+    seed: u64,
+    x0: u32,
+    py: u32,
+    (upper, lower): (&[[f64; 3]], &[[f64; 3]]),
+    around: Around<'_>,
+    radiance: &mut F,
+) -> Vec<PixelResult>
+where
+    F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
+{
+    let set = Settings::of(options);
+    let at = |row: Option<&[Level0]>, px: Option<u32>| -> Option<Level0> {
+        let i = px?.checked_sub(around.x0)?;
+        row?.get(i as usize).copied()
+    };
+    pixel_corners(x0, upper, lower)
+        .map(|(px, corners)| {
+            let Some(me) = at(Some(around.row), Some(px)) else {
+                return sample_pixel(options, seed, px, py, corners, radiance);
+            };
+            let differs =
+                |n: Option<Level0>| n.is_some_and(|n| unlike(me.flat, n.flat, set.threshold));
+            let busy = me.contrasty
+                || set.max_depth > 0
+                    && (differs(at(Some(around.row), px.checked_sub(1)))
+                        || differs(at(Some(around.row), px.checked_add(1)))
+                        || differs(at(around.above, Some(px)))
+                        || differs(at(around.below, Some(px))));
+            if busy {
+                refine(options, seed, px, py, corners, &me, radiance)
+            } else {
+                PixelResult {
+                    color: me.flat,
+                    samples: u32::from(me.centre.is_some()),
+                }
+            }
+        })
+        .collect()
+}
+
+/// Pixel `px` from `x0` on and its four corners (top-left, top-right, bottom-left,
+/// bottom-right) from two lattice rows starting at corner `x0`.
+fn pixel_corners<'a>(
+    x0: u32,
+    upper: &'a [[f64; 3]],
+    lower: &'a [[f64; 3]],
+) -> impl Iterator<Item = (u32, [[f64; 3]; 4])> + 'a {
+    (x0..)
+        .zip(upper.windows(2).zip(lower.windows(2)))
+        .filter_map(|(px, (top, bottom))| match (top, bottom) {
+            ([tl, tr], [bl, br]) => Some((px, [*tl, *tr, *bl, *br].map(sanitize))),
+            _ => None,
+        })
+}
+
+/// Renders rows `y0..y1` of a `width × height` image adaptively (`y1` is clamped to
+/// `height`), evaluating the band's lattice rows (see [`lattice_row`]) as it goes: two at a
+/// time, or, with [`AdaptiveOptions::neighbours`], all of them plus the level-0 samples of
+/// the rows just above and below the band. Splitting an image into bands changes only how
+/// many samples are evaluated twice, never a pixel's value.
 pub fn render_band<F>(
     options: &AdaptiveOptions,
     seed: u64,
-    width: u32,
+    (width, height): (u32, u32),
     y0: u32,
     y1: u32,
     radiance: &mut F,
@@ -113,13 +204,69 @@ pub fn render_band<F>(
 where
     F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
 {
+    let y1 = y1.min(height);
     let rows = y1.saturating_sub(y0);
     let mut pixels = Vec::with_capacity((width as usize).saturating_mul(rows as usize));
     let mut corner_samples = 0u64;
+    let mut margin_samples = 0u64;
     if width == 0 || rows == 0 {
         return BandResult {
             pixels,
             corner_samples,
+            margin_samples,
+        };
+    }
+    if options.neighbours {
+        let (ya, yb) = (y0.saturating_sub(1), y1.saturating_add(1).min(height));
+        let lattice: Vec<Vec<[f64; 3]>> = (ya..=yb)
+            .map(|cy| lattice_row(0, width, cy, radiance))
+            .collect();
+        corner_samples += (u64::from(width) + 1) * lattice.len() as u64;
+        let level0: Vec<Vec<Level0>> = lattice
+            .windows(2)
+            .zip(ya..)
+            .map(|(pair, py)| match pair {
+                [up, low] => level0_row(options, seed, 0, py, up, low, radiance),
+                _ => Vec::new(),
+            })
+            .collect();
+        let centres = |row: &[Level0]| row.iter().filter(|l| l.centre.is_some()).count() as u64;
+        for py in y0..y1 {
+            let k = (py - ya) as usize;
+            let (Some(up), Some(low), Some(row)) =
+                (lattice.get(k), lattice.get(k + 1), level0.get(k))
+            else {
+                continue;
+            };
+            let around = Around {
+                x0: 0,
+                above: k
+                    .checked_sub(1)
+                    .and_then(|k| level0.get(k))
+                    .map(Vec::as_slice),
+                row,
+                below: level0.get(k + 1).map(Vec::as_slice),
+            };
+            pixels.extend(render_row_neighbours(
+                options,
+                seed,
+                0,
+                py,
+                (up, low),
+                around,
+                radiance,
+            ));
+        }
+        margin_samples += level0
+            .iter()
+            .zip(ya..)
+            .filter(|(_, py)| !(y0..y1).contains(py))
+            .map(|(row, _)| centres(row))
+            .sum::<u64>();
+        return BandResult {
+            pixels,
+            corner_samples,
+            margin_samples,
         };
     }
     let mut upper = lattice_row(0, width, y0, radiance);
@@ -133,5 +280,6 @@ where
     BandResult {
         pixels,
         corner_samples,
+        margin_samples,
     }
 }

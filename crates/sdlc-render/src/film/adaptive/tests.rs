@@ -59,7 +59,7 @@ fn flat_image_costs_corners_plus_centre_or_corners_alone() {
             centre,
             ..AdaptiveOptions::default()
         };
-        let band = render_band(&opts, 7, 10, 0, 4, &mut f);
+        let band = render_band(&opts, 7, (10, 4), 0, 4, &mut f);
         let own = u32::from(centre);
         assert_eq!(band.pixels.len(), 40);
         assert_eq!(band.corner_samples, 11 * 5);
@@ -88,8 +88,9 @@ fn refines_edges_and_beats_uniform_sampling_at_equal_cost() {
             pattern: Pattern::Grid,
             min_depth: 0,
             sparse: false,
+            neighbours: false,
         };
-        let band = render_band(&opts, 1, w, 0, w, &mut &f);
+        let band = render_band(&opts, 1, (w, w), 0, w, &mut &f);
         let adaptive: Vec<f64> = band.pixels.iter().map(|p| p.color[0]).collect();
         let spp = band.total_samples() as f64 / f64::from(w * w);
         // Flat pixels take only their centre (or nothing beyond the corners); edge pixels
@@ -150,7 +151,7 @@ fn sobol_refinement_averages_texture_the_grid_aliases() {
             pattern,
             ..AdaptiveOptions::default()
         };
-        let band = render_band(&opts, 3, w, 0, w, &mut fine_checker);
+        let band = render_band(&opts, 3, (w, w), 0, w, &mut fine_checker);
         let img: Vec<f64> = band.pixels.iter().map(|p| p.color[0]).collect();
         let spp = band.total_samples() as f64 / f64::from(w * w);
         (rmse(&img, &reference), spp, band)
@@ -174,7 +175,7 @@ fn sobol_refinement_averages_texture_the_grid_aliases() {
             ..AdaptiveOptions::default()
         },
         3,
-        w,
+        (w, w),
         0,
         w,
         &mut fine_checker,
@@ -190,10 +191,10 @@ fn deterministic_and_independent_of_banding() {
         jitter: 0.5,
         ..AdaptiveOptions::default()
     };
-    let whole = render_band(&opts, 42, w, 0, w, &mut &f);
+    let whole = render_band(&opts, 42, (w, w), 0, w, &mut &f);
     let mut banded = Vec::new();
     for y in (0..w).step_by(3) {
-        banded.extend(render_band(&opts, 42, w, y, (y + 3).min(w), &mut &f).pixels);
+        banded.extend(render_band(&opts, 42, (w, w), y, (y + 3).min(w), &mut &f).pixels);
     }
     assert_eq!(whole.pixels, banded);
     // A precomputed lattice, row by row, gives the same pixels too.
@@ -207,7 +208,7 @@ fn deterministic_and_independent_of_banding() {
         })
         .collect();
     assert_eq!(whole.pixels, by_rows);
-    let other_seed = render_band(&opts, 43, w, 0, w, &mut &f);
+    let other_seed = render_band(&opts, 43, (w, w), 0, w, &mut &f);
     assert_ne!(whole.pixels, other_seed.pixels, "seed reaches the jitter");
 }
 
@@ -229,8 +230,9 @@ fn sample_count_is_bounded_and_positions_stay_in_the_pixel() {
                 pattern: Pattern::Grid,
                 min_depth: 0,
                 sparse: false,
+                neighbours: false,
             };
-            let band = render_band(&opts, 5, 3, 0, 2, &mut &f);
+            let band = render_band(&opts, 5, (3, 2), 0, 2, &mut &f);
             let d = depth.min(MAX_DEPTH);
             let side = (1u32 << d) + 1;
             for p in &band.pixels {
@@ -267,8 +269,9 @@ fn nan_samples_do_not_poison_pixels() {
         pattern: Pattern::Grid,
         min_depth: 0,
         sparse: false,
+        neighbours: false,
     };
-    let band = render_band(&opts, 0, 3, 0, 1, &mut &f);
+    let band = render_band(&opts, 0, (3, 1), 0, 1, &mut &f);
     for p in &band.pixels {
         assert!(p.color.iter().all(|c| c.is_finite()), "{p:?}");
     }
@@ -280,11 +283,161 @@ fn nan_samples_do_not_poison_pixels() {
         pattern: Pattern::Grid,
         min_depth: 0,
         sparse: false,
+        neighbours: false,
     };
-    let band = render_band(&odd, 0, 3, 0, 1, &mut &f);
+    let band = render_band(&odd, 0, (3, 1), 0, 1, &mut &f);
     assert!(
         band.pixels
             .iter()
             .all(|p| p.color.iter().all(|c| c.is_finite()))
+    );
+}
+
+/// Level-0 colours of every pixel of a `w × h` image, as the neighbour test sees them.
+fn level0_image(
+    opts: &AdaptiveOptions,
+    seed: u64,
+    (w, h): (u32, u32),
+    f: impl Fn(u32, u32, f64, f64) -> [f64; 3],
+) -> Vec<Vec<Level0>> {
+    let mut f = f;
+    let lattice: Vec<Vec<[f64; 3]>> = (0..=h).map(|cy| lattice_row(0, w, cy, &mut f)).collect();
+    lattice
+        .windows(2)
+        .zip(0u32..)
+        .map(|(pair, py)| match pair {
+            [up, low] => level0_row(opts, seed, 0, py, up, low, &mut f),
+            _ => Vec::new(),
+        })
+        .collect()
+}
+
+#[test]
+fn unlike_is_the_contrast_of_two_colours() {
+    let vals = [-1.0, 0.0, 0.2, 0.5, 0.50000001, 0.9, 1.0, 3.0];
+    for &x in &vals {
+        for &y in &vals {
+            for t in [0.0, 0.1, 0.3, 0.5] {
+                let (a, b) = ([x, 0.5, y], [y, 0.5, x * 0.5]);
+                assert_eq!(unlike(a, b, t), contrast(&[a, b]) > t, "{a:?} {b:?} {t}");
+            }
+        }
+    }
+}
+
+#[test]
+fn neighbour_test_refines_pixels_unlike_a_neighbour_and_only_those() {
+    let w = 16u32;
+    let opts = AdaptiveOptions {
+        threshold: 0.05,
+        max_depth: 2,
+        neighbours: true,
+        ..AdaptiveOptions::default()
+    };
+    let band = render_band(&opts, 3, (w, w), 0, w, &mut fine_checker);
+    let l0 = level0_image(&opts, 3, (w, w), fine_checker);
+    let mut forced = 0;
+    for py in 0..w {
+        for px in 0..w {
+            let me = l0[py as usize][px as usize];
+            let near = [
+                px.checked_sub(1).map(|x| (x, py)),
+                (px + 1 < w).then_some((px + 1, py)),
+                py.checked_sub(1).map(|y| (px, y)),
+                (py + 1 < w).then_some((px, py + 1)),
+            ];
+            let unlike = near.iter().flatten().any(|&(x, y)| {
+                contrast(&[me.flat, l0[y as usize][x as usize].flat]) > opts.threshold
+            });
+            let p = band.pixels[(py * w + px) as usize];
+            let refined = p.samples > 1;
+            assert_eq!(refined, me.contrasty || unlike, "pixel ({px}, {py})");
+            if unlike && !me.contrasty {
+                forced += 1;
+            } else if !refined {
+                assert_eq!(p.color, me.flat);
+            }
+        }
+    }
+    // The receding checkerboard has pixels whose own five samples agree by chance.
+    assert!(forced > 0, "no pixel refined by its neighbours alone");
+}
+
+#[test]
+fn neighbour_test_lowers_the_error_on_fine_texture() {
+    let w = 16u32;
+    let reference = supersampled(w, fine_checker);
+    let run = |neighbours| {
+        let opts = AdaptiveOptions {
+            threshold: 0.1,
+            max_depth: 2,
+            pattern: Pattern::Sobol,
+            neighbours,
+            ..AdaptiveOptions::default()
+        };
+        let band = render_band(&opts, 11, (w, w), 0, w, &mut fine_checker);
+        let img: Vec<f64> = band.pixels.iter().map(|p| p.color[0]).collect();
+        (rmse(&img, &reference), band.total_samples())
+    };
+    let (plain, plain_n) = run(false);
+    let (with, with_n) = run(true);
+    assert!(
+        with_n > plain_n,
+        "the neighbour test refines more: {with_n} vs {plain_n}"
+    );
+    assert!(
+        with < plain,
+        "neighbours {with} ({with_n}) vs corners alone {plain} ({plain_n})"
+    );
+}
+
+#[test]
+fn neighbour_test_costs_nothing_on_a_flat_image_and_ignores_banding() {
+    let opts = AdaptiveOptions {
+        neighbours: true,
+        jitter: 0.5,
+        ..AdaptiveOptions::default()
+    };
+    let calls = Cell::new(0u64);
+    let mut flat = |_: u32, _: u32, _: f64, _: f64| {
+        calls.set(calls.get() + 1);
+        [0.25, 0.5, 0.75]
+    };
+    let band = render_band(&opts, 7, (10, 4), 0, 4, &mut flat);
+    assert_eq!(band.total_samples(), 11 * 5 + 40);
+    assert_eq!(calls.get(), band.total_samples());
+    // Bands of any height give the whole image's pixels; the rows around each band are
+    // sampled once more, and counted.
+    let w = 16u32;
+    let f = disc(f64::from(w));
+    let whole = render_band(&opts, 42, (w, w), 0, w, &mut &f);
+    for step in [1, 3, 5] {
+        let mut banded = Vec::new();
+        for y in (0..w).step_by(step) {
+            let calls = Cell::new(0u64);
+            let mut counted = |px: u32, py: u32, sx: f64, sy: f64| {
+                calls.set(calls.get() + 1);
+                f(px, py, sx, sy)
+            };
+            let part = render_band(&opts, 42, (w, w), y, y + step as u32, &mut counted);
+            assert_eq!(calls.get(), part.total_samples());
+            banded.extend(part.pixels);
+        }
+        assert_eq!(whole.pixels, banded, "bands of {step}");
+    }
+    assert_ne!(
+        whole,
+        render_band(
+            &AdaptiveOptions {
+                neighbours: false,
+                ..opts
+            },
+            42,
+            (w, w),
+            0,
+            w,
+            &mut &f
+        ),
+        "the neighbour test refines the pixels next to the disc's edge"
     );
 }
