@@ -37,6 +37,7 @@ pub fn adaptive_options(
         },
         min_depth: a.min_depth,
         sparse: a.sparse,
+        sparse_rows: a.sparse_rows,
         neighbours: a.neighbours,
         ..adaptive::AdaptiveOptions::default()
     });

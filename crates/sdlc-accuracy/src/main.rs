@@ -19,7 +19,7 @@ use std::process::ExitCode;
 
 const USAGE: &str = "usage: sdlc-accuracy time-vs-error [--scenes A.sdl,B.sdl] [--out DIR] \
 [--size WxH] [--ref-spp N] [--spp 1,4,16,64] [--sobol 4,16,64] [--filters gaussian:16,...] \
-[--quality 1,2,3,4] [--adaptive A:R[:c][:n][:s[:mN]][:h],...] [--threads N] [--runs N] \
+[--quality 1,2,3,4] [--adaptive A:R[:c][:n][:s[:mN]][:h|:q],...] [--threads N] [--runs N] \
 [--pov-ref-k K] [--no-pov]
        sdlc-accuracy tessellation [--out DIR] [--size WxH] [--spp N] [--runs N] [--threads N] \
 [--images DIR]
@@ -55,17 +55,19 @@ fn parse_adaptive(s: &str) -> Result<Vec<AdaptiveSetting>, String> {
         .filter(|x| !x.is_empty())
         .map(|x| {
             let mut parts = x.split(':');
-            let bad =
-                || format!("--adaptive wants THRESHOLD:DEPTH[:c][:n][:s[:mN]][:h],..., not `{x}`");
+            let bad = || {
+                format!("--adaptive wants THRESHOLD:DEPTH[:c][:n][:s[:mN]][:h|:q],..., not `{x}`")
+            };
             let threshold = parts.next().and_then(|v| v.parse().ok()).ok_or_else(bad)?;
             let depth = parts.next().and_then(|v| v.parse().ok()).ok_or_else(bad)?;
             let (mut centre, mut sobol, mut min_depth, mut sparse) = (false, false, 0, false);
-            let mut neighbours = false;
+            let (mut neighbours, mut sparse_rows) = (false, false);
             for flag in parts {
                 match flag {
                     "c" if !centre => centre = true,
                     "s" if !sobol => sobol = true,
                     "h" if !sparse => sparse = true,
+                    "q" if !sparse => (sparse, sparse_rows) = (true, true),
                     "n" if !neighbours => neighbours = true,
                     m if m.starts_with('m') && sobol && min_depth == 0 => {
                         min_depth = m
@@ -84,6 +86,7 @@ fn parse_adaptive(s: &str) -> Result<Vec<AdaptiveSetting>, String> {
                 sobol,
                 min_depth,
                 sparse,
+                sparse_rows,
                 neighbours,
             })
         })

@@ -480,13 +480,7 @@ fn trace_image(
             .collect()
     };
     let lattice: Vec<Vec<[f64; 3]>> = match adaptive {
-        Some(_) => gather(workers.map(outer.height() + 1, &|scratch, cy| {
-            let unit = Unit::Lattice(outer, outer.y0 + cy);
-            render_row(ctx, options, needs, unit, scratch)
-        }))
-        .into_iter()
-        .map(|row| row.chunks_exact(3).map(|v| [v[0], v[1], v[2]]).collect())
-        .collect(),
+        Some(a) => lattice_rows(ctx, options, needs, workers, &a, outer, &mut gather),
         None => Vec::new(),
     };
     let level0: Vec<Vec<adaptive::Level0>> = match adaptive {
@@ -605,6 +599,67 @@ pub fn to_byte(c: f64) -> u8 {
 /// The features the render loop must handle: the IR's stored `needs` widened by
 /// [`sdlc_ir::Needs::of`] the scene, so a hand-written IR with a wrong summary still renders
 /// correctly; with depth 0 no secondary ray is traced, whatever the summary says.
+/// The adaptive sampler's corner lattice rows `outer.y0..=outer.y1`, each over the corners
+/// `outer.x0..=outer.x1`, traced in parallel. With [`adaptive::AdaptiveOptions::sparse_rows`]
+/// the even rows (and the image's last) come first, from one row further up or down where
+/// `outer` starts or ends on an odd row, and then the odd rows between them.
+fn lattice_rows(
+    ctx: &trace::Ctx,
+    options: &RenderOptions,
+    needs: sdlc_ir::Needs,
+    workers: &Workers,
+    a: &adaptive::AdaptiveOptions,
+    outer: Region,
+    gather: &mut dyn FnMut(Vec<RowOut>) -> Vec<Vec<f64>>,
+) -> Vec<Vec<[f64; 3]>> {
+    let colours = |row: Vec<f64>| -> Vec<[f64; 3]> {
+        row.chunks_exact(3).map(|v| [v[0], v[1], v[2]]).collect()
+    };
+    let quarter = a.sparse && a.sparse_rows;
+    let (y0, y1) = if quarter {
+        (
+            outer.y0 & !1,
+            (outer.y1 + (outer.y1 & 1)).min(options.height),
+        )
+    } else {
+        (outer.y0, outer.y1)
+    };
+    let direct = |cy: u32| !quarter || cy.is_multiple_of(2) || cy == options.height;
+    let mut rows: Vec<Vec<[f64; 3]>> = gather(workers.map(y1 - y0 + 1, &|scratch, k| {
+        let cy = y0 + k;
+        if direct(cy) {
+            render_row(ctx, options, needs, Unit::Lattice(outer, cy), scratch)
+        } else {
+            (Vec::new(), trace::Counts::default(), 0)
+        }
+    }))
+    .into_iter()
+    .map(colours)
+    .collect();
+    if quarter {
+        let odd: Vec<u32> = (y0..=y1).filter(|&cy| !direct(cy)).collect();
+        let between = gather(workers.map(odd.len() as u32, &|scratch, i| {
+            let cy = odd.get(i as usize).copied().unwrap_or(y0);
+            let k = (cy - y0) as usize;
+            match (k.checked_sub(1).and_then(|k| rows.get(k)), rows.get(k + 1)) {
+                (Some(above), Some(below)) => {
+                    let unit = Unit::LatticeBetween(*a, outer, cy, (above, below));
+                    render_row(ctx, options, needs, unit, scratch)
+                }
+                _ => (Vec::new(), trace::Counts::default(), 0),
+            }
+        }));
+        for (cy, row) in odd.into_iter().zip(between) {
+            if let Some(slot) = rows.get_mut((cy - y0) as usize) {
+                *slot = colours(row);
+            }
+        }
+    }
+    rows.drain(..(outer.y0 - y0) as usize);
+    rows.truncate(outer.height() as usize + 1);
+    rows
+}
+
 fn effective_needs(scene: &sdlc_ir::Scene) -> sdlc_ir::Needs {
     let mut n = scene.needs.union(sdlc_ir::Needs::of(scene));
     let secondary = scene.settings.max_recursion_depth > 0;
@@ -621,6 +676,14 @@ enum Unit<'a> {
     /// Row `cy` of the adaptive sampler's pixel-corner lattice: the region's corners
     /// (`width + 1` colours).
     Lattice(Region, u32),
+    /// Odd row `cy` of the lattice, from the even rows above and below it
+    /// ([`adaptive::lattice_row_between`]).
+    LatticeBetween(
+        adaptive::AdaptiveOptions,
+        Region,
+        u32,
+        (&'a [[f64; 3]], &'a [[f64; 3]]),
+    ),
     /// The level-0 samples of the region's pixels of row `j` from its upper and lower lattice
     /// rows, packed by [`pack_level0`].
     Level0(
@@ -761,6 +824,10 @@ where
         Unit::Lattice(region, cy) => {
             let a = options.adaptive.unwrap_or_default();
             let row = adaptive::lattice_row_with(&a, region.x0, region.x1, cy, &mut radiance!());
+            return (row.into_iter().flatten().collect(), counts, bad);
+        }
+        Unit::LatticeBetween(a, region, cy, rows) => {
+            let row = adaptive::lattice_row_between(&a, region.x0, cy, rows, &mut radiance!());
             return (row.into_iter().flatten().collect(), counts, bad);
         }
         Unit::Level0(a, region, j, upper, lower) => {

@@ -70,6 +70,8 @@ pub struct AdaptiveSetting {
     pub min_depth: u32,
     /// Half the corner lattice traced, odd corners interpolated where flat.
     pub sparse: bool,
+    /// With `sparse`, a quarter: odd lattice rows interpolated where flat too.
+    pub sparse_rows: bool,
     /// A pixel unlike a neighbour at level 0 is refined too.
     pub neighbours: bool,
 }
@@ -83,7 +85,11 @@ impl AdaptiveSetting {
             (true, 0) => " sobol".to_string(),
             (true, m) => format!(" sobol m{m}"),
         };
-        let h = if self.sparse { " half" } else { "" };
+        let h = match (self.sparse, self.sparse_rows) {
+            (true, true) => " quarter",
+            (true, false) => " half",
+            _ => "",
+        };
         let n = if self.neighbours { " +n" } else { "" };
         format!("A{} R{}{c}{n}{s}{h}", self.threshold, self.depth)
     }
@@ -208,6 +214,7 @@ pub fn preset_setting(n: u32) -> Option<AdaptiveSetting> {
         sobol: a.pattern == sdlc_render::film::adaptive::Pattern::Sobol,
         min_depth: a.min_depth,
         sparse: a.sparse,
+        sparse_rows: a.sparse_rows,
         neighbours: a.neighbours,
     })
 }

@@ -33,30 +33,42 @@ impl Preset {
 
 /// Preset `n` (1 to [`MAX`]); `None` outside.
 pub fn preset(n: u32) -> Option<Preset> {
-    let adaptive = |threshold, max_depth, centre, sparse, neighbours| Preset {
-        adaptive: Some(AdaptiveOptions {
-            threshold,
-            max_depth,
-            centre,
-            pattern: Pattern::Sobol,
-            min_depth: 0,
-            sparse,
-            neighbours,
-            ..AdaptiveOptions::default()
-        }),
+    // Sobol refinement in every preset; what varies is the threshold, the depth, whether
+    // pixel centres are sampled, how much of the corner lattice is traced, and the neighbour
+    // test.
+    let sobol = |threshold, max_depth| AdaptiveOptions {
+        threshold,
+        max_depth,
+        centre: true,
+        pattern: Pattern::Sobol,
+        min_depth: 0,
+        ..AdaptiveOptions::default()
+    };
+    let adaptive = |a| Preset {
+        adaptive: Some(a),
         spp: 1,
         sampler: SamplerKind::Stratified,
     };
     // Each the cheapest measured setting whose mean FLIP was at most POV-Ray's N-th on every
     // benchmark scene (docs/accuracy.md, "Quality presets").
     match n {
-        1 => Some(adaptive(0.2, 1, false, true, false)),
-        2 => Some(adaptive(0.25, 2, true, false, false)),
-        3 => Some(adaptive(0.1, 2, true, false, false)),
+        // A quarter of the corner lattice, no centres: 0.49-1.2 camera rays a pixel where half
+        // the lattice at 0.2 took 0.66-1.41 for the same bar.
+        1 => Some(adaptive(AdaptiveOptions {
+            centre: false,
+            sparse: true,
+            sparse_rows: true,
+            ..sobol(0.15, 1)
+        })),
+        2 => Some(adaptive(sobol(0.25, 2))),
+        3 => Some(adaptive(sobol(0.1, 2))),
         // Without the neighbour test 0.05 was beaten by uniform Sobol sampling at equal time on
         // the textured scenes (pixels of fine texture whose five first samples agree by
         // chance); with it, 0.05 reaches a lower FLIP than 0.03 without, in fewer rays.
-        4 => Some(adaptive(0.05, 3, true, false, true)),
+        4 => Some(adaptive(AdaptiveOptions {
+            neighbours: true,
+            ..sobol(0.05, 3)
+        })),
         _ => None,
     }
 }

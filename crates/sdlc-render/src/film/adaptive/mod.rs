@@ -55,6 +55,11 @@ pub struct AdaptiveOptions {
     /// even neighbours differ by more than the threshold (else it is their mean): about half
     /// the corner rays in flat regions. Used by [`lattice_row_with`].
     pub sparse: bool,
+    /// With `sparse`, trace only the even rows of the corner lattice too: a corner of an odd
+    /// row (but the image's last) is the mean of the corners above and below it where those
+    /// differ by at most the threshold ([`lattice_row_between`]), so flat regions cost about a
+    /// quarter of the corner rays. Ignored without `sparse`.
+    pub sparse_rows: bool,
     /// Refine a pixel also when its level-0 colour differs by more than the threshold from a
     /// neighbour's (see [`render_row_neighbours`]): catches fine texture whose level-0
     /// samples agree by chance, at the price of refining the pixels next to every edge.
@@ -88,6 +93,7 @@ impl Default for AdaptiveOptions {
             pattern: Pattern::Grid,
             min_depth: 0,
             sparse: false,
+            sparse_rows: false,
             neighbours: false,
         }
     }
@@ -229,6 +235,6 @@ mod tests;
 
 pub use pixel::{Level0, level0, refine, sample_pixel};
 pub use rows::{
-    Around, lattice_row, lattice_row_with, level0_row, render_band, render_row,
-    render_row_neighbours,
+    Around, lattice_row, lattice_row_between, lattice_row_with, level0_row, render_band,
+    render_row, render_row_neighbours,
 };

@@ -71,6 +71,37 @@ where
         .collect()
 }
 
+/// With [`AdaptiveOptions::sparse_rows`], odd lattice row `cy` (not the image's last row)
+/// from the finished even rows `above` (`cy − 1`) and `below` (`cy + 1`), each starting at
+/// corner `x0`: corner `cx` is the mean of the corners above and below it when those differ
+/// by at most the threshold, and traced otherwise. A function of global positions only, as
+/// every corner.
+pub fn lattice_row_between<F>(
+    options: &AdaptiveOptions,
+    x0: u32,
+    cy: u32,
+    (above, below): (&[[f64; 3]], &[[f64; 3]]),
+    radiance: &mut F,
+) -> Vec<[f64; 3]>
+where
+    F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
+{
+    let threshold = Settings::of(options).threshold;
+    (x0..)
+        .zip(above.iter().zip(below))
+        .map(|(cx, (&a, &b))| {
+            if unlike(a, b, threshold) {
+                sanitize(radiance(cx, cy, 0.0, 0.0))
+            } else {
+                let mut m = [0.0; 3];
+                add_scaled(&mut m, a, 0.5);
+                add_scaled(&mut m, b, 0.5);
+                m
+            }
+        })
+        .collect()
+}
+
 /// The pixels `x0..` of row `py` from its two lattice rows `upper` (row `py`) and `lower` (row
 /// `py + 1`), each starting at corner `x0` ([`lattice_row`]): one pixel per pair of adjacent
 /// corners (fewer only if a lattice row is short), the same bit for bit as in the whole row.

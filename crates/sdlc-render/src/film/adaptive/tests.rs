@@ -88,6 +88,7 @@ fn refines_edges_and_beats_uniform_sampling_at_equal_cost() {
             pattern: Pattern::Grid,
             min_depth: 0,
             sparse: false,
+            sparse_rows: false,
             neighbours: false,
         };
         let band = render_band(&opts, 1, (w, w), 0, w, &mut &f);
@@ -230,6 +231,7 @@ fn sample_count_is_bounded_and_positions_stay_in_the_pixel() {
                 pattern: Pattern::Grid,
                 min_depth: 0,
                 sparse: false,
+                sparse_rows: false,
                 neighbours: false,
             };
             let band = render_band(&opts, 5, (3, 2), 0, 2, &mut &f);
@@ -269,6 +271,7 @@ fn nan_samples_do_not_poison_pixels() {
         pattern: Pattern::Grid,
         min_depth: 0,
         sparse: false,
+        sparse_rows: false,
         neighbours: false,
     };
     let band = render_band(&opts, 0, (3, 1), 0, 1, &mut &f);
@@ -283,6 +286,7 @@ fn nan_samples_do_not_poison_pixels() {
         pattern: Pattern::Grid,
         min_depth: 0,
         sparse: false,
+        sparse_rows: false,
         neighbours: false,
     };
     let band = render_band(&odd, 0, (3, 1), 0, 1, &mut &f);
@@ -440,4 +444,34 @@ fn neighbour_test_costs_nothing_on_a_flat_image_and_ignores_banding() {
         ),
         "the neighbour test refines the pixels next to the disc's edge"
     );
+}
+
+#[test]
+fn odd_lattice_rows_interpolate_where_the_rows_around_agree_and_trace_elsewhere() {
+    let opts = AdaptiveOptions {
+        threshold: 0.1,
+        sparse: true,
+        sparse_rows: true,
+        ..AdaptiveOptions::default()
+    };
+    let above = [[0.2; 3], [0.2; 3], [0.9; 3], [0.5; 3]];
+    let below = [[0.4; 3], [0.25; 3], [0.1; 3], [0.55; 3]];
+    let traced = Cell::new(Vec::new());
+    let mut f = |px: u32, py: u32, sx: f64, sy: f64| {
+        assert_eq!((py, sx, sy), (7, 0.0, 0.0));
+        let mut v = traced.take();
+        v.push(px);
+        traced.set(v);
+        [0.7; 3]
+    };
+    let row = lattice_row_between(&opts, 10, 7, (&above, &below), &mut f);
+    // Corners 10 and 12 differ by more than the threshold: traced. 11 and 13: the mean.
+    assert_eq!(traced.take(), vec![10, 12]);
+    assert_eq!(row[0], [0.7; 3]);
+    assert_eq!(row[2], [0.7; 3]);
+    for (k, (a, b)) in [(1usize, (0.2, 0.25)), (3, (0.5, 0.55))] {
+        for c in row[k] {
+            assert!((c - (0.5 * a + 0.5 * b)).abs() < 1e-15, "{k}: {c}");
+        }
+    }
 }
