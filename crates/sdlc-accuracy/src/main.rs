@@ -165,13 +165,13 @@ fn parse(args: &[String]) -> Result<Config, String> {
         quality: vec![1, 2, 3, 4],
         // POV-Ray's square subdivision (corners only, then with centre samples), from coarse to
         // fine; then the Sobol refinement (`:s`), at the coarse end with half the corner
-        // lattice traced (`:h`), at the fine end with a floor of 4 samples a pixel (`:m1`),
+        // lattice traced (`:h`) or a quarter (`:q`), at the fine end with a floor of 4 samples a pixel (`:m1`),
         // and with the neighbour test (`:n`) where it pays, at depth 2 and 3. Measured on
         // whitted, the showcase and the horizon: these span each front from 1 to ~30 camera
         // rays a pixel. The `--quality` presets are added to them.
         adaptive: parse_adaptive(
             "0.3:1,0.15:2,0.1:2,0.05:2:c,0.05:3:c,0.02:3:c,\
-             0.5:1:s:h,0.3:1:s:h,0.2:1:s:h,0.3:1:s,0.2:2:s,0.25:2:c:s,0.15:2:c:s,0.1:2:c:s,\
+             0.5:1:s:q,0.3:1:s:q,0.5:1:s:h,0.3:1:s:h,0.2:1:s:h,0.3:1:s,0.2:2:s,0.25:2:c:s,0.15:2:c:s,0.1:2:c:s,\
              0.1:2:c:n:s,0.05:2:c:s,0.05:3:c:s,0.03:3:c:s,0.03:3:c:n:s,0.02:3:c:s:m1",
         )?,
         threads: 2,
