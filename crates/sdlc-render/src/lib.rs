@@ -514,15 +514,7 @@ fn trace_image(
         let k = (r + dy) as usize;
         let unit = match (adaptive, lattice.get(k), lattice.get(k + 1)) {
             (Some(a), Some(upper), Some(lower)) => {
-                let around = level0.get(k).map(|row| adaptive::Around {
-                    x0: outer.x0,
-                    above: k
-                        .checked_sub(1)
-                        .and_then(|k| level0.get(k))
-                        .map(Vec::as_slice),
-                    row,
-                    below: level0.get(k + 1).map(Vec::as_slice),
-                });
+                let around = adaptive::Around::of(&level0, k, outer.x0);
                 let span = dx..=dx + region.width() as usize;
                 let (upper, lower) = (
                     upper.get(span.clone()).unwrap_or(&[]),

@@ -156,6 +156,22 @@ pub struct Around<'a> {
     pub below: Option<&'a [Level0]>,
 }
 
+impl<'a> Around<'a> {
+    /// Row `k` of `rows` (consecutive level-0 rows, each starting at pixel `x0`) and the rows
+    /// around it; `None` when there is no row `k`.
+    pub fn of(rows: &'a [Vec<Level0>], k: usize, x0: u32) -> Option<Around<'a>> {
+        Some(Around {
+            x0,
+            above: k
+                .checked_sub(1)
+                .and_then(|k| rows.get(k))
+                .map(Vec::as_slice),
+            row: rows.get(k)?,
+            below: rows.get(k + 1).map(Vec::as_slice),
+        })
+    }
+}
+
 /// [`render_row`] for [`AdaptiveOptions::neighbours`]: a pixel is refined when its own level-0
 /// samples are contrasty, or when its level-0 colour differs by more than the threshold (in
 /// some channel, clamped to [0, 1], as every contrast here) from that of one of its four
@@ -264,19 +280,12 @@ where
         let centres = |row: &[Level0]| row.iter().filter(|l| l.centre.is_some()).count() as u64;
         for py in y0..y1 {
             let k = (py - ya) as usize;
-            let (Some(up), Some(low), Some(row)) =
-                (lattice.get(k), lattice.get(k + 1), level0.get(k))
-            else {
+            let (Some(up), Some(low), Some(around)) = (
+                lattice.get(k),
+                lattice.get(k + 1),
+                Around::of(&level0, k, 0),
+            ) else {
                 continue;
-            };
-            let around = Around {
-                x0: 0,
-                above: k
-                    .checked_sub(1)
-                    .and_then(|k| level0.get(k))
-                    .map(Vec::as_slice),
-                row,
-                below: level0.get(k + 1).map(Vec::as_slice),
             };
             pixels.extend(render_row_neighbours(
                 options,
