@@ -171,7 +171,8 @@ fn parse(args: &[String]) -> Result<Config, String> {
         // rays a pixel. The `--quality` presets are added to them.
         adaptive: parse_adaptive(
             "0.3:1,0.15:2,0.1:2,0.05:2:c,0.05:3:c,0.02:3:c,\
-             0.5:1:s:q,0.3:1:s:q,0.5:1:s:h,0.3:1:s:h,0.2:1:s:h,0.3:1:s,0.2:2:s,0.25:2:c:s,0.15:2:c:s,0.1:2:c:s,\
+             0.5:1:s:q,0.3:1:s:q,0.5:1:s:h,0.3:1:s:h,0.2:1:s:h,0.3:1:s,0.1:2:s:h,0.1:2:n:s:h,\
+             0.2:2:s,0.05:2:s,0.25:2:c:s,0.15:2:c:s,0.1:2:c:s,\
              0.1:2:c:n:s,0.05:2:c:s,0.05:3:c:s,0.03:3:c:s,0.03:3:c:n:s,0.02:3:c:s:m1",
         )?,
         threads: 2,
