@@ -810,7 +810,22 @@ pub fn cli_args(data: &[u8]) -> Option<u8> {
 
 /// Renders `scene` at 4×4, one sample, one thread: an error list or an image of the right
 /// size, never a panic.
+/// Recursion depth the fuzzers render with at most. A scene may legitimately ask for 4096
+/// secondary rays a camera ray (the tracer's cap) through dozens of coincident CSG teapots:
+/// two seconds for 4×4 pixels, which libFuzzer reports as a timeout and which then fills the
+/// corpus with slow inputs. Depth 5 keeps every shading path at most 63 rays a pixel.
+const FUZZ_MAX_DEPTH: u32 = 5;
+
 pub fn render_small(scene: &sdlc_ir::Scene) {
+    let capped;
+    let scene = if scene.settings.max_recursion_depth > FUZZ_MAX_DEPTH {
+        let mut s = scene.clone();
+        s.settings.max_recursion_depth = FUZZ_MAX_DEPTH;
+        capped = s;
+        &capped
+    } else {
+        scene
+    };
     let options = sdlc_render::RenderOptions {
         width: 4,
         height: 4,
