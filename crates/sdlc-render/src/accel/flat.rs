@@ -2,8 +2,8 @@
 //! and only the objects whose boxes the ray crosses get their own test, nearest box first,
 //! stopping once a box starts beyond the closest hit so far.
 //!
-//! The usual box test is f32, eight lanes (`wide::f32x8`, two SSE2 operations each on the
-//! baseline target), in coordinates normalised to the list's box (centre 0, half-size 1) with
+//! The usual box test is f32, eight lanes (two `wide::f32x4` halves, one SSE2 operation each
+//! on the baseline target), in coordinates normalised to the list's box (centre 0, half-size 1) with
 //! every box widened by [`PAD32`] before it is rounded outwards. It only culls: an object
 //! whose box it passes still gets its own f64 test, which alone decides every hit. It is
 //! conservative (never refuses a ray the exact slab test accepts) for the rays it takes: origin
@@ -13,8 +13,10 @@
 //! `|x′| ≤ REACH32 + 2`: the pad (2⁻¹³) exceeds the origin's rounding (`REACH32 · u = 2⁻¹⁹`)
 //! plus `3u·|x′|` (below 2⁻¹⁶) many times over, so every near distance comes out below the
 //! exact one of the unwidened box and every far distance above it; `tmin` is rounded down and
-//! `tmax` up. The near and far face of each axis are picked once per ray from the signs of
-//! its direction, so a lane does two subtractions, two products, a max and a min per axis.
+//! `tmax` up. The boxes are stored once per octant of directions, each axis's faces in the
+//! order a ray of that octant meets them (entry face, exit face), so a ray picks its copy from
+//! the signs of its direction once and a lane does two subtractions, two products, a max and
+//! a min per axis, with no per-axis selection.
 //!
 //! Other rays take the f64 test, four boxes at a time (`wide::f64x4`): the scalar
 //! [`Aabb64::clip`]'s arithmetic lane by lane (the same f64 operations in the same order, so
@@ -26,19 +28,25 @@ use crate::accel::hot::HotPrim;
 use crate::geometry::intersect::{Hit, Scratch};
 use crate::scene::prepare::{Aabb64, Prepared};
 use glam::DVec3;
-use wide::{CmpLe, f32x8, f64x4};
+use wide::{CmpLe, f32x4, f64x4};
 
 /// How far (in half-sizes of the list's box) from its centre a ray may start and still take
 /// the f32 box test.
 const REACH32: f64 = 32.0;
 /// The widening of every box for the f32 test, in half-sizes of the list's box (2⁻¹³).
 const PAD32: f64 = 1.0 / 8192.0;
+/// Lists of up to this many groups of eight (every list below the BVH's threshold) sort the
+/// boxes a ray crosses on the stack.
+const SMALL8: usize = 2;
 
-/// Eight boxes in f32, normalised and widened, by corner (0: low, 1: high) and axis; lanes
-/// past the end of the list are masked off.
+/// Eight boxes in f32, normalised and widened, for the rays of one octant: per axis the face
+/// such a ray enters by (`near`) and the one it leaves by (`far`), in two halves of four lanes
+/// (the ray's own values are the same in both, so they take four-lane registers); lanes past
+/// the end of the list are masked off.
 #[derive(Clone, Copy, Debug)]
 struct Group8 {
-    b: [[f32x8; 3]; 2],
+    near: [[f32x4; 2]; 3],
+    far: [[f32x4; 2]; 3],
     /// Bit `k` set when lane `k` holds an object.
     lanes: i32,
 }
@@ -52,11 +60,11 @@ struct Frame32 {
 }
 
 /// A ray for the f32 test: normalised origin, reciprocal direction in world `t` per
-/// normalised unit, and per axis the corner its near face is (0: low, 1: high).
+/// normalised unit, and its octant (bit `a` set when it runs towards −axis `a`).
 struct NarrowRay {
-    o: [f32x8; 3],
-    inv: [f32x8; 3],
-    near: [usize; 3],
+    o: [f32x4; 3],
+    inv: [f32x4; 3],
+    octant: usize,
 }
 
 /// The largest f32 not above `x` (NaN stays NaN).
@@ -78,18 +86,24 @@ impl Group8 {
     /// `t` (never above the exact entry of the object's own box).
     #[inline(always)]
     fn test(&self, r: &NarrowRay, tmin: f32, tmax: f32) -> (i32, [f32; 8]) {
-        let mut t0 = f32x8::splat(tmin);
-        let mut t1 = f32x8::splat(tmax);
+        let mut t0 = [f32x4::splat(tmin); 2];
+        let mut t1 = [f32x4::splat(tmax); 2];
         for a in 0..3 {
-            let n = r.near[a] & 1;
-            let near = (self.b[n][a] - r.o[a]) * r.inv[a];
-            let far = (self.b[n ^ 1][a] - r.o[a]) * r.inv[a];
-            // No lane is NaN (finite boxes, origin and reciprocals), so the fast forms are
-            // exact.
-            t0 = t0.fast_max(near);
-            t1 = t1.fast_min(far);
+            for h in 0..2 {
+                let near = (self.near[a][h] - r.o[a]) * r.inv[a];
+                let far = (self.far[a][h] - r.o[a]) * r.inv[a];
+                // No lane is NaN (finite boxes, origin and reciprocals), so the fast forms
+                // are exact.
+                t0[h] = t0[h].fast_max(near);
+                t1[h] = t1[h].fast_min(far);
+            }
         }
-        (t0.cmp_le(t1).move_mask() & self.lanes, t0.to_array())
+        let mask = t0[0].cmp_le(t1[0]).move_mask() | (t0[1].cmp_le(t1[1]).move_mask() << 4);
+        let (lo, hi) = (t0[0].to_array(), t0[1].to_array());
+        (
+            mask & self.lanes,
+            [lo[0], lo[1], lo[2], lo[3], hi[0], hi[1], hi[2], hi[3]],
+        )
     }
 }
 
@@ -106,15 +120,13 @@ impl Frame32 {
         if !(a.max_element() <= 1e30 && a.min_element() >= 1e-30) {
             return None;
         }
-        let s = |v: f64| f32x8::splat(v as f32);
+        let s = |v: f64| f32x4::splat(v as f32);
         Some(NarrowRay {
             o: [s(on.x), s(on.y), s(on.z)],
             inv: [s(inv.x), s(inv.y), s(inv.z)],
-            near: [
-                (inv.x < 0.0) as usize,
-                (inv.y < 0.0) as usize,
-                (inv.z < 0.0) as usize,
-            ],
+            octant: (inv.x < 0.0) as usize
+                | ((inv.y < 0.0) as usize) << 1
+                | ((inv.z < 0.0) as usize) << 2,
         })
     }
 }
@@ -131,8 +143,10 @@ struct Group {
 /// The finite objects of a scene without a BVH (parallel to [`Prepared::finite`]).
 #[derive(Debug, Default)]
 pub(crate) struct Flat {
-    /// The f32 groups and their frame (`None` when the list's box is not finite).
+    /// The f32 groups, octant by octant (`groups8[octant * n8 + g]`, see [`Group8`]), and
+    /// their frame (`None` when the list's box is not finite).
     groups8: Vec<Group8>,
+    n8: usize,
     frame: Option<Frame32>,
     groups: Vec<Group>,
     hot: Vec<HotPrim>,
@@ -229,6 +243,7 @@ impl Flat {
         };
         Flat {
             groups8,
+            n8: boxes.len().div_ceil(8),
             frame,
             groups,
             hot,
@@ -257,8 +272,11 @@ impl Flat {
             })
     }
 
+    /// The groups of eight boxes for each octant in turn (`boxes.len().div_ceil(8)` per
+    /// octant).
     fn groups8(boxes: &[Aabb64], f: &Frame32) -> Vec<Group8> {
-        boxes
+        // By corner (0: low, 1: high), axis and lane.
+        let corners: Vec<([[[f32; 8]; 3]; 2], i32)> = boxes
             .chunks(8)
             .map(|c| {
                 let mut b = [[[0.0f32; 8]; 3]; 2];
@@ -275,12 +293,35 @@ impl Flat {
                         b[1][a][k] = up32(hi[a]);
                     }
                 }
-                Group8 {
-                    b: b.map(|c| c.map(f32x8::from)),
-                    lanes,
-                }
+                (b, lanes)
+            })
+            .collect();
+        let halves = |v: [f32; 8]| {
+            [
+                f32x4::from([v[0], v[1], v[2], v[3]]),
+                f32x4::from([v[4], v[5], v[6], v[7]]),
+            ]
+        };
+        (0..8usize)
+            .flat_map(|octant| {
+                corners.iter().map(move |&(b, lanes)| {
+                    // A ray running towards −axis enters by the high face.
+                    let side = |a: usize| (octant >> a) & 1;
+                    Group8 {
+                        near: [0, 1, 2].map(|a| halves(b[side(a)][a])),
+                        far: [0, 1, 2].map(|a| halves(b[side(a) ^ 1][a])),
+                        lanes,
+                    }
+                })
             })
             .collect()
+    }
+
+    /// The f32 groups a ray of `octant` is tested against.
+    #[inline(always)]
+    fn octant(&self, octant: usize) -> &[Group8] {
+        let start = (octant & 7) * self.n8;
+        self.groups8.get(start..start + self.n8).unwrap_or(&[])
     }
 
     /// The closest hit in `(tmin, tbest)` among the finite objects, updating `tbest` and
@@ -299,12 +340,44 @@ impl Flat {
         best: &mut Option<(Hit, u32)>,
         scratch: &mut Scratch,
     ) {
+        let narrow = self.frame.and_then(|f| f.ray(o, inv_d));
+        if let Some(r) = &narrow
+            && self.n8 <= SMALL8
+        {
+            // The usual case (a list of at most 16): the crossed boxes sorted on the stack,
+            // by insertion, as they come (in list order, so a later box goes after an equal
+            // one).
+            let (lo, hi) = (down32(tmin), up32(*tbest));
+            let mut buf = [(0.0f32, 0u32); 8 * SMALL8];
+            let mut n = 0;
+            for (g, group) in self.octant(r.octant).iter().enumerate() {
+                let (mut mask, t0) = group.test(r, lo, hi);
+                while mask != 0 {
+                    let lane = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    let item = (t0[lane], (8 * g + lane) as u32);
+                    let mut j = n;
+                    while j > 0 && buf[j - 1].0.total_cmp(&item.0).is_gt() {
+                        buf[j] = buf[j - 1];
+                        j -= 1;
+                    }
+                    if let Some(slot) = buf.get_mut(j) {
+                        *slot = item;
+                    }
+                    n += 1;
+                }
+            }
+            let cand = buf[..n.min(buf.len())]
+                .iter()
+                .map(|&(t, k)| (f64::from(t), k));
+            return self.visit(cand, scene, o, d, inv_d, tmin, tbest, best, scratch);
+        }
         let mut cand = std::mem::take(&mut scratch.candidates);
         cand.clear();
-        if let Some(r) = self.frame.and_then(|f| f.ray(o, inv_d)) {
+        if let Some(r) = &narrow {
             let (lo, hi) = (down32(tmin), up32(*tbest));
-            for (g, group) in self.groups8.iter().enumerate() {
-                let (mut mask, t0) = group.test(&r, lo, hi);
+            for (g, group) in self.octant(r.octant).iter().enumerate() {
+                let (mut mask, t0) = group.test(r, lo, hi);
                 while mask != 0 {
                     let lane = mask.trailing_zeros() as usize;
                     mask &= mask - 1;
@@ -328,9 +401,39 @@ impl Flat {
         if cand.len() > 1 {
             cand.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         }
+        self.visit(
+            cand.iter().copied(),
+            scene,
+            o,
+            d,
+            inv_d,
+            tmin,
+            tbest,
+            best,
+            scratch,
+        );
+        scratch.candidates = cand;
+    }
+
+    /// The objects of the crossed boxes `cand` (entry `t`, list position), nearest first: the
+    /// closest hit among them updates `tbest` and `best` (see [`Flat::closest`]).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn visit(
+        &self,
+        cand: impl Iterator<Item = (f64, u32)>,
+        scene: &Prepared,
+        o: DVec3,
+        d: DVec3,
+        inv_d: DVec3,
+        tmin: f64,
+        tbest: &mut f64,
+        best: &mut Option<(Hit, u32)>,
+        scratch: &mut Scratch,
+    ) {
         // The list position of the best hit among the finite objects (u32::MAX: none yet).
         let mut best_k = u32::MAX;
-        for &(t0, k) in &cand {
+        for (t0, k) in cand {
             if t0 > *tbest {
                 break;
             }
@@ -351,7 +454,6 @@ impl Flat {
                 best_k = k;
             }
         }
-        scratch.candidates = cand;
     }
 
     /// [`Flat::closest`] for rays the wide test does not take: every box clipped in list
@@ -397,7 +499,7 @@ impl Flat {
     ) -> Option<u32> {
         if let Some(r) = self.frame.and_then(|f| f.ray(o, inv_d)) {
             let (lo, hi) = (down32(tmin), up32(tmax));
-            for (g, group) in self.groups8.iter().enumerate() {
+            for (g, group) in self.octant(r.octant).iter().enumerate() {
                 let (mut mask, _) = group.test(&r, lo, hi);
                 while mask != 0 {
                     let lane = mask.trailing_zeros() as usize;
@@ -507,6 +609,8 @@ mod tests {
                 .collect();
             let frame = Flat::frame(&boxes).expect("finite boxes");
             let groups = Flat::groups8(&boxes, &frame);
+            let n8 = boxes.len().div_ceil(8);
+            assert_eq!(groups.len(), 8 * n8);
             for _ in 0..20_000 {
                 let k = (rng.next_u64() % boxes.len() as u64) as usize;
                 let target = surface_point(&mut rng, &boxes[k]);
@@ -545,7 +649,8 @@ mod tests {
                         continue;
                     };
                     passed += 1;
-                    let (mask, t32) = groups[i / 8].test(&r, down32(tmin), up32(tmax));
+                    let group = &groups[r.octant * n8 + i / 8];
+                    let (mask, t32) = group.test(&r, down32(tmin), up32(tmax));
                     assert!(
                         mask & (1 << (i % 8)) != 0,
                         "box {i} {b:?} refused: o {o}, d {d}, t in ({tmin}, {tmax})"
