@@ -88,6 +88,9 @@ impl Media {
     }
 }
 
+/// A ray of the tree still to trace. Its media are an index into the ray tree's list of
+/// [`Media`] (`TraceScratch::media`): most rays keep their parent's, so a job is a third of
+/// the size it would be with its own copy, and the stack moves that much less.
 #[derive(Clone, Copy, Debug)]
 struct Job {
     o: DVec3,
@@ -95,7 +98,7 @@ struct Job {
     tmin: f64,
     weight: f64,
     depth: u32,
-    media: Media,
+    media: u32,
 }
 
 /// Per-thread buffers.
@@ -103,6 +106,8 @@ struct Job {
 pub(crate) struct TraceScratch {
     pub hits: Scratch,
     jobs: Vec<Job>,
+    /// The media states of the current ray tree (0: air), indexed by [`Job::media`].
+    media: Vec<Media>,
     /// Last opaque blocker per light (`u32::MAX`: none).
     shadow_cache: Vec<u32>,
 }
@@ -423,13 +428,20 @@ pub(crate) fn radiance<
     let mut color = DVec3::ZERO;
     let mut jobs = std::mem::take(&mut scratch.jobs);
     jobs.clear();
+    if REFRACT {
+        // Air stays at 0 from one primary ray to the next.
+        scratch.media.truncate(1);
+        if scratch.media.is_empty() {
+            scratch.media.push(Media::AIR);
+        }
+    }
     jobs.push(Job {
         o,
         d,
         tmin: 0.0,
         weight: 1.0,
         depth: 0,
-        media: Media::AIR,
+        media: 0,
     });
     let mut spawned = 0usize;
     while let Some(job) = jobs.pop() {
@@ -491,7 +503,11 @@ pub(crate) fn radiance<
         if REFRACT {
             let w = job.weight * mat.transparency;
             if w > scene.min_transparency && spawned < MAX_SECONDARY_RAYS {
-                let mut media = job.media;
+                let mut media = scratch
+                    .media
+                    .get(job.media as usize)
+                    .copied()
+                    .unwrap_or(Media::AIR);
                 let (c1, c2) = if hit.thin {
                     (media.current(), media.current())
                 } else if hit.entering {
@@ -516,17 +532,21 @@ pub(crate) fn radiance<
                         tmin: spawn_tmin(ro, r),
                         weight: w,
                         depth: job.depth + 1,
-                        media,
+                        media: job.media,
                     });
                 } else {
                     let t = dn * ratio + m * (ratio * cos1 - cos2sq.sqrt());
                     let ro = offset_origin(s.p, -mg, err);
+                    let mut index = job.media;
                     if !hit.thin {
                         if hit.entering {
                             media.enter(obj, mat.speed);
                         } else {
                             media.leave(obj);
                         }
+                        // At most one per spawned ray, so bounded by MAX_SECONDARY_RAYS.
+                        index = scratch.media.len() as u32;
+                        scratch.media.push(media);
                     }
                     counts.refracted += 1;
                     jobs.push(Job {
@@ -535,7 +555,7 @@ pub(crate) fn radiance<
                         tmin: spawn_tmin(ro, t),
                         weight: w,
                         depth: job.depth + 1,
-                        media,
+                        media: index,
                     });
                 }
             }
