@@ -698,13 +698,20 @@ where
         }
     };
     let mut row = Vec::with_capacity(region.width() as usize * 3);
-    let mut samples = Vec::with_capacity(spp as usize);
+    let mut sample_buf = Vec::with_capacity(spp as usize);
     let inv = 1.0 / spp as f64;
     let filter = options.filter;
+    // One sample a pixel is its centre, for every sampler (`sampler::pixel_samples`).
+    let centre = [(0.5, 0.5)];
     for i in region.x0..region.x1 {
-        sampler::pixel_samples(options.sampler, spp, options.seed, i, j, &mut samples);
+        let samples: &[(f64, f64)] = if spp <= 1 {
+            &centre
+        } else {
+            sampler::pixel_samples(options.sampler, spp, options.seed, i, j, &mut sample_buf);
+            &sample_buf
+        };
         let (mut sum, mut weights) = (glam::DVec3::ZERO, 0.0);
-        for &(sx, sy) in &samples {
+        for &(sx, sy) in samples {
             let (sx, sy, wt) = filter.place(sx, sy);
             let (x, y) = (i as f64 + sx, j as f64 + sy);
             let d = cam.direction(x, y, w as f64, h as f64);
