@@ -462,32 +462,66 @@ fn trace_image(
     let spp = options.spp.max(1);
     let mut counts = trace::Counts::default();
     let mut nonfinite_samples = 0;
-    let lattice: Vec<Vec<[f64; 3]>> = match options.adaptive {
-        Some(_) if !region.is_empty() => workers
-            .map(rh + 1, &|scratch, cy| {
-                let unit = Unit::Lattice(region, region.y0 + cy);
-                render_row(ctx, options, needs, unit, scratch)
-            })
-            .into_iter()
+    let adaptive = options.adaptive.filter(|_| !region.is_empty());
+    // With the neighbour test the lattice and the level-0 samples also cover a one-pixel
+    // margin around the region (inside the image), so that a tile's border pixels compare
+    // themselves with the same neighbours as in the whole image.
+    let outer = match adaptive {
+        Some(a) if a.neighbours => region.grown(1, options.width, options.height),
+        _ => region,
+    };
+    let mut gather = |out: Vec<RowOut>| -> Vec<Vec<f64>> {
+        out.into_iter()
             .map(|(row, c, bad)| {
                 counts.add(&c);
                 nonfinite_samples += bad;
-                row.chunks_exact(3).map(|v| [v[0], v[1], v[2]]).collect()
+                row
             })
-            .collect(),
+            .collect()
+    };
+    let lattice: Vec<Vec<[f64; 3]>> = match adaptive {
+        Some(a) => lattice_rows(ctx, options, needs, workers, &a, outer, &mut gather),
+        None => Vec::new(),
+    };
+    let level0: Vec<Vec<adaptive::Level0>> = match adaptive {
+        Some(a) if a.neighbours => gather(workers.map(outer.height(), &|scratch, r| match (
+            lattice.get(r as usize),
+            lattice.get(r as usize + 1),
+        ) {
+            (Some(upper), Some(lower)) => {
+                let unit = Unit::Level0(a, outer, outer.y0 + r, upper, lower);
+                render_row(ctx, options, needs, unit, scratch)
+            }
+            _ => (Vec::new(), trace::Counts::default(), 0),
+        }))
+        .into_iter()
+        .map(|row| {
+            row.chunks_exact(LEVEL0_WORDS)
+                .map(|v| unpack_level0(&a, v))
+                .collect()
+        })
+        .collect(),
         _ => Vec::new(),
     };
+    // The lattice rows of the region's pixels start at corner `region.x0`, `dx` into the
+    // (possibly wider) rows computed.
+    let (dx, dy) = ((region.x0 - outer.x0) as usize, region.y0 - outer.y0);
     let order = spread_order(rh);
     let done = AtomicU32::new(0);
     let row_fn = |scratch: &mut trace::TraceScratch, u: u32| -> RowOut {
         let r = order.get(u as usize).copied().unwrap_or(u);
         let j = region.y0 + r;
-        let unit = match (
-            options.adaptive,
-            lattice.get(r as usize),
-            lattice.get(r as usize + 1),
-        ) {
-            (Some(a), Some(upper), Some(lower)) => Unit::Adaptive(a, region, j, upper, lower),
+        let k = (r + dy) as usize;
+        let unit = match (adaptive, lattice.get(k), lattice.get(k + 1)) {
+            (Some(a), Some(upper), Some(lower)) => {
+                let around = adaptive::Around::of(&level0, k, outer.x0);
+                let span = dx..=dx + region.width() as usize;
+                let (upper, lower) = (
+                    upper.get(span.clone()).unwrap_or(&[]),
+                    lower.get(span).unwrap_or(&[]),
+                );
+                Unit::Adaptive(a, region, j, (upper, lower), around)
+            }
             _ => Unit::Row(spp, region, j),
         };
         let r = render_row(ctx, options, needs, unit, scratch);
@@ -557,6 +591,67 @@ pub fn to_byte(c: f64) -> u8 {
 /// The features the render loop must handle: the IR's stored `needs` widened by
 /// [`sdlc_ir::Needs::of`] the scene, so a hand-written IR with a wrong summary still renders
 /// correctly; with depth 0 no secondary ray is traced, whatever the summary says.
+/// The adaptive sampler's corner lattice rows `outer.y0..=outer.y1`, each over the corners
+/// `outer.x0..=outer.x1`, traced in parallel. With [`adaptive::AdaptiveOptions::sparse_rows`]
+/// the even rows (and the image's last) come first, from one row further up or down where
+/// `outer` starts or ends on an odd row, and then the odd rows between them.
+fn lattice_rows(
+    ctx: &trace::Ctx,
+    options: &RenderOptions,
+    needs: sdlc_ir::Needs,
+    workers: &Workers,
+    a: &adaptive::AdaptiveOptions,
+    outer: Region,
+    gather: &mut dyn FnMut(Vec<RowOut>) -> Vec<Vec<f64>>,
+) -> Vec<Vec<[f64; 3]>> {
+    let colours = |row: Vec<f64>| -> Vec<[f64; 3]> {
+        row.chunks_exact(3).map(|v| [v[0], v[1], v[2]]).collect()
+    };
+    let quarter = a.sparse && a.sparse_rows;
+    let (y0, y1) = if quarter {
+        (
+            outer.y0 & !1,
+            (outer.y1 + (outer.y1 & 1)).min(options.height),
+        )
+    } else {
+        (outer.y0, outer.y1)
+    };
+    let direct = |cy: u32| !quarter || cy.is_multiple_of(2) || cy == options.height;
+    let mut rows: Vec<Vec<[f64; 3]>> = gather(workers.map(y1 - y0 + 1, &|scratch, k| {
+        let cy = y0 + k;
+        if direct(cy) {
+            render_row(ctx, options, needs, Unit::Lattice(outer, cy), scratch)
+        } else {
+            (Vec::new(), trace::Counts::default(), 0)
+        }
+    }))
+    .into_iter()
+    .map(colours)
+    .collect();
+    if quarter {
+        let odd: Vec<u32> = (y0..=y1).filter(|&cy| !direct(cy)).collect();
+        let between = gather(workers.map(odd.len() as u32, &|scratch, i| {
+            let cy = odd.get(i as usize).copied().unwrap_or(y0);
+            let k = (cy - y0) as usize;
+            match (k.checked_sub(1).and_then(|k| rows.get(k)), rows.get(k + 1)) {
+                (Some(above), Some(below)) => {
+                    let unit = Unit::LatticeBetween(*a, outer, cy, (above, below));
+                    render_row(ctx, options, needs, unit, scratch)
+                }
+                _ => (Vec::new(), trace::Counts::default(), 0),
+            }
+        }));
+        for (cy, row) in odd.into_iter().zip(between) {
+            if let Some(slot) = rows.get_mut((cy - y0) as usize) {
+                *slot = colours(row);
+            }
+        }
+    }
+    rows.drain(..(outer.y0 - y0) as usize);
+    rows.truncate(outer.height() as usize + 1);
+    rows
+}
+
 fn effective_needs(scene: &sdlc_ir::Scene) -> sdlc_ir::Needs {
     let mut n = scene.needs.union(sdlc_ir::Needs::of(scene));
     let secondary = scene.settings.max_recursion_depth > 0;
@@ -573,14 +668,53 @@ enum Unit<'a> {
     /// Row `cy` of the adaptive sampler's pixel-corner lattice: the region's corners
     /// (`width + 1` colours).
     Lattice(Region, u32),
-    /// The region's pixels of row `j`, adaptively sampled from its upper and lower lattice rows.
-    Adaptive(
+    /// Odd row `cy` of the lattice, from the even rows above and below it
+    /// ([`adaptive::lattice_row_between`]).
+    LatticeBetween(
+        adaptive::AdaptiveOptions,
+        Region,
+        u32,
+        (&'a [[f64; 3]], &'a [[f64; 3]]),
+    ),
+    /// The level-0 samples of the region's pixels of row `j` from its upper and lower lattice
+    /// rows, packed by [`pack_level0`].
+    Level0(
         adaptive::AdaptiveOptions,
         Region,
         u32,
         &'a [[f64; 3]],
         &'a [[f64; 3]],
     ),
+    /// The region's pixels of row `j`, adaptively sampled from its upper and lower lattice rows
+    /// (each starting at the region's first corner) and, with the neighbour test, the level-0
+    /// rows around it.
+    Adaptive(
+        adaptive::AdaptiveOptions,
+        Region,
+        u32,
+        (&'a [[f64; 3]], &'a [[f64; 3]]),
+        Option<adaptive::Around<'a>>,
+    ),
+}
+
+/// Words of one packed [`adaptive::Level0`]: flat colour, centre (zero when there is none),
+/// and 1 or 0 for contrasty. The render loop returns rows of `f64`s, so the level-0 pass
+/// packs its results into them.
+const LEVEL0_WORDS: usize = 7;
+
+fn pack_level0(l: &adaptive::Level0, out: &mut Vec<f64>) {
+    out.extend_from_slice(&l.flat);
+    out.extend_from_slice(&l.centre.unwrap_or([0.0; 3]));
+    out.push(if l.contrasty { 1.0 } else { 0.0 });
+}
+
+fn unpack_level0(a: &adaptive::AdaptiveOptions, v: &[f64]) -> adaptive::Level0 {
+    let at = |i: usize| v.get(i).copied().unwrap_or(0.0);
+    adaptive::Level0 {
+        flat: [at(0), at(1), at(2)],
+        centre: a.centre.then(|| [at(3), at(4), at(5)]),
+        contrasty: at(6) != 0.0,
+    }
 }
 
 fn render_row(
@@ -684,8 +818,12 @@ where
             let row = adaptive::lattice_row_with(&a, region.x0, region.x1, cy, &mut radiance!());
             return (row.into_iter().flatten().collect(), counts, bad);
         }
-        Unit::Adaptive(a, region, j, upper, lower) => {
-            let px = adaptive::render_row(
+        Unit::LatticeBetween(a, region, cy, rows) => {
+            let row = adaptive::lattice_row_between(&a, region.x0, cy, rows, &mut radiance!());
+            return (row.into_iter().flatten().collect(), counts, bad);
+        }
+        Unit::Level0(a, region, j, upper, lower) => {
+            let row = adaptive::level0_row(
                 &a,
                 options.seed,
                 region.x0,
@@ -694,6 +832,28 @@ where
                 lower,
                 &mut radiance!(),
             );
+            let mut out = Vec::with_capacity(row.len() * LEVEL0_WORDS);
+            for l in &row {
+                pack_level0(l, &mut out);
+            }
+            return (out, counts, bad);
+        }
+        Unit::Adaptive(a, region, j, (upper, lower), around) => {
+            let seed = options.seed;
+            let px = match around {
+                Some(around) => adaptive::render_row_neighbours(
+                    &a,
+                    seed,
+                    region.x0,
+                    j,
+                    (upper, lower),
+                    around,
+                    &mut radiance!(),
+                ),
+                None => {
+                    adaptive::render_row(&a, seed, region.x0, j, upper, lower, &mut radiance!())
+                }
+            };
             return (px.iter().flat_map(|p| p.color).collect(), counts, bad);
         }
     };
