@@ -15,14 +15,29 @@ use sdlc_span::{FileId, Span};
 /// strings on one line (`[1.0, 0.0, 0.0, 2.0]`), and ends with a newline.
 pub fn to_json(scene: &Scene, pretty: bool) -> String {
     let mut buf = Vec::new();
-    // Serialising these plain structs into memory cannot fail (no maps with non-string keys).
+    // Writing into memory cannot fail.
     let _ = write_json(scene, pretty, &mut buf);
     String::from_utf8(buf).unwrap_or_default()
 }
 
-/// Writes the bytes of [`to_json`] to `w` as they are made (`sdlc lower -o` streams them to
-/// a file through a buffer instead of building the text first).
+/// Writes the bytes of [`to_json`] to `w` as they are made, in chunks of about 64 KiB
+/// (`sdlc lower -o` streams them to a file instead of building the text first). The writer
+/// is hand-written (`writer.rs`) and makes exactly the bytes of [`write_json_serde`].
 pub fn write_json(scene: &Scene, pretty: bool, w: &mut impl std::io::Write) -> std::io::Result<()> {
+    crate::writer::write(scene, pretty, w)?;
+    if pretty {
+        w.write_all(b"\n")?;
+    }
+    Ok(())
+}
+
+/// The reference for [`write_json`]: the same bytes, made by serde_json from the types'
+/// `Serialize` (the layout of `pretty` is a serde_json formatter). Tests compare the two.
+pub fn write_json_serde(
+    scene: &Scene,
+    pretty: bool,
+    w: &mut impl std::io::Write,
+) -> std::io::Result<()> {
     use serde::Serialize;
     if pretty {
         let mut ser = serde_json::Serializer::with_formatter(&mut *w, Pretty::default());
@@ -31,6 +46,14 @@ pub fn write_json(scene: &Scene, pretty: bool, w: &mut impl std::io::Write) -> s
     } else {
         serde_json::to_writer(&mut *w, scene).map_err(std::io::Error::other)
     }
+}
+
+/// [`to_json`] made by [`write_json_serde`].
+pub fn to_json_serde(scene: &Scene, pretty: bool) -> String {
+    let mut buf = Vec::new();
+    // Serialising these plain structs into memory cannot fail (no maps with non-string keys).
+    let _ = write_json_serde(scene, pretty, &mut buf);
+    String::from_utf8(buf).unwrap_or_default()
 }
 
 /// serde_json's pretty layout, except that an array holding only scalars stays on one line.

@@ -24,6 +24,7 @@ mod locate;
 pub mod schema;
 mod types;
 pub mod validate;
+mod writer;
 
 pub use expansion::Expansion;
 pub use idx::Idx;

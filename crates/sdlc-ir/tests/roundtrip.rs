@@ -212,3 +212,109 @@ proptest! {
         prop_assert_eq!(to_json(&back, pretty), json);
     }
 }
+
+/// A string of random characters, with the ones JSON escapes (every control character, `"`,
+/// `\`) and some beyond ASCII (DEL, `é`, a character outside the BMP) likely.
+fn nasty_string(g: &mut Gen) -> String {
+    (0..g.below(12))
+        .map(|_| match g.below(4) {
+            0 => char::from(g.below(0x20) as u8),
+            1 => ['"', '\\', '/', '\u{7f}', 'é', '\u{1F600}'][g.below(6) as usize],
+            _ => char::from(b' ' + g.below(95) as u8),
+        })
+        .collect()
+}
+
+/// `s` with nasty strings everywhere, some numbers not finite (serde_json writes `null`)
+/// and integers at their extremes: not a valid scene, only something to write.
+fn nasty(s: &mut Scene, g: &mut Gen) {
+    let weird = |g: &mut Gen, v: &mut f64| match g.below(6) {
+        0 => *v = f64::NAN,
+        1 => *v = f64::INFINITY,
+        2 => *v = f64::NEG_INFINITY,
+        _ => {}
+    };
+    for t in &mut s.transforms {
+        for v in &mut t.0 {
+            weird(g, v);
+        }
+    }
+    for v in &mut s.settings.background {
+        weird(g, v);
+    }
+    for m in &mut s.materials {
+        weird(g, &mut m.reflectivity);
+        for v in &mut m.parameters {
+            weird(g, v);
+        }
+        m.texture = [i32::MIN, i32::MAX, m.texture][g.below(3) as usize];
+    }
+    s.settings.max_recursion_depth =
+        [u32::MAX, 0, s.settings.max_recursion_depth][g.below(3) as usize];
+    s.format = nasty_string(g);
+    if g.below(2) == 0 {
+        s.settings.background_image = Some(nasty_string(g));
+    }
+    for p in &mut s.pixmaps {
+        p.path = nasty_string(g);
+    }
+    for m in &mut s.meshes {
+        m.path = nasty_string(g);
+    }
+    for n in &mut s.nodes {
+        if let Node::Primitive { shape, .. } = n {
+            *shape = Shape::ALL[g.below(Shape::ALL.len() as u64) as usize];
+        }
+    }
+    if g.below(3) == 0 {
+        s.origins.file = nasty_string(g);
+    }
+    for o in &mut s.origins.nodes {
+        o.line = [u32::MAX, o.line][g.below(2) as usize];
+        o.expansion = (0..g.below(4))
+            .map(|_| ExpansionSite {
+                name: nasty_string(g).into(),
+                span: [g.below(9) as u32, u32::MAX],
+                line: 1,
+                column: 2,
+            })
+            .collect();
+    }
+    // Origins with only lights, or only materials, or none at all.
+    for _ in 0..g.below(3) {
+        s.origins.lights.push(Origin {
+            span: [0, 1],
+            line: 1,
+            column: 1,
+            expansion: Expansion::new(),
+        });
+    }
+    if g.below(4) == 0 {
+        s.origins = Origins::default();
+    }
+}
+
+proptest! {
+    /// The hand-written writer makes serde_json's bytes, pretty and compact, whatever the
+    /// strings and numbers hold.
+    #[test]
+    fn the_hand_writer_makes_serde_jsons_bytes(seed in any::<u64>()) {
+        let mut s = scene(seed);
+        for pretty in [true, false] {
+            prop_assert_eq!(to_json(&s, pretty), json::to_json_serde(&s, pretty));
+        }
+        let mut g = Gen(seed.rotate_left(17) | 1);
+        nasty(&mut s, &mut g);
+        for pretty in [true, false] {
+            prop_assert_eq!(to_json(&s, pretty), json::to_json_serde(&s, pretty));
+        }
+    }
+}
+
+#[test]
+fn the_hand_writer_makes_serde_jsons_bytes_for_the_empty_scene() {
+    let s = Scene::empty();
+    for pretty in [true, false] {
+        assert_eq!(to_json(&s, pretty), json::to_json_serde(&s, pretty));
+    }
+}

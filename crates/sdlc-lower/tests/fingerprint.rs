@@ -3,7 +3,9 @@
 //! (`../shared/hill_sdl_corpus`, every file) and the benchmark scenes of `../shared/bench`, a
 //! hash of the parser's tree and diagnostics, of every diagnostic of `compile` (code,
 //! severity, message, every label and span, notes, help, fixes, expansion chain, in order) and
-//! of the IR's JSON bytes.
+//! of the IR's JSON bytes. On every one of these files the IR's hand-written JSON writer is
+//! also compared with serde_json's (`sdlc_ir::json::to_json_serde`), pretty and compact,
+//! with and without origins: the same bytes, or the test fails naming the file.
 //!
 //! The snapshot was taken before the front end was rewritten for speed (issue 12): a change
 //! to any of these outputs, however small, changes a line. Under `CI=true` a missing
@@ -101,6 +103,7 @@ fn fingerprint(root: &Path, rel: &str, variant: &str, opts: &Options) -> String 
     let (scene, diags) = sdlc_lower::compile_with(&sources, file, base, opts);
     let diag_hash = debug_hash(&diags);
     let json = sdlc_ir::to_json(&scene, true);
+    same_as_serde(&format!("{rel}{variant}"), &json, &scene);
     format!(
         "{rel}{variant}: ast {ast_hash:016x}, parse {} {parse_hash:016x}, diags {} {diag_hash:016x}, ir {} {:016x}\n",
         parse_diags.len(),
@@ -108,6 +111,37 @@ fn fingerprint(root: &Path, rel: &str, variant: &str, opts: &Options) -> String 
         json.len(),
         fnv(json.as_bytes())
     )
+}
+
+/// The hand-written writer's bytes (`pretty`, already made) against serde_json's, and the
+/// compact form and the form without origins (`--strip-spans`) of both.
+fn same_as_serde(name: &str, pretty: &str, scene: &sdlc_ir::Scene) {
+    use sdlc_ir::json::to_json_serde;
+    let first_difference = |a: &str, b: &str| {
+        let at = a.bytes().zip(b.bytes()).take_while(|(x, y)| x == y).count();
+        let from = at.saturating_sub(80);
+        format!(
+            "{name}: the hand-written IR writer differs from serde_json at byte {at}:\n{:?}\n{:?}",
+            a.get(from..(at + 80).min(a.len())),
+            b.get(from..(at + 80).min(b.len()))
+        )
+    };
+    let reference = to_json_serde(scene, true);
+    assert!(
+        pretty == reference,
+        "{}",
+        first_difference(pretty, &reference)
+    );
+    let (hand, reference) = (sdlc_ir::to_json(scene, false), to_json_serde(scene, false));
+    assert!(hand == reference, "{}", first_difference(&hand, &reference));
+    if !scene.origins.is_empty() {
+        let mut bare = scene.clone();
+        bare.origins = sdlc_ir::Origins::default();
+        for p in [true, false] {
+            let (hand, reference) = (sdlc_ir::to_json(&bare, p), to_json_serde(&bare, p));
+            assert!(hand == reference, "{}", first_difference(&hand, &reference));
+        }
+    }
 }
 
 fn variants() -> Vec<(String, Options)> {
