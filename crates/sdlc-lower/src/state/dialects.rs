@@ -136,7 +136,7 @@ impl Lowerer<'_> {
         self.primitive(Shape::TaperedCylinder(s), site, frames);
         let (saved, saved_idx) = (self.stack.last().copied(), self.ct_idx);
         let inner = self.ct().then(&bore);
-        self.set_ct(inner, false);
+        self.set_ct(super::transforms::Level::unknown(inner));
         self.primitive(Shape::TaperedCylinder(r1 / r0), site, frames);
         if let (Some(top), Some(level)) = (saved, self.stack.last_mut()) {
             *level = top;

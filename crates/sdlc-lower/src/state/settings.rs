@@ -1,10 +1,11 @@
 //! Scene settings statements that need checks: `light` and `camera`.
 
 use super::{Lowerer, Site};
-use crate::material::numbers;
+use crate::material::{numbers, whole};
 use sdlc_diag::{Diagnostic, registry};
 use sdlc_expand::Frames;
 use sdlc_ir::{Camera, Light};
+use sdlc_parser::Keyword;
 use sdlc_parser::ast::Command;
 
 impl Lowerer<'_> {
@@ -91,4 +92,55 @@ impl Lowerer<'_> {
 pub(super) fn invalid_setting(cmd: &Command, arg: usize, msg: String) -> Diagnostic {
     let span = cmd.args.get(arg).map_or(cmd.keyword_span, |a| a.span);
     Diagnostic::new(registry::INVALID_SETTING, span, msg).with_note("the statement is ignored")
+}
+
+impl Lowerer<'_> {
+    /// The scene settings of docs/language.md §2.1 (other than lights and the camera).
+    pub(super) fn setting(&mut self, kw: Keyword, cmd: &Command, site: Site, frames: &Frames<'_>) {
+        match kw {
+            Keyword::Background => {
+                if let Some(c) = numbers::<3>(cmd) {
+                    self.scene.settings.background = c;
+                }
+            }
+            Keyword::GlobalAmbient => {
+                if let Some(c) = numbers::<3>(cmd) {
+                    self.scene.settings.global_ambient = c;
+                }
+            }
+            Keyword::MinReflectivity | Keyword::MinTransparency => {
+                let Some([v]) = numbers::<1>(cmd) else {
+                    return;
+                };
+                if v < 0.0 {
+                    let d = invalid_setting(cmd, 0, format!("negative `{}`", kw.name()))
+                        .with_primary_label("must be 0 or more");
+                    self.report(d, site.frame, frames);
+                } else if kw == Keyword::MinReflectivity {
+                    self.scene.settings.min_reflectivity = v;
+                } else {
+                    self.scene.settings.min_transparency = v;
+                }
+            }
+            Keyword::MaxRecursionDepth => {
+                let Some([v]) = numbers::<1>(cmd) else {
+                    return;
+                };
+                let n = whole(v);
+                let max = sdlc_ir::MAX_RECURSION_DEPTH;
+                if n < 0 || n as u32 > max {
+                    let d = invalid_setting(
+                        cmd,
+                        0,
+                        format!("`maxRecursionDepth` {n} is outside 0 to {max}"),
+                    )
+                    .with_primary_label(format!("expected 0 to {max}"));
+                    self.report(d, site.frame, frames);
+                } else {
+                    self.scene.settings.max_recursion_depth = n as u32;
+                }
+            }
+            _ => {}
+        }
+    }
 }
