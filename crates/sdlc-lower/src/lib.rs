@@ -54,6 +54,10 @@ pub struct Options {
     /// `--allow-missing`: a missing external file is a warning (SDL3012), not an error: its
     /// object is left out, a pixmap becomes a placeholder checker.
     pub allow_missing: bool,
+    /// Record where each node, light and material came from (`Scene::origins`). No
+    /// diagnostic depends on it: `sdlc check`, which emits no IR, turns it off and saves an
+    /// origin (and, inside macros, a chain of `use` sites) per object.
+    pub origins: bool,
 }
 
 impl Default for Options {
@@ -65,6 +69,7 @@ impl Default for Options {
             max_push_depth: 100_000,
             dialect: Dialect::Hill,
             allow_missing: false,
+            origins: true,
         }
     }
 }

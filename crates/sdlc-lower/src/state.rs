@@ -105,7 +105,9 @@ pub struct Lowerer<'s> {
 impl<'s> Lowerer<'s> {
     pub fn new(src: &'s SourceFile, base_dir: &Path, opts: &Options) -> Self {
         let mut scene = Scene::empty();
-        scene.origins.file = src.name().to_string();
+        if opts.origins {
+            scene.origins.file = src.name().to_string();
+        }
         Lowerer {
             src,
             base_dir: base_dir.to_path_buf(),

@@ -5,7 +5,9 @@
 //! severity, message, every label and span, notes, help, fixes, expansion chain, in order) and
 //! of the IR's JSON bytes. On every one of these files the IR's hand-written JSON writer is
 //! also compared with serde_json's (`sdlc_ir::json::to_json_serde`), pretty and compact,
-//! with and without origins: the same bytes, or the test fails naming the file.
+//! with and without origins: the same bytes, or the test fails naming the file; and
+//! compiling without origins (`Options::origins`, as `sdlc check` does) must give the same
+//! diagnostics and the same scene but for its origins.
 //!
 //! The snapshot was taken before the front end was rewritten for speed (issue 12): a change
 //! to any of these outputs, however small, changes a line. Under `CI=true` a missing
@@ -104,6 +106,27 @@ fn fingerprint(root: &Path, rel: &str, variant: &str, opts: &Options) -> String 
     let diag_hash = debug_hash(&diags);
     let json = sdlc_ir::to_json(&scene, true);
     same_as_serde(&format!("{rel}{variant}"), &json, &scene);
+    // Without origins (as `sdlc check` compiles): the same diagnostics, the same scene
+    // but for its origins.
+    let bare_opts = Options {
+        origins: false,
+        ..*opts
+    };
+    let (bare, bare_diags) = sdlc_lower::compile_with(&sources, file, base, &bare_opts);
+    assert!(
+        bare_diags == diags,
+        "{rel}{variant}: diagnostics change without origins"
+    );
+    assert!(
+        bare.origins.is_empty(),
+        "{rel}{variant}: origins were recorded"
+    );
+    let mut stripped = scene.clone();
+    stripped.origins = sdlc_ir::Origins::default();
+    assert!(
+        bare == stripped,
+        "{rel}{variant}: the scene changes without origins"
+    );
     format!(
         "{rel}{variant}: ast {ast_hash:016x}, parse {} {parse_hash:016x}, diags {} {diag_hash:016x}, ir {} {:016x}\n",
         parse_diags.len(),

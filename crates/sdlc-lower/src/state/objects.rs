@@ -126,7 +126,7 @@ impl Lowerer<'_> {
             Some(i) => i,
             None => {
                 let (i, new) = self.interner.material(&mut self.scene.materials, &self.cm);
-                if new {
+                if new && self.opts.origins {
                     let o = self.origin(self.cm_site.unwrap_or(site), frames);
                     self.scene.origins.materials.push(o);
                 }
@@ -153,8 +153,10 @@ impl Lowerer<'_> {
     pub(super) fn push_node(&mut self, node: Node, site: Site, frames: &Frames<'_>) -> Idx<Node> {
         let idx = Idx::next(&self.scene.nodes);
         self.scene.nodes.push(node);
-        let o = self.origin(site, frames);
-        self.scene.origins.nodes.push(o);
+        if self.opts.origins {
+            let o = self.origin(site, frames);
+            self.scene.origins.nodes.push(o);
+        }
         idx
     }
 

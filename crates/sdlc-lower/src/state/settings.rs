@@ -32,8 +32,10 @@ impl Lowerer<'_> {
             position: [x, y, z],
             color: [r, g, b],
         });
-        let o = self.origin(site, frames);
-        self.scene.origins.lights.push(o);
+        if self.opts.origins {
+            let o = self.origin(site, frames);
+            self.scene.origins.lights.push(o);
+        }
     }
 
     pub(super) fn camera(&mut self, cmd: &Command, site: Site, frames: &Frames<'_>) {

@@ -37,11 +37,10 @@ pub fn run(args: &CheckArgs, g: &Global) -> Result<u8, Failure> {
         // A source map per file: nothing refers across files, and memory stays bounded by
         // the largest input rather than growing with the number of files.
         let mut sources = SourceMap::new();
-        let compiled = sdlc_driver::check(
-            &mut sources,
-            super::driver_input(input),
-            &super::driver_options(g),
-        );
+        let mut options = super::driver_options(g);
+        // `check` emits no IR, so the scene needs no origins (no diagnostic uses them).
+        options.lower.origins = false;
+        let compiled = sdlc_driver::check(&mut sources, super::driver_input(input), &options);
         let mut diags = compiled.diags;
         reporter.apply(&mut diags);
         output::print(&reporter.render(g, &diags, &sources, output::stdout_is_terminal()))?;
