@@ -20,9 +20,11 @@
 //! Stages: `lex` (the baseline itself), `parse` (the statements pulled one at a time and
 //! dropped), `tree` (the parser collecting the whole AST, as `sdlc_parser::parse` does),
 //! `lower` (expansion and lowering of an AST parsed before the clock starts), `compile` (the
-//! whole front end, streaming); for macro rows `expand` (the expander alone over an AST
-//! parsed before the clock starts: what "expands at N objects/s" means), `compile`, and
-//! `flat` (the whole front end over the flat twin). `SDLC_BENCH_N` sets the side of the main
+//! whole front end, streaming), `check` (the same without origins, as `sdlc check`
+//! compiles); for macro rows `expand` (the expander alone over an AST parsed before the
+//! clock starts: what issue 12's "expands at ≥ 5 M objects/s" means), `compile`, `check`,
+//! and `flat` (the whole front end over the flat twin). After the table, the goals' lines
+//! say which row each goal reads. `SDLC_BENCH_N` sets the side of the main
 //! scene (default 512); `SDLC_BENCH_QUICK=1` skips the 1M-object rows,
 //! `SDLC_BENCH_TABLE_ONLY=1` skips criterion.
 //!
@@ -132,7 +134,13 @@ fn child(spec: &str) {
             objects
         }
         _ => {
-            let (scene, diags) = sdlc_lower::compile(&map, sdlc_span::FileId(0), Path::new("."));
+            // `check`: as `sdlc check` compiles, without origins.
+            let opts = sdlc_lower::Options {
+                origins: stage != "check",
+                ..sdlc_lower::Options::default()
+            };
+            let (scene, diags) =
+                sdlc_lower::compile_with(&map, sdlc_span::FileId(0), Path::new("."), &opts);
             assert!(
                 !diags
                     .iter()
@@ -169,7 +177,8 @@ fn linearity() {
         .iter()
         .filter(|&&n| !(quick && n > 512))
         .flat_map(|n| {
-            ["lex", "parse", "tree", "lower", "compile"].map(|stage| format!("many:{n}:{stage}"))
+            ["lex", "parse", "tree", "lower", "compile", "check"]
+                .map(|stage| format!("many:{n}:{stage}"))
         })
         .collect();
     // 900 grids (921,600 objects) stay under the expansion limit of 10 million.
@@ -177,8 +186,12 @@ fn linearity() {
         [2, 16, 160, 900]
             .iter()
             .filter(|&&g| !(quick && g > 160))
-            .flat_map(|g| ["expand", "compile", "flat"].map(|stage| format!("macro:{g}:{stage}"))),
+            .flat_map(|g| {
+                ["expand", "compile", "check", "flat"].map(|stage| format!("macro:{g}:{stage}"))
+            }),
     );
+    // (spec, objects, seconds, bytes) of every row, for the goals below.
+    let mut rows: Vec<(String, f64, f64, f64)> = Vec::new();
     for spec in cases {
         let out = std::process::Command::new(&exe)
             .env("SDLC_BENCH_MEASURE", &spec)
@@ -195,6 +208,7 @@ fn linearity() {
             println!("{spec}: no result");
             continue;
         };
+        rows.push((spec.clone(), items, secs, bytes));
         let label = spec.replacen(':', "_", 1).replace(':', " ");
         println!(
             "{label:>20} {:>8.2} {items:>9} {secs:>8.3} {:>8.1} {:>7.2} {:>9.0} {:>8.1} {:>8.2}",
@@ -204,6 +218,38 @@ fn linearity() {
             secs * 1e9 / items.max(1.0),
             peak / 1e6,
             peak / bytes
+        );
+    }
+    goals(&rows);
+}
+
+/// Where issue 12's in-process goals stand, from the table's largest rows. The macro goal
+/// ("a macro-heavy scene expands at ≥ 5 M objects/s") is the expansion itself: the `expand`
+/// row (the expander over a parsed AST); the whole `check` of the same scene (parse, expand
+/// and lower each of its objects) is printed beside it, with no goal of its own.
+fn goals(rows: &[(String, f64, f64, f64)]) {
+    let last = |kind: &str, stage: &str| {
+        rows.iter()
+            .filter(|(spec, ..)| spec.starts_with(kind) && spec.ends_with(&format!(":{stage}")))
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+    };
+    println!("issue 12, in process:");
+    if let Some((spec, objects, secs, _)) = last("macro:", "expand") {
+        println!(
+            "  macro-heavy expansion (goal >= 5 M objects/s): {:.1} M objects/s ({spec}, the expander alone)",
+            objects / secs / 1e6
+        );
+    }
+    if let Some((spec, objects, secs, _)) = last("macro:", "check") {
+        println!(
+            "  whole check of that scene (parse, expand, lower; no goal): {:.2} M objects/s ({spec})",
+            objects / secs / 1e6
+        );
+    }
+    if let Some((spec, _, secs, bytes)) = last("many:512", "check") {
+        println!(
+            "  check front end, in process (the goal, >= 100 MB/s, is the process: process.py): {:.1} MB/s ({spec})",
+            bytes / secs / 1e6
         );
     }
 }

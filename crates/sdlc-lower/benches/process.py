@@ -10,7 +10,10 @@ Usage: python3 crates/sdlc-lower/benches/process.py [SDLC [ROUNDS [BASELINE_SDLC
 
 The 35 MB scene is `gen_many.py 512 16` from ../shared/bench, written to a temporary
 directory, and the macro scene the twin of `sdlc_benchgen::macro_heavy(500)` (512,000
-objects from 16 KB of three-deep `use`s; its objects/s are printed after the table). Each round runs every command once, interleaved, and also `cat FILE` (read the
+objects from 16 KB of three-deep `use`s). After the table, one line per goal of issue 12
+says where it stands (the macro scene's objects/s are the whole process's, which has no
+goal: the 5 M objects/s goal is the expansion, printed by the frontend bench). Each round
+runs every command once, interleaved, and also `cat FILE` (read the
 file and exit: the process baseline). Wall time is the best and the median of the rounds,
 with the spread (max/min); peak RSS is the child's ru_maxrss. Run it under the machine's
 bench lock: `flock /work/bench.lock python3 ...`.
@@ -92,12 +95,23 @@ def main():
                   f"{max(secs) / best:>7.2f} {size / 1e6 / best:>7.1f} {best / base:>7.2f} "
                   f"{peak / 1e6:>8.1f} {peak / size:>8.2f}")
         objects = grids * 1024
-        for name, _, _ in cases:
-            if name.endswith("check macro"):
-                best = min(s for s, _ in results[name])
-                print(f"{name}: {objects} objects from {grids} three-deep `use grid`s, "
-                      f"{objects / best / 1e6:.2f} M objects/s (best)")
-
+        best = {name: min(s for s, _ in results[name]) for name, _, _ in cases}
+        peak = {name: max(m for _, m in results[name]) for name, _, _ in cases}
+        size = {name: os.path.getsize(path) for name, _, path in cases}
+        print("issue 12 goals (best of the rounds):")
+        print(f"  check 35 MB >= 100 MB/s: {size['check 35 MB'] / 1e6 / best['check 35 MB']:.1f} MB/s")
+        print(f"  lower -o 35 MB >= 50 MB/s: "
+              f"{size['lower -o 35 MB'] / 1e6 / best['lower -o 35 MB']:.1f} MB/s")
+        print(f"  check peak RSS <= 4x the source: "
+              f"{peak['check 35 MB'] / size['check 35 MB']:.2f}x")
+        print(f"  check 0.7 KB <= 5 ms: {best['check 0.7 KB'] * 1e3:.1f} ms")
+        print(f"  check macro ({objects} objects from {grids} three-deep `use grid`s), the whole "
+              f"process: {objects / best['check macro'] / 1e6:.2f} M objects/s; no goal: the "
+              f"goal of 5 M objects/s is the expansion, printed by the frontend bench")
+        if other:
+            for name in ("check 35 MB", "lower -o 35 MB", "check 0.7 KB", "check macro"):
+                print(f"  {name}: {best['base ' + name] / best[name]:.2f}x faster than the "
+                      f"baseline binary")
 
 if __name__ == "__main__":
     main()

@@ -39,17 +39,14 @@ pub fn run(args: &LowerArgs, g: &Global) -> Result<u8, Failure> {
     // Streamed: the JSON (twice the source's size, or more) is never held whole. The pretty
     // form ends with a newline, the compact form gets one.
     let pretty = !args.compact;
-    // The serializer makes many tiny writes: they go into a buffer of a concrete type
-    // (inlined copies), which hands the writer behind `dyn` large chunks only (through the
-    // dynamic call, each tiny write cost a call into the outer buffer).
-    let mut body = |w: &mut dyn std::io::Write| {
-        use std::io::Write;
-        let mut w = std::io::BufWriter::with_capacity(1 << 16, w);
+    // The IR's writer gathers its bytes in a buffer of its own and hands them on in chunks
+    // of 64 KiB (output's buffer passes chunks that large straight through).
+    let mut body = |mut w: &mut dyn std::io::Write| {
         sdlc_ir::write_json(&scene, pretty, &mut w)?;
         if !pretty {
             w.write_all(b"\n")?;
         }
-        w.flush()
+        Ok(())
     };
     match &args.output {
         Some(path) => {
