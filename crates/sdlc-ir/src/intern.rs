@@ -8,7 +8,7 @@
 //! hashes); values are compared against the arena itself, so interning a scene of a million
 //! distinct transforms costs about 20 bytes per transform on top of the arena.
 
-use crate::{Idx, Material, MaterialField, Transform};
+use crate::{Idx, Material, Transform};
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
 
@@ -49,16 +49,41 @@ impl WordHash {
     }
 }
 
-/// The hash of every field of [`Material::fields`], by its bits.
+/// The hash of every field of a material, by its bits. The fields are named one by one (no
+/// `..`, so a new field is a compile error here) rather than walked through
+/// [`Material::fields`]: the walk's array of twelve named fields was built on every intern,
+/// a material statement before every object of a large scene.
 fn hash_material(m: &Material) -> u64 {
-    m.fields()
-        .iter()
-        .fold(WordHash(0), |h, f| match f {
-            MaterialField::Colour(_, c) => h.add_f64s(&c[..]),
-            MaterialField::Scalar(_, x) => h.add(x.to_bits()),
-            MaterialField::Texture(t) => h.add(u64::from(*t as u32)),
-            MaterialField::Parameters(p) => h.add(p.len() as u64).add_f64s(p),
-        })
+    let Material {
+        ambient,
+        diffuse,
+        specular,
+        emissive,
+        specular_exponent,
+        specular_fraction,
+        surface_roughness,
+        speed_of_light,
+        transparency,
+        reflectivity,
+        texture,
+        parameters,
+    } = m;
+    WordHash(0)
+        .add_f64s(ambient)
+        .add_f64s(diffuse)
+        .add_f64s(specular)
+        .add_f64s(emissive)
+        .add_f64s(&[
+            *specular_exponent,
+            *specular_fraction,
+            *surface_roughness,
+            *speed_of_light,
+            *transparency,
+            *reflectivity,
+        ])
+        .add(u64::from(*texture as u32))
+        .add(parameters.len() as u64)
+        .add_f64s(parameters)
         .finish()
 }
 
@@ -179,28 +204,65 @@ impl Interner {
     }
 }
 
-/// Equal bits in every field of [`Material::fields`] (so `-0.0` is not `0.0`, and a NaN, which
-/// validation refuses anyway, equals itself).
+/// Equal bits in every field (so `-0.0` is not `0.0`, and a NaN, which validation refuses
+/// anyway, equals itself); both materials are destructured without `..`, as in
+/// [`hash_material`].
 fn same_material(a: &Material, b: &Material) -> bool {
-    a.fields()
-        .iter()
-        .zip(b.fields().iter())
-        .all(|(x, y)| match (x, y) {
-            (MaterialField::Colour(_, p), MaterialField::Colour(_, q)) => {
-                p.map(f64::to_bits) == q.map(f64::to_bits)
-            }
-            (MaterialField::Scalar(_, p), MaterialField::Scalar(_, q)) => {
-                p.to_bits() == q.to_bits()
-            }
-            (MaterialField::Texture(p), MaterialField::Texture(q)) => p == q,
-            (MaterialField::Parameters(p), MaterialField::Parameters(q)) => {
-                p.len() == q.len()
-                    && p.iter()
-                        .zip(q.iter())
-                        .all(|(a, b)| a.to_bits() == b.to_bits())
-            }
-            _ => false,
-        })
+    fn same(p: &[f64], q: &[f64]) -> bool {
+        p.len() == q.len() && p.iter().zip(q).all(|(x, y)| x.to_bits() == y.to_bits())
+    }
+    let Material {
+        ambient,
+        diffuse,
+        specular,
+        emissive,
+        specular_exponent,
+        specular_fraction,
+        surface_roughness,
+        speed_of_light,
+        transparency,
+        reflectivity,
+        texture,
+        parameters,
+    } = a;
+    let Material {
+        ambient: ambient_b,
+        diffuse: diffuse_b,
+        specular: specular_b,
+        emissive: emissive_b,
+        specular_exponent: specular_exponent_b,
+        specular_fraction: specular_fraction_b,
+        surface_roughness: surface_roughness_b,
+        speed_of_light: speed_of_light_b,
+        transparency: transparency_b,
+        reflectivity: reflectivity_b,
+        texture: texture_b,
+        parameters: parameters_b,
+    } = b;
+    texture == texture_b
+        && same(ambient, ambient_b)
+        && same(diffuse, diffuse_b)
+        && same(specular, specular_b)
+        && same(emissive, emissive_b)
+        && same(
+            &[
+                *specular_exponent,
+                *specular_fraction,
+                *surface_roughness,
+                *speed_of_light,
+                *transparency,
+                *reflectivity,
+            ],
+            &[
+                *specular_exponent_b,
+                *specular_fraction_b,
+                *surface_roughness_b,
+                *speed_of_light_b,
+                *transparency_b,
+                *reflectivity_b,
+            ],
+        )
+        && same(parameters, parameters_b)
 }
 
 #[cfg(test)]
@@ -229,6 +291,45 @@ mod tests {
             i.transform(&mut ts, &Transform::IDENTITY),
             (Idx::new(0), false)
         );
+    }
+
+    /// A material that differs from another in any one field (walked by
+    /// `Material::fields_mut`, the one list of fields), by as little as the sign of a zero,
+    /// is a new entry; the same material again is not.
+    #[test]
+    fn every_field_takes_part_in_interning() {
+        use crate::MaterialFieldMut;
+        let base = Material {
+            parameters: vec![0.0, 2.0],
+            ..Material::default()
+        };
+        let n = base.clone().fields_mut().len();
+        let mut i = Interner::new();
+        let mut mats = Vec::new();
+        assert_eq!(i.material(&mut mats, &base), (Idx::new(0), true));
+        for (k, tweak) in (0..n).flat_map(|k| [(k, 0), (k, 1)]) {
+            let mut m = base.clone();
+            if let Some(field) = m.fields_mut().into_iter().nth(k) {
+                match field {
+                    MaterialFieldMut::Colour(_, c) => c[tweak + 1] = -c[tweak + 1],
+                    MaterialFieldMut::Scalar(_, x) if tweak == 0 => *x = -*x,
+                    MaterialFieldMut::Scalar(_, x) => *x = f64::from_bits(x.to_bits() + 1),
+                    MaterialFieldMut::Texture(t) => *t = [-1, 3][tweak],
+                    MaterialFieldMut::Parameters(p) if tweak == 0 => p[0] = -0.0,
+                    MaterialFieldMut::Parameters(p) => p.push(0.0),
+                }
+            }
+            // Equality alone decides between materials of equal hash.
+            assert!(!same_material(&base, &m), "field {k}, tweak {tweak}");
+            assert!(same_material(&m, &m.clone()), "field {k}, tweak {tweak}");
+            let (idx, new) = i.material(&mut mats, &m);
+            assert!(
+                new,
+                "field {k}, tweak {tweak}: {m:?} was taken for an earlier one"
+            );
+            assert_eq!(i.material(&mut mats, &m), (idx, false));
+        }
+        assert_eq!(i.material(&mut mats, &base.clone()), (Idx::new(0), false));
     }
 
     #[test]

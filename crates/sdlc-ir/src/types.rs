@@ -143,9 +143,10 @@ pub enum MaterialFieldMut<'a> {
 }
 
 impl Material {
-    /// Every field, in a fixed order: the one list that interning (hash and equality),
-    /// validation and the fuzz checks walk. The destructuring names every field (no `..`), so
-    /// a field added to `Material` is a compile error here until the walk includes it.
+    /// Every field, in a fixed order: the one list that validation and the fuzz checks walk
+    /// (interning names the fields itself, for speed, and its test walks this list). The
+    /// destructuring names every field (no `..`), so a field added to `Material` is a
+    /// compile error here until the walk includes it.
     pub fn fields(&self) -> [MaterialField<'_>; 12] {
         use MaterialField::{Colour, Parameters, Scalar, Texture};
         let Material {
