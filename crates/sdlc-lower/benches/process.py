@@ -15,7 +15,8 @@ says where it stands (the macro scene's objects/s are the whole process's, which
 goal: the 5 M objects/s goal is the expansion, printed by the frontend bench). Each round
 runs every command once, interleaved, and also `cat FILE` (read the
 file and exit: the process baseline). Wall time is the best and the median of the rounds,
-with the spread (max/min); peak RSS is the child's ru_maxrss. Run it under the machine's
+with the spread (max/min); peak RSS is the child's ru_maxrss; `cpu s` is the least user +
+system time of the rounds (less sensitive to the machine's load than wall time). Run it under the machine's
 bench lock: `flock /work/bench.lock python3 ...`.
 """
 import os, shutil, statistics, subprocess, sys, tempfile, time
@@ -25,7 +26,7 @@ REPO = os.path.normpath(os.path.join(HERE, "../../.."))
 
 
 def run(argv):
-    """Wall seconds and peak RSS in bytes of one child process."""
+    """Wall seconds, peak RSS in bytes and CPU seconds (user + system) of one child."""
     # posix_spawn (vfork-like), so that the child's peak RSS does not start from a copy of
     # this Python process.
     null = [(os.POSIX_SPAWN_OPEN, 1, os.devnull, os.O_WRONLY, 0),
@@ -38,7 +39,7 @@ def run(argv):
     code = os.waitstatus_to_exitcode(status)
     if code not in (0, 1):
         sys.exit(f"{argv}: exit status {code}")
-    return secs, usage.ru_maxrss * 1024
+    return secs, usage.ru_maxrss * 1024, usage.ru_utime + usage.ru_stime
 
 
 def macro_heavy(grids):
@@ -83,20 +84,21 @@ def main():
             load = f.read().split()[:3]
         print(f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, {rounds} rounds, "
               f"load {' '.join(load)}")
-        base = min(s for s, _ in results["cat (baseline)"])
+        base = min(r[0] for r in results["cat (baseline)"])
         print(f"{'command':>22} {'best s':>8} {'median':>8} {'spread':>7} {'MB/s':>7} "
-              f"{'x cat':>7} {'peak MB':>8} {'x source':>8}")
+              f"{'x cat':>7} {'peak MB':>8} {'x source':>8} {'cpu s':>7}")
         for name, _, path in cases:
-            secs = [s for s, _ in results[name]]
-            peak = max(m for _, m in results[name])
+            secs = [r[0] for r in results[name]]
+            peak = max(r[1] for r in results[name])
+            cpu = min(r[2] for r in results[name])
             size = os.path.getsize(path)
             best = min(secs)
             print(f"{name:>22} {best:>8.3f} {statistics.median(secs):>8.3f} "
                   f"{max(secs) / best:>7.2f} {size / 1e6 / best:>7.1f} {best / base:>7.2f} "
-                  f"{peak / 1e6:>8.1f} {peak / size:>8.2f}")
+                  f"{peak / 1e6:>8.1f} {peak / size:>8.2f} {cpu:>7.3f}")
         objects = grids * 1024
-        best = {name: min(s for s, _ in results[name]) for name, _, _ in cases}
-        peak = {name: max(m for _, m in results[name]) for name, _, _ in cases}
+        best = {name: min(r[0] for r in results[name]) for name, _, _ in cases}
+        peak = {name: max(r[1] for r in results[name]) for name, _, _ in cases}
         size = {name: os.path.getsize(path) for name, _, path in cases}
         print("issue 12 goals (best of the rounds):")
         print(f"  check 35 MB >= 100 MB/s: {size['check 35 MB'] / 1e6 / best['check 35 MB']:.1f} MB/s")
