@@ -129,12 +129,13 @@ impl Iterator for Lexer<'_> {
                 }
                 _ => {
                     let start = i;
-                    // (An iterator over the rest: no bounds check per byte.)
-                    let rest = src.get(i + 1..).unwrap_or(&[]);
-                    i += 1 + rest
-                        .iter()
-                        .position(|&c| CLASS[usize::from(c)] != WORD)
-                        .unwrap_or(rest.len());
+                    i += 1;
+                    while let Some(&c) = src.get(i) {
+                        if CLASS[usize::from(c)] != WORD {
+                            break;
+                        }
+                        i += 1;
+                    }
                     self.pos = i;
                     let word = src.get(start..i).unwrap_or(&[]);
                     return Some((classify(word), to_u32(start)..to_u32(i)));
