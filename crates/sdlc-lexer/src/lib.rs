@@ -5,9 +5,8 @@
 //! `}` are always tokens of their own, even glued to a word; every other maximal run of bytes
 //! is a **word**, and a word of C floating-literal form (with optional sign) is a **number**.
 //!
-//! A byte-class table does the splitting (whitespace, comments, braces, words; it replaced
-//! logos, which the tests keep as the reference for the same splits); [`classify`] decides
-//! what a word is. This crate may not depend on the diagnostics crate, so a problem is data on the
+//! [logos] does the splitting (whitespace, comments, braces, words); [`classify`] decides what a
+//! word is. This crate may not depend on the diagnostics crate, so a problem is data on the
 //! token: [`Token::Error`] for a word that cannot be used at all (a non-ASCII character, a
 //! non-finite number) and [`Token::Number::dash`] for a number written with a typographic
 //! minus (accepted, but the parser warns). The parser turns these into diagnostics.
@@ -19,29 +18,23 @@
 //! - a word token's bytes contain no whitespace, no brace and no `!`;
 //! - the last token counts even when the file does not end in whitespace.
 
+use logos::Logos;
 use std::ops::Range;
 
-/// What a byte is to the splitter: part of a word, whitespace, a brace, or the start of a
-/// comment (docs/language.md §1).
-const WORD: u8 = 0;
-const SPACE: u8 = 1;
-const LBRACE: u8 = 2;
-const RBRACE: u8 = 3;
-const BANG: u8 = 4;
-
-static CLASS: [u8; 256] = {
-    let mut t = [WORD; 256];
-    t[b' ' as usize] = SPACE;
-    t[b'\t' as usize] = SPACE;
-    t[b'\r' as usize] = SPACE;
-    t[b'\n' as usize] = SPACE;
-    t[0x0B] = SPACE;
-    t[0x0C] = SPACE;
-    t[b'{' as usize] = LBRACE;
-    t[b'}' as usize] = RBRACE;
-    t[b'!' as usize] = BANG;
-    t
-};
+/// What the splitter sees. Classification of words happens afterwards, in [`classify`], so
+/// that the number grammar (and its error cases) is ordinary, testable Rust.
+#[derive(Logos, Clone, Copy, Debug, PartialEq, Eq)]
+#[logos(utf8 = false)]
+#[logos(skip r"[ \t\r\n\x0B\x0C]+")]
+#[logos(skip(r"!(?-u:[^\n])*", allow_greedy = true))]
+enum Raw {
+    #[token("{")]
+    LBrace,
+    #[token("}")]
+    RBrace,
+    #[regex(r"(?-u:[^ \t\r\n\x0B\x0C{}!])+")]
+    Word,
+}
 
 /// A token. `Copy` and 16 bytes, so token vectors stay cheap.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -91,14 +84,14 @@ pub fn lex_into(src: &[u8], mut sink: impl FnMut(Token, Range<u32>)) {
 /// parser pulls from it as it goes, so no token vector is ever built.
 #[derive(Debug)]
 pub struct Lexer<'a> {
-    src: &'a [u8],
-    /// Where the next token, comment or whitespace starts.
-    pos: usize,
+    raw: logos::Lexer<'a, Raw>,
 }
 
 impl<'a> Lexer<'a> {
     pub fn new(src: &'a [u8]) -> Self {
-        Lexer { src, pos: 0 }
+        Lexer {
+            raw: Raw::lexer(src),
+        }
     }
 }
 
@@ -107,41 +100,18 @@ impl Iterator for Lexer<'_> {
 
     #[inline]
     fn next(&mut self) -> Option<(Token, Range<u32>)> {
-        let src = self.src;
-        let mut i = self.pos;
-        loop {
-            let b = *src.get(i)?;
-            match CLASS[usize::from(b)] {
-                SPACE => i += 1,
-                // A comment runs to the end of the line; the line feed is whitespace.
-                BANG => {
-                    let rest = src.get(i..).unwrap_or(&[]);
-                    i += rest.iter().position(|&c| c == b'\n').unwrap_or(rest.len());
-                }
-                LBRACE | RBRACE => {
-                    self.pos = i + 1;
-                    let tok = if b == b'{' {
-                        Token::LBrace
-                    } else {
-                        Token::RBrace
-                    };
-                    return Some((tok, to_u32(i)..to_u32(i + 1)));
-                }
-                _ => {
-                    let start = i;
-                    i += 1;
-                    while let Some(&c) = src.get(i) {
-                        if CLASS[usize::from(c)] != WORD {
-                            break;
-                        }
-                        i += 1;
-                    }
-                    self.pos = i;
-                    let word = src.get(start..i).unwrap_or(&[]);
-                    return Some((classify(word), to_u32(start)..to_u32(i)));
-                }
-            }
-        }
+        let raw = self.raw.next()?;
+        let range = self.raw.span();
+        let span = to_u32(range.start)..to_u32(range.end);
+        let tok = match raw {
+            Ok(Raw::LBrace) => Token::LBrace,
+            Ok(Raw::RBrace) => Token::RBrace,
+            Ok(Raw::Word) => classify(self.raw.slice()),
+            // Every byte matches one of the patterns above, so logos has nothing to reject;
+            // should that ever change, the bytes still become a token, never a failure.
+            Err(()) => classify(self.raw.slice()),
+        };
+        Some((tok, span))
     }
 }
 
@@ -303,94 +273,6 @@ pub fn lex_for_display(src: &[u8]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use logos::Logos;
-
-    /// The splitter logos made before the byte-class table replaced it: the reference for
-    /// where tokens start and end.
-    #[derive(Logos, Clone, Copy, Debug, PartialEq, Eq)]
-    #[logos(utf8 = false)]
-    #[logos(skip r"[ \t\r\n\x0B\x0C]+")]
-    #[logos(skip(r"!(?-u:[^\n])*", allow_greedy = true))]
-    enum Raw {
-        #[token("{")]
-        LBrace,
-        #[token("}")]
-        RBrace,
-        #[regex(r"(?-u:[^ \t\r\n\x0B\x0C{}!])+")]
-        Word,
-    }
-
-    /// logos' tokens of `src`, classified as [`Lexer`] classifies its words.
-    fn by_logos(src: &[u8]) -> Vec<(Token, Range<u32>)> {
-        let mut raw = Raw::lexer(src);
-        let mut out = Vec::new();
-        while let Some(r) = raw.next() {
-            let span = raw.span();
-            let tok = match r {
-                Ok(Raw::LBrace) => Token::LBrace,
-                Ok(Raw::RBrace) => Token::RBrace,
-                Ok(Raw::Word) | Err(()) => classify(raw.slice()),
-            };
-            out.push((tok, to_u32(span.start)..to_u32(span.end)));
-        }
-        out
-    }
-
-    /// Tokens compared bit for bit (a NaN never occurs, but `-0.0` must stay `-0.0`).
-    fn same_tokens(a: &[(Token, Range<u32>)], b: &[(Token, Range<u32>)]) -> bool {
-        let key = |t: &(Token, Range<u32>)| match t.0 {
-            Token::Number { value, dash } => {
-                (format!("n{:x}/{dash}", value.to_bits()), t.1.clone())
-            }
-            other => (format!("{other:?}"), t.1.clone()),
-        };
-        a.len() == b.len() && a.iter().zip(b).all(|(x, y)| key(x) == key(y))
-    }
-
-    #[test]
-    fn the_splitter_agrees_with_logos() {
-        let mut cases: Vec<Vec<u8>> = vec![
-            b"".to_vec(),
-            b"!".to_vec(),
-            b"a!b\nc".to_vec(),
-            b"{}{a}b{".to_vec(),
-            b" \t\r\n\x0B\x0C".to_vec(),
-            b"x\x0B\x0Cy\x00z\x7f \x96 5 \xe2\x80\x93 3 caf\xc3\xa9".to_vec(),
-            b"sphere ! comment { } \n  cube!x\r\n1e999 -0 .5".to_vec(),
-        ];
-        for dir in ["../../scenes", "../../tests/corpus"] {
-            if let Ok(entries) = std::fs::read_dir(dir) {
-                for e in entries.flatten() {
-                    cases.extend(std::fs::read(e.path()));
-                }
-            }
-        }
-        assert!(cases.len() > 10, "the scenes were not found");
-        // Random bytes weighted towards the separators, braces, `!` and number characters.
-        let mut x = 0x9e37_79b9_7f4a_7c15_u64;
-        for _ in 0..3_000 {
-            let mut bytes = Vec::new();
-            for _ in 0..(x % 64) {
-                x ^= x << 13;
-                x ^= x >> 7;
-                x ^= x << 17;
-                let pool = b" \t\r\n\x0B\x0C{}!.-+e0123456789ab\x80\x96\xe2";
-                bytes.push(if x.is_multiple_of(4) {
-                    (x >> 8) as u8
-                } else {
-                    pool[(x >> 8) as usize % pool.len()]
-                });
-            }
-            cases.push(bytes);
-        }
-        for src in &cases {
-            assert!(
-                same_tokens(&lex(src), &by_logos(src)),
-                "{:?}",
-                String::from_utf8_lossy(src)
-            );
-        }
-    }
 
     fn kinds(src: &[u8]) -> Vec<Token> {
         lex(src).into_iter().map(|(t, _)| t).collect()

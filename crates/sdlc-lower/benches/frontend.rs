@@ -13,7 +13,7 @@
 //! bytes and then the stage, and reports the stage's time, its ratio to the baseline's, and
 //! VmHWM from `/proc/self/status` above the resident size before the stage (so no row
 //! inherits another's heap, and the source itself is not counted). The baseline is the raw
-//! lexer (`sdlc_lexer::Lexer`, the splitter plus the number reader) over the scene, and for a
+//! logos lexer (`sdlc_lexer::Lexer`, logos plus the number reader) over the scene, and for a
 //! macro row over its flat twin: the bytes the expansion stands for, so `MB/s` and `x lex`
 //! of a macro row compare expanding the macros with reading the same statements written out.
 //!
