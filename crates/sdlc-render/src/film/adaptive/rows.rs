@@ -71,6 +71,37 @@ where
         .collect()
 }
 
+/// With [`AdaptiveOptions::sparse_rows`], odd lattice row `cy` (not the image's last row)
+/// from the finished even rows `above` (`cy − 1`) and `below` (`cy + 1`), each starting at
+/// corner `x0`: corner `cx` is the mean of the corners above and below it when those differ
+/// by at most the threshold, and traced otherwise. A function of global positions only, as
+/// every corner.
+pub fn lattice_row_between<F>(
+    options: &AdaptiveOptions,
+    x0: u32,
+    cy: u32,
+    (above, below): (&[[f64; 3]], &[[f64; 3]]),
+    radiance: &mut F,
+) -> Vec<[f64; 3]>
+where
+    F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
+{
+    let threshold = Settings::of(options).threshold;
+    (x0..)
+        .zip(above.iter().zip(below))
+        .map(|(cx, (&a, &b))| {
+            if unlike(a, b, threshold) {
+                sanitize(radiance(cx, cy, 0.0, 0.0))
+            } else {
+                let mut m = [0.0; 3];
+                add_scaled(&mut m, a, 0.5);
+                add_scaled(&mut m, b, 0.5);
+                m
+            }
+        })
+        .collect()
+}
+
 /// The pixels `x0..` of row `py` from its two lattice rows `upper` (row `py`) and `lower` (row
 /// `py + 1`), each starting at corner `x0` ([`lattice_row`]): one pixel per pair of adjacent
 /// corners (fewer only if a lattice row is short), the same bit for bit as in the whole row.
@@ -123,6 +154,22 @@ pub struct Around<'a> {
     pub row: &'a [Level0],
     /// Row `py + 1`.
     pub below: Option<&'a [Level0]>,
+}
+
+impl<'a> Around<'a> {
+    /// Row `k` of `rows` (consecutive level-0 rows, each starting at pixel `x0`) and the rows
+    /// around it; `None` when there is no row `k`.
+    pub fn of(rows: &'a [Vec<Level0>], k: usize, x0: u32) -> Option<Around<'a>> {
+        Some(Around {
+            x0,
+            above: k
+                .checked_sub(1)
+                .and_then(|k| rows.get(k))
+                .map(Vec::as_slice),
+            row: rows.get(k)?,
+            below: rows.get(k + 1).map(Vec::as_slice),
+        })
+    }
 }
 
 /// [`render_row`] for [`AdaptiveOptions::neighbours`]: a pixel is refined when its own level-0
@@ -233,19 +280,12 @@ where
         let centres = |row: &[Level0]| row.iter().filter(|l| l.centre.is_some()).count() as u64;
         for py in y0..y1 {
             let k = (py - ya) as usize;
-            let (Some(up), Some(low), Some(row)) =
-                (lattice.get(k), lattice.get(k + 1), level0.get(k))
-            else {
+            let (Some(up), Some(low), Some(around)) = (
+                lattice.get(k),
+                lattice.get(k + 1),
+                Around::of(&level0, k, 0),
+            ) else {
                 continue;
-            };
-            let around = Around {
-                x0: 0,
-                above: k
-                    .checked_sub(1)
-                    .and_then(|k| level0.get(k))
-                    .map(Vec::as_slice),
-                row,
-                below: level0.get(k + 1).map(Vec::as_slice),
             };
             pixels.extend(render_row_neighbours(
                 options,
