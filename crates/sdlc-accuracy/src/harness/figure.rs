@@ -62,11 +62,15 @@ pub fn figure(stem: &str, report: &SceneReport) -> Figure {
         .iter()
         .map(|&(k, n, c, m)| (k.to_string(), n.to_string(), c, m))
         .collect();
-    let extra: [([u8; 3], Marker); 4] = [
+    // As many looks as kinds the harness makes beyond LOOKS (uniform Sobol, two filters,
+    // Sobol refinement with and without the neighbour test), so that no two series share one.
+    let extra: [([u8; 3], Marker); 6] = [
         ([204, 121, 167], Marker::Cross),
         ([86, 180, 233], Marker::Circle),
         ([0, 0, 0], Marker::Square),
         ([140, 100, 40], Marker::Diamond),
+        ([110, 110, 110], Marker::Triangle),
+        ([0, 90, 60], Marker::Cross),
     ];
     for r in &report.rows {
         if !looks.iter().any(|l| l.0 == r.kind) {
