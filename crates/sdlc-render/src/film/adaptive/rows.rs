@@ -36,11 +36,7 @@ where
     if !options.sparse {
         return lattice_row(x0, x1, cy, radiance);
     }
-    let threshold = if options.threshold.is_nan() {
-        0.0
-    } else {
-        options.threshold.max(0.0)
-    };
+    let threshold = Settings::of(options).threshold;
     // The even corners from the one at or before x0 to the one at or after x1.
     let first = x0 & !1;
     let last = x1.saturating_add(x1 & 1);
@@ -58,17 +54,23 @@ where
             if cx % 2 == 0 {
                 return at(cx);
             }
-            let (a, b) = (at(cx - 1), at(cx + 1));
-            if !unlike(a, b, threshold) {
-                let mut m = [0.0; 3];
-                add_scaled(&mut m, a, 0.5);
-                add_scaled(&mut m, b, 0.5);
-                m
-            } else {
+            between(at(cx - 1), at(cx + 1), threshold, || {
                 sanitize(radiance(cx, cy, 0.0, 0.0))
-            }
+            })
         })
         .collect()
+}
+
+/// A corner between two traced ones `a` and `b` (its neighbours along a row, or in the rows
+/// above and below): their mean where they differ by at most `threshold`, else `trace()`.
+fn between(a: [f64; 3], b: [f64; 3], threshold: f64, trace: impl FnOnce() -> [f64; 3]) -> [f64; 3] {
+    if unlike(a, b, threshold) {
+        return trace();
+    }
+    let mut m = [0.0; 3];
+    add_scaled(&mut m, a, 0.5);
+    add_scaled(&mut m, b, 0.5);
+    m
 }
 
 /// With [`AdaptiveOptions::sparse_rows`], odd lattice row `cy` (not the image's last row)
@@ -89,16 +91,7 @@ where
     let threshold = Settings::of(options).threshold;
     (x0..)
         .zip(above.iter().zip(below))
-        .map(|(cx, (&a, &b))| {
-            if unlike(a, b, threshold) {
-                sanitize(radiance(cx, cy, 0.0, 0.0))
-            } else {
-                let mut m = [0.0; 3];
-                add_scaled(&mut m, a, 0.5);
-                add_scaled(&mut m, b, 0.5);
-                m
-            }
-        })
+        .map(|(cx, (&a, &b))| between(a, b, threshold, || sanitize(radiance(cx, cy, 0.0, 0.0))))
         .collect()
 }
 
