@@ -29,6 +29,28 @@ impl Workers {
         Workers { pool }
     }
 
+    /// Runs `f` on one of the workers, so that rayon's `join` in it uses them (or here,
+    /// without workers).
+    pub(crate) fn install<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
+        match &self.pool {
+            Some(pool) => pool.install(f),
+            None => f(),
+        }
+    }
+
+    /// The bytes of linear colours `linear` in `encoding`, converted in parallel.
+    pub(crate) fn bytes(&self, linear: &[f64], encoding: film::encoding::Encoding) -> Vec<u8> {
+        use rayon::prelude::*;
+        const CHUNK: usize = 1 << 15;
+        let mut out = vec![0u8; linear.len()];
+        self.install(|| {
+            out.par_chunks_mut(CHUNK)
+                .zip(linear.par_chunks(CHUNK))
+                .for_each(|(o, l)| encoding.write_bytes(l, o));
+        });
+        out
+    }
+
     /// Runs `f` on units `0..n` in parallel, each worker with its own scratch; the results
     /// in unit order.
     fn map(

@@ -292,7 +292,10 @@ pub fn render(
         return Err(vec![d]);
     }
     let start = std::time::Instant::now();
-    let (prepared, fitted, diagnostics) = prepare_scene(scene, options)?;
+    // The worker threads are started (and warmed up) before the trace clock starts; the
+    // preparation runs on them (the BVH builds its big subtrees in parallel).
+    let workers = frame::Workers::start(options.threads);
+    let (prepared, fitted, diagnostics) = workers.install(|| prepare_scene(scene, options))?;
     let needs = effective_needs(scene);
     let tex = if needs.textures {
         Some(texture::adapter::Tex::load(
@@ -317,8 +320,6 @@ pub fn render(
         tex: tex.as_ref(),
         backdrop: &backdrop,
     };
-    // The worker threads are started (and warmed up) before the trace clock starts.
-    let workers = frame::Workers::start(options.threads);
     let prepare_seconds = start.elapsed().as_secs_f64();
 
     let start = std::time::Instant::now();
@@ -326,11 +327,7 @@ pub fn render(
     let trace_seconds = start.elapsed().as_secs_f64();
 
     let region = options.region();
-    let rgb = traced
-        .linear
-        .iter()
-        .map(|&c| options.encoding.byte(c))
-        .collect();
+    let rgb = workers.bytes(&traced.linear, options.encoding);
     let counts = traced.counts;
     Ok(RenderOutput {
         image: Image {

@@ -25,6 +25,34 @@ impl Encoding {
     }
 }
 
+impl Encoding {
+    /// The bytes of `linear` into `out` (the same length): [`Encoding::byte`] of each.
+    pub fn write_bytes(self, linear: &[f64], out: &mut [u8]) {
+        match self {
+            Encoding::Linear => {
+                for (o, &c) in out.iter_mut().zip(linear) {
+                    *o = linear_byte(c);
+                }
+            }
+            Encoding::Srgb => {
+                for (o, &c) in out.iter_mut().zip(linear) {
+                    *o = self.byte(c);
+                }
+            }
+        }
+    }
+}
+
+/// [`crate::to_byte`] without branches: NaN survives the clamp, converts to 0 and fails the
+/// comparison, so it gives 0 as there; elsewhere the same truncation and the same exact
+/// remainder decide.
+#[inline(always)]
+fn linear_byte(c: f64) -> u8 {
+    let v = 255.0 * c.clamp(0.0, 1.0);
+    let whole = v as i32;
+    (whole + i32::from(v - f64::from(whole) >= 0.5)) as u8
+}
+
 /// The sRGB transfer function on [0, 1] (values outside are clamped).
 pub fn linear_to_srgb(c: f64) -> f64 {
     let c = if c.is_nan() { 0.0 } else { c.clamp(0.0, 1.0) };
@@ -75,6 +103,36 @@ mod tests {
             let v = linear_to_srgb(f64::from(i) / 1000.0);
             assert!(v > last);
             last = v;
+        }
+    }
+
+    #[test]
+    fn the_fast_linear_bytes_are_to_byte() {
+        let mut values = vec![
+            f64::NAN,
+            -f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            -0.0,
+            0.0,
+            1.0,
+            1.0 + 1e-16,
+            -1e-300,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+        ];
+        // Every half-way point and its neighbours, and a fine sweep.
+        for b in 0..=255u32 {
+            let half = (f64::from(b) + 0.5) / 255.0;
+            values.extend([half, half.next_up(), half.next_down()]);
+        }
+        values.extend((0..=100_000).map(|i| f64::from(i) / 100_000.0));
+        for e in [Encoding::Linear, Encoding::Srgb] {
+            let mut out = vec![7u8; values.len()];
+            e.write_bytes(&values, &mut out);
+            for (&v, &b) in values.iter().zip(&out) {
+                assert_eq!(b, e.byte(v), "{e:?} {v:e}");
+            }
         }
     }
 
