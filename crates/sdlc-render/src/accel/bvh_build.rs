@@ -10,7 +10,12 @@
 //! 2.2 s, this builder 0.03 s.) Measured against PLOC with reinsertion: the same trace cost
 //! on the teapot, 1.6 % more instructions on `many_32` (more bins, a full sweep or obvhs's
 //! reinsertion pass on this tree did not close that gap), and about a third more build time
-//! on meshes, since it runs on one thread.
+//! on meshes. Since then the build halved (callgrind, `many_128`'s 16,401 boxes: 70.6 M →
+//! 34 M instructions, the tree unchanged node for node): each range's bounds come down from
+//! its parent's bins instead of a pass over its boxes, the cost sweep visits only the
+//! non-empty bins (most ranges are small), two boxes take a shortcut, and on a worker of a
+//! rayon pool the subtrees of big ranges are built in parallel. obvhs's conversion (24 M
+//! there) stays on one thread.
 //!
 //! Invariants:
 //! - `O(n log n)` for any input: a range whose centroids coincide is split at its middle
@@ -18,7 +23,9 @@
 //! - depth at most [`MAX_DEPTH`] levels of binary tree: below [`MEDIAN_DEPTH`] every split
 //!   is a median split, which halves the range; so the conversion (recursive in obvhs) and
 //!   the traversal stack (32 entries in obvhs) are safe;
-//! - deterministic: one thread, no hashing, ties broken by position.
+//! - deterministic: no hashing, ties broken by position, and the node layout fixed before
+//!   any subtree is built (see [`build_bvh2`]), so the tree is the same for any number of
+//!   threads.
 //!
 //! Non-finite boxes are the caller's problem: callers pass boxes that are finite.
 
@@ -28,6 +35,8 @@ use obvhs::bvh2::Bvh2;
 use obvhs::bvh2::node::Bvh2Node;
 use obvhs::cwbvh::CwBvh;
 
+/// Primitives per leaf of the 8-wide BVH, at most.
+const MAX_LEAF: u32 = 2;
 /// Bins per axis of the surface-area heuristic.
 const BINS: usize = 16;
 /// From this depth down every split halves its range.
@@ -42,9 +51,11 @@ pub(crate) fn build_cwbvh(boxes: &[Aabb]) -> CwBvh {
     if bvh2.nodes.is_empty() {
         return CwBvh::default();
     }
-    // Up to three primitives per 8-wide leaf, children ordered for traversal, no exact
-    // node boxes (the quantised ones are conservative).
-    obvhs::cwbvh::bvh2_to_cwbvh::bvh2_to_cwbvh(&bvh2, 3, true, false)
+    // Up to two primitives per 8-wide leaf (three, obvhs's most, cost 1.7 % more trace
+    // instructions on `many_32` and `many_128`: one primitive test costs more than the
+    // converter assumes), children ordered for traversal, no exact node boxes (the quantised
+    // ones are conservative).
+    obvhs::cwbvh::bvh2_to_cwbvh::bvh2_to_cwbvh(&bvh2, MAX_LEAF, true, false)
 }
 
 /// Ranges of at least this many boxes are built in parallel (their two subtrees at once),
