@@ -83,7 +83,12 @@ fn compile(path: &Path) -> Option<sdlc_ir::Scene> {
 fn png(img: &sdlc_render::Image) -> usize {
     use image::ImageEncoder;
     let mut bytes = Vec::new();
-    let _ = image::codecs::png::PngEncoder::new(&mut bytes).write_image(
+    let _ = image::codecs::png::PngEncoder::new_with_quality(
+        &mut bytes,
+        image::codecs::png::CompressionType::Fast,
+        image::codecs::png::FilterType::Sub,
+    )
+    .write_image(
         &img.rgb,
         img.width,
         img.height,

@@ -249,6 +249,9 @@ pub fn encode_part(rgb: &[u8], info: &PartInfo) -> Result<Vec<u8>, String> {
     let mut enc = png::Encoder::new(&mut out, w, h);
     enc.set_color(png::ColorType::Rgb);
     enc.set_depth(png::BitDepth::Eight);
+    // The settings of a whole image's PNG (`render::encode_rgb`): speed over size.
+    enc.set_compression(png::Compression::Fast);
+    enc.set_filter(png::Filter::Sub);
     for (k, v) in info.chunks() {
         enc.add_text_chunk(k.to_string(), v)
             .map_err(|e| format!("cannot add the `{k}` chunk: {e}"))?;

@@ -576,7 +576,12 @@ pub(crate) fn encode_rgb(
     let colour = image::ExtendedColorType::Rgb8;
     let result = match format {
         ImageFormat::Png => {
-            image::codecs::png::PngEncoder::new(&mut bytes).write_image(rgb, w, h, colour)
+            // Speed over size: fdeflate's fastest mode on the Sub filter alone took 4.9 M
+            // instructions for a 640×480 render against 10.6 M with the adaptive filter
+            // (which tries all five on every row), for a file 10 % larger (88 kB, 80 kB).
+            use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+            PngEncoder::new_with_quality(&mut bytes, CompressionType::Fast, FilterType::Sub)
+                .write_image(rgb, w, h, colour)
         }
         ImageFormat::Ppm => image::codecs::pnm::PnmEncoder::new(&mut bytes)
             .with_subtype(image::codecs::pnm::PnmSubtype::Pixmap(
