@@ -241,45 +241,96 @@ fn frame_origin(scene: &ir::Scene, camera: &CameraSpec) -> DVec3 {
     }
 }
 
+/// Scenes with at least this many nodes prepare their analytic primitives in parallel (on
+/// the workers of a rayon pool, when preparation runs on one).
+const PARALLEL_NODES: usize = 1024;
+
 /// Every node of the IR prepared in the frame of `origin`, and its world bounds (both
 /// parallel to the IR's nodes). A node that cannot be rendered is [`PNode::Empty`] with
 /// empty bounds.
+///
+/// The analytic primitives (most of a big scene) need nothing but their own transform, so a
+/// big scene prepares them in parallel first; then, in the IR's order, meshes (through the
+/// mesh cache) and booleans (from earlier nodes' bounds) are prepared and every node's
+/// diagnostic is reported, so the result and the diagnostics' order are the same either way.
 fn prepare_nodes(
     scene: &ir::Scene,
     origin: DVec3,
     diags: &mut Vec<Diagnostic>,
 ) -> (Vec<PNode>, Vec<Aabb64>) {
+    // The node's preparation when it is an analytic primitive, else `None`.
+    let analytic = |(i, node): (usize, &ir::Node)| -> Option<Prepped> {
+        let ir::Node::Primitive {
+            shape,
+            transform,
+            material,
+        } = node
+        else {
+            return None;
+        };
+        let pshape = analytic_shape(shape)?;
+        Some(match scene.transforms.get(transform.index()) {
+            Some(t) => prepare_primitive(scene, i, || Some(pshape), t, material.raw(), origin),
+            None => Prepped::Skip(None),
+        })
+    };
+    let parallel = rayon::current_thread_index().is_some() && scene.nodes.len() >= PARALLEL_NODES;
+    let mut early: Vec<Option<Prepped>> = if parallel {
+        use rayon::prelude::*;
+        scene
+            .nodes
+            .par_iter()
+            .enumerate()
+            .with_min_len(256)
+            .map(analytic)
+            .collect()
+    } else {
+        Vec::new()
+    };
     let mut nodes = Vec::with_capacity(scene.nodes.len());
     let mut node_bounds: Vec<Aabb64> = Vec::with_capacity(scene.nodes.len());
     let mut meshes = mesh_adapter::MeshCache::new(scene);
     for (i, node) in scene.nodes.iter().enumerate() {
-        let (node, bounds) = match node {
-            ir::Node::Primitive {
-                shape,
-                transform,
-                material,
-            } => scene
-                .transforms
-                .get(transform.index())
-                .and_then(|t| {
-                    prepare_primitive(
-                        scene,
-                        i,
-                        shape,
-                        t,
-                        material.raw(),
-                        origin,
-                        &mut meshes,
-                        diags,
-                    )
-                })
-                .unwrap_or((PNode::Empty, Aabb64::EMPTY)),
-            ir::Node::Boolean { op, left, right } => {
+        let done = if parallel {
+            early.get_mut(i).and_then(Option::take)
+        } else {
+            analytic((i, node))
+        };
+        let prepped = match (done, node) {
+            (Some(p), _) => p,
+            (
+                None,
+                ir::Node::Primitive {
+                    shape,
+                    transform,
+                    material,
+                },
+            ) => match scene.transforms.get(transform.index()) {
+                Some(t) => prepare_primitive(
+                    scene,
+                    i,
+                    || meshes.get(shape).map(PShape::Mesh),
+                    t,
+                    material.raw(),
+                    origin,
+                ),
+                None => Prepped::Skip(None),
+            },
+            (None, ir::Node::Boolean { op, left, right }) => {
                 let bounds_of = |n: usize| node_bounds.get(n).copied().unwrap_or(Aabb64::EMPTY);
-                (
+                Prepped::Node(
                     PNode::Bool { op: *op },
                     boolean_bounds(*op, bounds_of(left.index()), bounds_of(right.index())),
                 )
+            }
+        };
+        let (node, bounds) = match prepped {
+            Prepped::Node(node, bounds) => (node, bounds),
+            Prepped::Skip(d) => {
+                if let Some(d) = d {
+                    diags.push(*d);
+                }
+                (PNode::Empty, Aabb64::EMPTY)
             }
         };
         nodes.push(node);
@@ -288,40 +339,24 @@ fn prepare_nodes(
     (nodes, node_bounds)
 }
 
-/// Primitive node `i` and its world bounds, or `None` when it is not rendered: a singular
-/// transform (with a warning in `diags`) or a mesh that is not there.
-#[allow(clippy::too_many_arguments)]
-fn prepare_primitive(
-    scene: &ir::Scene,
-    i: usize,
-    shape: &ir::Shape,
-    t: &ir::Transform,
-    material: u32,
-    origin: DVec3,
-    meshes: &mut mesh_adapter::MeshCache,
-    diags: &mut Vec<Diagnostic>,
-) -> Option<(PNode, Aabb64)> {
-    let Some((fwd, inv)) = affine_pair(t, origin) else {
-        diags.push(
-            Diagnostic::new(
-                registry::IR_INVALID_VALUE,
-                node_span(scene, i),
-                "this object's transformation is singular",
-            )
-            .with_severity(sdlc_diag::Severity::Warning)
-            .with_note("the object is not rendered"),
-        );
-        return None;
-    };
-    let pshape = match *shape {
-        ir::Shape::Sphere => PShape::Analytic(Analytic::Sphere),
-        ir::Shape::Cube => PShape::Analytic(Analytic::Cube),
-        ir::Shape::Cylinder => PShape::Analytic(Analytic::Tapered(1.0)),
-        ir::Shape::TaperedCylinder(s) => PShape::Analytic(Analytic::Tapered(s)),
-        ir::Shape::Cone => PShape::Analytic(Analytic::Tapered(0.0)),
-        ir::Shape::Torus => PShape::Analytic(Analytic::Torus),
-        ir::Shape::Plane => PShape::Analytic(Analytic::Plane),
-        ir::Shape::Square => PShape::Analytic(Analytic::Square),
+/// A prepared node and its world bounds, or a node that is not rendered, with the warning
+/// that says why (if any).
+enum Prepped {
+    Node(PNode, Aabb64),
+    Skip(Option<Box<Diagnostic>>),
+}
+
+/// The analytic shape of `shape`, `None` for the meshes.
+fn analytic_shape(shape: &ir::Shape) -> Option<PShape> {
+    let a = match *shape {
+        ir::Shape::Sphere => Analytic::Sphere,
+        ir::Shape::Cube => Analytic::Cube,
+        ir::Shape::Cylinder => Analytic::Tapered(1.0),
+        ir::Shape::TaperedCylinder(s) => Analytic::Tapered(s),
+        ir::Shape::Cone => Analytic::Tapered(0.0),
+        ir::Shape::Torus => Analytic::Torus,
+        ir::Shape::Plane => Analytic::Plane,
+        ir::Shape::Square => Analytic::Square,
         ir::Shape::Tetrahedron
         | ir::Shape::Octahedron
         | ir::Shape::Dodecahedron
@@ -329,7 +364,35 @@ fn prepare_primitive(
         | ir::Shape::Buckyball
         | ir::Shape::Diamond
         | ir::Shape::Teapot
-        | ir::Shape::Mesh(_) => PShape::Mesh(meshes.get(shape)?),
+        | ir::Shape::Mesh(_) => return None,
+    };
+    Some(PShape::Analytic(a))
+}
+
+/// Primitive node `i` of the shape `pshape` gives and its world bounds; not rendered for a
+/// singular transform (with a warning, and then `pshape` is not called) or a shape that is
+/// not there (a missing mesh).
+fn prepare_primitive(
+    scene: &ir::Scene,
+    i: usize,
+    pshape: impl FnOnce() -> Option<PShape>,
+    t: &ir::Transform,
+    material: u32,
+    origin: DVec3,
+) -> Prepped {
+    let Some((fwd, inv)) = affine_pair(t, origin) else {
+        return Prepped::Skip(Some(Box::new(
+            Diagnostic::new(
+                registry::IR_INVALID_VALUE,
+                node_span(scene, i),
+                "this object's transformation is singular",
+            )
+            .with_severity(sdlc_diag::Severity::Warning)
+            .with_note("the object is not rendered"),
+        )));
+    };
+    let Some(pshape) = pshape() else {
+        return Prepped::Skip(None);
     };
     let bounds = match &pshape {
         PShape::Analytic(a) => match a.bounds() {
@@ -366,7 +429,7 @@ fn prepare_primitive(
         world_sphere,
         world_plane,
     };
-    Some((PNode::Prim(Box::new(prim)), bounds.widened(1e-9)))
+    Prepped::Node(PNode::Prim(Box::new(prim)), bounds.widened(1e-9))
 }
 
 /// A boolean's bounds from its operands': the hull of a union (of the non-empty ones), the
@@ -601,6 +664,70 @@ mod tests {
         let scene = b.build();
         let valid = ir::Validated::new(&scene).expect("a valid scene");
         prepare(valid, &CameraSpec::of(&scene), &mut Vec::new())
+    }
+
+    #[test]
+    fn a_big_scene_is_prepared_the_same_on_any_number_of_threads() {
+        use crate::testkit::scale;
+        let mut b = SceneBuilder::new();
+        b.light([0.0, 10.0, 0.0], [1.0, 1.0, 1.0]);
+        for i in 0..3000 {
+            b.identity().apply(translate(f64::from(i), 0.0, 0.0));
+            if i % 500 == 7 {
+                // Singular: a warning, in the IR's order.
+                b.apply(scale(0.0, 1.0, 1.0));
+            }
+            let shape = match i % 5 {
+                0 => ir::Shape::Cube,
+                1 => ir::Shape::Tetrahedron,
+                2 => ir::Shape::Torus,
+                3 => ir::Shape::Plane,
+                _ => ir::Shape::Sphere,
+            };
+            if i % 97 == 3 {
+                let l = b.node(ir::Shape::Sphere);
+                let r = b.node(shape);
+                let d = b.boolean(ir::BoolOp::Difference, l, r);
+                b.object(d);
+            } else {
+                b.shape(shape);
+            }
+        }
+        let scene = b.build();
+        let valid = ir::Validated::new(&scene).expect("a valid scene");
+        let key = |n: &PNode| match n {
+            PNode::Prim(p) => format!(
+                "{} {:?} {:?} {} {:?} {:?}",
+                match &p.shape {
+                    PShape::Analytic(a) => format!("{a:?}"),
+                    PShape::Mesh(m) => format!("mesh {:?}", m.bounds()),
+                },
+                p.inv,
+                p.nmat,
+                p.material,
+                p.world_sphere,
+                p.world_plane
+            ),
+            other => format!("{other:?}"),
+        };
+        let run = || {
+            let mut diags = Vec::new();
+            let p = prepare(valid, &CameraSpec::of(&scene), &mut diags);
+            (
+                p.nodes.iter().map(key).collect::<Vec<_>>(),
+                format!("{:?} {:?}", p.node_bounds, p.objects),
+                format!("{diags:?}"),
+            )
+        };
+        let here = run();
+        assert_eq!(here.2.matches("singular").count(), 6, "{}", here.2);
+        for threads in [1, 2, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("a pool");
+            assert!(pool.install(run) == here, "{threads} threads");
+        }
     }
 
     #[test]
