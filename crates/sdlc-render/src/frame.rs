@@ -51,6 +51,26 @@ impl Workers {
         out
     }
 
+    /// `rows` one after the other, copied in parallel.
+    fn concat(&self, rows: Vec<Vec<f64>>) -> Vec<f64> {
+        use rayon::prelude::*;
+        let mut out = vec![0.0; rows.iter().map(Vec::len).sum()];
+        let mut slots = Vec::with_capacity(rows.len());
+        let mut rest = &mut out[..];
+        for row in &rows {
+            let (slot, tail) = rest.split_at_mut(row.len());
+            slots.push(slot);
+            rest = tail;
+        }
+        self.install(|| {
+            slots
+                .into_par_iter()
+                .zip(rows.par_iter())
+                .for_each(|(slot, row)| slot.copy_from_slice(row));
+        });
+        out
+    }
+
     /// Runs `f` on units `0..n` in parallel, each worker with its own scratch; the results
     /// in unit order.
     fn map(
@@ -96,7 +116,7 @@ pub(crate) fn trace_image(
 ) -> Traced {
     use std::sync::atomic::{AtomicU32, Ordering};
     let region = options.region();
-    let (rw, rh) = (region.width(), region.height());
+    let rh = region.height();
     let spp = options.spp.max(1);
     let mut counts = trace::Counts::default();
     let mut nonfinite_samples = 0;
@@ -181,10 +201,7 @@ pub(crate) fn trace_image(
             *slot = Some(row);
         }
     }
-    let mut linear = Vec::with_capacity(rw as usize * rh as usize * 3);
-    for row in by_row.into_iter().flatten() {
-        linear.extend_from_slice(&row);
-    }
+    let linear = workers.concat(by_row.into_iter().flatten().collect());
     Traced {
         linear,
         counts,

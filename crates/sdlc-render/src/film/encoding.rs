@@ -43,14 +43,19 @@ impl Encoding {
     }
 }
 
-/// [`crate::to_byte`] without branches: NaN survives the clamp, converts to 0 and fails the
-/// comparison, so it gives 0 as there; elsewhere the same truncation and the same exact
-/// remainder decide.
+/// [`crate::to_byte`] without branches (so the loop over a row vectorises): `max` takes
+/// NaN to 0; adding and taking away 2⁵² rounds `v` ∈ [0, 255] to the nearest whole number,
+/// ties to even, and a tie that went down to even goes up instead (halves away from zero,
+/// as there); `v − r` is exact (Sterbenz), and the low byte of `v + 2⁵²` is `r`.
 #[inline(always)]
 fn linear_byte(c: f64) -> u8 {
-    let v = 255.0 * c.clamp(0.0, 1.0);
-    let whole = v as i32;
-    (whole + i32::from(v - f64::from(whole) >= 0.5)) as u8
+    const TWO_52: f64 = 4_503_599_627_370_496.0;
+    // Not `clamp`, which keeps NaN.
+    #[allow(clippy::manual_clamp)]
+    let v = 255.0 * c.max(0.0).min(1.0);
+    let shifted = v + TWO_52;
+    let r = shifted - TWO_52;
+    (shifted.to_bits() as u8).wrapping_add(u8::from(v - r == 0.5))
 }
 
 /// The sRGB transfer function on [0, 1] (values outside are clamped).
@@ -121,12 +126,24 @@ mod tests {
             f64::MAX,
             f64::MIN_POSITIVE,
         ];
-        // Every half-way point and its neighbours, and a fine sweep.
+        // Every half-way point and 8 neighbours on each side (so the values whose product
+        // with 255 is exactly a half are in), a fine sweep and random values around [0, 1].
+        let mut ties = 0;
         for b in 0..=255u32 {
-            let half = (f64::from(b) + 0.5) / 255.0;
-            values.extend([half, half.next_up(), half.next_down()]);
+            let mut c = (f64::from(b) + 0.5) / 255.0;
+            for _ in 0..8 {
+                c = c.next_down();
+            }
+            for _ in 0..17 {
+                ties += usize::from(255.0 * c == f64::from(b) + 0.5);
+                values.push(c);
+                c = c.next_up();
+            }
         }
+        assert!(ties > 100, "{ties} exact halves");
         values.extend((0..=100_000).map(|i| f64::from(i) / 100_000.0));
+        let mut rng = crate::testkit::Rng(3);
+        values.extend((0..200_000).map(|_| rng.range(-0.1, 1.1)));
         for e in [Encoding::Linear, Encoding::Srgb] {
             let mut out = vec![7u8; values.len()];
             e.write_bytes(&values, &mut out);
