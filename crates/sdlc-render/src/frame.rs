@@ -51,6 +51,14 @@ impl Workers {
         out
     }
 
+    /// Drops `value` on a worker while the caller goes on (here, without workers).
+    pub(crate) fn release<T: Send + 'static>(&self, value: T) {
+        match &self.pool {
+            Some(pool) => pool.spawn(move || drop(value)),
+            None => drop(value),
+        }
+    }
+
     /// `rows` one after the other, copied in parallel.
     fn concat(&self, rows: Vec<Vec<f64>>) -> Vec<f64> {
         use rayon::prelude::*;
