@@ -14,8 +14,9 @@
 //! 34 M instructions, the tree unchanged node for node): each range's bounds come down from
 //! its parent's bins instead of a pass over its boxes, the cost sweep visits only the
 //! non-empty bins (most ranges are small), two boxes take a shortcut, and on a worker of a
-//! rayon pool the subtrees of big ranges are built in parallel. obvhs's conversion (24 M
-//! there) stays on one thread.
+//! rayon pool the subtrees of big ranges are built in parallel. Of obvhs's conversion (24 M
+//! there), the cost table (13 M) is computed here, with the same arithmetic, on both
+//! subtrees of big nodes at once; the conversion proper stays obvhs's, on one thread.
 //!
 //! Invariants:
 //! - `O(n log n)` for any input: a range whose centroids coincide is split at its middle
@@ -34,6 +35,7 @@ use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
 use obvhs::bvh2::node::Bvh2Node;
 use obvhs::cwbvh::CwBvh;
+use obvhs::cwbvh::bvh2_to_cwbvh::{Bvh2Converter, Decision, DecisionKind};
 
 /// Primitives per leaf of the 8-wide BVH, at most.
 const MAX_LEAF: u32 = 2;
@@ -55,7 +57,146 @@ pub(crate) fn build_cwbvh(boxes: &[Aabb]) -> CwBvh {
     // instructions on `many_32` and `many_128`: one primitive test costs more than the
     // converter assumes), children ordered for traversal, no exact node boxes (the quantised
     // ones are conservative).
-    obvhs::cwbvh::bvh2_to_cwbvh::bvh2_to_cwbvh(&bvh2, MAX_LEAF, true, false)
+    let mut converter = Bvh2Converter::new(&bvh2, true, false);
+    // obvhs's cost table, with big subtrees in parallel (the same table); its own pass when
+    // the tree is not laid out as `build_bvh2` lays it out.
+    let parallel = rayon::current_thread_index().is_some() && boxes.len() >= PARALLEL_MIN;
+    let done = parallel && {
+        let (own, block) = converter.decisions.split_at_mut(7);
+        costs(&bvh2, 0, own, 1, block).is_some()
+    };
+    if !done {
+        converter.calculate_cost(MAX_LEAF);
+    }
+    converter.convert_to_cwbvh();
+    let Bvh2Converter {
+        nodes,
+        primitive_indices,
+        exact_node_aabbs,
+        ..
+    } = converter;
+    CwBvh {
+        nodes,
+        primitive_indices,
+        total_aabb: *bvh2.nodes[0].aabb(),
+        exact_node_aabbs,
+        uses_spatial_splits: bvh2.uses_spatial_splits,
+    }
+}
+
+/// obvhs's `PRIM_COST`: a primitive test against an 8-wide node's.
+const PRIM_COST: f32 = 0.3;
+/// obvhs's marker of no split.
+const INVALID: u8 = u8::MAX;
+
+/// obvhs's `Bvh2Converter::calculate_cost_impl` for the subtree at `node` (its seven
+/// decisions in `own`), whose descendants' decisions are `block` (seven per node, the first
+/// for node `block_at`), with subtrees of [`PARALLEL_MIN`] leaves or more in parallel: the
+/// same arithmetic in the same order, so the same table. The number of primitives below
+/// `node`; `None` when the tree is not laid out as [`build_bvh2`] lays it out (children's
+/// descendants after the pair of children, the left child's first).
+fn costs(
+    bvh2: &Bvh2,
+    node: usize,
+    own: &mut [Decision],
+    block_at: usize,
+    block: &mut [Decision],
+) -> Option<u32> {
+    let n = bvh2.nodes.get(node)?;
+    let half_area = n.aabb().half_area();
+    if n.prim_count != 0 {
+        if n.prim_count != 1 || !block.is_empty() {
+            return None;
+        }
+        let cost = half_area * (n.prim_count as f32) * PRIM_COST;
+        for d in own.iter_mut() {
+            d.kind = DecisionKind::LEAF;
+            d.cost = cost;
+        }
+        return Some(n.prim_count);
+    }
+    let c = n.first_index as usize;
+    let end = block_at + block.len() / 7;
+    if c != block_at || block.len() < 14 || !block.len().is_multiple_of(7) {
+        return None;
+    }
+    // The right child's descendants start where its own children are, or (a leaf) at the end.
+    let right = bvh2.nodes.get(c + 1)?;
+    let right_at = if right.prim_count == 0 {
+        right.first_index as usize
+    } else {
+        end
+    };
+    if !(c + 2 <= right_at && right_at <= end) {
+        return None;
+    }
+    let big = (block.len() / 7 + 2) / 2 >= PARALLEL_MIN;
+    let (pair, rest) = block.split_at_mut(14);
+    let (left_own, right_own) = pair.split_at_mut(7);
+    let (left_block, right_block) = rest.split_at_mut((right_at - c - 2) * 7);
+    let (l, r) = if big {
+        let (l, r) = rayon::join(
+            || costs(bvh2, c, left_own, c + 2, left_block),
+            || costs(bvh2, c + 1, right_own, right_at, right_block),
+        );
+        (l?, r?)
+    } else {
+        (
+            costs(bvh2, c, left_own, c + 2, left_block)?,
+            costs(bvh2, c + 1, right_own, right_at, right_block)?,
+        )
+    };
+    let num_primitives = l + r;
+    let (left, right) = (&*left_own, &*right_own);
+    // Separate case: i = 0 (i = 1 in the paper).
+    let cost_leaf = if num_primitives <= MAX_LEAF {
+        (num_primitives as f32) * half_area * PRIM_COST
+    } else {
+        f32::INFINITY
+    };
+    let mut cost_distribute = f32::INFINITY;
+    let (mut distribute_left, mut distribute_right) = (INVALID, INVALID);
+    for k in 0..7 {
+        let c = left[k].cost + right[6 - k].cost;
+        if c < cost_distribute {
+            cost_distribute = c;
+            distribute_left = k as u8;
+            distribute_right = 6 - k as u8;
+        }
+    }
+    let cost_internal = cost_distribute + half_area;
+    let d = &mut own[0];
+    if cost_leaf < cost_internal {
+        d.kind = DecisionKind::LEAF;
+        d.cost = cost_leaf;
+    } else {
+        d.kind = DecisionKind::INTERNAL;
+        d.cost = cost_internal;
+    }
+    d.distribute_left = distribute_left;
+    d.distribute_right = distribute_right;
+    // i = 2..7 in the paper.
+    for i in 1..7 {
+        let mut cost_distribute = own[i - 1].cost;
+        let (mut distribute_left, mut distribute_right) = (INVALID, INVALID);
+        for k in 0..i {
+            let c = left[k].cost + right[i - k - 1].cost;
+            if c < cost_distribute {
+                cost_distribute = c;
+                distribute_left = k as u8;
+                distribute_right = i as u8 - k as u8 - 1;
+            }
+        }
+        own[i].cost = cost_distribute;
+        if distribute_left != INVALID {
+            own[i].kind = DecisionKind::DISTRIBUTE;
+            own[i].distribute_left = distribute_left;
+            own[i].distribute_right = distribute_right;
+        } else {
+            own[i] = own[i - 1];
+        }
+    }
+    Some(num_primitives)
 }
 
 /// Ranges of at least this many boxes are built in parallel (their two subtrees at once),
@@ -642,6 +783,34 @@ mod tests {
                     "{} boxes, {threads} threads",
                     boxes.len()
                 );
+                // The cost table and the 8-wide BVH are obvhs's.
+                let table = |d: &[Decision]| {
+                    d.iter()
+                        .map(|d| {
+                            (
+                                d.cost.to_bits(),
+                                d.kind == DecisionKind::LEAF,
+                                d.kind == DecisionKind::INTERNAL,
+                                d.distribute_left,
+                                d.distribute_right,
+                            )
+                        })
+                        .collect::<Vec<_>>()
+                };
+                let mut theirs = Bvh2Converter::new(&reference, true, false);
+                theirs.calculate_cost(MAX_LEAF);
+                let mut ours = Bvh2Converter::new(&reference, true, false);
+                let (own, block) = ours.decisions.split_at_mut(7);
+                assert!(
+                    pool.install(|| costs(&reference, 0, own, 1, block))
+                        .is_some()
+                );
+                assert!(table(&ours.decisions) == table(&theirs.decisions));
+                let cw = pool.install(|| build_cwbvh(boxes));
+                let want =
+                    obvhs::cwbvh::bvh2_to_cwbvh::bvh2_to_cwbvh(&reference, MAX_LEAF, true, false);
+                assert!(cw.nodes == want.nodes && cw.primitive_indices == want.primitive_indices);
+                assert_eq!(cw.total_aabb, want.total_aabb);
             }
         }
     }
