@@ -24,11 +24,11 @@
 //! no lane can meet `0·∞`; the rest (a direction component of exactly zero, or below
 //! ~1e-308) take the scalar clip.
 
-use crate::accel::hot::HotPrim;
+use crate::accel::hot::{HotKind, HotPrim};
 use crate::geometry::intersect::{Hit, Scratch};
 use crate::scene::prepare::{Aabb64, Prepared};
 use glam::DVec3;
-use wide::{CmpLe, f32x4, f64x4};
+use wide::{CmpGe, CmpLe, f32x4, f64x4};
 
 /// How far (in half-sizes of the list's box) from its centre a ray may start and still take
 /// the f32 box test.
@@ -65,6 +65,46 @@ struct NarrowRay {
     o: [f32x4; 3],
     inv: [f32x4; 3],
     octant: usize,
+}
+
+/// Eight objects' bounding spheres as one light sees them, for shadow feelers towards that
+/// light (see [`Flat::transmission`]): in the list's normalised coordinates, the unit axis from
+/// the light to each sphere's centre, the cosine of the (padded) half-angle the sphere
+/// subtends, and the distance from the light below which a segment ending at the light cannot
+/// reach it. A segment from the light to `o` can only meet the object if its direction is
+/// within the cone and it is at least that long. Lanes past the end of the list are masked
+/// off; a light inside a (padded) sphere gets a cosine of −2 and a distance of 0, which every
+/// segment passes.
+///
+/// Conservative: the sphere's radius is padded by 1e-4 of itself and 1e-4 of the list's
+/// half-size, the cosine lowered by 1e-4 and the distance by 1e-4 of itself, while the f32
+/// arithmetic of the test errs by under 1e-6 of the segment's length (the segment is in
+/// normalised units, below 1e18 in every component).
+#[derive(Clone, Copy, Debug)]
+struct Cone8 {
+    axis: [[f32x4; 2]; 3],
+    cos: [f32x4; 2],
+    near: [f32x4; 2],
+    lanes: i32,
+}
+
+/// The widening (relative and in half-sizes of the list's box) of the bounding spheres, and
+/// the margin taken off the cosines and distances, of [`Cone8`].
+const CONE_PAD: f64 = 1e-4;
+
+impl Cone8 {
+    /// The lanes whose cone holds the segment `l` (from the light to the feeler's origin, in
+    /// normalised units) of length `len`.
+    #[inline(always)]
+    fn test(&self, l: &[f32x4; 3], len: f32x4) -> i32 {
+        let mut mask = 0;
+        for h in 0..2 {
+            let dot = l[0] * self.axis[0][h] + l[1] * self.axis[1][h] + l[2] * self.axis[2][h];
+            let inside = dot.cmp_ge(self.cos[h] * len) & len.cmp_ge(self.near[h]);
+            mask |= inside.move_mask() << (4 * h);
+        }
+        mask & self.lanes
+    }
 }
 
 /// The largest f32 not above `x` (NaN stays NaN).
@@ -148,6 +188,9 @@ pub(crate) struct Flat {
     groups8: Vec<Group8>,
     n8: usize,
     frame: Option<Frame32>,
+    /// Per light, its groups of cones (`cones[light * n8 + g]`, see [`Cone8`]); empty without
+    /// a frame.
+    cones: Vec<Cone8>,
     groups: Vec<Group>,
     hot: Vec<HotPrim>,
     boxes: Vec<Aabb64>,
@@ -241,10 +284,19 @@ impl Flat {
             Some(f) => (Some(f), Self::groups8(&boxes, &f)),
             None => (None, Vec::new()),
         };
+        let cones = match &frame {
+            Some(f) => scene
+                .lights
+                .iter()
+                .flat_map(|l| Self::cones(&boxes, &hot, f, l.position))
+                .collect(),
+            None => Vec::new(),
+        };
         Flat {
             groups8,
             n8: boxes.len().div_ceil(8),
             frame,
+            cones,
             groups,
             hot,
             boxes,
@@ -313,6 +365,65 @@ impl Flat {
                         lanes,
                     }
                 })
+            })
+            .collect()
+    }
+
+    /// The cones of the objects seen from the light at `light` ([`Cone8`]), in groups of
+    /// eight: of a world-space sphere itself, else of its box's bounding sphere.
+    fn cones(boxes: &[Aabb64], hot: &[HotPrim], f: &Frame32, light: DVec3) -> Vec<Cone8> {
+        let l = (light - f.centre) * f.inv_scale;
+        boxes
+            .chunks(8)
+            .zip(hot.chunks(8).map(Some).chain(std::iter::repeat(None)))
+            .map(|(c, h)| {
+                let mut axis = [[0.0f32; 8]; 3];
+                // Lanes left empty pass nothing: their mask bit is off.
+                let mut cos = [2.0f32; 8];
+                let mut near = [0.0f32; 8];
+                let mut lanes = 0;
+                for (k, bx) in c.iter().enumerate() {
+                    if bx.is_empty() || !bx.is_finite() {
+                        continue;
+                    }
+                    let lo = (bx.min - f.centre) * f.inv_scale;
+                    let hi = (bx.max - f.centre) * f.inv_scale;
+                    let (centre, r) = match h.and_then(|h| h.get(k)).map(|h| h.kind) {
+                        Some(HotKind::Sphere { centre, k }) if k > 0.0 => {
+                            ((centre - f.centre) * f.inv_scale, f.inv_scale / k)
+                        }
+                        _ => ((lo + hi) * 0.5, (hi - lo).length() * 0.5),
+                    };
+                    let r = r * (1.0 + CONE_PAD) + CONE_PAD;
+                    let w = centre - l;
+                    let dist = w.length();
+                    lanes |= 1 << k;
+                    if !(dist > r && dist.is_finite() && r.is_finite()) {
+                        // The light is inside (or the numbers are not to be trusted): every
+                        // feeler is a candidate.
+                        cos[k] = -2.0;
+                        continue;
+                    }
+                    let u = w / dist;
+                    for a in 0..3 {
+                        axis[a][k] = u[a] as f32;
+                    }
+                    let c = (1.0 - (r / dist) * (r / dist)).max(0.0).sqrt() - CONE_PAD;
+                    cos[k] = down32(c);
+                    near[k] = down32((dist - r) * (1.0 - CONE_PAD));
+                }
+                let halves = |v: [f32; 8]| {
+                    [
+                        f32x4::from([v[0], v[1], v[2], v[3]]),
+                        f32x4::from([v[4], v[5], v[6], v[7]]),
+                    ]
+                };
+                Cone8 {
+                    axis: axis.map(halves),
+                    cos: halves(cos),
+                    near: halves(near),
+                    lanes,
+                }
             })
             .collect()
     }
@@ -480,6 +591,51 @@ impl Flat {
                 *best = Some((h, hp.obj));
             }
         }
+    }
+
+    /// [`Flat::transmission`] for a feeler from `o` to the light `li` at `o + d` (`t` in
+    /// `(tmin, 1)`), the objects picked by their cones from that light ([`Cone8`]) instead of
+    /// their boxes: `None` when the cones do not take it (no frame, a segment too long for
+    /// f32), else the first opaque blocker, if any. Only objects the feeler misses are left
+    /// out either way, and a miss multiplies `light` by exactly 1, so the result is the same
+    /// as [`Flat::transmission`]'s.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub(crate) fn transmission_to_light(
+        &self,
+        scene: &Prepared,
+        (o, d, inv_d): (DVec3, DVec3, DVec3),
+        tmin: f64,
+        li: usize,
+        light: &mut f64,
+        scratch: &mut Scratch,
+    ) -> Option<Option<u32>> {
+        let f = self.frame?;
+        let cones = self.cones.get(li * self.n8..(li + 1) * self.n8)?;
+        // From the light to the origin, in the list's normalised units.
+        let l = -d * f.inv_scale;
+        let l32 = [l.x as f32, l.y as f32, l.z as f32];
+        let len = (l32[0] * l32[0] + l32[1] * l32[1] + l32[2] * l32[2]).sqrt();
+        if !(len < 1e18 && l.abs().max_element() < 1e18) {
+            return None;
+        }
+        let l4 = l32.map(f32x4::splat);
+        let len4 = f32x4::splat(len);
+        for (g, cone) in cones.iter().enumerate() {
+            let mut mask = cone.test(&l4, len4);
+            while mask != 0 {
+                let lane = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                let Some(hp) = self.hot.get(8 * g + lane) else {
+                    continue;
+                };
+                *light *= hp.pass(scene, o, d, inv_d, tmin, 1.0, scratch);
+                if !(*light > 0.0) {
+                    return Some(Some(hp.obj));
+                }
+            }
+        }
+        Some(None)
     }
 
     /// A shadow feeler through the finite objects in list order: multiplies `light` by each
@@ -672,6 +828,152 @@ mod tests {
             passed > total / 2,
             "only {passed} box crossings in {total} rays"
         );
+    }
+
+    /// Every shadow feeler (from `o` to a light) that meets an object's box, or a sphere
+    /// itself, is a candidate of that object's cone from the light: at scales from 1e-150 to
+    /// 1e40, 1e8 from the origin, with lights near, far, and inside the objects, and feelers
+    /// from the objects' surfaces (grazing) or anywhere.
+    #[test]
+    fn the_cones_pass_every_feeler_that_meets_the_object() {
+        let mut rng = Rng(20261219);
+        let (mut taken, mut met, mut total) = (0usize, 0usize, 0usize);
+        for &(scale, shift) in &[
+            (1.0, 0.0),
+            (1e-150, 0.0),
+            (1e-3, 1e8),
+            (1.0, 1e8),
+            (1e40, -3e41),
+            (0.37, -12345.678),
+        ] {
+            let centre = DVec3::new(shift, -0.5 * shift, 0.25 * shift);
+            let at = |rng: &mut Rng, spread: f64| {
+                centre
+                    + DVec3::new(
+                        rng.next_f64() - 0.5,
+                        rng.next_f64() - 0.5,
+                        rng.next_f64() - 0.5,
+                    ) * (spread * scale)
+            };
+            // Even objects are spheres (their cone is the sphere's own), odd ones boxes.
+            let mut boxes = Vec::new();
+            let mut hot = Vec::new();
+            for i in 0..13 {
+                let c = at(&mut rng, 8.0);
+                let h = DVec3::new(rng.next_f64(), rng.next_f64(), rng.next_f64()) * scale;
+                let kind = if i % 2 == 0 {
+                    let r = h.x + 1e-3 * scale;
+                    boxes.push(Aabb64 {
+                        min: c - DVec3::splat(r),
+                        max: c + DVec3::splat(r),
+                    });
+                    HotKind::Sphere {
+                        centre: c,
+                        k: 1.0 / r,
+                    }
+                } else {
+                    boxes.push(Aabb64 {
+                        min: c - h,
+                        max: c + h,
+                    });
+                    HotKind::General
+                };
+                hot.push(HotPrim {
+                    obj: i,
+                    node: i,
+                    kind,
+                    transparency: 0.0,
+                });
+            }
+            let frame = Flat::frame(&boxes).expect("finite boxes");
+            let n8 = boxes.len().div_ceil(8);
+            for _ in 0..300 {
+                let light = match rng.next_u64() % 4 {
+                    // Inside an object, near the objects, far away.
+                    0 => {
+                        let b = &boxes[(rng.next_u64() % boxes.len() as u64) as usize];
+                        (b.min + b.max) * 0.5
+                    }
+                    1 => at(&mut rng, 12.0),
+                    2 => at(&mut rng, 1e3),
+                    _ => at(&mut rng, 40.0),
+                };
+                let cones = Flat::cones(&boxes, &hot, &frame, light);
+                assert_eq!(cones.len(), n8);
+                for _ in 0..60 {
+                    let k = (rng.next_u64() % boxes.len() as u64) as usize;
+                    let o = match rng.next_u64() % 3 {
+                        0 => surface_point(&mut rng, &boxes[k]),
+                        1 => surface_point(&mut rng, &boxes[(k + 1) % boxes.len()]),
+                        _ => at(&mut rng, 20.0),
+                    };
+                    let d = light - o;
+                    if d == DVec3::ZERO {
+                        continue;
+                    }
+                    total += 1;
+                    let l = -d * frame.inv_scale;
+                    let l32 = [l.x as f32, l.y as f32, l.z as f32];
+                    let len = (l32[0] * l32[0] + l32[1] * l32[1] + l32[2] * l32[2]).sqrt();
+                    if !(len < 1e18) {
+                        continue;
+                    }
+                    taken += 1;
+                    let l4 = l32.map(f32x4::splat);
+                    for (i, (b, hp)) in boxes.iter().zip(&hot).enumerate() {
+                        let meets = match hp.kind {
+                            // The segment's closest point to the centre, exactly enough.
+                            HotKind::Sphere { centre, k } => {
+                                let t = ((centre - o).dot(d) / d.length_squared()).clamp(0.0, 1.0);
+                                (o + d * t - centre).length() <= 1.0 / k
+                            }
+                            _ => b.clip(o, d.recip(), 0.0, 1.0).is_some(),
+                        };
+                        if !meets {
+                            continue;
+                        }
+                        met += 1;
+                        let mask = cones[i / 8].test(&l4, f32x4::splat(len));
+                        assert!(
+                            mask & (1 << (i % 8)) != 0,
+                            "object {i} {b:?} left out: o {o}, light {light}"
+                        );
+                    }
+                }
+            }
+        }
+        assert!(
+            taken * 10 > total * 9,
+            "{taken} of {total} feelers took the cones"
+        );
+        assert!(met > total / 4, "only {met} objects met in {total} feelers");
+    }
+
+    /// The cones leave out the objects well away from a feeler: they cull.
+    #[test]
+    fn the_cones_leave_out_what_is_far_from_the_feeler() {
+        let boxes: Vec<Aabb64> = [-10.0, 0.0, 10.0]
+            .map(|x| Aabb64 {
+                min: DVec3::new(x - 1.0, -1.0, -1.0),
+                max: DVec3::new(x + 1.0, 1.0, 1.0),
+            })
+            .to_vec();
+        let frame = Flat::frame(&boxes).expect("finite boxes");
+        let light = DVec3::new(0.0, 20.0, 0.0);
+        let cones = Flat::cones(&boxes, &[], &frame, light);
+        // From below the middle box, straight up: only the middle one.
+        let l = (DVec3::new(0.0, -5.0, 0.0) - light) * frame.inv_scale;
+        let l32 = [l.x as f32, l.y as f32, l.z as f32];
+        let len = (l32[0] * l32[0] + l32[1] * l32[1] + l32[2] * l32[2]).sqrt();
+        assert_eq!(
+            cones[0].test(&l32.map(f32x4::splat), f32x4::splat(len)),
+            0b010
+        );
+        // From just below the light: nothing (the boxes are beyond the segment's end).
+        let l = (DVec3::new(0.0, 15.0, 0.0) - light) * frame.inv_scale;
+        let l32 = [l.x as f32, l.y as f32, l.z as f32];
+        let len = (l32[0] * l32[0] + l32[1] * l32[1] + l32[2] * l32[2]).sqrt();
+        assert_eq!(cones[0].test(&l32.map(f32x4::splat), f32x4::splat(len)), 0);
     }
 
     /// Rays the f32 test does not cover are refused by it (and take the f64 test).

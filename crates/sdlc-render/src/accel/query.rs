@@ -262,6 +262,52 @@ pub(crate) fn closest(
     best
 }
 
+/// [`transmission`] for a feeler from `o` to light `li` of [`Prepared::lights`], at `o + d`:
+/// in a scene without a BVH, the finite objects it may meet are picked by their cones from
+/// that light ([`crate::accel::flat::Flat::transmission_to_light`]); the same result.
+pub(crate) fn transmission_to_light(
+    scene: &Prepared,
+    (o, d): (DVec3, DVec3),
+    tmin: f64,
+    li: usize,
+    scratch: &mut Scratch,
+    cache: &mut u32,
+) -> f64 {
+    if scene.accel.is_some() {
+        return transmission(scene, o, d, tmin, scratch, cache);
+    }
+    let inv_d = d.recip();
+    let tmax = 1.0;
+    if let Some(hp) = scene.hot.get(*cache as usize)
+        && hp.pass(scene, o, d, inv_d, tmin, tmax, scratch) <= 0.0
+    {
+        return 0.0;
+    }
+    let mut light = 1.0f64;
+    let mut blocker = None;
+    for hp in &scene.unbounded_hot {
+        light *= hp.pass(scene, o, d, inv_d, tmin, tmax, scratch);
+        if !(light > 0.0) {
+            blocker = Some(hp.obj);
+            break;
+        }
+    }
+    if blocker.is_none() {
+        let flat = &scene.flat;
+        blocker =
+            match flat.transmission_to_light(scene, (o, d, inv_d), tmin, li, &mut light, scratch) {
+                Some(b) => b,
+                None => flat.transmission(scene, o, d, inv_d, tmin, tmax, &mut light, scratch),
+            };
+    }
+    if let Some(b) = blocker {
+        *cache = b;
+        return 0.0;
+    }
+    *cache = u32::MAX;
+    light
+}
+
 /// How much light gets through from `o` to `o + d` (`t` in `(tmin, 1)`): 0 at the first
 /// opaque blocker; each transparent object multiplies by its `transparency`, once per object,
 /// with the material of its first surface along the feeler (docs/language.md §5).

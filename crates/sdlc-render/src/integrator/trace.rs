@@ -15,7 +15,7 @@
 //! point (the parent ray's origin and length); nothing is a fixed world-space epsilon, so
 //! scenes behave the same at any scale.
 
-use crate::accel::query::{closest, transmission};
+use crate::accel::query::{closest, transmission_to_light};
 use crate::geometry::intersect::{Hit, Scratch};
 use crate::geometry::shapes::Analytic;
 use crate::scene::prepare::{Material, PNode, PShape, Prepared, Prim};
@@ -343,12 +343,12 @@ fn local<const SHADOWS: bool, const TEXTURES: bool>(
             counts.shadow += 1;
             let d = light.position - origin;
             let mut cache = scratch.shadow_cache.get(li).copied().unwrap_or(u32::MAX);
-            pass = transmission(
+            pass = transmission_to_light(
                 scene,
-                origin,
-                d,
+                (origin, d),
                 // `spawn_tmin` with |d| ≈ dist (the origin moved by a few ulps only).
                 1e-13 * max_abs(origin) / dist,
+                li,
                 &mut scratch.hits,
                 &mut cache,
             );
