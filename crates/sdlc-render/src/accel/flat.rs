@@ -18,6 +18,10 @@
 //! the signs of its direction once and a lane does two subtractions, two products, a max and
 //! a min per axis, with no per-axis selection.
 //!
+//! Shadow feelers towards a light take neither: each object's cone as that light sees it
+//! ([`Cone8`], built once per render) picks the candidates with a few f32 products per eight
+//! objects ([`Flat::transmission_to_light`]).
+//!
 //! Other rays take the f64 test, four boxes at a time (`wide::f64x4`): the scalar
 //! [`Aabb64::clip`]'s arithmetic lane by lane (the same f64 operations in the same order, so
 //! the same verdicts), for rays whose reciprocal direction is finite in every component, where
