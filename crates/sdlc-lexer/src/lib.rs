@@ -172,11 +172,53 @@ pub fn classify(word: &[u8]) -> Token {
 /// Parses `s` if it has the form of a decimal C floating literal with an optional sign:
 /// `[+-]? (D+ (. D*)? | . D+) ([eE] [+-]? D+)?`. Returns the (possibly infinite) value.
 ///
-/// Scene files are mostly short decimals (`0.018`, `-10`), so validation and conversion
-/// happen in one pass, and a number with at most 15 significant digits and no exponent is
+/// Scene files are mostly short decimals (`0.018`, `-10`): a word of the form
+/// `[+-]? D* (. D*)?` with 1 to 15 digits in all is read in one tight pass over its bytes and
 /// converted exactly as `mantissa / 10^k` (both exact in `f64`, so the one division rounds
-/// correctly: Clinger's fast path). Everything else goes to `f64::from_str`.
+/// correctly: Clinger's fast path, the same bits as `f64::from_str`). Anything else (an
+/// exponent, more digits, or not a number at all) goes to `number_general`.
+#[inline]
 pub fn number(s: &[u8]) -> Option<f64> {
+    let (negative, body) = match s {
+        [b'-', rest @ ..] => (true, rest),
+        [b'+', rest @ ..] => (false, rest),
+        _ => (false, s),
+    };
+    let mut mantissa: u64 = 0;
+    // The index of the `.` in `body`, `usize::MAX` while none was seen.
+    let mut dot = usize::MAX;
+    for (i, &b) in body.iter().enumerate() {
+        let d = b.wrapping_sub(b'0');
+        if d < 10 {
+            mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
+        } else if b == b'.' && dot == usize::MAX {
+            dot = i;
+        } else {
+            return number_general(s);
+        }
+    }
+    let (digits, frac) = if dot == usize::MAX {
+        (body.len(), 0)
+    } else {
+        (body.len() - 1, body.len() - 1 - dot)
+    };
+    if digits == 0 {
+        return None; // `-`, `.`, `+.`, or nothing at all
+    }
+    // At most 15 digits: the mantissa is below 10^15 < 2^53, and so is exact; so is 10^frac.
+    match POW10.get(frac) {
+        Some(&p) if digits <= 15 => {
+            let v = mantissa as f64 / p;
+            Some(if negative { -v } else { v })
+        }
+        _ => number_general(s),
+    }
+}
+
+/// [`number`] for every form (and, before the tight pass existed, `number` itself): validates `s` and converts it, with Clinger's fast path for at
+/// most 15 significant digits (leading zeros skipped) and no exponent, and `f64::from_str`
+/// for the rest.
+fn number_general(s: &[u8]) -> Option<f64> {
     let mut i = 0;
     let at = |i: usize| s.get(i).copied();
     let negative = at(0) == Some(b'-');
@@ -533,6 +575,86 @@ mod tests {
         24..25 }
         25..28 word "pop"
         "#);
+    }
+
+    /// `number` and `number_general` (the reader before the tight pass) must agree on every
+    /// input, bit for bit, and a number must be what `f64::from_str` reads.
+    fn agrees_with_the_general_reader(
+        s: &[u8],
+    ) -> Result<(), proptest::test_runner::TestCaseError> {
+        let fast = number(s).map(f64::to_bits);
+        let general = number_general(s).map(f64::to_bits);
+        proptest::prop_assert_eq!(fast, general, "{}", s.escape_ascii());
+        if let Some(bits) = fast {
+            let text = std::str::from_utf8(s).expect("a number is ASCII");
+            let want: f64 = text.parse().expect("a number parses");
+            proptest::prop_assert_eq!(bits, want.to_bits(), "{}", text);
+        }
+        Ok(())
+    }
+
+    #[test]
+    fn tight_pass_bounds() {
+        // 15 and 16 digits, with and without leading zeros, signs, and lone signs and dots.
+        for s in [
+            "",
+            "-",
+            "+",
+            ".",
+            "-.",
+            "+.",
+            "..",
+            "0",
+            "-0",
+            "+0",
+            "-0.",
+            ".0",
+            "0.",
+            "00",
+            "999999999999999",
+            "9999999999999999",
+            "99999999999999.9",
+            "9999999999999.99",
+            "0.00000000000001",
+            "0.000000000000001",
+            "0.0000000000000001",
+            "-.000000000000001",
+            "000000000000000000001",
+            "1.2.3",
+            "+-1",
+            "-+1",
+            "1-",
+            "1e5",
+            "1.5E-3",
+            ".e1",
+            "123456789012345.",
+            ".123456789012345",
+            "4.35",
+            "0.3",
+            "-7.9375",
+            "1e",
+            "9x",
+        ] {
+            agrees_with_the_general_reader(s.as_bytes()).expect(s);
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(20_000))]
+        #[test]
+        fn number_matches_the_general_reader_on_decimals(s in "[+-]?[0-9]{0,18}(\\.[0-9]{0,18})?") {
+            agrees_with_the_general_reader(s.as_bytes())?;
+        }
+
+        #[test]
+        fn number_matches_the_general_reader_on_number_bytes(s in "[-+.0-9eE]{0,24}") {
+            agrees_with_the_general_reader(s.as_bytes())?;
+        }
+
+        #[test]
+        fn number_matches_the_general_reader_on_any_bytes(s in proptest::collection::vec(proptest::num::u8::ANY, 0..24)) {
+            agrees_with_the_general_reader(&s)?;
+        }
     }
 
     const SEPARATORS: &[u8] = b" \t\r\n\x0b\x0c{}!";
