@@ -90,8 +90,6 @@ pub struct Lowerer<'s> {
     chain_scratch: std::cell::RefCell<Vec<FrameId>>,
     /// Each macro's name, by the span of the name in its `def`.
     macro_names: std::cell::RefCell<MacroNames>,
-    /// The 0-based index of the file's last line.
-    last_line: usize,
     /// Diagnostics not recorded because [`MAX_DIAGNOSTICS`] were recorded already.
     suppressed: u64,
     /// `push`es beyond [`Options::max_push_depth`]: counted, not stacked (an error was
@@ -134,7 +132,6 @@ impl<'s> Lowerer<'s> {
             frame_chains: std::cell::RefCell::new(Vec::new()),
             chain_scratch: std::cell::RefCell::new(Vec::new()),
             macro_names: std::cell::RefCell::new(MacroNames::default()),
-            last_line: src.line_index(u32::MAX),
             suppressed: 0,
             overflow_pushes: 0,
             csg_overflow: 0,
@@ -232,11 +229,13 @@ impl<'s> Lowerer<'s> {
     fn material_stmt(&mut self, kw: Keyword, cmd: &Command, site: Site, frames: &Frames<'_>) {
         // Only the material keywords come here (`stmt`'s exhaustive dispatch).
         let mut scratch = std::mem::take(&mut self.scratch);
-        let before = scratch.len();
         material::apply(&mut self.cm, cmd, &mut scratch);
-        let rejected = scratch.len() > before && scratch.iter().any(|d| d.is_error());
-        for d in scratch.drain(..) {
-            self.report(d, site.frame, frames);
+        // Almost every material statement is fine: no diagnostic, nothing to hand on.
+        let rejected = scratch.iter().any(|d| d.is_error());
+        if !scratch.is_empty() {
+            for d in scratch.drain(..) {
+                self.report(d, site.frame, frames);
+            }
         }
         self.scratch = scratch;
         if !rejected {

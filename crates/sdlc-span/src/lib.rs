@@ -103,18 +103,30 @@ pub struct LineCol {
 pub struct SourceFile {
     name: String,
     bytes: Vec<u8>,
-    /// Byte offset of the start of every line; `line_starts[0] == 0`.
-    line_starts: Vec<u32>,
+    /// Byte offset of the start of every line; `line_starts[0] == 0`. Built on the first
+    /// line lookup: a file without diagnostics (and compiled without origins, as `sdlc
+    /// check` does) never needs it.
+    line_starts: std::sync::OnceLock<Vec<u32>>,
 }
 
 impl SourceFile {
     pub fn new(name: impl Into<String>, bytes: Vec<u8>) -> Self {
-        let line_starts = line_starts(&bytes);
         SourceFile {
             name: name.into(),
             bytes,
-            line_starts,
+            line_starts: std::sync::OnceLock::new(),
         }
+    }
+
+    /// The line index, built on first use.
+    fn line_starts(&self) -> &[u32] {
+        self.line_starts.get_or_init(|| line_starts(&self.bytes))
+    }
+
+    /// The number of lines (at least 1: an empty file has one empty line; a final `\n`
+    /// starts one more).
+    pub fn line_count(&self) -> usize {
+        self.line_starts().len()
     }
 
     pub fn name(&self) -> &str {
@@ -149,7 +161,7 @@ impl SourceFile {
 
     /// The 0-based line index holding byte `offset` (offsets past the end map to the last line).
     pub fn line_index(&self, offset: u32) -> usize {
-        match self.line_starts.binary_search(&offset) {
+        match self.line_starts().binary_search(&offset) {
             Ok(i) => i,
             Err(i) => i.saturating_sub(1),
         }
@@ -157,9 +169,9 @@ impl SourceFile {
 
     /// Byte range of 0-based line `index`, without its line terminator.
     pub fn line_range(&self, index: usize) -> std::ops::Range<usize> {
-        let start = self.line_starts.get(index).copied().unwrap_or(0) as usize;
-        let mut end = self
-            .line_starts
+        let starts = self.line_starts();
+        let start = starts.get(index).copied().unwrap_or(0) as usize;
+        let mut end = starts
             .get(index + 1)
             .map(|&s| s as usize)
             .unwrap_or(self.bytes.len());
@@ -177,7 +189,7 @@ impl SourceFile {
     pub fn line_col(&self, offset: u32) -> LineCol {
         let offset = offset.min(u32::try_from(self.bytes.len()).unwrap_or(u32::MAX));
         let line = self.line_index(offset);
-        let start = self.line_starts[line] as usize;
+        let start = self.line_starts().get(line).copied().unwrap_or(0) as usize;
         let prefix = &self.bytes[start..offset as usize];
         let mut column = 1u32;
         for chunk in prefix.utf8_chunks() {
@@ -275,6 +287,7 @@ mod tests {
         assert_eq!(f.line_col(12), LineCol { line: 3, column: 1 });
         assert_eq!(f.line_range(0), 0..2);
         assert_eq!(f.line_range(1), 4..11);
+        assert_eq!(f.line_count(), 3);
         assert_eq!(f.display_text().len(), f.len());
     }
 
@@ -311,6 +324,18 @@ mod tests {
             );
             assert_eq!(line_starts(&bytes), want, "{bytes:?}");
         }
+    }
+
+    #[test]
+    fn the_line_index_is_built_on_the_first_lookup() {
+        let f = SourceFile::new("t", b"a\nbb\n".to_vec());
+        assert!(f.line_starts.get().is_none(), "built before any lookup");
+        assert_eq!(f.slice(Span::new(FileId(0), 2, 4)), b"bb");
+        assert!(f.line_starts.get().is_none(), "built by a slice");
+        assert_eq!(f.line_col(3), LineCol { line: 2, column: 2 });
+        assert_eq!(f.line_starts.get().map(Vec::as_slice), Some(&[0, 2, 5][..]));
+        let copy = f.clone();
+        assert_eq!(copy.line_count(), 3);
     }
 
     #[test]

@@ -58,7 +58,7 @@ impl Lowerer<'_> {
             // Usually one of the next few lines (objects come in order); otherwise a binary
             // search.
             let ahead =
-                (c.line as usize..(c.line as usize + 4).min(self.last_line + 1)).find(|&i| {
+                (c.line as usize..(c.line as usize + 4).min(self.src.line_count())).find(|&i| {
                     let r = self.src.line_range(i);
                     offset > c.end && r.start as u32 <= offset && offset <= r.end as u32
                 });
