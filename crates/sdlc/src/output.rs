@@ -173,11 +173,25 @@ pub struct Input {
 /// kilobytes, IR with inlined meshes a few megabytes); a larger regular file is reported as
 /// `SDL0013` from its size without being read, and a larger stream (stdin, a device) after
 /// `max + 1` bytes, so the memory used never depends on the input's size beyond the limit.
-fn read_capped(mut reader: impl Read, max: u64) -> io::Result<Option<Vec<u8>>> {
+///
+/// `size` is what the input's metadata says it holds (0 when unknown): the buffer starts at
+/// that size plus one byte (so a file that grew since is noticed), and the bytes are read
+/// straight into it, without copying or growing.
+fn read_capped(mut reader: impl Read, max: u64, size: u64) -> io::Result<Option<Vec<u8>>> {
     // `read_to_end` doubles its buffer, so a stream of `max + 1` bytes would allocate `2 max`;
     // here the buffer grows the same way but never beyond `max + 1` bytes.
     let cap = usize::try_from(max.saturating_add(1)).unwrap_or(usize::MAX);
+    let first = usize::try_from(size)
+        .unwrap_or(usize::MAX)
+        .saturating_add(1)
+        .min(cap);
     let mut bytes: Vec<u8> = Vec::new();
+    bytes.try_reserve_exact(first)?;
+    // `take` stops at the reserved capacity, so `read_to_end` never grows the buffer here.
+    (&mut reader).take(first as u64).read_to_end(&mut bytes)?;
+    if bytes.len() < first {
+        return Ok(Some(bytes));
+    }
     let mut chunk = vec![0u8; 64 << 10];
     while bytes.len() < cap {
         let want = chunk.len().min(cap - bytes.len());
@@ -223,7 +237,7 @@ pub fn read_input(path: &Path, max: u64) -> Result<Input, Failure> {
         let bytes = if stdin_file_exceeds(max) {
             None
         } else {
-            read_capped(io::stdin().lock(), max).map_err(|e| {
+            read_capped(io::stdin().lock(), max, 0).map_err(|e| {
                 Failure::Message(format!("cannot read standard input: {}", io_reason(&e)))
             })?
         };
@@ -251,7 +265,7 @@ pub fn read_input(path: &Path, max: u64) -> Result<Input, Failure> {
     let bytes = if meta.is_file() && meta.len() > max {
         None
     } else {
-        read_capped(file, max).map_err(fail)?
+        read_capped(file, max, if meta.is_file() { meta.len() } else { 0 }).map_err(fail)?
     };
     let base_dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
@@ -503,20 +517,47 @@ mod tests {
     fn reading_stops_one_byte_past_the_limit() {
         // An endless stream: only `max + 1` bytes are taken from it, and the buffer never
         // grows past them.
-        let got = read_capped(io::repeat(b'x'), 100_000).expect("read");
-        assert!(got.is_none());
-        let mut counted = CountingReader(io::repeat(b'x'), 0);
-        assert!(read_capped(&mut counted, 100_000).expect("read").is_none());
-        assert_eq!(counted.1, 100_001);
+        // Whatever size the metadata claimed.
+        for size in [0, 10, 100_000, 100_001, u64::MAX] {
+            let got = read_capped(io::repeat(b'x'), 100_000, size).expect("read");
+            assert!(got.is_none());
+            let mut counted = CountingReader(io::repeat(b'x'), 0);
+            assert!(
+                read_capped(&mut counted, 100_000, size)
+                    .expect("read")
+                    .is_none()
+            );
+            assert_eq!(counted.1, 100_001);
+        }
         // At the limit exactly: read whole, with no spare capacity beyond `max + 1`.
-        let data = vec![7u8; 200_000];
-        let got = read_capped(&data[..], 200_000)
+        let data: Vec<u8> = (0..200_000u32).map(|i| (i % 251) as u8).collect();
+        for size in [0, 1, 65_536, 199_999, 200_000, 200_001, u64::MAX] {
+            let got = read_capped(&data[..], 200_000, size)
+                .expect("read")
+                .expect("fits");
+            assert_eq!(got, data, "size {size}");
+            assert!(got.capacity() <= 200_001, "size {size}");
+        }
+        assert_eq!(read_capped(&b""[..], 0, 0).expect("read"), Some(Vec::new()));
+        assert_eq!(read_capped(&b"a"[..], 0, 0).expect("read"), None);
+        assert_eq!(read_capped(&b"a"[..], 0, 1).expect("read"), None);
+    }
+
+    #[test]
+    fn a_file_of_known_size_is_read_into_one_buffer_of_that_size() {
+        let data: Vec<u8> = (0..300_000u32).map(|i| (i % 253) as u8).collect();
+        let got = read_capped(&data[..], 1 << 20, 300_000)
             .expect("read")
             .expect("fits");
         assert_eq!(got, data);
-        assert!(got.capacity() <= 200_001);
-        assert_eq!(read_capped(&b""[..], 0).expect("read"), Some(Vec::new()));
-        assert_eq!(read_capped(&b"a"[..], 0).expect("read"), None);
+        assert_eq!(got.capacity(), 300_001);
+        // A file that grew or shrank since its size was taken is still read whole.
+        for size in [0, 1000, 299_999, 300_001, 500_000] {
+            let got = read_capped(&data[..], 1 << 20, size)
+                .expect("read")
+                .expect("fits");
+            assert_eq!(got, data, "size {size}");
+        }
     }
 
     struct CountingReader<R>(R, u64);
