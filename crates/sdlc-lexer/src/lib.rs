@@ -95,21 +95,47 @@ impl<'a> Lexer<'a> {
     }
 }
 
+/// A token before its word is classified: what [`Lexer::next_piece`] gives.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Piece<'a> {
+    LBrace,
+    RBrace,
+    /// A maximal run of bytes that are not whitespace, braces or `!`; [`classify`] says
+    /// what it is.
+    Word(&'a [u8]),
+}
+
+impl<'a> Lexer<'a> {
+    /// The next token with its span, its word not classified yet: a consumer that looks
+    /// words up itself (the parser's keywords) can do so before [`classify`] scans them.
+    /// `classify` of a `Word` piece is exactly the [`Token`] that [`Iterator::next`] gives.
+    #[inline]
+    pub fn next_piece(&mut self) -> Option<(Piece<'a>, Range<u32>)> {
+        let raw = self.raw.next()?;
+        let range = self.raw.span();
+        let span = to_u32(range.start)..to_u32(range.end);
+        let piece = match raw {
+            Ok(Raw::LBrace) => Piece::LBrace,
+            Ok(Raw::RBrace) => Piece::RBrace,
+            Ok(Raw::Word) => Piece::Word(self.raw.slice()),
+            // Every byte matches one of the patterns above, so logos has nothing to reject;
+            // should that ever change, the bytes still become a token, never a failure.
+            Err(()) => Piece::Word(self.raw.slice()),
+        };
+        Some((piece, span))
+    }
+}
+
 impl Iterator for Lexer<'_> {
     type Item = (Token, Range<u32>);
 
     #[inline]
     fn next(&mut self) -> Option<(Token, Range<u32>)> {
-        let raw = self.raw.next()?;
-        let range = self.raw.span();
-        let span = to_u32(range.start)..to_u32(range.end);
-        let tok = match raw {
-            Ok(Raw::LBrace) => Token::LBrace,
-            Ok(Raw::RBrace) => Token::RBrace,
-            Ok(Raw::Word) => classify(self.raw.slice()),
-            // Every byte matches one of the patterns above, so logos has nothing to reject;
-            // should that ever change, the bytes still become a token, never a failure.
-            Err(()) => classify(self.raw.slice()),
+        let (piece, span) = self.next_piece()?;
+        let tok = match piece {
+            Piece::LBrace => Token::LBrace,
+            Piece::RBrace => Token::RBrace,
+            Piece::Word(word) => classify(word),
         };
         Some((tok, span))
     }

@@ -274,6 +274,19 @@ mod tests {
         assert_eq!(names.len(), KEYWORDS.len());
     }
 
+    /// The token stream looks keywords up before classifying a word, and only for words that
+    /// cannot be numbers: that is right only while every keyword is ASCII letters.
+    #[test]
+    fn keywords_are_ascii_letters() {
+        for row in KEYWORDS {
+            assert!(
+                !row.name.is_empty() && row.name.bytes().all(|b| b.is_ascii_alphabetic()),
+                "{}",
+                row.name
+            );
+        }
+    }
+
     #[test]
     fn lookup_rejects_near_misses() {
         for w in [

@@ -10,7 +10,7 @@
 use crate::grammar::MAX_DIAGNOSTICS;
 use crate::keywords::{Dialect, Keyword};
 use sdlc_diag::{Applicability, Diagnostic, registry};
-use sdlc_lexer::{LexError, Token};
+use sdlc_lexer::{LexError, Piece, Token};
 use sdlc_span::{FileId, Span};
 
 /// The deepest `{` nesting the parser accepts. Real scenes nest 1 deep (a `def` body); the
@@ -103,6 +103,48 @@ impl<'s> Tokens<'s> {
         }
         Tok::new(Kind::Bad, cut_start, self.last_end)
     }
+
+    // The rare cases, out of line so that `next` stays small.
+
+    /// A number written with a typographic minus of `dash` bytes at `start`.
+    #[cold]
+    #[inline(never)]
+    fn dash(&mut self, start: u32, dash: u8) {
+        if self.diags.len() < MAX_DIAGNOSTICS {
+            self.diags
+                .push(typographic_minus(self.file, self.src, start, dash));
+        }
+    }
+
+    /// A `{` past the depth cap: reported, and its whole region cut.
+    #[cold]
+    #[inline(never)]
+    fn too_deep(&mut self, start: u32, end: u32) -> Tok {
+        let span = Span::new(self.file, start, end);
+        self.diags.push(
+            Diagnostic::new(
+                registry::NESTING_TOO_DEEP,
+                span,
+                format!("braces nested more than {MAX_DEPTH} deep"),
+            )
+            .with_primary_label("this `{` is too deep")
+            .with_note(
+                "everything up to the matching `}` is skipped; \
+                 a `def` body cannot contain braces anyway",
+            ),
+        );
+        self.cut(start)
+    }
+
+    /// A word the lexer refused.
+    #[cold]
+    #[inline(never)]
+    fn bad(&mut self, start: u32, end: u32, e: LexError) {
+        if self.diags.len() < MAX_DIAGNOSTICS {
+            self.diags
+                .push(lex_error(self.file, self.src, start, end, e));
+        }
+    }
 }
 
 impl Iterator for Tokens<'_> {
@@ -110,41 +152,37 @@ impl Iterator for Tokens<'_> {
 
     #[inline]
     fn next(&mut self) -> Option<Tok> {
-        let (tok, range) = self.lexer.next()?;
+        let (piece, range) = self.lexer.next_piece()?;
         let (start, end) = (range.start, range.end);
         self.last_end = end;
+        let tok = match piece {
+            Piece::Word(word) => {
+                // A keyword is ASCII letters (a test holds the table to it): it is looked up
+                // before `classify` scans the word, which then cannot be a number, an error
+                // or anything but a plain word. Words of number form skip the lookup.
+                if !matches!(word.first(), Some(b'0'..=b'9' | b'+' | b'-' | b'.'))
+                    && let Some(kw) = Keyword::from_bytes_in(word, self.dialect)
+                {
+                    return Some(Tok::new(Kind::Kw(kw), start, end));
+                }
+                sdlc_lexer::classify(word)
+            }
+            Piece::LBrace => Token::LBrace,
+            Piece::RBrace => Token::RBrace,
+        };
         let mut value = 0.0;
         let kind = match tok {
-            Token::Word => match self.src.get(start as usize..end as usize) {
-                Some(word) => {
-                    Keyword::from_bytes_in(word, self.dialect).map_or(Kind::Word, Kind::Kw)
-                }
-                None => Kind::Word,
-            },
+            Token::Word => Kind::Word,
             Token::Number { value: v, dash } => {
-                if dash > 0 && self.diags.len() < MAX_DIAGNOSTICS {
-                    self.diags
-                        .push(typographic_minus(self.file, self.src, start, dash));
+                if dash > 0 {
+                    self.dash(start, dash);
                 }
                 value = v;
                 Kind::Num
             }
             Token::LBrace => {
                 if self.depth >= MAX_DEPTH {
-                    let span = Span::new(self.file, start, end);
-                    self.diags.push(
-                        Diagnostic::new(
-                            registry::NESTING_TOO_DEEP,
-                            span,
-                            format!("braces nested more than {MAX_DEPTH} deep"),
-                        )
-                        .with_primary_label("this `{` is too deep")
-                        .with_note(
-                            "everything up to the matching `}` is skipped; \
-                             a `def` body cannot contain braces anyway",
-                        ),
-                    );
-                    return Some(self.cut(start));
+                    return Some(self.too_deep(start, end));
                 }
                 self.depth += 1;
                 Kind::LBrace
@@ -158,10 +196,7 @@ impl Iterator for Tokens<'_> {
                 }
             }
             Token::Error(e) => {
-                if self.diags.len() < MAX_DIAGNOSTICS {
-                    self.diags
-                        .push(lex_error(self.file, self.src, start, end, e));
-                }
+                self.bad(start, end, e);
                 Kind::Bad
             }
         };
