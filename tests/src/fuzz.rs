@@ -925,7 +925,11 @@ fn check_ast(scene: &ast::Scene, file: FileId, data: &[u8]) {
                         );
                         let text = slice(data, arg.span);
                         match &arg.value {
-                            ast::ArgValue::Word(w) => assert_eq!(text, w.as_bytes()),
+                            ast::ArgValue::Word => assert_eq!(
+                                arg.word(data).map(str::as_bytes),
+                                Some(text),
+                                "a word argument is not ASCII text"
+                            ),
                             ast::ArgValue::Number(n) => {
                                 assert!(n.is_finite(), "non-finite number argument");
                                 let lexed = sdlc_lexer::classify(text);

@@ -77,7 +77,7 @@ fn run(path: &Path) -> (String, usize) {
     let mut out = String::from("--- tokens\n");
     out.push_str(&sdlc_parser::lex_for_display(&bytes));
     out.push_str("--- ast\n");
-    out.push_str(&sdlc_parser::dump::dump(&scene));
+    out.push_str(&sdlc_parser::dump::dump(&scene, &bytes));
     out.push_str("--- diagnostics\n");
     for d in &diags {
         let s = d.primary_span();

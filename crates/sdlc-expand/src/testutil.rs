@@ -96,7 +96,7 @@ pub fn parse(src: &str) -> Scene {
                     i += 1;
                     end = asp;
                     let value = match kind {
-                        ArgKind::W => ArgValue::Word(a.into()),
+                        ArgKind::W => ArgValue::Word,
                         _ => ArgValue::Number(
                             a.replace('–', "-")
                                 .parse()

@@ -49,6 +49,40 @@ fn debug_hash(v: &impl std::fmt::Debug) -> u64 {
     h.0
 }
 
+/// The hash of the AST's `Debug` as it read when a word argument held its own text
+/// (`value: Word("a.3vn")`): the text is now the source at the argument's span, and putting
+/// it back keeps the hashes of the snapshot, which so still prove the tree unchanged.
+fn ast_hash(ast: &sdlc_parser::ast::Scene, src: &[u8]) -> u64 {
+    const WORD: &str = "value: Word, span: Span { file: FileId(";
+    let debug = format!("{ast:?}");
+    let mut out = String::with_capacity(debug.len());
+    let mut rest = debug.as_str();
+    while let Some(at) = rest.find(WORD) {
+        out.push_str(&rest[..at]);
+        let after = &rest[at + WORD.len()..];
+        let close = after.find('}').expect("a span ends");
+        // `0), start: 5, end: 9 `
+        let fields: Vec<u32> = after[..close]
+            .split(|c: char| !c.is_ascii_digit())
+            .filter(|n| !n.is_empty())
+            .map(|n| n.parse().expect("a number"))
+            .collect();
+        let [file, start, end] = fields[..] else {
+            panic!("span fields: {}", &after[..close]);
+        };
+        let text = std::str::from_utf8(&src[start as usize..end as usize]).expect("ASCII word");
+        let _ = write!(
+            out,
+            "value: Word({text:?}), span: Span {{ file: FileId({file}), start: {start}, end: {end} }}"
+        );
+        rest = &after[close + 1..];
+    }
+    out.push_str(rest);
+    let mut h = Fnv(0xcbf2_9ce4_8422_2325);
+    let _ = h.write_str(&out);
+    h.0
+}
+
 /// The repository root, relative to the test's working directory (cargo runs it in the
 /// package's directory): messages that name a scene's directory then read the same in every
 /// checkout, so the hashes do not depend on where the repository is.
@@ -97,7 +131,7 @@ fn fingerprint(root: &Path, rel: &str, variant: &str, opts: &Options) -> String 
     let path = root.join(rel);
     let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{rel}: {e}"));
     let (ast, parse_diags) = sdlc_parser::parse_in(FileId(0), &bytes, opts.dialect);
-    let ast_hash = debug_hash(&ast);
+    let ast_hash = ast_hash(&ast, &bytes);
     let parse_hash = debug_hash(&parse_diags);
     let mut sources = SourceMap::new();
     let file = sources.add(rel, bytes);

@@ -46,31 +46,39 @@ pub struct Command {
     pub args: Vec<Arg>,
 }
 
-#[derive(Clone, Debug, PartialEq)]
+/// An argument: `Copy`, owning nothing, so that a command's argument vector is emptied
+/// (and handed back to the parser, `Statements::recycle`) without a walk over it.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Arg {
     pub value: ArgValue,
     pub span: Span,
 }
 
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum ArgValue {
     /// `F` and `N` arguments (an `N` is kept as written; lowering truncates toward zero).
     Number(f64),
-    /// `W` arguments: file and macro names, as written (ASCII, checked by the lexer).
-    Word(Box<str>),
+    /// `W` arguments: file and macro names, as written: the source bytes at the argument's
+    /// span (ASCII, checked by the lexer), which [`Arg::word`] gives.
+    Word,
 }
 
 impl Arg {
     pub fn number(&self) -> Option<f64> {
         match self.value {
             ArgValue::Number(n) => Some(n),
-            ArgValue::Word(_) => None,
+            ArgValue::Word => None,
         }
     }
 
-    pub fn word(&self) -> Option<&str> {
-        match &self.value {
-            ArgValue::Word(w) => Some(w),
+    /// The text of a `W` argument; `src` is the source the statement was parsed from.
+    /// `None` for a number, or (never for the parser's statements) a span outside `src` or
+    /// bytes that are not UTF-8.
+    pub fn word<'s>(&self, src: &'s [u8]) -> Option<&'s str> {
+        match self.value {
+            ArgValue::Word => src
+                .get(self.span.range())
+                .and_then(|b| std::str::from_utf8(b).ok()),
             ArgValue::Number(_) => None,
         }
     }

@@ -25,16 +25,16 @@
 use crate::ast::{ArgValue, Scene, Stmt, StmtKind};
 use std::fmt::Write;
 
-/// Dumps a scene.
-pub fn dump(scene: &Scene) -> String {
+/// Dumps a scene parsed from `src` (words are read from it).
+pub fn dump(scene: &Scene, src: &[u8]) -> String {
     let mut out = String::new();
     for s in &scene.stmts {
-        stmt(&mut out, s, 0);
+        stmt(&mut out, src, s, 0);
     }
     out
 }
 
-fn stmt(out: &mut String, s: &Stmt, indent: usize) {
+fn stmt(out: &mut String, src: &[u8], s: &Stmt, indent: usize) {
     let pad = "  ".repeat(indent);
     let _ = write!(out, "{pad}{} ", s.span);
     match &s.kind {
@@ -45,8 +45,8 @@ fn stmt(out: &mut String, s: &Stmt, indent: usize) {
                     ArgValue::Number(n) => {
                         let _ = write!(out, " {n:?}");
                     }
-                    ArgValue::Word(w) => {
-                        let _ = write!(out, " {w:?}");
+                    ArgValue::Word => {
+                        let _ = write!(out, " {:?}", a.word(src).unwrap_or(""));
                     }
                 }
             }
@@ -58,7 +58,7 @@ fn stmt(out: &mut String, s: &Stmt, indent: usize) {
         StmtKind::Def(d) => {
             let _ = writeln!(out, "def {} {{", d.name.text);
             for b in &d.body {
-                stmt(out, b, indent + 1);
+                stmt(out, src, b, indent + 1);
             }
             match d.close {
                 Some(_) => {

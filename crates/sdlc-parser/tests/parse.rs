@@ -127,7 +127,7 @@ fn every_keyword_checks_its_signature() {
                 assert_eq!(c.args.len(), want, "{good}");
                 for (a, k) in c.args.iter().zip(info.args) {
                     match k {
-                        ArgKind::W => assert!(matches!(a.value, ArgValue::Word(_))),
+                        ArgKind::W => assert!(matches!(a.value, ArgValue::Word)),
                         _ => assert!(matches!(a.value, ArgValue::Number(2.0))),
                     }
                 }

@@ -17,7 +17,7 @@ impl Lowerer<'_> {
         let Some(arg) = cmd.args.first() else {
             return;
         };
-        let Some(word) = arg.word() else {
+        let Some(word) = arg.word(self.src.bytes()) else {
             return;
         };
         let path = self.base_dir.join(word);
@@ -164,7 +164,7 @@ impl Lowerer<'_> {
         let Some(arg) = cmd.args.first() else {
             return;
         };
-        let Some(word) = arg.word() else {
+        let Some(word) = arg.word(self.src.bytes()) else {
             return;
         };
         let path = self.base_dir.join(word);

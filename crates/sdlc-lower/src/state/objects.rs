@@ -20,7 +20,7 @@ impl Lowerer<'_> {
                 let Some(arg) = cmd.args.first() else {
                     return;
                 };
-                let Some(word) = arg.word() else {
+                let Some(word) = arg.word(self.src.bytes()) else {
                     return;
                 };
                 self.mesh_object(word, cmd.keyword_span, arg.span, site, frames);

@@ -15,7 +15,7 @@ impl Lowerer<'_> {
         else {
             return;
         };
-        let Some(word) = arg.word() else {
+        let Some(word) = arg.word(self.src.bytes()) else {
             return;
         };
         let slot = whole(k);

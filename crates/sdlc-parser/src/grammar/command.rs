@@ -59,7 +59,7 @@ pub(crate) fn command(p: &mut Parser<'_>, kw_tok: Tok, kw: Keyword) -> Stmt {
             (ArgKind::W, Some(t)) if matches!(t.kind, Kind::Word | Kind::Num) => {
                 p.skip();
                 c.args.push(Arg {
-                    value: ArgValue::Word(p.st.text(&t).into()),
+                    value: ArgValue::Word,
                     span: p.st.span(&t),
                 });
                 c.end = t.end;
