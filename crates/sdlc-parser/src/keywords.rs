@@ -210,7 +210,7 @@ impl Keyword {
         loop {
             let row = LOOKUP[slot];
             let name = NAMES.get(row as usize)?; // EMPTY is past the table: not a keyword
-            if name.as_bytes() == word {
+            if same_bytes(name.as_bytes(), word) {
                 return KEYWORDS.get(row as usize).map(|k| k.keyword);
             }
             slot = (slot + 1) % LOOKUP.len();
@@ -224,6 +224,13 @@ impl Keyword {
 }
 
 const EMPTY: u8 = u8::MAX;
+
+/// `a == b` for short slices, inline and without a branch per byte (a keyword is at most 17
+/// bytes; the library comparison is a call, which showed in profiles of large scenes).
+#[inline]
+fn same_bytes(a: &[u8], b: &[u8]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).fold(0u8, |diff, (x, y)| diff | (x ^ y)) == 0
+}
 
 /// Hash of a word for [`LOOKUP`]; `None` for the empty word (never a keyword).
 const fn hash(word: &[u8]) -> Option<usize> {

@@ -74,6 +74,7 @@ pub struct Statements<'s> {
 impl Iterator for Statements<'_> {
     type Item = ast::Stmt;
 
+    #[inline]
     fn next(&mut self) -> Option<ast::Stmt> {
         let mut s = self.parser.next_stmt()?;
         if matches!(s.kind, ast::StmtKind::Def(_)) {
@@ -87,6 +88,7 @@ impl Statements<'_> {
     /// Hands back a statement this iterator gave and the caller is done with: its storage
     /// is reused for the next statements (the front-end driver lowers each statement and
     /// recycles it, so a scene without macros costs no allocation per statement).
+    #[inline]
     pub fn recycle(&mut self, stmt: ast::Stmt) {
         if let ast::StmtKind::Command(c) = stmt.kind {
             self.parser.give_args(c.args);

@@ -47,45 +47,16 @@ pub(crate) fn command(p: &mut Parser<'_>, kw_tok: Tok, kw: Keyword) -> Stmt {
     };
     for &kind in sig {
         let next = p.peek();
-        let flow = match (kind, next) {
-            (ArgKind::F | ArgKind::N, Some(t)) if t.kind == Kind::Num => {
-                p.skip();
-                if kind == ArgKind::N {
-                    c.ok &= check_whole(&mut p.st, kw, c.kw_span, &t, t.value, false);
-                }
-                c.number(file, t);
-                Flow::Next
-            }
-            (ArgKind::W, Some(t)) if matches!(t.kind, Kind::Word | Kind::Num) => {
-                p.skip();
-                c.args.push(Arg {
-                    value: ArgValue::Word,
-                    span: p.st.span(&t),
-                });
-                c.end = t.end;
-                Flow::Next
-            }
-            (ArgKind::CountedF, Some(t)) if t.kind == Kind::Num => {
-                p.skip();
-                counted(p, &mut c, t)
-            }
-            (_, Some(t)) if t.kind == Kind::Bad => {
-                // Reported already; the statement is unusable, and the rest of its run is
-                // skipped like after any other error.
-                c.ok = false;
-                c.end = skip_run(p).unwrap_or(c.end);
-                Flow::Stop
-            }
-            (_, found) => {
-                c.ok = false;
-                report_missing(&mut p.st, kw, c.kw_span, kind, found.as_ref(), c.numbers);
-                if found.is_some_and(|t| matches!(t.kind, Kind::Word | Kind::Num)) {
-                    c.end = skip_run(p).unwrap_or(c.end);
-                }
-                Flow::Stop
-            }
-        };
-        if let Flow::Stop = flow {
+        // The common case, kept small: a number where the signature asks for an `F`.
+        if kind == ArgKind::F
+            && let Some(t) = next
+            && t.kind == Kind::Num
+        {
+            p.skip();
+            c.number(file, t);
+            continue;
+        }
+        if let Flow::Stop = other_arg(p, &mut c, kind, next) {
             break;
         }
     }
@@ -106,6 +77,53 @@ pub(crate) fn command(p: &mut Parser<'_>, kw_tok: Tok, kw: Keyword) -> Stmt {
         Stmt {
             kind: StmtKind::Error,
             span,
+        }
+    }
+}
+
+/// Any other argument: an `N`, a `W`, the count of `parameters`, or whatever does not fit
+/// the signature (reported). Out of line, so that the loop over a command's numbers stays
+/// small.
+#[inline(never)]
+fn other_arg(p: &mut Parser<'_>, c: &mut Cmd, kind: ArgKind, next: Option<Tok>) -> Flow {
+    let file = p.st.file;
+    let kw = c.kw;
+    match (kind, next) {
+        (ArgKind::F | ArgKind::N, Some(t)) if t.kind == Kind::Num => {
+            p.skip();
+            if kind == ArgKind::N {
+                c.ok &= check_whole(&mut p.st, kw, c.kw_span, &t, t.value, false);
+            }
+            c.number(file, t);
+            Flow::Next
+        }
+        (ArgKind::W, Some(t)) if matches!(t.kind, Kind::Word | Kind::Num) => {
+            p.skip();
+            c.args.push(Arg {
+                value: ArgValue::Word,
+                span: p.st.span(&t),
+            });
+            c.end = t.end;
+            Flow::Next
+        }
+        (ArgKind::CountedF, Some(t)) if t.kind == Kind::Num => {
+            p.skip();
+            counted(p, c, t)
+        }
+        (_, Some(t)) if t.kind == Kind::Bad => {
+            // Reported already; the statement is unusable, and the rest of its run is
+            // skipped like after any other error.
+            c.ok = false;
+            c.end = skip_run(p).unwrap_or(c.end);
+            Flow::Stop
+        }
+        (_, found) => {
+            c.ok = false;
+            report_missing(&mut p.st, kw, c.kw_span, kind, found.as_ref(), c.numbers);
+            if found.is_some_and(|t| matches!(t.kind, Kind::Word | Kind::Num)) {
+                c.end = skip_run(p).unwrap_or(c.end);
+            }
+            Flow::Stop
         }
     }
 }

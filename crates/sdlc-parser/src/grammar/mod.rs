@@ -270,6 +270,7 @@ impl<'s> Parser<'s> {
     /// nothing is a statement (SDL0008); the token pre-pass marks every `}` closing a body
     /// as matched, and a body eats its own, so a matched one never reaches this level
     /// (should one, it is reported as stray rather than ending the parse early).
+    #[inline]
     pub fn next_stmt(&mut self) -> Option<Stmt> {
         let t = self.peek()?;
         if t.kind == Kind::RBrace {
@@ -287,8 +288,20 @@ impl<'s> Parser<'s> {
 }
 
 /// One statement, or `None` at the end of the input and before the `}` ending a body.
+#[inline]
 fn stmt(p: &mut Parser<'_>) -> Option<Stmt> {
     let t = p.peek()?;
+    match t.kind {
+        Kind::Kw(kw) if kw != Keyword::Def && kw != Keyword::Use => {
+            Some(command::command(p, t, kw))
+        }
+        _ => other_stmt(p, t),
+    }
+}
+
+/// [`stmt`] for everything but a command (out of line: most statements are commands).
+#[inline(never)]
+fn other_stmt(p: &mut Parser<'_>, t: Tok) -> Option<Stmt> {
     Some(match t.kind {
         Kind::Kw(Keyword::Def) => {
             p.skip();
