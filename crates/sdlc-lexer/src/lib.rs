@@ -234,7 +234,8 @@ pub fn number(s: &[u8]) -> Option<f64> {
     // At most 15 digits: the mantissa is below 10^15 < 2^53, and so is exact; so is 10^frac.
     match POW10.get(frac) {
         Some(&p) if digits <= 15 => {
-            let v = mantissa as f64 / p;
+            // Through `i64` (the mantissa is below 2^53): one signed conversion, the same value.
+            let v = mantissa as i64 as f64 / p;
             Some(if negative { -v } else { v })
         }
         _ => number_general(s),

@@ -110,8 +110,12 @@ pub fn compile_with(
     };
     let mut stmts = sdlc_parser::statements_in(file, src.bytes(), opts.dialect);
     while let Some(stmt) = stmts.next() {
-        if let Some(done) = consumer.take(stmt) {
-            stmts.recycle(done);
+        // The common case first, without moving the statement in and out of `take`.
+        if consumer.rest.is_none() && matches!(stmt.kind, StmtKind::Command(_)) {
+            consumer.lower(&stmt);
+            stmts.recycle(stmt);
+        } else {
+            consumer.take(stmt);
         }
     }
     let mut diags = stmts.finish();
@@ -134,29 +138,25 @@ struct Consumer<'s> {
 }
 
 impl Consumer<'_> {
-    /// Lowers or keeps `stmt`; gives it back when it is done with.
-    fn take(&mut self, stmt: sdlc_parser::ast::Stmt) -> Option<sdlc_parser::ast::Stmt> {
+    /// Lowers a top-level command before the first `def` or `use`.
+    #[inline]
+    fn lower(&mut self, stmt: &sdlc_parser::ast::Stmt) {
+        self.lowerer
+            .stmt(ExpandedStmt { stmt, frame: None }, &self.top);
+    }
+
+    /// Keeps `stmt` for the expander (from the first `def` or `use` on), drops an error node,
+    /// or lowers a command (when called before the first `def` or `use`).
+    fn take(&mut self, stmt: sdlc_parser::ast::Stmt) {
         if let Some(rest) = &mut self.rest {
             rest.push(stmt);
-            return None;
+            return;
         }
         match stmt.kind {
-            StmtKind::Command(_) => {
-                self.lowerer.stmt(
-                    ExpandedStmt {
-                        stmt: &stmt,
-                        frame: None,
-                    },
-                    &self.top,
-                );
-                Some(stmt)
-            }
+            StmtKind::Command(_) => self.lower(&stmt),
             // Error nodes were reported by the parser; expansion skips them too.
-            StmtKind::Error => None,
-            StmtKind::Def(_) | StmtKind::Use(_) => {
-                self.rest = Some(vec![stmt]);
-                None
-            }
+            StmtKind::Error => {}
+            StmtKind::Def(_) | StmtKind::Use(_) => self.rest = Some(vec![stmt]),
         }
     }
 }

@@ -46,16 +46,14 @@ pub(crate) fn command(p: &mut Parser<'_>, kw_tok: Tok, kw: Keyword) -> Stmt {
         numbers: 0,
     };
     for &kind in sig {
-        let next = p.peek();
         // The common case, kept small: a number where the signature asks for an `F`.
         if kind == ArgKind::F
-            && let Some(t) = next
-            && t.kind == Kind::Num
+            && let Some(t) = p.number()
         {
-            p.skip();
             c.number(file, t);
             continue;
         }
+        let next = p.peek();
         if let Flow::Stop = other_arg(p, &mut c, kind, next) {
             break;
         }

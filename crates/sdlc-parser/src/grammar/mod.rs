@@ -241,6 +241,28 @@ impl<'s> Parser<'s> {
         Some(self.ahead[0])
     }
 
+    /// The next token, consumed, when it is a number; otherwise `None`, and the token (if
+    /// any) stays next. The loop over a command's numbers, without a round trip through the
+    /// lookahead for every one.
+    #[inline]
+    pub(crate) fn number(&mut self) -> Option<Tok> {
+        if self.n == 0 {
+            let t = self.toks.next()?;
+            if t.kind == Kind::Num {
+                return Some(t);
+            }
+            self.ahead[0] = t;
+            self.n = 1;
+            None
+        } else if self.ahead[0].kind == Kind::Num {
+            let t = self.ahead[0];
+            self.skip();
+            Some(t)
+        } else {
+            None
+        }
+    }
+
     /// The token after the next one, not consumed.
     fn peek2(&mut self) -> Option<Tok> {
         self.peek()?;
