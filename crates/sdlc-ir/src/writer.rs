@@ -68,13 +68,19 @@ impl<'w, W: Write + ?Sized, const PRETTY: bool> Out<'w, W, PRETTY> {
     fn line(&mut self) {
         if PRETTY {
             const LINE: &[u8; 41] = b"\n                                        ";
+            const SHORT: [u8; 16] = *b"\n               ";
             let n = 1 + 2 * self.depth;
-            match LINE.get(..n) {
-                Some(line) => self.buf.extend_from_slice(line),
-                None => {
-                    self.buf.push(b'\n');
-                    self.buf.resize(self.buf.len() + 2 * self.depth, b' ');
-                }
+            if n <= SHORT.len() {
+                // The IR nests at most 7 deep: a constant 16-byte line (one store, no call),
+                // cut back to the indentation.
+                let len = self.buf.len();
+                self.buf.extend_from_slice(&SHORT);
+                self.buf.truncate(len + n);
+            } else if let Some(line) = LINE.get(..n) {
+                self.buf.extend_from_slice(line);
+            } else {
+                self.buf.push(b'\n');
+                self.buf.resize(self.buf.len() + 2 * self.depth, b' ');
             }
         }
     }
@@ -94,8 +100,9 @@ impl<'w, W: Write + ?Sized, const PRETTY: bool> Out<'w, W, PRETTY> {
     }
 
     /// `"name": ` (`"name":` compact), after a comma unless it is the object's first key.
-    /// Names are the IR's field names: ASCII without anything to escape.
-    #[inline]
+    /// Names are the IR's field names: ASCII without anything to escape. Always inlined, so
+    /// that each name's copy has a constant size (no call).
+    #[inline(always)]
     fn key(&mut self, first: bool, name: &str) {
         if !first {
             self.buf.push(b',');
