@@ -76,11 +76,14 @@ impl Iterator for Statements<'_> {
 
     #[inline]
     fn next(&mut self) -> Option<ast::Stmt> {
-        let mut s = self.parser.next_stmt()?;
-        if matches!(s.kind, ast::StmtKind::Def(_)) {
-            grammar::report_nested_defs(self.file, std::slice::from_mut(&mut s), &mut self.nested);
+        // Checked in place: the statement is not moved out of the `Option` and back.
+        let mut next = self.parser.next_stmt();
+        if let Some(s) = &mut next
+            && matches!(s.kind, ast::StmtKind::Def(_))
+        {
+            grammar::report_nested_defs(self.file, std::slice::from_mut(s), &mut self.nested);
         }
-        Some(s)
+        next
     }
 }
 

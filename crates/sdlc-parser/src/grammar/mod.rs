@@ -299,7 +299,7 @@ impl<'s> Parser<'s> {
             self.skip();
             return Some(build_stray_close(&mut self.st, t));
         }
-        stmt(self)
+        stmt_at(self, t)
     }
 
     /// The diagnostics of the lexer and the token pre-pass, then the grammar's, each in the
@@ -313,6 +313,12 @@ impl<'s> Parser<'s> {
 #[inline]
 fn stmt(p: &mut Parser<'_>) -> Option<Stmt> {
     let t = p.peek()?;
+    stmt_at(p, t)
+}
+
+/// [`stmt`] when its first token `t` (not consumed) was peeked already.
+#[inline]
+fn stmt_at(p: &mut Parser<'_>, t: Tok) -> Option<Stmt> {
     match t.kind {
         Kind::Kw(kw) if kw != Keyword::Def && kw != Keyword::Use => {
             Some(command::command(p, t, kw))
