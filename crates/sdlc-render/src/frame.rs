@@ -29,6 +29,56 @@ impl Workers {
         Workers { pool }
     }
 
+    /// Runs `f` on one of the workers, so that rayon's `join` in it uses them (or here,
+    /// without workers).
+    pub(crate) fn install<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
+        match &self.pool {
+            Some(pool) => pool.install(f),
+            None => f(),
+        }
+    }
+
+    /// The bytes of linear colours `linear` in `encoding`, converted in parallel.
+    pub(crate) fn bytes(&self, linear: &[f64], encoding: film::encoding::Encoding) -> Vec<u8> {
+        use rayon::prelude::*;
+        const CHUNK: usize = 1 << 15;
+        let mut out = vec![0u8; linear.len()];
+        self.install(|| {
+            out.par_chunks_mut(CHUNK)
+                .zip(linear.par_chunks(CHUNK))
+                .for_each(|(o, l)| encoding.write_bytes(l, o));
+        });
+        out
+    }
+
+    /// Drops `value` on a worker while the caller goes on (here, without workers).
+    pub(crate) fn release<T: Send + 'static>(&self, value: T) {
+        match &self.pool {
+            Some(pool) => pool.spawn(move || drop(value)),
+            None => drop(value),
+        }
+    }
+
+    /// `rows` one after the other, copied in parallel.
+    fn concat(&self, rows: Vec<Vec<f64>>) -> Vec<f64> {
+        use rayon::prelude::*;
+        let mut out = vec![0.0; rows.iter().map(Vec::len).sum()];
+        let mut slots = Vec::with_capacity(rows.len());
+        let mut rest = &mut out[..];
+        for row in &rows {
+            let (slot, tail) = rest.split_at_mut(row.len());
+            slots.push(slot);
+            rest = tail;
+        }
+        self.install(|| {
+            slots
+                .into_par_iter()
+                .zip(rows.par_iter())
+                .for_each(|(slot, row)| slot.copy_from_slice(row));
+        });
+        out
+    }
+
     /// Runs `f` on units `0..n` in parallel, each worker with its own scratch; the results
     /// in unit order.
     fn map(
@@ -74,7 +124,7 @@ pub(crate) fn trace_image(
 ) -> Traced {
     use std::sync::atomic::{AtomicU32, Ordering};
     let region = options.region();
-    let (rw, rh) = (region.width(), region.height());
+    let rh = region.height();
     let spp = options.spp.max(1);
     let mut counts = trace::Counts::default();
     let mut nonfinite_samples = 0;
@@ -159,10 +209,7 @@ pub(crate) fn trace_image(
             *slot = Some(row);
         }
     }
-    let mut linear = Vec::with_capacity(rw as usize * rh as usize * 3);
-    for row in by_row.into_iter().flatten() {
-        linear.extend_from_slice(&row);
-    }
+    let linear = workers.concat(by_row.into_iter().flatten().collect());
     Traced {
         linear,
         counts,
