@@ -241,6 +241,28 @@ impl<'s> Parser<'s> {
         Some(self.ahead[0])
     }
 
+    /// The next token, consumed, when it is a number; otherwise `None`, and the token (if
+    /// any) stays next. The loop over a command's numbers, without a round trip through the
+    /// lookahead for every one.
+    #[inline]
+    pub(crate) fn number(&mut self) -> Option<Tok> {
+        if self.n == 0 {
+            let t = self.toks.next()?;
+            if t.kind == Kind::Num {
+                return Some(t);
+            }
+            self.ahead[0] = t;
+            self.n = 1;
+            None
+        } else if self.ahead[0].kind == Kind::Num {
+            let t = self.ahead[0];
+            self.skip();
+            Some(t)
+        } else {
+            None
+        }
+    }
+
     /// The token after the next one, not consumed.
     fn peek2(&mut self) -> Option<Tok> {
         self.peek()?;
@@ -270,13 +292,14 @@ impl<'s> Parser<'s> {
     /// nothing is a statement (SDL0008); the token pre-pass marks every `}` closing a body
     /// as matched, and a body eats its own, so a matched one never reaches this level
     /// (should one, it is reported as stray rather than ending the parse early).
+    #[inline]
     pub fn next_stmt(&mut self) -> Option<Stmt> {
         let t = self.peek()?;
         if t.kind == Kind::RBrace {
             self.skip();
             return Some(build_stray_close(&mut self.st, t));
         }
-        stmt(self)
+        stmt_at(self, t)
     }
 
     /// The diagnostics of the lexer and the token pre-pass, then the grammar's, each in the
@@ -287,8 +310,26 @@ impl<'s> Parser<'s> {
 }
 
 /// One statement, or `None` at the end of the input and before the `}` ending a body.
+#[inline]
 fn stmt(p: &mut Parser<'_>) -> Option<Stmt> {
     let t = p.peek()?;
+    stmt_at(p, t)
+}
+
+/// [`stmt`] when its first token `t` (not consumed) was peeked already.
+#[inline]
+fn stmt_at(p: &mut Parser<'_>, t: Tok) -> Option<Stmt> {
+    match t.kind {
+        Kind::Kw(kw) if kw != Keyword::Def && kw != Keyword::Use => {
+            Some(command::command(p, t, kw))
+        }
+        _ => other_stmt(p, t),
+    }
+}
+
+/// [`stmt`] for everything but a command (out of line: most statements are commands).
+#[inline(never)]
+fn other_stmt(p: &mut Parser<'_>, t: Tok) -> Option<Stmt> {
     Some(match t.kind {
         Kind::Kw(Keyword::Def) => {
             p.skip();
