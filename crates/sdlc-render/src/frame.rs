@@ -29,13 +29,21 @@ impl Workers {
         Workers { pool }
     }
 
-    /// Runs `f` on one of the workers, so that rayon's `join` in it uses them (or here,
-    /// without workers).
+    /// Runs `f` on one of the workers, so that rayon's `join` in it uses them; here, on the
+    /// calling thread, without workers or with only one (nothing to share, and handing the
+    /// work over and back costs two wake-ups).
     pub(crate) fn install<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
         match &self.pool {
-            Some(pool) => pool.install(f),
-            None => f(),
+            Some(pool) if pool.current_num_threads() > 1 => pool.install(f),
+            _ => f(),
         }
+    }
+
+    /// Whether there are several workers to share work between.
+    fn shared(&self) -> bool {
+        self.pool
+            .as_ref()
+            .is_some_and(|p| p.current_num_threads() > 1)
     }
 
     /// The bytes of linear colours `linear` in `encoding`, converted in parallel.
@@ -43,6 +51,10 @@ impl Workers {
         use rayon::prelude::*;
         const CHUNK: usize = 1 << 15;
         let mut out = vec![0u8; linear.len()];
+        if !self.shared() {
+            encoding.write_bytes(linear, &mut out);
+            return out;
+        }
         self.install(|| {
             out.par_chunks_mut(CHUNK)
                 .zip(linear.par_chunks(CHUNK))
@@ -62,6 +74,9 @@ impl Workers {
     /// `rows` one after the other, copied in parallel.
     fn concat(&self, rows: Vec<Vec<f64>>) -> Vec<f64> {
         use rayon::prelude::*;
+        if !self.shared() {
+            return rows.concat();
+        }
         let mut out = vec![0.0; rows.iter().map(Vec::len).sum()];
         let mut slots = Vec::with_capacity(rows.len());
         let mut rest = &mut out[..];
