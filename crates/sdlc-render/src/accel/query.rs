@@ -262,6 +262,32 @@ pub(crate) fn closest(
     best
 }
 
+/// What every feeler (`t` in `(tmin, 1)`) does first: the object its light's cache names
+/// (`None` when that one still blocks it), then the unbounded objects in order: the light
+/// left after them and the first opaque one among them, if any.
+#[inline(always)]
+fn feeler_start(
+    scene: &Prepared,
+    (o, d, inv_d): (DVec3, DVec3, DVec3),
+    tmin: f64,
+    scratch: &mut Scratch,
+    cache: u32,
+) -> Option<(f64, Option<u32>)> {
+    if let Some(hp) = scene.hot.get(cache as usize)
+        && hp.pass(scene, o, d, inv_d, tmin, 1.0, scratch) <= 0.0
+    {
+        return None;
+    }
+    let mut light = 1.0f64;
+    for hp in &scene.unbounded_hot {
+        light *= hp.pass(scene, o, d, inv_d, tmin, 1.0, scratch);
+        if !(light > 0.0) {
+            return Some((light, Some(hp.obj)));
+        }
+    }
+    Some((light, None))
+}
+
 /// [`transmission`] for a feeler from `o` to light `li` of [`Prepared::lights`], at `o + d`:
 /// in a scene without a BVH, the finite objects it may meet are picked by their cones from
 /// that light ([`crate::accel::flat::Flat::transmission_to_light`]); the same result.
@@ -278,20 +304,10 @@ pub(crate) fn transmission_to_light(
     }
     let inv_d = d.recip();
     let tmax = 1.0;
-    if let Some(hp) = scene.hot.get(*cache as usize)
-        && hp.pass(scene, o, d, inv_d, tmin, tmax, scratch) <= 0.0
-    {
+    let Some((mut light, mut blocker)) = feeler_start(scene, (o, d, inv_d), tmin, scratch, *cache)
+    else {
         return 0.0;
-    }
-    let mut light = 1.0f64;
-    let mut blocker = None;
-    for hp in &scene.unbounded_hot {
-        light *= hp.pass(scene, o, d, inv_d, tmin, tmax, scratch);
-        if !(light > 0.0) {
-            blocker = Some(hp.obj);
-            break;
-        }
-    }
+    };
     if blocker.is_none() {
         let flat = &scene.flat;
         blocker =
@@ -324,20 +340,10 @@ pub(crate) fn transmission(
 ) -> f64 {
     let inv_d = d.recip();
     let tmax = 1.0;
-    if let Some(hp) = scene.hot.get(*cache as usize)
-        && hp.pass(scene, o, d, inv_d, tmin, tmax, scratch) <= 0.0
-    {
+    let Some((mut light, mut blocker)) = feeler_start(scene, (o, d, inv_d), tmin, scratch, *cache)
+    else {
         return 0.0;
-    }
-    let mut light = 1.0f64;
-    let mut blocker = None;
-    for hp in &scene.unbounded_hot {
-        light *= hp.pass(scene, o, d, inv_d, tmin, tmax, scratch);
-        if !(light > 0.0) {
-            blocker = Some(hp.obj);
-            break;
-        }
-    }
+    };
     match &scene.accel {
         _ if blocker.is_some() => {}
         Some(acc) => {
