@@ -97,6 +97,16 @@ struct Cone8 {
 const CONE_PAD: f64 = 1e-4;
 
 impl Cone8 {
+    /// The segment `l` (from the light, normalised units) in f32 for [`Cone8::test`], and its
+    /// length; `None` when it is too long (or not finite) for the test's error bound.
+    #[inline(always)]
+    fn segment(l: DVec3) -> Option<([f32x4; 3], f32x4)> {
+        let l32 = [l.x as f32, l.y as f32, l.z as f32];
+        let len = (l32[0] * l32[0] + l32[1] * l32[1] + l32[2] * l32[2]).sqrt();
+        (len < 1e18 && l.abs().max_element() < 1e18)
+            .then(|| (l32.map(f32x4::splat), f32x4::splat(len)))
+    }
+
     /// The lanes whose cone holds the segment `l` (from the light to the feeler's origin, in
     /// normalised units) of length `len`.
     #[inline(always)]
@@ -617,29 +627,43 @@ impl Flat {
         let f = self.frame?;
         let cones = self.cones.get(li * self.n8..(li + 1) * self.n8)?;
         // From the light to the origin, in the list's normalised units.
-        let l = -d * f.inv_scale;
-        let l32 = [l.x as f32, l.y as f32, l.z as f32];
-        let len = (l32[0] * l32[0] + l32[1] * l32[1] + l32[2] * l32[2]).sqrt();
-        if !(len < 1e18 && l.abs().max_element() < 1e18) {
-            return None;
-        }
-        let l4 = l32.map(f32x4::splat);
-        let len4 = f32x4::splat(len);
+        let (l4, len4) = Cone8::segment(-d * f.inv_scale)?;
         for (g, cone) in cones.iter().enumerate() {
-            let mut mask = cone.test(&l4, len4);
-            while mask != 0 {
-                let lane = mask.trailing_zeros() as usize;
-                mask &= mask - 1;
-                let Some(hp) = self.hot.get(8 * g + lane) else {
-                    continue;
-                };
-                *light *= hp.pass(scene, o, d, inv_d, tmin, 1.0, scratch);
-                if !(*light > 0.0) {
-                    return Some(Some(hp.obj));
-                }
+            let lanes = (8 * g, cone.test(&l4, len4));
+            if let Some(b) =
+                self.pass_lanes(lanes, scene, (o, d, inv_d), (tmin, 1.0), light, scratch)
+            {
+                return Some(Some(b));
             }
         }
         Some(None)
+    }
+
+    /// The feeler through the objects `first + k` for each bit `k` of `mask`, in order:
+    /// multiplies `light` by each one's transparency; the first opaque blocker's object, if
+    /// any.
+    #[inline(always)]
+    fn pass_lanes(
+        &self,
+        (first, mut mask): (usize, i32),
+        scene: &Prepared,
+        (o, d, inv_d): (DVec3, DVec3, DVec3),
+        (tmin, tmax): (f64, f64),
+        light: &mut f64,
+        scratch: &mut Scratch,
+    ) -> Option<u32> {
+        while mask != 0 {
+            let lane = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            let Some(hp) = self.hot.get(first + lane) else {
+                continue;
+            };
+            *light *= hp.pass(scene, o, d, inv_d, tmin, tmax, scratch);
+            if !(*light > 0.0) {
+                return Some(hp.obj);
+            }
+        }
+        None
     }
 
     /// A shadow feeler through the finite objects in list order: multiplies `light` by each
@@ -660,17 +684,11 @@ impl Flat {
         if let Some(r) = self.frame.and_then(|f| f.ray(o, inv_d)) {
             let (lo, hi) = (down32(tmin), up32(tmax));
             for (g, group) in self.octant(r.octant).iter().enumerate() {
-                let (mut mask, _) = group.test(&r, lo, hi);
-                while mask != 0 {
-                    let lane = mask.trailing_zeros() as usize;
-                    mask &= mask - 1;
-                    let Some(hp) = self.hot.get(8 * g + lane) else {
-                        continue;
-                    };
-                    *light *= hp.pass(scene, o, d, inv_d, tmin, tmax, scratch);
-                    if !(*light > 0.0) {
-                        return Some(hp.obj);
-                    }
+                let lanes = (8 * g, group.test(&r, lo, hi).0);
+                let feeler = (o, d, inv_d);
+                if let Some(b) = self.pass_lanes(lanes, scene, feeler, (tmin, tmax), light, scratch)
+                {
+                    return Some(b);
                 }
             }
             return None;
@@ -688,17 +706,10 @@ impl Flat {
             return None;
         };
         for (g, group) in self.groups.iter().enumerate() {
-            let (mut mask, _) = group.test(&r, tmin, tmax);
-            while mask != 0 {
-                let lane = mask.trailing_zeros() as usize;
-                mask &= mask - 1;
-                let Some(hp) = self.hot.get(4 * g + lane) else {
-                    continue;
-                };
-                *light *= hp.pass(scene, o, d, inv_d, tmin, tmax, scratch);
-                if !(*light > 0.0) {
-                    return Some(hp.obj);
-                }
+            let lanes = (4 * g, group.test(&r, tmin, tmax).0);
+            let feeler = (o, d, inv_d);
+            if let Some(b) = self.pass_lanes(lanes, scene, feeler, (tmin, tmax), light, scratch) {
+                return Some(b);
             }
         }
         None
@@ -709,6 +720,17 @@ impl Flat {
 mod tests {
     use super::*;
     use crate::testkit::Rng;
+
+    /// The (size, offset) pairs the randomized tests place their boxes at: tiny, huge, far
+    /// from the origin.
+    const SCALES: &[(f64, f64)] = &[
+        (1.0, 0.0),
+        (1e-150, 0.0),
+        (1e-3, 1e8),
+        (1.0, 1e8),
+        (1e40, -3e41),
+        (0.37, -12345.678),
+    ];
 
     /// A random point of the box's surface, often on an edge or at a corner (the grazing
     /// cases), sometimes a little outside it.
@@ -741,14 +763,7 @@ mod tests {
     fn the_f32_box_test_passes_every_ray_the_f64_clip_passes() {
         let mut rng = Rng(20261218);
         let (mut taken, mut passed, mut total) = (0usize, 0usize, 0usize);
-        for &(scale, shift) in &[
-            (1.0, 0.0),
-            (1e-150, 0.0),
-            (1e-3, 1e8),
-            (1.0, 1e8),
-            (1e40, -3e41),
-            (0.37, -12345.678),
-        ] {
+        for &(scale, shift) in SCALES {
             let centre = DVec3::new(shift, -0.5 * shift, 0.25 * shift);
             let boxes: Vec<Aabb64> = (0..13)
                 .map(|_| {
@@ -842,14 +857,7 @@ mod tests {
     fn the_cones_pass_every_feeler_that_meets_the_object() {
         let mut rng = Rng(20261219);
         let (mut taken, mut met, mut total) = (0usize, 0usize, 0usize);
-        for &(scale, shift) in &[
-            (1.0, 0.0),
-            (1e-150, 0.0),
-            (1e-3, 1e8),
-            (1.0, 1e8),
-            (1e40, -3e41),
-            (0.37, -12345.678),
-        ] {
+        for &(scale, shift) in SCALES {
             let centre = DVec3::new(shift, -0.5 * shift, 0.25 * shift);
             let at = |rng: &mut Rng, spread: f64| {
                 centre
@@ -916,14 +924,10 @@ mod tests {
                         continue;
                     }
                     total += 1;
-                    let l = -d * frame.inv_scale;
-                    let l32 = [l.x as f32, l.y as f32, l.z as f32];
-                    let len = (l32[0] * l32[0] + l32[1] * l32[1] + l32[2] * l32[2]).sqrt();
-                    if !(len < 1e18) {
+                    let Some((l4, len)) = Cone8::segment(-d * frame.inv_scale) else {
                         continue;
-                    }
+                    };
                     taken += 1;
-                    let l4 = l32.map(f32x4::splat);
                     for (i, (b, hp)) in boxes.iter().zip(&hot).enumerate() {
                         let meets = match hp.kind {
                             // The segment's closest point to the centre, exactly enough.
@@ -937,7 +941,7 @@ mod tests {
                             continue;
                         }
                         met += 1;
-                        let mask = cones[i / 8].test(&l4, f32x4::splat(len));
+                        let mask = cones[i / 8].test(&l4, len);
                         assert!(
                             mask & (1 << (i % 8)) != 0,
                             "object {i} {b:?} left out: o {o}, light {light}"
@@ -965,19 +969,14 @@ mod tests {
         let frame = Flat::frame(&boxes).expect("finite boxes");
         let light = DVec3::new(0.0, 20.0, 0.0);
         let cones = Flat::cones(&boxes, &[], &frame, light);
+        let candidates = |o: DVec3| {
+            let (l, len) = Cone8::segment((o - light) * frame.inv_scale).expect("a short one");
+            cones[0].test(&l, len)
+        };
         // From below the middle box, straight up: only the middle one.
-        let l = (DVec3::new(0.0, -5.0, 0.0) - light) * frame.inv_scale;
-        let l32 = [l.x as f32, l.y as f32, l.z as f32];
-        let len = (l32[0] * l32[0] + l32[1] * l32[1] + l32[2] * l32[2]).sqrt();
-        assert_eq!(
-            cones[0].test(&l32.map(f32x4::splat), f32x4::splat(len)),
-            0b010
-        );
+        assert_eq!(candidates(DVec3::new(0.0, -5.0, 0.0)), 0b010);
         // From just below the light: nothing (the boxes are beyond the segment's end).
-        let l = (DVec3::new(0.0, 15.0, 0.0) - light) * frame.inv_scale;
-        let l32 = [l.x as f32, l.y as f32, l.z as f32];
-        let len = (l32[0] * l32[0] + l32[1] * l32[1] + l32[2] * l32[2]).sqrt();
-        assert_eq!(cones[0].test(&l32.map(f32x4::splat), f32x4::splat(len)), 0);
+        assert_eq!(candidates(DVec3::new(0.0, 15.0, 0.0)), 0);
     }
 
     /// Rays the f32 test does not cover are refused by it (and take the f64 test).
