@@ -109,12 +109,12 @@ pub fn compile_with(
         rest: None,
     };
     let mut stmts = sdlc_parser::statements_in(file, src.bytes(), opts.dialect);
-    while let Some(stmt) = stmts.next() {
-        // The common case first, without moving the statement in and out of `take`.
+    while let Some(stmt) = stmts.next_ref() {
+        // The common case first: lowered where the parser left it, never moved.
         if consumer.rest.is_none() && matches!(stmt.kind, StmtKind::Command(_)) {
-            consumer.lower(&stmt);
-            stmts.recycle(stmt);
+            consumer.lower(stmt);
         } else {
+            let stmt = stmts.take_current();
             consumer.take(stmt);
         }
     }

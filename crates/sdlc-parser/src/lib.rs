@@ -59,6 +59,7 @@ pub fn statements_in(file: FileId, src: &[u8], dialect: Dialect) -> Statements<'
         file,
         parser: grammar::Parser::new(file, src, dialect),
         nested: Vec::new(),
+        current: grammar::error_stmt(file, 0, 0),
     }
 }
 
@@ -69,6 +70,9 @@ pub struct Statements<'s> {
     parser: grammar::Parser<'s>,
     /// SDL1004, found as each top-level `def` is completed.
     nested: Vec<Diagnostic>,
+    /// The statement [`Statements::next_ref`] handed out last (an error node before the
+    /// first and after [`Statements::take_current`]).
+    current: ast::Stmt,
 }
 
 impl Iterator for Statements<'_> {
@@ -88,6 +92,30 @@ impl Iterator for Statements<'_> {
 }
 
 impl Statements<'_> {
+    /// The next statement, lent: the same as [`Iterator::next`], but parsed over the storage
+    /// of the one before, so that a consumer that only reads each statement (the front-end
+    /// driver lowers them by reference) moves no statement and allocates nothing per
+    /// command. [`Statements::take_current`] keeps one instead.
+    #[inline]
+    pub fn next_ref(&mut self) -> Option<&ast::Stmt> {
+        if !self.parser.next_stmt_into(&mut self.current) {
+            return None;
+        }
+        if matches!(self.current.kind, ast::StmtKind::Def(_)) {
+            grammar::report_nested_defs(
+                self.file,
+                std::slice::from_mut(&mut self.current),
+                &mut self.nested,
+            );
+        }
+        Some(&self.current)
+    }
+
+    /// Moves out the statement [`Statements::next_ref`] handed out last.
+    pub fn take_current(&mut self) -> ast::Stmt {
+        std::mem::replace(&mut self.current, grammar::error_stmt(self.file, 0, 0))
+    }
+
     /// Hands back a statement this iterator gave and the caller is done with: its storage
     /// is reused for the next statements (the front-end driver lowers each statement and
     /// recycles it, so a scene without macros costs no allocation per statement).

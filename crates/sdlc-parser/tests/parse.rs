@@ -234,3 +234,62 @@ fn garbage_costs_one_node_and_capped_diagnostics() {
     let (scene, _) = parse(FileId(0), b"} } sphere } }");
     assert_eq!(scene.stmts.len(), 3);
 }
+
+/// The statements `statements_in` lends (`next_ref`, each parsed over the one before, some
+/// taken out with `take_current` as the driver does) are the iterator's, one for one, with the
+/// same diagnostics: on every scene of the repository plus inputs that switch between
+/// commands, errors, definitions and stray braces.
+#[test]
+fn lent_statements_are_the_iterated_ones() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let mut inputs: Vec<Vec<u8>> = [
+        &b"sphere translate 1 2 3 cube"[..],
+        b"translate 1 2 sphere translate 1 2 3 } } scale 1 1 1 def a { cube } use a cube",
+        b"parameters 3 1 2 3 parameters 2 1 sphere parameters 1 5 cube",
+        b"rotate 90 x 1 0 rotate 90 0 1 0 { cube } 4 5 6 sphere ambient 1",
+        b"def a { def b { cube } } use b translate 1 e 2 use sphere",
+        b"",
+        b"}",
+    ]
+    .iter()
+    .map(|s| s.to_vec())
+    .collect();
+    let mut dirs = vec![
+        root.join("scenes"),
+        root.join("tests/corpus"),
+        root.join("tests/ui"),
+    ];
+    let mut files = 0;
+    while let Some(dir) = dirs.pop() {
+        for e in std::fs::read_dir(&dir).expect("scene directory") {
+            let p = e.expect("entry").path();
+            if p.is_dir() {
+                dirs.push(p);
+            } else if p.extension().is_some_and(|x| x == "sdl") {
+                inputs.push(std::fs::read(&p).expect("scene"));
+                files += 1;
+            }
+        }
+    }
+    assert!(files > 50, "only {files} scene files found");
+    for (n, src) in inputs.iter().enumerate() {
+        let mut it = sdlc_parser::statements_in(FileId(0), src, Dialect::Hill);
+        let want: Vec<_> = it.by_ref().collect();
+        let want_diags = it.finish();
+        let mut lent = sdlc_parser::statements_in(FileId(0), src, Dialect::Hill);
+        let mut got = Vec::new();
+        while let Some(s) = lent.next_ref() {
+            if got.len() % 3 == 1 {
+                got.push(lent.take_current());
+            } else {
+                got.push(s.clone());
+            }
+        }
+        assert!(
+            lent.next_ref().is_none(),
+            "input {n}: statements after the end"
+        );
+        assert_eq!(got, want, "input {n}");
+        assert_eq!(lent.finish(), want_diags, "input {n}");
+    }
+}

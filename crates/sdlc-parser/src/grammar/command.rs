@@ -13,11 +13,11 @@ use crate::tokens::{Kind, Tok};
 use sdlc_diag::{Diagnostic, registry};
 use sdlc_span::Span;
 
-/// A command being read.
-struct Cmd {
+/// A command being read; its arguments go to a vector it borrows.
+struct Cmd<'a> {
     kw: Keyword,
     kw_span: Span,
-    args: Vec<Arg>,
+    args: &'a mut Vec<Arg>,
     /// The end of the last token taken.
     end: u32,
     /// No error so far.
@@ -34,13 +34,67 @@ enum Flow {
 
 /// The command starting at the keyword token `kw_tok` (the next token, not consumed yet).
 pub(crate) fn command(p: &mut Parser<'_>, kw_tok: Tok, kw: Keyword) -> Stmt {
+    let mut args = p.take_args(kw.info().args.len());
+    match read(p, kw_tok, kw, &mut args) {
+        Ok((keyword_span, span)) => Stmt {
+            kind: StmtKind::Command(Command {
+                keyword: kw,
+                keyword_span,
+                args,
+            }),
+            span,
+        },
+        Err(end) => {
+            p.give_args(args);
+            Stmt {
+                kind: StmtKind::Error,
+                span: Span::new(p.st.file, kw_tok.start, end),
+            }
+        }
+    }
+}
+
+/// [`command`] written over `out`, the statement handed out last: when that was a command,
+/// its argument vector is refilled in place, so that nothing but the arguments is written.
+#[inline]
+pub(crate) fn command_into(p: &mut Parser<'_>, kw_tok: Tok, kw: Keyword, out: &mut Stmt) {
+    let StmtKind::Command(cmd) = &mut out.kind else {
+        *out = command(p, kw_tok, kw);
+        return;
+    };
+    cmd.args.clear();
+    match read(p, kw_tok, kw, &mut cmd.args) {
+        Ok((keyword_span, span)) => {
+            cmd.keyword = kw;
+            cmd.keyword_span = keyword_span;
+            out.span = span;
+        }
+        Err(end) => {
+            let span = Span::new(p.st.file, kw_tok.start, end);
+            if let StmtKind::Command(c) = std::mem::replace(&mut out.kind, StmtKind::Error) {
+                p.give_args(c.args);
+            }
+            out.span = span;
+        }
+    }
+}
+
+/// Reads the command's arguments into `args` (empty); returns the keyword's span and the
+/// statement's, or after an error (reported) where the error node ends.
+#[inline]
+fn read(
+    p: &mut Parser<'_>,
+    kw_tok: Tok,
+    kw: Keyword,
+    args: &mut Vec<Arg>,
+) -> Result<(Span, Span), u32> {
     p.skip();
     let file = p.st.file;
     let sig = kw.info().args;
     let mut c = Cmd {
         kw,
         kw_span: Span::new(file, kw_tok.start, kw_tok.end),
-        args: p.take_args(sig.len()),
+        args,
         end: kw_tok.end,
         ok: true,
         numbers: 0,
@@ -58,24 +112,12 @@ pub(crate) fn command(p: &mut Parser<'_>, kw_tok: Tok, kw: Keyword) -> Stmt {
             break;
         }
     }
-    let span = Span::new(file, kw_tok.start, c.end);
     if c.ok {
         p.st.last_command = Some((kw, c.kw_span, c.numbers));
-        Stmt {
-            kind: StmtKind::Command(Command {
-                keyword: kw,
-                keyword_span: c.kw_span,
-                args: c.args,
-            }),
-            span,
-        }
+        Ok((c.kw_span, Span::new(file, kw_tok.start, c.end)))
     } else {
         p.st.last_command = None;
-        p.give_args(c.args);
-        Stmt {
-            kind: StmtKind::Error,
-            span,
-        }
+        Err(c.end)
     }
 }
 
@@ -126,7 +168,7 @@ fn other_arg(p: &mut Parser<'_>, c: &mut Cmd, kind: ArgKind, next: Option<Tok>) 
     }
 }
 
-impl Cmd {
+impl Cmd<'_> {
     /// Takes the number token `t` as the next argument.
     fn number(&mut self, file: sdlc_span::FileId, t: Tok) {
         self.args.push(Arg {

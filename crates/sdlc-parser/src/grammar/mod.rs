@@ -302,6 +302,30 @@ impl<'s> Parser<'s> {
         stmt_at(self, t)
     }
 
+    /// [`Parser::next_stmt`] written over `out` (the statement handed out last, which the
+    /// caller is done with); `false` at the end of the file, leaving `out` as it was. A
+    /// command over a command refills the argument vector in place.
+    #[inline]
+    pub fn next_stmt_into(&mut self, out: &mut Stmt) -> bool {
+        let Some(t) = self.peek() else {
+            return false;
+        };
+        match t.kind {
+            Kind::Kw(kw) if kw != Keyword::Def && kw != Keyword::Use => {
+                command::command_into(self, t, kw, out);
+            }
+            Kind::RBrace => {
+                self.skip();
+                *out = build_stray_close(&mut self.st, t);
+            }
+            _ => match other_stmt(self, t) {
+                Some(s) => *out = s,
+                None => return false,
+            },
+        }
+        true
+    }
+
     /// The diagnostics of the lexer and the token pre-pass, then the grammar's, each in the
     /// order found.
     pub fn finish(self) -> (Vec<Diagnostic>, Vec<Diagnostic>) {
