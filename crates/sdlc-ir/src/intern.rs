@@ -4,9 +4,11 @@
 //! number exactly as computed); indices are handed out in first-use order, so the arenas'
 //! order is deterministic even though the lookup tables are hash maps.
 //!
-//! The tables hold only a 64-bit hash and an index per entry (plus a chain link for equal
-//! hashes); values are compared against the arena itself, so interning a scene of a million
-//! distinct transforms costs about 20 bytes per transform on top of the arena.
+//! The tables hold only hash bits and an index per entry; values are compared against the
+//! arena itself. Materials (few distinct ones, looked up before every object) use a hash map
+//! with chains of equal hashes; transforms (often one distinct per object) an open-addressing
+//! table of 8-byte slots at most half full, so interning a scene of a million distinct
+//! transforms costs 8 to 16 bytes per transform on top of the arena.
 
 use crate::{Idx, Material, Transform};
 use std::collections::HashMap;
@@ -154,12 +156,74 @@ impl Chained {
     }
 }
 
+/// An open-addressing table of arena indices, for the transforms: a scene of a million
+/// objects has a million distinct transforms, so nearly every intern is an insert into a
+/// table far larger than the caches. One 8-byte slot per entry (31 bits of the hash and the
+/// index), at most half full, linear probing: an insert touches one cache line, where
+/// [`Chained`] touches the table's control bytes, its bucket and the chain links, with twice
+/// the bytes per entry. Growing needs only the slots (the position comes from the hash bits
+/// kept), never the arena.
+#[derive(Debug, Default)]
+struct Slots {
+    /// Empty (0) or `digest << 33 | (index + 1)`; the length is a power of two (or 0).
+    slots: Vec<u64>,
+    len: usize,
+}
+
+impl Slots {
+    /// As [`Chained::find_or_insert`].
+    #[inline]
+    fn find_or_insert(
+        &mut self,
+        h: u64,
+        new: u32,
+        mut eq: impl FnMut(usize) -> bool,
+    ) -> Option<u32> {
+        if (self.len + 1) * 2 > self.slots.len() {
+            self.grow();
+        }
+        let digest = h >> 33;
+        let mask = self.slots.len() - 1;
+        let mut at = digest as usize & mask;
+        loop {
+            let s = self.slots[at];
+            if s == 0 {
+                self.slots[at] = (digest << 33) | (u64::from(new) + 1);
+                self.len += 1;
+                return None;
+            }
+            if s >> 33 == digest {
+                let i = ((s & ((1 << 33) - 1)) - 1) as u32;
+                if eq(i as usize) {
+                    return Some(i);
+                }
+            }
+            at = (at + 1) & mask;
+        }
+    }
+
+    /// Doubles the table (at least 64 slots), moving each entry by its kept hash bits.
+    #[inline(never)]
+    fn grow(&mut self) {
+        let cap = (self.slots.len() * 2).max(64);
+        let old = std::mem::replace(&mut self.slots, vec![0; cap]);
+        let mask = cap - 1;
+        for s in old.into_iter().filter(|&s| s != 0) {
+            let mut at = (s >> 33) as usize & mask;
+            while self.slots[at] != 0 {
+                at = (at + 1) & mask;
+            }
+            self.slots[at] = s;
+        }
+    }
+}
+
 /// Interns materials and transforms into a scene's arenas. Use one interner per pair of
 /// arenas, and push to those arenas only through it.
 #[derive(Debug, Default)]
 pub struct Interner {
     materials: Chained,
-    transforms: Chained,
+    transforms: Slots,
 }
 
 impl Interner {
@@ -330,6 +394,46 @@ mod tests {
             assert_eq!(i.material(&mut mats, &m), (idx, false));
         }
         assert_eq!(i.material(&mut mats, &base.clone()), (Idx::new(0), false));
+    }
+
+    /// Transforms across many growths of the table: every distinct one gets the next index
+    /// in first-use order, and each (including the last index of a full table) is found
+    /// again; values that collide on the kept hash bits, or on the whole hash, are told
+    /// apart by comparing them.
+    #[test]
+    fn transform_table_grows_and_finds_every_entry() {
+        let mut i = Interner::new();
+        let mut ts = Vec::new();
+        let nth = |k: u32| {
+            let mut t = Transform::IDENTITY;
+            t.0[3] = f64::from(k);
+            t.0[7] = -f64::from(k % 7);
+            t
+        };
+        for k in 0..5000 {
+            assert_eq!(i.transform(&mut ts, &nth(k)), (Idx::new(k), true), "{k}");
+        }
+        for k in (0..5000).rev() {
+            assert_eq!(i.transform(&mut ts, &nth(k)), (Idx::new(k), false), "{k}");
+        }
+        assert_eq!(ts.len(), 5000);
+        // One hash for every value: equality decides, and probing goes past the others.
+        let mut s = Slots::default();
+        let vals: Vec<u32> = (0..100).map(|v| v * 3).collect();
+        for (k, _) in vals.iter().enumerate() {
+            assert_eq!(s.find_or_insert(42 << 40, k as u32, |_| false), None);
+        }
+        for (k, v) in vals.iter().enumerate() {
+            let found = s.find_or_insert(42 << 40, 999, |j| vals.get(j) == Some(v));
+            assert_eq!(found, Some(k as u32));
+        }
+        // The largest index is kept intact.
+        let mut s = Slots::default();
+        assert_eq!(s.find_or_insert(u64::MAX, u32::MAX, |_| false), None);
+        assert_eq!(
+            s.find_or_insert(u64::MAX, 0, |j| j == u32::MAX as usize),
+            Some(u32::MAX)
+        );
     }
 
     #[test]
