@@ -170,6 +170,7 @@ fn other_arg(p: &mut Parser<'_>, c: &mut Cmd, kind: ArgKind, next: Option<Tok>) 
 
 impl Cmd<'_> {
     /// Takes the number token `t` as the next argument.
+    #[inline]
     fn number(&mut self, file: sdlc_span::FileId, t: Tok) {
         self.args.push(Arg {
             value: ArgValue::Number(t.value),
