@@ -19,7 +19,7 @@
 //! a min per axis, with no per-axis selection.
 //!
 //! Shadow feelers towards a light take neither: each object's cone as that light sees it
-//! ([`Cone8`], built once per render) picks the candidates with a few f32 products per eight
+//! ([`crate::accel::cones`], built once per render) picks the candidates with a few f32 products per eight
 //! objects ([`Flat::transmission_to_light`]).
 //!
 //! Other rays take the f64 test, four boxes at a time (`wide::f64x4`): the scalar
@@ -28,11 +28,12 @@
 //! no lane can meet `0·∞`; the rest (a direction component of exactly zero, or below
 //! ~1e-308) take the scalar clip.
 
-use crate::accel::hot::{HotKind, HotPrim};
+use crate::accel::cones::Cone8;
+use crate::accel::hot::HotPrim;
 use crate::geometry::intersect::{Hit, Scratch};
 use crate::scene::prepare::{Aabb64, Prepared};
 use glam::DVec3;
-use wide::{CmpGe, CmpLe, f32x4, f64x4};
+use wide::{CmpLe, f32x4, f64x4};
 
 /// How far (in half-sizes of the list's box) from its centre a ray may start and still take
 /// the f32 box test.
@@ -71,59 +72,18 @@ struct NarrowRay {
     octant: usize,
 }
 
-/// Eight objects' bounding spheres as one light sees them, for shadow feelers towards that
-/// light (see [`Flat::transmission`]): in the list's normalised coordinates, the unit axis from
-/// the light to each sphere's centre, the cosine of the (padded) half-angle the sphere
-/// subtends, and the distance from the light below which a segment ending at the light cannot
-/// reach it. A segment from the light to `o` can only meet the object if its direction is
-/// within the cone and it is at least that long. Lanes past the end of the list are masked
-/// off; a light inside a (padded) sphere gets a cosine of −2 and a distance of 0, which every
-/// segment passes.
-///
-/// Conservative: the sphere's radius is padded by 1e-4 of itself and 1e-4 of the list's
-/// half-size, the cosine lowered by 1e-4 and the distance by 1e-4 of itself, while the f32
-/// arithmetic of the test errs by under 1e-6 of the segment's length (the segment is in
-/// normalised units, below 1e18 in every component).
-#[derive(Clone, Copy, Debug)]
-struct Cone8 {
-    axis: [[f32x4; 2]; 3],
-    cos: [f32x4; 2],
-    near: [f32x4; 2],
-    lanes: i32,
-}
-
-/// The widening (relative and in half-sizes of the list's box) of the bounding spheres, and
-/// the margin taken off the cosines and distances, of [`Cone8`].
-const CONE_PAD: f64 = 1e-4;
-
-impl Cone8 {
-    /// The segment `l` (from the light, normalised units) in f32 for [`Cone8::test`], and its
-    /// length; `None` when it is too long (or not finite) for the test's error bound.
-    #[inline(always)]
-    fn segment(l: DVec3) -> Option<([f32x4; 3], f32x4)> {
-        let l32 = [l.x as f32, l.y as f32, l.z as f32];
-        let len = (l32[0] * l32[0] + l32[1] * l32[1] + l32[2] * l32[2]).sqrt();
-        (len < 1e18 && l.abs().max_element() < 1e18)
-            .then(|| (l32.map(f32x4::splat), f32x4::splat(len)))
-    }
-
-    /// The lanes whose cone holds the segment `l` (from the light to the feeler's origin, in
-    /// normalised units) of length `len`.
-    #[inline(always)]
-    fn test(&self, l: &[f32x4; 3], len: f32x4) -> i32 {
-        let mut mask = 0;
-        for h in 0..2 {
-            let dot = l[0] * self.axis[0][h] + l[1] * self.axis[1][h] + l[2] * self.axis[2][h];
-            let inside = dot.cmp_ge(self.cos[h] * len) & len.cmp_ge(self.near[h]);
-            mask |= inside.move_mask() << (4 * h);
-        }
-        mask & self.lanes
-    }
+/// Eight f32 lanes as two halves of four.
+#[inline]
+pub(super) fn halves(v: [f32; 8]) -> [f32x4; 2] {
+    [
+        f32x4::from([v[0], v[1], v[2], v[3]]),
+        f32x4::from([v[4], v[5], v[6], v[7]]),
+    ]
 }
 
 /// The largest f32 not above `x` (NaN stays NaN).
 #[inline(always)]
-fn down32(x: f64) -> f32 {
+pub(super) fn down32(x: f64) -> f32 {
     let f = x as f32;
     if f as f64 > x { f.next_down() } else { f }
 }
@@ -302,7 +262,7 @@ impl Flat {
             Some(f) => scene
                 .lights
                 .iter()
-                .flat_map(|l| Self::cones(&boxes, &hot, f, l.position))
+                .flat_map(|l| Cone8::build(&boxes, &hot, (f.centre, f.inv_scale), l.position))
                 .collect(),
             None => Vec::new(),
         };
@@ -362,12 +322,6 @@ impl Flat {
                 (b, lanes)
             })
             .collect();
-        let halves = |v: [f32; 8]| {
-            [
-                f32x4::from([v[0], v[1], v[2], v[3]]),
-                f32x4::from([v[4], v[5], v[6], v[7]]),
-            ]
-        };
         (0..8usize)
             .flat_map(|octant| {
                 corners.iter().map(move |&(b, lanes)| {
@@ -379,65 +333,6 @@ impl Flat {
                         lanes,
                     }
                 })
-            })
-            .collect()
-    }
-
-    /// The cones of the objects seen from the light at `light` ([`Cone8`]), in groups of
-    /// eight: of a world-space sphere itself, else of its box's bounding sphere.
-    fn cones(boxes: &[Aabb64], hot: &[HotPrim], f: &Frame32, light: DVec3) -> Vec<Cone8> {
-        let l = (light - f.centre) * f.inv_scale;
-        boxes
-            .chunks(8)
-            .zip(hot.chunks(8).map(Some).chain(std::iter::repeat(None)))
-            .map(|(c, h)| {
-                let mut axis = [[0.0f32; 8]; 3];
-                // Lanes left empty pass nothing: their mask bit is off.
-                let mut cos = [2.0f32; 8];
-                let mut near = [0.0f32; 8];
-                let mut lanes = 0;
-                for (k, bx) in c.iter().enumerate() {
-                    if bx.is_empty() || !bx.is_finite() {
-                        continue;
-                    }
-                    let lo = (bx.min - f.centre) * f.inv_scale;
-                    let hi = (bx.max - f.centre) * f.inv_scale;
-                    let (centre, r) = match h.and_then(|h| h.get(k)).map(|h| h.kind) {
-                        Some(HotKind::Sphere { centre, k }) if k > 0.0 => {
-                            ((centre - f.centre) * f.inv_scale, f.inv_scale / k)
-                        }
-                        _ => ((lo + hi) * 0.5, (hi - lo).length() * 0.5),
-                    };
-                    let r = r * (1.0 + CONE_PAD) + CONE_PAD;
-                    let w = centre - l;
-                    let dist = w.length();
-                    lanes |= 1 << k;
-                    if !(dist > r && dist.is_finite() && r.is_finite()) {
-                        // The light is inside (or the numbers are not to be trusted): every
-                        // feeler is a candidate.
-                        cos[k] = -2.0;
-                        continue;
-                    }
-                    let u = w / dist;
-                    for a in 0..3 {
-                        axis[a][k] = u[a] as f32;
-                    }
-                    let c = (1.0 - (r / dist) * (r / dist)).max(0.0).sqrt() - CONE_PAD;
-                    cos[k] = down32(c);
-                    near[k] = down32((dist - r) * (1.0 - CONE_PAD));
-                }
-                let halves = |v: [f32; 8]| {
-                    [
-                        f32x4::from([v[0], v[1], v[2], v[3]]),
-                        f32x4::from([v[4], v[5], v[6], v[7]]),
-                    ]
-                };
-                Cone8 {
-                    axis: axis.map(halves),
-                    cos: halves(cos),
-                    near: halves(near),
-                    lanes,
-                }
             })
             .collect()
     }
@@ -719,6 +614,7 @@ impl Flat {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::accel::hot::HotKind;
     use crate::testkit::Rng;
 
     /// The (size, offset) pairs the randomized tests place their boxes at: tiny, huge, far
@@ -910,7 +806,7 @@ mod tests {
                     2 => at(&mut rng, 1e3),
                     _ => at(&mut rng, 40.0),
                 };
-                let cones = Flat::cones(&boxes, &hot, &frame, light);
+                let cones = Cone8::build(&boxes, &hot, (frame.centre, frame.inv_scale), light);
                 assert_eq!(cones.len(), n8);
                 for _ in 0..60 {
                     let k = (rng.next_u64() % boxes.len() as u64) as usize;
@@ -968,7 +864,7 @@ mod tests {
             .to_vec();
         let frame = Flat::frame(&boxes).expect("finite boxes");
         let light = DVec3::new(0.0, 20.0, 0.0);
-        let cones = Flat::cones(&boxes, &[], &frame, light);
+        let cones = Cone8::build(&boxes, &[], (frame.centre, frame.inv_scale), light);
         let candidates = |o: DVec3| {
             let (l, len) = Cone8::segment((o - light) * frame.inv_scale).expect("a short one");
             cones[0].test(&l, len)

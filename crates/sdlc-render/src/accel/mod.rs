@@ -2,6 +2,7 @@
 //! the flat box lists of small scenes), and the BVH builder shared with meshes.
 
 pub(crate) mod bvh_build;
+pub(crate) mod cones;
 pub(crate) mod flat;
 pub(crate) mod hot;
 pub(crate) mod query;
