@@ -390,35 +390,22 @@ fn render_row(
             true false false false, true false false true, true false true false, true false true true,
             true true false false, true true false true, true true true false, true true true true
         ),
-        Integrator::Normals => row_loop(
-            ctx,
-            options,
-            unit,
-            scratch,
-            |ctx, o, d, _, scratch, counts| {
-                let _ = counts;
-                match trace::first_hit(ctx, o, d, scratch) {
+        // The debugging integrators colour the first hit: its normal, or its distance.
+        Integrator::Normals | Integrator::Depth => {
+            let depth = options.integrator == Integrator::Depth;
+            let focus = ctx.scene.camera.focus;
+            row_loop(
+                ctx,
+                options,
+                unit,
+                scratch,
+                |ctx, o, d, _, scratch, _| match trace::first_hit(ctx, o, d, scratch) {
+                    Some((_, t)) if depth => glam::DVec3::splat(focus / (focus + t)),
                     Some((n, _)) => (n + glam::DVec3::ONE) * 0.5,
                     None => glam::DVec3::ZERO,
-                }
-            },
-        ),
-        Integrator::Depth => row_loop(
-            ctx,
-            options,
-            unit,
-            scratch,
-            |ctx, o, d, _, scratch, counts| {
-                let _ = counts;
-                match trace::first_hit(ctx, o, d, scratch) {
-                    Some((_, t)) => {
-                        let f = ctx.scene.camera.focus;
-                        glam::DVec3::splat(f / (f + t))
-                    }
-                    None => glam::DVec3::ZERO,
-                }
-            },
-        ),
+                },
+            )
+        }
     }
 }
 
