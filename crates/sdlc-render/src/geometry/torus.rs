@@ -203,7 +203,8 @@ pub fn torus_implicit(p: DVec3) -> f64 {
     k * k - 4.0 * RING * RING * (p.x * p.x + p.y * p.y)
 }
 
-fn horner(c: &[f64], x: f64) -> f64 {
+#[inline(always)]
+fn horner<const N: usize>(c: &[f64; N], x: f64) -> f64 {
     c.iter().rev().fold(0.0, |acc, &ci| acc * x + ci)
 }
 
@@ -215,35 +216,9 @@ fn derivative<const N: usize, const M: usize>(c: &[f64; N]) -> [f64; M] {
     out
 }
 
-/// The real roots of the polynomial `c` (ascending) in `[lo, hi]`, sorted, where `c` is
-/// monotone between consecutive entries of `splits` (sorted, inside `(lo, hi)`).
-fn roots_between(c: &[f64], lo: f64, hi: f64, splits: &[f64], out: &mut [f64], tol: f64) -> usize {
-    let mut n = 0;
-    let mut a = lo;
-    let mut fa = horner(c, a);
-    for &b in splits.iter().chain(std::iter::once(&hi)) {
-        if !(b > a) {
-            continue;
-        }
-        if n >= out.len() {
-            break;
-        }
-        let fb = horner(c, b);
-        // Only a sign change is a root: a value of exactly zero at a split point is a
-        // tangent (splits are turning points), and at the start of the range it is `tmin`.
-        if (fa < 0.0 && fb > 0.0) || (fa > 0.0 && fb < 0.0) {
-            out[n] = bracketed_root(c, a, b, fa, tol);
-            n += 1;
-        }
-        a = b;
-        fa = fb;
-    }
-    n
-}
-
 /// The root of `c` in `[a, b]` where it changes sign: Newton steps kept inside the shrinking
 /// bracket, bisection when a step leaves it.
-fn bracketed_root(c: &[f64], mut a: f64, mut b: f64, fa: f64, tol: f64) -> f64 {
+fn bracketed_root<const N: usize>(c: &[f64; N], mut a: f64, mut b: f64, fa: f64, tol: f64) -> f64 {
     let rising = fa < 0.0;
     let mut x = 0.5 * (a + b);
     for _ in 0..100 {
@@ -274,7 +249,10 @@ fn bracketed_root(c: &[f64], mut a: f64, mut b: f64, fa: f64, tol: f64) -> f64 {
     x
 }
 
-/// The real roots of a quartic (ascending coefficients) in `[lo, hi]`, sorted, into `out`.
+/// The real roots of a quartic (ascending coefficients) in `[lo, hi]`, sorted, into `out`:
+/// the first `out.len()` of them. The turning points that split the range into monotone
+/// pieces are found left to right, as the pieces are needed, so a caller that asks for one
+/// root does not pay for the turning points beyond it.
 pub(crate) fn real_roots_quartic(c: &[f64; 5], lo: f64, hi: f64, out: &mut [f64]) -> usize {
     let d1: [f64; 4] = derivative(c);
     let d2: [f64; 3] = derivative(&d1);
@@ -302,13 +280,72 @@ pub(crate) fn real_roots_quartic(c: &[f64; 5], lo: f64, hi: f64, out: &mut [f64]
             }
         }
     }
-    // Roots of the cubic first derivative: the turning points of the quartic.
-    let mut s1 = [0.0f64; 3];
+    // The quartic's pieces end at the roots of the cubic first derivative (its turning
+    // points), each found in a monotone piece of the cubic (between roots of the quadratic).
     // The turning points only split the range into monotone pieces: 1e-10 is plenty (a piece
     // that is not quite monotone near its end could only hide a pair of roots closer than
     // the tangent width). The roots themselves are polished to full precision.
-    let n1 = roots_between(&d1, lo, hi, &s2[..n2], &mut s1, 1e-10);
-    roots_between(c, lo, hi, &s1[..n1], out, 1e-16)
+    let mut quartic = Pieces::new(c, lo);
+    let mut cubic = Pieces::new(&d1, lo);
+    for &b in s2[..n2].iter().chain(std::iter::once(&hi)) {
+        if let Some(turn) = cubic.root_up_to(b, 1e-10)
+            && quartic
+                .root_up_to(turn, 1e-16)
+                .is_some_and(|r| quartic.push(r, out))
+        {
+            return quartic.found;
+        }
+    }
+    if let Some(r) = quartic.root_up_to(hi, 1e-16) {
+        quartic.push(r, out);
+    }
+    quartic.found
+}
+
+/// A left-to-right walk over the monotone pieces of the polynomial `c`: the start of the
+/// current piece and the polynomial's value there.
+struct Pieces<'a, const N: usize> {
+    c: &'a [f64; N],
+    a: f64,
+    fa: f64,
+    /// Roots pushed so far.
+    found: usize,
+}
+
+impl<'a, const N: usize> Pieces<'a, N> {
+    fn new(c: &'a [f64; N], lo: f64) -> Self {
+        Pieces {
+            c,
+            a: lo,
+            fa: horner(c, lo),
+            found: 0,
+        }
+    }
+
+    /// Ends the current piece at `b` (where `c` is monotone from the piece's start): its root,
+    /// if `c` changes sign there. Only a sign change is a root: a value of exactly zero at a
+    /// split point is a tangent (splits are turning points), and at the start of the range it
+    /// is `tmin`. A `b` not beyond the start is skipped.
+    fn root_up_to(&mut self, b: f64, tol: f64) -> Option<f64> {
+        if !(b > self.a) {
+            return None;
+        }
+        let fb = horner(self.c, b);
+        let (a, fa) = (self.a, self.fa);
+        self.a = b;
+        self.fa = fb;
+        ((fa < 0.0 && fb > 0.0) || (fa > 0.0 && fb < 0.0))
+            .then(|| bracketed_root(self.c, a, b, fa, tol))
+    }
+
+    /// Stores root `r` in `out`; whether `out` is now full.
+    fn push(&mut self, r: f64, out: &mut [f64]) -> bool {
+        if let Some(slot) = out.get_mut(self.found) {
+            *slot = r;
+            self.found += 1;
+        }
+        self.found >= out.len()
+    }
 }
 
 #[cfg(test)]
