@@ -275,7 +275,7 @@ fn local<const SHADOWS: bool, const TEXTURES: bool>(
     m: DVec3,
     v: DVec3,
     origin: DVec3,
-    scratch: &mut TraceScratch,
+    (hits, shadow_cache): (&mut Scratch, &mut Vec<u32>),
     counts: &mut Counts,
 ) -> DVec3 {
     let scene = ctx.scene;
@@ -324,8 +324,8 @@ fn local<const SHADOWS: bool, const TEXTURES: bool>(
     if scene.lights.is_empty() {
         return c;
     }
-    if SHADOWS && scratch.shadow_cache.len() != scene.lights.len() {
-        scratch.shadow_cache = vec![u32::MAX; scene.lights.len()];
+    if SHADOWS && shadow_cache.len() != scene.lights.len() {
+        *shadow_cache = vec![u32::MAX; scene.lights.len()];
     }
     for (li, light) in scene.lights.iter().enumerate() {
         let to_light = light.position - s.p;
@@ -342,17 +342,17 @@ fn local<const SHADOWS: bool, const TEXTURES: bool>(
         if SHADOWS {
             counts.shadow += 1;
             let d = light.position - origin;
-            let mut cache = scratch.shadow_cache.get(li).copied().unwrap_or(u32::MAX);
+            let mut cache = shadow_cache.get(li).copied().unwrap_or(u32::MAX);
             pass = transmission_to_light(
                 scene,
                 (origin, d),
                 // `spawn_tmin` with |d| ≈ dist (the origin moved by a few ulps only).
                 1e-13 * max_abs(origin) / dist,
                 li,
-                &mut scratch.hits,
+                hits,
                 &mut cache,
             );
-            if let Some(c) = scratch.shadow_cache.get_mut(li) {
+            if let Some(c) = shadow_cache.get_mut(li) {
                 *c = cache;
             }
             if pass <= 0.0 {
@@ -426,13 +426,19 @@ pub(crate) fn radiance<
 ) -> DVec3 {
     let scene = ctx.scene;
     let mut color = DVec3::ZERO;
-    let mut jobs = std::mem::take(&mut scratch.jobs);
+    // The scratch space by field, so the job stack is borrowed, not moved out and back.
+    let TraceScratch {
+        hits,
+        jobs,
+        media: media_list,
+        shadow_cache,
+    } = scratch;
     jobs.clear();
     if REFRACT {
         // Air stays at 0 from one primary ray to the next.
-        scratch.media.truncate(1);
-        if scratch.media.is_empty() {
-            scratch.media.push(Media::AIR);
+        media_list.truncate(1);
+        if media_list.is_empty() {
+            media_list.push(Media::AIR);
         }
     }
     jobs.push(Job {
@@ -445,14 +451,7 @@ pub(crate) fn radiance<
     });
     let mut spawned = 0usize;
     while let Some(job) = jobs.pop() {
-        let Some((hit, obj)) = closest(
-            scene,
-            job.o,
-            job.d,
-            job.tmin,
-            f64::INFINITY,
-            &mut scratch.hits,
-        ) else {
+        let Some((hit, obj)) = closest(scene, job.o, job.d, job.tmin, f64::INFINITY, hits) else {
             let seen = if job.depth == 0 {
                 backdrop
             } else {
@@ -476,7 +475,8 @@ pub(crate) fn radiance<
         let mg = if s.ng.dot(dn) > 0.0 { -s.ng } else { s.ng };
         let front = offset_origin(s.p, mg, err);
         color +=
-            local::<SHADOWS, TEXTURES>(ctx, &s, &hit, m, v, front, scratch, counts) * job.weight;
+            local::<SHADOWS, TEXTURES>(ctx, &s, &hit, m, v, front, (hits, shadow_cache), counts)
+                * job.weight;
 
         if !(REFLECT || REFRACT) || job.depth >= scene.max_depth {
             continue;
@@ -503,8 +503,7 @@ pub(crate) fn radiance<
         if REFRACT {
             let w = job.weight * mat.transparency;
             if w > scene.min_transparency && spawned < MAX_SECONDARY_RAYS {
-                let mut media = scratch
-                    .media
+                let mut media = media_list
                     .get(job.media as usize)
                     .copied()
                     .unwrap_or(Media::AIR);
@@ -545,8 +544,8 @@ pub(crate) fn radiance<
                             media.leave(obj);
                         }
                         // At most one per spawned ray, so bounded by MAX_SECONDARY_RAYS.
-                        index = scratch.media.len() as u32;
-                        scratch.media.push(media);
+                        index = media_list.len() as u32;
+                        media_list.push(media);
                     }
                     counts.refracted += 1;
                     jobs.push(Job {
@@ -561,7 +560,6 @@ pub(crate) fn radiance<
             }
         }
     }
-    scratch.jobs = jobs;
     color
 }
 
