@@ -262,16 +262,22 @@ impl Transform {
     /// operation, so the renderer's inverse is bit for bit what it computed with glam.
     pub fn inverse(&self) -> Option<Transform> {
         type V = [f64; 3];
-        let col = |j: usize| [self.at(0, j), self.at(1, j), self.at(2, j)];
-        let m = [col(0), col(1), col(2)];
-        let tr = col(3);
-        let big = m.iter().flatten().map(|v| v.abs()).fold(0.0f64, f64::max);
+        // Written out element by element (no `[T; N]::map`, which the optimiser left as calls):
+        // validation inverts every transform a primitive uses.
+        let a = &self.0;
+        let m: [V; 3] = [[a[0], a[4], a[8]], [a[1], a[5], a[9]], [a[2], a[6], a[10]]];
+        let tr: V = [a[3], a[7], a[11]];
+        let mut big = 0.0f64;
+        for v in m.as_flattened() {
+            big = big.max(v.abs());
+        }
         // `f64::max` skips NaN, so `big` is a number: 0 only for a zero matrix.
         if big == 0.0 || !big.is_finite() {
             return None;
         }
         let s = 1.0 / big;
-        let [x, y, z] = m.map(|c| c.map(|v| v * s));
+        let scaled = |c: V| -> V { [c[0] * s, c[1] * s, c[2] * s] };
+        let (x, y, z) = (scaled(m[0]), scaled(m[1]), scaled(m[2]));
         let cross = |a: V, b: V| -> V {
             [
                 a[1] * b[2] - b[1] * a[2],
@@ -287,11 +293,19 @@ impl Transform {
         }
         let inv_det = 1.0 / det;
         // Row r of the inverse is the r-th cofactor vector over the determinant.
-        let inv = rows.map(|r| r.map(|v| (v * inv_det) * s));
-        if !inv.iter().flatten().all(|v| v.is_finite()) {
+        let row = |r: V| -> V {
+            [
+                (r[0] * inv_det) * s,
+                (r[1] * inv_det) * s,
+                (r[2] * inv_det) * s,
+            ]
+        };
+        let inv = [row(rows[0]), row(rows[1]), row(rows[2])];
+        if !inv.as_flattened().iter().all(|v| v.is_finite()) {
             return None;
         }
-        let t = inv.map(|r| -(((r[0] * tr[0]) + r[1] * tr[1]) + r[2] * tr[2]));
+        let shift = |r: V| -(((r[0] * tr[0]) + r[1] * tr[1]) + r[2] * tr[2]);
+        let t = [shift(inv[0]), shift(inv[1]), shift(inv[2])];
         if !t.iter().all(|v| v.is_finite()) {
             return None;
         }

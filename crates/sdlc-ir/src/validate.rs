@@ -8,10 +8,11 @@
 //! text ([`validate_text`]), it also points at that value, otherwise at offset 0.
 //!
 //! A back end takes a [`Validated`] scene, which only this module can make: the one check of
-//! the IR that every back end trusts.
+//! the IR that every back end trusts. It carries the inverses the singularity check computed
+//! ([`Validated::inverse`]), so that a back end does not invert every transform again.
 
 use crate::{
-    FORMAT, MAX_RECURSION_DEPTH, MaterialField, Node, Scene, Shape, Transform, VERSION, Vec3,
+    FORMAT, Idx, MAX_RECURSION_DEPTH, MaterialField, Node, Scene, Shape, Transform, VERSION, Vec3,
 };
 use sdlc_diag::{Code, Diagnostic, Severity, registry};
 use sdlc_span::{FileId, Span};
@@ -22,9 +23,12 @@ const MAX_REPORTS: usize = 100;
 /// A scene that passed validation with no errors (warnings allowed): every index is in
 /// range, every boolean points backwards, every number is finite and in range, every origin
 /// span is ordered. Only [`validated`] (and [`Validated::new`]) make one.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct Validated<'a> {
     scene: &'a Scene,
+    /// Per transform: `Some(inverse)` for one a primitive uses ([`Transform::inverse`], `None`
+    /// when singular), `None` for the others.
+    inverses: Vec<Option<Option<Transform>>>,
 }
 
 impl<'a> Validated<'a> {
@@ -39,6 +43,15 @@ impl<'a> Validated<'a> {
     pub fn scene(&self) -> &'a Scene {
         self.scene
     }
+
+    /// [`Transform::inverse`] of transform `t` (`None` when singular or out of range): the one
+    /// validation computed when a primitive uses `t`, else computed now.
+    pub fn inverse(&self, t: Idx<Transform>) -> Option<Transform> {
+        match self.inverses.get(t.index()) {
+            Some(Some(known)) => *known,
+            _ => self.scene.transforms.get(t.index())?.inverse(),
+        }
+    }
 }
 
 impl std::ops::Deref for Validated<'_> {
@@ -51,9 +64,14 @@ impl std::ops::Deref for Validated<'_> {
 /// Validates a scene: the validated scene when there are no errors, and every diagnostic
 /// (errors and warnings, in file `file` at offset 0).
 pub fn validated(scene: &Scene, file: FileId) -> (Option<Validated<'_>>, Vec<Diagnostic>) {
-    let diags = validate_in(scene, file);
+    let v = run(scene, file, true);
+    let diags: Vec<Diagnostic> = v.diags.into_iter().map(|(d, _)| d).collect();
     let ok = !diags.iter().any(Diagnostic::is_error);
-    (ok.then_some(Validated { scene }), diags)
+    let validated = ok.then_some(Validated {
+        scene,
+        inverses: v.inverses,
+    });
+    (validated, diags)
 }
 
 /// Validates a scene (diagnostics in file 0).
@@ -63,14 +81,16 @@ pub fn validate(scene: &Scene) -> Vec<Diagnostic> {
 
 /// Validates a scene, with diagnostics at the start of `file`.
 pub fn validate_in(scene: &Scene, file: FileId) -> Vec<Diagnostic> {
-    run(scene, file).into_iter().map(|(d, _)| d).collect()
+    let v = run(scene, file, false);
+    v.diags.into_iter().map(|(d, _)| d).collect()
 }
 
 /// Validates a scene read from `text` (the JSON it was parsed from, file `file`): each
 /// diagnostic points at the offending value, or at the innermost part of its path that the
 /// text has (a missing field's object).
 pub fn validate_text(scene: &Scene, file: FileId, text: &[u8]) -> Vec<Diagnostic> {
-    run(scene, file)
+    run(scene, file, false)
+        .diags
         .into_iter()
         .map(|(mut d, path)| {
             if let Some(range) = crate::locate::locate(text, &path) {
@@ -140,23 +160,31 @@ pub fn validate_origins_within(
     out
 }
 
-fn run(scene: &Scene, file: FileId) -> Vec<(Diagnostic, String)> {
+/// The validator after its walk over `scene`; it keeps the inverses of the transforms
+/// primitives use when `keep_inverses` is set (else `inverses` is empty).
+fn run(scene: &Scene, file: FileId, keep_inverses: bool) -> Validator {
     let mut v = Validator {
         span: Span::new(file, 0, 0),
         diags: Vec::new(),
+        keep_inverses,
+        inverses: Vec::new(),
     };
     v.scene(scene);
-    v.diags
+    v
 }
 
 struct Validator {
     span: Span,
     /// Each problem with the JSON path of the value it is about.
     diags: Vec<(Diagnostic, String)>,
+    keep_inverses: bool,
+    /// See [`Validated::inverses`]: filled by [`Validator::singular`] when `keep_inverses`.
+    inverses: Vec<Option<Option<Transform>>>,
 }
 
 impl Validator {
-    /// SDL4005 warnings for the singular transforms that primitives use, once per transform.
+    /// SDL4005 warnings for the singular transforms that primitives use, once per transform
+    /// (their inverses kept when asked).
     fn singular(&mut self, s: &Scene) {
         let mut used = vec![false; s.transforms.len()];
         for n in &s.nodes {
@@ -166,8 +194,18 @@ impl Validator {
                 *u = true;
             }
         }
+        if self.keep_inverses {
+            self.inverses = vec![None; s.transforms.len()];
+        }
         for (i, t) in s.transforms.iter().enumerate() {
-            if used[i] && t.0.iter().all(|v| v.is_finite()) && Transform::inverse(t).is_none() {
+            if !used[i] || !t.0.iter().all(|v| v.is_finite()) {
+                continue;
+            }
+            let inverse = t.inverse();
+            if let Some(slot) = self.inverses.get_mut(i) {
+                *slot = Some(inverse);
+            }
+            if inverse.is_none() {
                 let d = Diagnostic::new(
                     registry::IR_INVALID_VALUE,
                     self.span,
@@ -189,10 +227,10 @@ impl Validator {
             ("materials", &o.materials),
         ] {
             for (i, origin) in list.iter().enumerate() {
-                self.span_pair(format!("origins.{name}[{i}].span"), origin.span);
+                self.span_pair(&|| format!("origins.{name}[{i}].span"), origin.span);
                 for (k, site) in origin.expansion.iter().enumerate() {
                     self.span_pair(
-                        format!("origins.{name}[{i}].expansion[{k}].span"),
+                        &|| format!("origins.{name}[{i}].expansion[{k}].span"),
                         site.span,
                     );
                 }
@@ -200,8 +238,11 @@ impl Validator {
         }
     }
 
-    fn span_pair(&mut self, path: String, [start, end]: [u32; 2]) {
+    /// `path` is built only for a span that is out of order (most scenes have none, and a big
+    /// one has a span per node).
+    fn span_pair(&mut self, path: &dyn Fn() -> String, [start, end]: [u32; 2]) {
         if Span::checked(self.span.file, start, end).is_none() {
+            let path = path();
             self.report(
                 registry::IR_INVALID_VALUE,
                 path.clone(),

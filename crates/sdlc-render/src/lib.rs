@@ -367,7 +367,7 @@ fn prepare_scene(
     };
     let mut diagnostics = Vec::new();
     let camera = options.camera(scene);
-    let mut prepared = prepare::prepare(validated, &camera, &mut diagnostics);
+    let mut prepared = prepare::prepare(&validated, &camera, &mut diagnostics);
     let aspect = f64::from(options.width) / f64::from(options.height);
     let fit = if options.fit {
         prepare::fit_camera(&prepared, &camera, aspect)
@@ -382,7 +382,7 @@ fn prepare_scene(
         prepared.set_camera(&fit);
     } else {
         diagnostics.clear();
-        prepared = prepare::prepare(validated, &fit, &mut diagnostics);
+        prepared = prepare::prepare(&validated, &fit, &mut diagnostics);
     }
     let fitted = FittedCamera {
         eye: fit.eye.to_array(),

@@ -402,7 +402,7 @@ mod tests {
         let scene = b.build();
         let camera = crate::scene::prepare::CameraSpec::of(&scene);
         let scene = sdlc_ir::Validated::new(&scene).expect("a valid scene");
-        let p = crate::scene::prepare::prepare(scene, &camera, &mut diags);
+        let p = crate::scene::prepare::prepare(&scene, &camera, &mut diags);
         assert!(p.accel.is_some(), "the test needs the BVH path");
         p
     }

@@ -40,7 +40,7 @@ impl Probe {
         let validated = sdlc_ir::Validated::new(scene)?;
         let mut diags = Vec::new();
         Ok(Probe {
-            scene: prepare(validated, &CameraSpec::of(scene), &mut diags),
+            scene: prepare(&validated, &CameraSpec::of(scene), &mut diags),
         })
     }
 

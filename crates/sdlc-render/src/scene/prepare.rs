@@ -1,7 +1,8 @@
 //! Scene preparation: from the IR to what the tracer reads per ray.
 //!
-//! - Every transform is inverted here, in f64, with a determinant check; a singular one skips
-//!   its object with a diagnostic (SDL4005) instead of producing NaN.
+//! - Every transform is inverted in f64 with a determinant check ([`ir::Transform::inverse`]:
+//!   validation's inverse, or here for a shifted render frame); a singular one skips its
+//!   object with a diagnostic (SDL4005) instead of producing NaN.
 //! - Every node gets conservative world bounds (booleans from their operands: union the hull,
 //!   intersection the overlap, difference the left operand's).
 //! - Each top-level boolean gets a [`CsgPlan`]: the nodes it reaches in ascending order, so it
@@ -137,12 +138,29 @@ fn node_span(scene: &ir::Scene, node: usize) -> Span {
 
 /// The affine map of an IR transform and its inverse ([`ir::Transform::inverse`]) in the
 /// render frame whose origin is `origin` (world coordinates), or `None` when it is singular.
+#[cfg(test)]
 pub(crate) fn affine_pair(t: &ir::Transform, origin: DVec3) -> Option<(DAffine3, DAffine3)> {
+    affine_pair_with(t, origin, || None)
+}
+
+/// [`affine_pair`], where `known` may give `t`'s inverse (`Some(None)` when singular), as
+/// validation computed it ([`ir::Validated::inverse`]): that is the shifted transform's
+/// inverse when the frame is the world's (`origin` +0.0 exactly, so that the shift changes no
+/// bit), and only then is it asked for; otherwise the shifted transform is inverted.
+fn affine_pair_with(
+    t: &ir::Transform,
+    origin: DVec3,
+    known: impl FnOnce() -> Option<Option<ir::Transform>>,
+) -> Option<(DAffine3, DAffine3)> {
     let mut shifted = *t;
     shifted.0[3] -= origin.x;
     shifted.0[7] -= origin.y;
     shifted.0[11] -= origin.z;
-    let i = shifted.inverse()?;
+    let world = origin.to_array().map(f64::to_bits) == [0; 3];
+    let i = match world.then(known).flatten() {
+        Some(inverse) => inverse?,
+        None => shifted.inverse()?,
+    };
     let affine = |t: &ir::Transform| {
         DAffine3::from_mat3_translation(
             DMat3::from_cols(
@@ -172,13 +190,13 @@ fn similarity_scale(m: &DMat3) -> Option<f64> {
 /// Diagnostics for skipped objects go to `diags` (as warnings: the rest of the scene still
 /// renders).
 pub(crate) fn prepare(
-    scene: ir::Validated<'_>,
+    valid: &ir::Validated<'_>,
     camera: &CameraSpec,
     diags: &mut Vec<Diagnostic>,
 ) -> Prepared {
-    let scene = scene.scene();
+    let scene = valid.scene();
     let origin = frame_origin(scene, camera);
-    let (nodes, node_bounds) = prepare_nodes(scene, origin, diags);
+    let (nodes, node_bounds) = prepare_nodes(valid, origin, diags);
     let top = top_level_objects(scene, &nodes, &node_bounds, diags);
     let s = &scene.settings;
     let mut prepared = Prepared {
@@ -254,10 +272,11 @@ const PARALLEL_NODES: usize = 1024;
 /// mesh cache) and booleans (from earlier nodes' bounds) are prepared and every node's
 /// diagnostic is reported, so the result and the diagnostics' order are the same either way.
 fn prepare_nodes(
-    scene: &ir::Scene,
+    valid: &ir::Validated<'_>,
     origin: DVec3,
     diags: &mut Vec<Diagnostic>,
 ) -> (Vec<PNode>, Vec<Aabb64>) {
+    let scene = valid.scene();
     // The node's preparation when it is an analytic primitive, else `None`.
     let analytic = |(i, node): (usize, &ir::Node)| -> Option<Prepped> {
         let ir::Node::Primitive {
@@ -270,7 +289,14 @@ fn prepare_nodes(
         };
         let pshape = analytic_shape(shape)?;
         Some(match scene.transforms.get(transform.index()) {
-            Some(t) => prepare_primitive(scene, i, || Some(pshape), t, material.raw(), origin),
+            Some(t) => prepare_primitive(
+                valid,
+                i,
+                || Some(pshape),
+                (t, *transform),
+                material.raw(),
+                origin,
+            ),
             None => Prepped::Skip(None),
         })
     };
@@ -307,10 +333,10 @@ fn prepare_nodes(
                 },
             ) => match scene.transforms.get(transform.index()) {
                 Some(t) => prepare_primitive(
-                    scene,
+                    valid,
                     i,
                     || meshes.get(shape).map(PShape::Mesh),
-                    t,
+                    (t, *transform),
                     material.raw(),
                     origin,
                 ),
@@ -369,18 +395,19 @@ fn analytic_shape(shape: &ir::Shape) -> Option<PShape> {
     Some(PShape::Analytic(a))
 }
 
-/// Primitive node `i` of the shape `pshape` gives and its world bounds; not rendered for a
-/// singular transform (with a warning, and then `pshape` is not called) or a shape that is
-/// not there (a missing mesh).
+/// Primitive node `i` of the shape `pshape` gives, under transform `t` (and its index), and
+/// its world bounds; not rendered for a singular transform (with a warning, and then `pshape`
+/// is not called) or a shape that is not there (a missing mesh).
 fn prepare_primitive(
-    scene: &ir::Scene,
+    valid: &ir::Validated<'_>,
     i: usize,
     pshape: impl FnOnce() -> Option<PShape>,
-    t: &ir::Transform,
+    (t, index): (&ir::Transform, ir::Idx<ir::Transform>),
     material: u32,
     origin: DVec3,
 ) -> Prepped {
-    let Some((fwd, inv)) = affine_pair(t, origin) else {
+    let scene = valid.scene();
+    let Some((fwd, inv)) = affine_pair_with(t, origin, || Some(valid.inverse(index))) else {
         return Prepped::Skip(Some(Box::new(
             Diagnostic::new(
                 registry::IR_INVALID_VALUE,
@@ -631,6 +658,9 @@ mod tests {
                 1e-200, 0.0, 0.0, 1e300, 0.0, 1e-200, 0.0, 0.0, 0.0, 0.0, 1e-200, 0.0,
             ]),
             ir::Transform([1.0, 2.0, 3.0, 0.0, 2.0, 4.0, 6.0, 0.0, 0.0, 0.0, 1.0, 0.0]),
+            ir::Transform([
+                2.0, 0.0, 0.0, -0.0, 0.0, 3.0, 0.0, -0.0, 0.0, 0.0, 4.0, -0.0,
+            ]),
         ];
         for _ in 0..20_000 {
             let mut t = [0.0; 12];
@@ -656,6 +686,13 @@ mod tests {
                     assert_eq!(bits(&a.0), bits(&b.0), "{t:?}");
                     assert_eq!(bits(&a.1), bits(&b.1), "{t:?}");
                 }
+                // Validation's inverse (of the unshifted transform), where it is used.
+                let known = affine_pair_with(t, origin, || Some(t.inverse()));
+                assert_eq!(known.is_some(), ours.is_some(), "{t:?}");
+                if let (Some(a), Some(b)) = (known, ours) {
+                    assert_eq!(bits(&a.0), bits(&b.0), "{t:?}");
+                    assert_eq!(bits(&a.1), bits(&b.1), "{t:?}");
+                }
             }
         }
     }
@@ -663,7 +700,7 @@ mod tests {
     fn prepared(b: &SceneBuilder) -> Prepared {
         let scene = b.build();
         let valid = ir::Validated::new(&scene).expect("a valid scene");
-        prepare(valid, &CameraSpec::of(&scene), &mut Vec::new())
+        prepare(&valid, &CameraSpec::of(&scene), &mut Vec::new())
     }
 
     #[test]
@@ -712,7 +749,7 @@ mod tests {
         };
         let run = || {
             let mut diags = Vec::new();
-            let p = prepare(valid, &CameraSpec::of(&scene), &mut diags);
+            let p = prepare(&valid, &CameraSpec::of(&scene), &mut diags);
             (
                 p.nodes.iter().map(key).collect::<Vec<_>>(),
                 format!("{:?} {:?}", p.node_bounds, p.objects),
