@@ -4,4 +4,7 @@
 pub(crate) mod bounds;
 pub(crate) mod camera;
 pub(crate) mod csg;
+pub(crate) mod nodes;
+pub(crate) mod objects;
 pub(crate) mod prepare;
+pub(crate) mod transform;
