@@ -8,11 +8,10 @@
 //! text ([`validate_text`]), it also points at that value, otherwise at offset 0.
 //!
 //! A back end takes a [`Validated`] scene, which only this module can make: the one check of
-//! the IR that every back end trusts. It carries the inverses the singularity check computed
-//! ([`Validated::inverse`]), so that a back end does not invert every transform again.
+//! the IR that every back end trusts.
 
 use crate::{
-    FORMAT, Idx, MAX_RECURSION_DEPTH, MaterialField, Node, Scene, Shape, Transform, VERSION, Vec3,
+    FORMAT, MAX_RECURSION_DEPTH, MaterialField, Node, Scene, Shape, Transform, VERSION, Vec3,
 };
 use sdlc_diag::{Code, Diagnostic, Severity, registry};
 use sdlc_span::{FileId, Span};
@@ -23,34 +22,32 @@ const MAX_REPORTS: usize = 100;
 /// A scene that passed validation with no errors (warnings allowed): every index is in
 /// range, every boolean points backwards, every number is finite and in range, every origin
 /// span is ordered. Only [`validated`] (and [`Validated::new`]) make one.
-#[derive(Clone, Debug)]
+#[derive(Clone, Copy, Debug)]
 pub struct Validated<'a> {
     scene: &'a Scene,
-    /// Per transform: `Some(inverse)` for one a primitive uses ([`Transform::inverse`], `None`
-    /// when singular), `None` for the others.
-    inverses: Vec<Option<Option<Transform>>>,
 }
 
 impl<'a> Validated<'a> {
-    /// Validates `scene`: the scene, or its errors (warnings are dropped; see [`validated`]).
+    /// Validates `scene`: the scene, or the errors [`validated`] reports (warnings are
+    /// dropped). The one warning, a singular transform, is not even looked for when the
+    /// scene has no errors: warnings never make a scene invalid, and a back end diagnoses a
+    /// singular transform itself when it inverts it (the renderer, in its own words, at the
+    /// object), so it need not be inverted twice. Only for a scene with errors is the whole
+    /// validation run, so that the errors are [`validated`]'s to the letter (its warnings
+    /// count towards the limit of reports).
     pub fn new(scene: &'a Scene) -> Result<Self, Vec<Diagnostic>> {
+        let errors_only = run(scene, FileId::default(), Warnings::Skip);
+        if !errors_only.iter().any(|(d, _)| d.is_error()) {
+            return Ok(Validated { scene });
+        }
         match validated(scene, FileId::default()) {
             (Some(v), _) => Ok(v),
-            (None, diags) => Err(diags),
+            (None, diags) => Err(diags.into_iter().filter(Diagnostic::is_error).collect()),
         }
     }
 
     pub fn scene(&self) -> &'a Scene {
         self.scene
-    }
-
-    /// [`Transform::inverse`] of transform `t` (`None` when singular or out of range): the one
-    /// validation computed when a primitive uses `t`, else computed now.
-    pub fn inverse(&self, t: Idx<Transform>) -> Option<Transform> {
-        match self.inverses.get(t.index()) {
-            Some(Some(known)) => *known,
-            _ => self.scene.transforms.get(t.index())?.inverse(),
-        }
     }
 }
 
@@ -64,14 +61,9 @@ impl std::ops::Deref for Validated<'_> {
 /// Validates a scene: the validated scene when there are no errors, and every diagnostic
 /// (errors and warnings, in file `file` at offset 0).
 pub fn validated(scene: &Scene, file: FileId) -> (Option<Validated<'_>>, Vec<Diagnostic>) {
-    let v = run(scene, file, true);
-    let diags: Vec<Diagnostic> = v.diags.into_iter().map(|(d, _)| d).collect();
+    let diags = validate_in(scene, file);
     let ok = !diags.iter().any(Diagnostic::is_error);
-    let validated = ok.then_some(Validated {
-        scene,
-        inverses: v.inverses,
-    });
-    (validated, diags)
+    (ok.then_some(Validated { scene }), diags)
 }
 
 /// Validates a scene (diagnostics in file 0).
@@ -81,16 +73,17 @@ pub fn validate(scene: &Scene) -> Vec<Diagnostic> {
 
 /// Validates a scene, with diagnostics at the start of `file`.
 pub fn validate_in(scene: &Scene, file: FileId) -> Vec<Diagnostic> {
-    let v = run(scene, file, false);
-    v.diags.into_iter().map(|(d, _)| d).collect()
+    run(scene, file, Warnings::Report)
+        .into_iter()
+        .map(|(d, _)| d)
+        .collect()
 }
 
 /// Validates a scene read from `text` (the JSON it was parsed from, file `file`): each
 /// diagnostic points at the offending value, or at the innermost part of its path that the
 /// text has (a missing field's object).
 pub fn validate_text(scene: &Scene, file: FileId, text: &[u8]) -> Vec<Diagnostic> {
-    run(scene, file, false)
-        .diags
+    run(scene, file, Warnings::Report)
         .into_iter()
         .map(|(mut d, path)| {
             if let Some(range) = crate::locate::locate(text, &path) {
@@ -160,31 +153,32 @@ pub fn validate_origins_within(
     out
 }
 
-/// The validator after its walk over `scene`; it keeps the inverses of the transforms
-/// primitives use when `keep_inverses` is set (else `inverses` is empty).
-fn run(scene: &Scene, file: FileId, keep_inverses: bool) -> Validator {
+/// Whether a validation looks for the problems that are only warnings (singular transforms).
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Warnings {
+    Report,
+    Skip,
+}
+
+fn run(scene: &Scene, file: FileId, warnings: Warnings) -> Vec<(Diagnostic, String)> {
     let mut v = Validator {
         span: Span::new(file, 0, 0),
         diags: Vec::new(),
-        keep_inverses,
-        inverses: Vec::new(),
+        warnings,
     };
     v.scene(scene);
-    v
+    v.diags
 }
 
 struct Validator {
     span: Span,
     /// Each problem with the JSON path of the value it is about.
     diags: Vec<(Diagnostic, String)>,
-    keep_inverses: bool,
-    /// See [`Validated::inverses`]: filled by [`Validator::singular`] when `keep_inverses`.
-    inverses: Vec<Option<Option<Transform>>>,
+    warnings: Warnings,
 }
 
 impl Validator {
-    /// SDL4005 warnings for the singular transforms that primitives use, once per transform
-    /// (their inverses kept when asked).
+    /// SDL4005 warnings for the singular transforms that primitives use, once per transform.
     fn singular(&mut self, s: &Scene) {
         let mut used = vec![false; s.transforms.len()];
         for n in &s.nodes {
@@ -194,18 +188,8 @@ impl Validator {
                 *u = true;
             }
         }
-        if self.keep_inverses {
-            self.inverses = vec![None; s.transforms.len()];
-        }
         for (i, t) in s.transforms.iter().enumerate() {
-            if !used[i] || !t.0.iter().all(|v| v.is_finite()) {
-                continue;
-            }
-            let inverse = t.inverse();
-            if let Some(slot) = self.inverses.get_mut(i) {
-                *slot = Some(inverse);
-            }
-            if inverse.is_none() {
+            if used[i] && t.0.iter().all(|v| v.is_finite()) && Transform::inverse(t).is_none() {
                 let d = Diagnostic::new(
                     registry::IR_INVALID_VALUE,
                     self.span,
@@ -557,7 +541,9 @@ impl Validator {
         self.transforms(s);
         self.nodes(s);
         self.meshes(s);
-        self.singular(s);
+        if self.warnings == Warnings::Report {
+            self.singular(s);
+        }
         self.origins(s);
         let o = &s.origins;
         for (name, got, want) in [
@@ -625,5 +611,56 @@ mod tests {
         s.settings.max_recursion_depth = 1000;
         s.version = 2;
         assert_eq!(codes(&s), ["SDL4002", "SDL4005"]);
+    }
+
+    /// `Validated::new` gives `validated`'s verdict and errors, whether or not the scene
+    /// has singular transforms (warnings), even when the warnings crowd errors out of the
+    /// limit of reports.
+    #[test]
+    fn validated_new_agrees_with_validated() {
+        let singular = Transform([0.0; 12]);
+        let scene = |singulars: usize, bad_spans: usize| {
+            let mut s = Scene::empty();
+            s.materials.push(Material::default());
+            for i in 0..singulars + 1 {
+                s.transforms.push(if i < singulars {
+                    singular
+                } else {
+                    Transform::IDENTITY
+                });
+                s.nodes.push(Node::Primitive {
+                    shape: Shape::Sphere,
+                    transform: Idx::new(i as u32),
+                    material: Idx::new(0),
+                });
+                s.objects.push(Idx::new(i as u32));
+                s.origins.nodes.push(crate::Origin {
+                    span: if i < bad_spans { [5, 1] } else { [0, 1] },
+                    line: 1,
+                    column: 1,
+                    expansion: Default::default(),
+                });
+            }
+            s
+        };
+        for (singulars, bad_spans) in [(0, 0), (3, 0), (0, 2), (3, 2), (150, 0), (150, 2)] {
+            let s = scene(singulars, bad_spans);
+            let (full, diags) = validated(&s, FileId::default());
+            let errors: Vec<String> = diags
+                .iter()
+                .filter(|d| d.is_error())
+                .map(|d| format!("{d:?}"))
+                .collect();
+            match Validated::new(&s) {
+                Ok(_) => assert!(full.is_some(), "{singulars} {bad_spans}"),
+                Err(e) => {
+                    assert!(full.is_none(), "{singulars} {bad_spans}");
+                    let e: Vec<String> = e.iter().map(|d| format!("{d:?}")).collect();
+                    assert_eq!(e, errors);
+                }
+            }
+            // 150 warnings fill the reports before the spans are checked.
+            assert_eq!(full.is_some(), bad_spans == 0 || singulars >= MAX_REPORTS);
+        }
     }
 }

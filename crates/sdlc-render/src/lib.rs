@@ -361,10 +361,9 @@ fn prepare_scene(
     scene: &sdlc_ir::Scene,
     options: &RenderOptions,
 ) -> Result<(prepare::Prepared, Option<FittedCamera>, Vec<Diagnostic>), Vec<Diagnostic>> {
-    let (validated, diagnostics) = sdlc_ir::validated(scene, sdlc_span::FileId::default());
-    let Some(validated) = validated else {
-        return Err(diagnostics.into_iter().filter(|d| d.is_error()).collect());
-    };
+    // The validation's errors; it leaves singular transforms to the preparation, which
+    // inverts every transform and warns about those (at the object).
+    let validated = sdlc_ir::Validated::new(scene)?;
     let mut diagnostics = Vec::new();
     let camera = options.camera(scene);
     let mut prepared = prepare::prepare(&validated, &camera, &mut diagnostics);

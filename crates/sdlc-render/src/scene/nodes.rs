@@ -8,7 +8,7 @@ use crate::geometry::mesh_adapter;
 use crate::geometry::shapes::Analytic;
 use crate::scene::bounds::{Aabb64, transform_box};
 use crate::scene::prepare::{PNode, PShape, Prim};
-use crate::scene::transform::{affine_pair_with, similarity_scale};
+use crate::scene::transform::{affine_pair, similarity_scale};
 use glam::DVec3;
 use sdlc_diag::{Diagnostic, registry};
 use sdlc_ir as ir;
@@ -33,15 +33,15 @@ const PARALLEL_NODES: usize = 1024;
 /// empty bounds.
 ///
 /// The analytic primitives (most of a big scene) need nothing but their own transform, so a
-/// big scene prepares them in parallel first; then, in the IR's order, meshes (through the
-/// mesh cache) and booleans (from earlier nodes' bounds) are prepared and every node's
-/// diagnostic is reported, so the result and the diagnostics' order are the same either way.
+/// big scene prepares them in parallel first, straight into the two lists (every other node
+/// empty for now); then, in the IR's order, meshes (through the mesh cache) and booleans
+/// (from earlier nodes' bounds) are prepared, and so again is an analytic primitive that came
+/// out empty, for its warning: the result and the diagnostics' order are the same either way.
 pub(crate) fn prepare_nodes(
-    valid: &ir::Validated<'_>,
+    scene: &ir::Scene,
     origin: DVec3,
     diags: &mut Vec<Diagnostic>,
 ) -> (Vec<PNode>, Vec<Aabb64>) {
-    let scene = valid.scene();
     // The node's preparation when it is an analytic primitive, else `None`.
     let analytic = |(i, node): (usize, &ir::Node)| -> Option<Prepped> {
         let ir::Node::Primitive {
@@ -54,40 +54,32 @@ pub(crate) fn prepare_nodes(
         };
         let pshape = analytic_shape(shape)?;
         Some(match scene.transforms.get(transform.index()) {
-            Some(t) => prepare_primitive(
-                valid,
-                i,
-                || Some(pshape),
-                (t, *transform),
-                material.raw(),
-                origin,
-            ),
+            Some(t) => prepare_primitive(scene, i, || Some(pshape), t, material.raw(), origin),
             None => Prepped::Skip(None),
         })
     };
     let parallel = rayon::current_thread_index().is_some() && scene.nodes.len() >= PARALLEL_NODES;
-    let mut early: Vec<Option<Prepped>> = if parallel {
+    let mut nodes: Vec<PNode> = Vec::with_capacity(scene.nodes.len());
+    let mut node_bounds: Vec<Aabb64> = Vec::with_capacity(scene.nodes.len());
+    if parallel {
         use rayon::prelude::*;
         scene
             .nodes
             .par_iter()
             .enumerate()
             .with_min_len(256)
-            .map(analytic)
-            .collect()
-    } else {
-        Vec::new()
-    };
-    let mut nodes = Vec::with_capacity(scene.nodes.len());
-    let mut node_bounds: Vec<Aabb64> = Vec::with_capacity(scene.nodes.len());
+            .map(|n| match analytic(n) {
+                Some(Prepped::Node(node, bounds)) => (node, bounds),
+                _ => (PNode::Empty, Aabb64::EMPTY),
+            })
+            .unzip_into_vecs(&mut nodes, &mut node_bounds);
+    }
     let mut meshes = mesh_adapter::MeshCache::new(scene);
     for (i, node) in scene.nodes.iter().enumerate() {
-        let done = if parallel {
-            early.get_mut(i).and_then(Option::take)
-        } else {
-            analytic((i, node))
-        };
-        let prepped = match (done, node) {
+        if parallel && !matches!(nodes.get(i), Some(PNode::Empty)) {
+            continue;
+        }
+        let prepped = match (analytic((i, node)), node) {
             (Some(p), _) => p,
             (
                 None,
@@ -98,10 +90,10 @@ pub(crate) fn prepare_nodes(
                 },
             ) => match scene.transforms.get(transform.index()) {
                 Some(t) => prepare_primitive(
-                    valid,
+                    scene,
                     i,
                     || meshes.get(shape).map(PShape::Mesh),
-                    (t, *transform),
+                    t,
                     material.raw(),
                     origin,
                 ),
@@ -124,8 +116,13 @@ pub(crate) fn prepare_nodes(
                 (PNode::Empty, Aabb64::EMPTY)
             }
         };
-        nodes.push(node);
-        node_bounds.push(bounds);
+        match (nodes.get_mut(i), node_bounds.get_mut(i)) {
+            (Some(n), Some(b)) => (*n, *b) = (node, bounds),
+            _ => {
+                nodes.push(node);
+                node_bounds.push(bounds);
+            }
+        }
     }
     (nodes, node_bounds)
 }
@@ -160,19 +157,18 @@ fn analytic_shape(shape: &ir::Shape) -> Option<PShape> {
     Some(PShape::Analytic(a))
 }
 
-/// Primitive node `i` of the shape `pshape` gives, under transform `t` (and its index), and
-/// its world bounds; not rendered for a singular transform (with a warning, and then `pshape`
-/// is not called) or a shape that is not there (a missing mesh).
+/// Primitive node `i` of the shape `pshape` gives and its world bounds; not rendered for a
+/// singular transform (with a warning, and then `pshape` is not called) or a shape that is
+/// not there (a missing mesh).
 fn prepare_primitive(
-    valid: &ir::Validated<'_>,
+    scene: &ir::Scene,
     i: usize,
     pshape: impl FnOnce() -> Option<PShape>,
-    (t, index): (&ir::Transform, ir::Idx<ir::Transform>),
+    t: &ir::Transform,
     material: u32,
     origin: DVec3,
 ) -> Prepped {
-    let scene = valid.scene();
-    let Some((fwd, inv)) = affine_pair_with(t, origin, || Some(valid.inverse(index))) else {
+    let Some((fwd, inv)) = affine_pair(t, origin) else {
         return Prepped::Skip(Some(Box::new(
             Diagnostic::new(
                 registry::IR_INVALID_VALUE,

@@ -26,9 +26,11 @@ pub(crate) fn top_level_objects(
     node_bounds: &[Aabb64],
     diags: &mut Vec<Diagnostic>,
 ) -> TopLevel {
+    // Room for every object at once: a big scene's list grown by doubling took fresh pages
+    // (and copies) several times.
     let mut top = TopLevel {
-        objects: Vec::new(),
-        finite: Vec::new(),
+        objects: Vec::with_capacity(scene.objects.len()),
+        finite: Vec::with_capacity(scene.objects.len()),
         unbounded: Vec::new(),
     };
     let mut seen = vec![false; nodes.len()];

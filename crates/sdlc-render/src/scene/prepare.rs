@@ -5,9 +5,10 @@
 //! frame), [`objects`](crate::scene::objects) (the top-level objects and their CSG plans),
 //! [`camera`](crate::scene::camera) and [`csg`](crate::scene::csg).
 //!
-//! - Every transform is inverted in f64 with a determinant check ([`ir::Transform::inverse`]:
-//!   validation's inverse, or again for a shifted render frame); a singular one skips its
-//!   object with a diagnostic (SDL4005) instead of producing NaN.
+//! - Every transform is inverted here, in f64, with a determinant check
+//!   ([`ir::Transform::inverse`]); a singular one skips its object with a diagnostic (SDL4005)
+//!   instead of producing NaN. (The renderer's validation, [`ir::Validated::new`], leaves
+//!   singular transforms to this check.)
 //! - Every node gets conservative world bounds (booleans from their operands: union the hull,
 //!   intersection the overlap, difference the left operand's).
 //! - Each top-level boolean gets a [`CsgPlan`]: the nodes it reaches in ascending order, so it
@@ -142,7 +143,7 @@ pub(crate) fn prepare(
 ) -> Prepared {
     let scene = valid.scene();
     let origin = frame_origin(scene, camera);
-    let (nodes, node_bounds) = prepare_nodes(valid, origin, diags);
+    let (nodes, node_bounds) = prepare_nodes(scene, origin, diags);
     let top = top_level_objects(scene, &nodes, &node_bounds, diags);
     let s = &scene.settings;
     let mut prepared = Prepared {

@@ -1,35 +1,18 @@
 //! The affine maps of IR transforms in the render frame: each transform with its inverse
-//! ([`ir::Transform::inverse`]: validation's when the frame is the world's, else inverted here
-//! in f64), and the scale factor of a similarity (for spheres traced in world space).
+//! ([`ir::Transform::inverse`], in f64), and the scale factor of a similarity (for spheres
+//! traced in world space).
 
 use glam::{DAffine3, DMat3, DVec3};
 use sdlc_ir as ir;
 
 /// The affine map of an IR transform and its inverse ([`ir::Transform::inverse`]) in the
 /// render frame whose origin is `origin` (world coordinates), or `None` when it is singular.
-#[cfg(test)]
 pub(crate) fn affine_pair(t: &ir::Transform, origin: DVec3) -> Option<(DAffine3, DAffine3)> {
-    affine_pair_with(t, origin, || None)
-}
-
-/// [`affine_pair`], where `known` may give `t`'s inverse (`Some(None)` when singular), as
-/// validation computed it ([`ir::Validated::inverse`]): that is the shifted transform's
-/// inverse when the frame is the world's (`origin` +0.0 exactly, so that the shift changes no
-/// bit), and only then is it asked for; otherwise the shifted transform is inverted.
-pub(crate) fn affine_pair_with(
-    t: &ir::Transform,
-    origin: DVec3,
-    known: impl FnOnce() -> Option<Option<ir::Transform>>,
-) -> Option<(DAffine3, DAffine3)> {
     let mut shifted = *t;
     shifted.0[3] -= origin.x;
     shifted.0[7] -= origin.y;
     shifted.0[11] -= origin.z;
-    let world = origin.to_array().map(f64::to_bits) == [0; 3];
-    let i = match world.then(known).flatten() {
-        Some(inverse) => inverse?,
-        None => shifted.inverse()?,
-    };
+    let i = shifted.inverse()?;
     let affine = |t: &ir::Transform| {
         DAffine3::from_mat3_translation(
             DMat3::from_cols(
@@ -124,13 +107,6 @@ mod tests {
                 let (ours, theirs) = (affine_pair(t, origin), glam_pair(t, origin));
                 assert_eq!(ours.is_some(), theirs.is_some(), "{t:?}");
                 if let (Some(a), Some(b)) = (ours, theirs) {
-                    assert_eq!(bits(&a.0), bits(&b.0), "{t:?}");
-                    assert_eq!(bits(&a.1), bits(&b.1), "{t:?}");
-                }
-                // Validation's inverse (of the unshifted transform), where it is used.
-                let known = affine_pair_with(t, origin, || Some(t.inverse()));
-                assert_eq!(known.is_some(), ours.is_some(), "{t:?}");
-                if let (Some(a), Some(b)) = (known, ours) {
                     assert_eq!(bits(&a.0), bits(&b.0), "{t:?}");
                     assert_eq!(bits(&a.1), bits(&b.1), "{t:?}");
                 }
