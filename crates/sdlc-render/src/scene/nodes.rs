@@ -25,8 +25,9 @@ pub(crate) fn node_span(scene: &ir::Scene, node: usize) -> Span {
 }
 
 /// Scenes with at least this many nodes prepare their analytic primitives in parallel (on
-/// the workers of a rayon pool, when preparation runs on one).
-const PARALLEL_NODES: usize = 1024;
+/// the workers of a rayon pool, when preparation runs on one); with as many objects, their
+/// records are made while the BVH is built.
+pub(crate) const PARALLEL_NODES: usize = 1024;
 
 /// Every node of the IR prepared in the frame of `origin`, and its world bounds (both
 /// parallel to the IR's nodes). A node that cannot be rendered is [`PNode::Empty`] with

@@ -27,7 +27,7 @@ pub(crate) use crate::scene::bounds::Aabb64;
 use crate::scene::camera::NEAR_ORIGIN;
 pub(crate) use crate::scene::camera::{Camera, CameraSpec, fit_camera, render_origin};
 pub(crate) use crate::scene::csg::CsgPlan;
-use crate::scene::nodes::prepare_nodes;
+use crate::scene::nodes::{PARALLEL_NODES, prepare_nodes};
 use crate::scene::objects::top_level_objects;
 use glam::{DAffine3, DMat3, DVec3};
 use sdlc_diag::Diagnostic;
@@ -244,17 +244,31 @@ fn prepare_material(i: u32, m: &ir::Material) -> Material {
 
 impl Prepared {
     /// The records and structures the scene queries read: a [`crate::accel::hot::HotPrim`]
-    /// per object, the BVH, or for a small scene (or a failed build) the flat box list.
+    /// per object, the BVH, or for a small scene (or a failed build) the flat box list. In a
+    /// big scene on a worker of a rayon pool, the records are made while the BVH is built.
     fn build_queries(&mut self) {
-        self.hot = (0..self.objects.len() as u32)
-            .map(|o| crate::accel::hot::HotPrim::of(self, o))
-            .collect();
-        self.unbounded_hot = self
-            .unbounded
-            .iter()
-            .map(|&o| crate::accel::hot::HotPrim::of(self, o))
-            .collect();
-        self.accel = crate::accel::query::Accel::build(self);
+        use crate::accel::hot::HotPrim;
+        let this = &*self;
+        let records = || -> (Vec<HotPrim>, Vec<HotPrim>) {
+            let hot = (0..this.objects.len() as u32)
+                .map(|o| HotPrim::of(this, o))
+                .collect();
+            let unbounded = this
+                .unbounded
+                .iter()
+                .map(|&o| HotPrim::of(this, o))
+                .collect();
+            (hot, unbounded)
+        };
+        let bvh = || crate::accel::query::Accel::build(this);
+        let parallel =
+            rayon::current_thread_index().is_some() && this.objects.len() >= PARALLEL_NODES;
+        let ((hot, unbounded_hot), accel) = if parallel {
+            rayon::join(records, bvh)
+        } else {
+            (records(), bvh())
+        };
+        (self.hot, self.unbounded_hot, self.accel) = (hot, unbounded_hot, accel);
         if self.accel.is_none() {
             self.flat = crate::accel::flat::Flat::build(self);
         }
