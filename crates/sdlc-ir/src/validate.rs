@@ -28,11 +28,21 @@ pub struct Validated<'a> {
 }
 
 impl<'a> Validated<'a> {
-    /// Validates `scene`: the scene, or its errors (warnings are dropped; see [`validated`]).
+    /// Validates `scene`: the scene, or the errors [`validated`] reports (warnings are
+    /// dropped). The one warning, a singular transform, is not even looked for when the
+    /// scene has no errors: warnings never make a scene invalid, and a back end diagnoses a
+    /// singular transform itself when it inverts it (the renderer, in its own words, at the
+    /// object), so it need not be inverted twice. Only for a scene with errors is the whole
+    /// validation run, so that the errors are [`validated`]'s to the letter (its warnings
+    /// count towards the limit of reports).
     pub fn new(scene: &'a Scene) -> Result<Self, Vec<Diagnostic>> {
+        let errors_only = run(scene, FileId::default(), Warnings::Skip);
+        if !errors_only.iter().any(|(d, _)| d.is_error()) {
+            return Ok(Validated { scene });
+        }
         match validated(scene, FileId::default()) {
             (Some(v), _) => Ok(v),
-            (None, diags) => Err(diags),
+            (None, diags) => Err(diags.into_iter().filter(Diagnostic::is_error).collect()),
         }
     }
 
@@ -63,14 +73,17 @@ pub fn validate(scene: &Scene) -> Vec<Diagnostic> {
 
 /// Validates a scene, with diagnostics at the start of `file`.
 pub fn validate_in(scene: &Scene, file: FileId) -> Vec<Diagnostic> {
-    run(scene, file).into_iter().map(|(d, _)| d).collect()
+    run(scene, file, Warnings::Report)
+        .into_iter()
+        .map(|(d, _)| d)
+        .collect()
 }
 
 /// Validates a scene read from `text` (the JSON it was parsed from, file `file`): each
 /// diagnostic points at the offending value, or at the innermost part of its path that the
 /// text has (a missing field's object).
 pub fn validate_text(scene: &Scene, file: FileId, text: &[u8]) -> Vec<Diagnostic> {
-    run(scene, file)
+    run(scene, file, Warnings::Report)
         .into_iter()
         .map(|(mut d, path)| {
             if let Some(range) = crate::locate::locate(text, &path) {
@@ -140,10 +153,18 @@ pub fn validate_origins_within(
     out
 }
 
-fn run(scene: &Scene, file: FileId) -> Vec<(Diagnostic, String)> {
+/// Whether a validation looks for the problems that are only warnings (singular transforms).
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Warnings {
+    Report,
+    Skip,
+}
+
+fn run(scene: &Scene, file: FileId, warnings: Warnings) -> Vec<(Diagnostic, String)> {
     let mut v = Validator {
         span: Span::new(file, 0, 0),
         diags: Vec::new(),
+        warnings,
     };
     v.scene(scene);
     v.diags
@@ -153,6 +174,7 @@ struct Validator {
     span: Span,
     /// Each problem with the JSON path of the value it is about.
     diags: Vec<(Diagnostic, String)>,
+    warnings: Warnings,
 }
 
 impl Validator {
@@ -189,10 +211,10 @@ impl Validator {
             ("materials", &o.materials),
         ] {
             for (i, origin) in list.iter().enumerate() {
-                self.span_pair(format!("origins.{name}[{i}].span"), origin.span);
+                self.span_pair(&|| format!("origins.{name}[{i}].span"), origin.span);
                 for (k, site) in origin.expansion.iter().enumerate() {
                     self.span_pair(
-                        format!("origins.{name}[{i}].expansion[{k}].span"),
+                        &|| format!("origins.{name}[{i}].expansion[{k}].span"),
                         site.span,
                     );
                 }
@@ -200,8 +222,11 @@ impl Validator {
         }
     }
 
-    fn span_pair(&mut self, path: String, [start, end]: [u32; 2]) {
+    /// `path` is built only for a span that is out of order (most scenes have none, and a big
+    /// one has a span per node).
+    fn span_pair(&mut self, path: &dyn Fn() -> String, [start, end]: [u32; 2]) {
         if Span::checked(self.span.file, start, end).is_none() {
+            let path = path();
             self.report(
                 registry::IR_INVALID_VALUE,
                 path.clone(),
@@ -516,7 +541,9 @@ impl Validator {
         self.transforms(s);
         self.nodes(s);
         self.meshes(s);
-        self.singular(s);
+        if self.warnings == Warnings::Report {
+            self.singular(s);
+        }
         self.origins(s);
         let o = &s.origins;
         for (name, got, want) in [
@@ -584,5 +611,56 @@ mod tests {
         s.settings.max_recursion_depth = 1000;
         s.version = 2;
         assert_eq!(codes(&s), ["SDL4002", "SDL4005"]);
+    }
+
+    /// `Validated::new` gives `validated`'s verdict and errors, whether or not the scene
+    /// has singular transforms (warnings), even when the warnings crowd errors out of the
+    /// limit of reports.
+    #[test]
+    fn validated_new_agrees_with_validated() {
+        let singular = Transform([0.0; 12]);
+        let scene = |singulars: usize, bad_spans: usize| {
+            let mut s = Scene::empty();
+            s.materials.push(Material::default());
+            for i in 0..singulars + 1 {
+                s.transforms.push(if i < singulars {
+                    singular
+                } else {
+                    Transform::IDENTITY
+                });
+                s.nodes.push(Node::Primitive {
+                    shape: Shape::Sphere,
+                    transform: Idx::new(i as u32),
+                    material: Idx::new(0),
+                });
+                s.objects.push(Idx::new(i as u32));
+                s.origins.nodes.push(crate::Origin {
+                    span: if i < bad_spans { [5, 1] } else { [0, 1] },
+                    line: 1,
+                    column: 1,
+                    expansion: Default::default(),
+                });
+            }
+            s
+        };
+        for (singulars, bad_spans) in [(0, 0), (3, 0), (0, 2), (3, 2), (150, 0), (150, 2)] {
+            let s = scene(singulars, bad_spans);
+            let (full, diags) = validated(&s, FileId::default());
+            let errors: Vec<String> = diags
+                .iter()
+                .filter(|d| d.is_error())
+                .map(|d| format!("{d:?}"))
+                .collect();
+            match Validated::new(&s) {
+                Ok(_) => assert!(full.is_some(), "{singulars} {bad_spans}"),
+                Err(e) => {
+                    assert!(full.is_none(), "{singulars} {bad_spans}");
+                    let e: Vec<String> = e.iter().map(|d| format!("{d:?}")).collect();
+                    assert_eq!(e, errors);
+                }
+            }
+            // 150 warnings fill the reports before the spans are checked.
+            assert_eq!(full.is_some(), bad_spans == 0 || singulars >= MAX_REPORTS);
+        }
     }
 }
