@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 const USAGE: &str = "usage: sdlc-accuracy time-vs-error [--scenes A.sdl,B.sdl] [--out DIR] \
-[--size WxH] [--ref-spp N] [--spp 1,4,16,64] [--sobol 4,16,64] [--filters gaussian:16,...] \
+[--size WxH] [--ref-spp N] [--spp 1,2,3,4,16,64] [--sobol 4,16,64] [--filters gaussian:16,...] \
 [--quality 1,2,3,4] [--adaptive A:R[:c][:n][:s[:mN]][:h|:q],...] [--threads N] [--runs N] \
 [--pov-ref-k K] [--no-pov]
        sdlc-accuracy tessellation [--out DIR] [--size WxH] [--spp N] [--runs N] [--threads N] \
@@ -159,21 +159,24 @@ fn parse(args: &[String]) -> Result<Config, String> {
         width: 320,
         height: 240,
         ref_spp: 256,
-        spps: vec![1, 4, 16, 64],
+        // 2 and 3 between 1 and 4: on the horizon 3 samples a pixel already reach the mean
+        // FLIP of POV-Ray's `+A0.1 +AM2 +R3` (0.0188 against its 0.0206), at 3/4 the rays.
+        spps: vec![1, 2, 3, 4, 16, 64],
         sobol_spps: vec![4, 16, 64],
         filters: vec![(Filter::Gaussian, 16), (Filter::Mitchell, 16)],
         quality: vec![1, 2, 3, 4],
         // POV-Ray's square subdivision (corners only, then with centre samples), from coarse to
         // fine; then the Sobol refinement (`:s`), at the coarse end with half the corner
         // lattice traced (`:h`) or a quarter (`:q`), at the fine end with a floor of 4 samples a pixel (`:m1`),
-        // and with the neighbour test (`:n`) where it pays, at depth 2 and 3. Measured on
+        // and with the neighbour test (`:n`) where it pays, at depth 2 and 3 (and with half the
+        // lattice at depth 2 and 3, which reach the fine settings' FLIP in fewer rays). Measured on
         // whitted, the showcase and the horizon: these span each front from 1 to ~30 camera
         // rays a pixel. The `--quality` presets are added to them.
         adaptive: parse_adaptive(
             "0.3:1,0.15:2,0.1:2,0.05:2:c,0.05:3:c,0.02:3:c,\
              0.5:1:s:q,0.3:1:s:q,0.5:1:s:h,0.3:1:s:h,0.2:1:s:h,0.3:1:s,0.1:2:s:h,0.1:2:n:s:h,\
-             0.2:2:s,0.05:2:s,0.25:2:c:s,0.15:2:c:s,0.1:2:c:s,\
-             0.1:2:c:n:s,0.05:2:c:s,0.05:3:c:s,0.03:3:c:s,0.03:3:c:n:s,0.02:3:c:s:m1",
+             0.15:2:s:h,0.2:2:s,0.05:2:s,0.3:2:c:s,0.25:2:c:s,0.15:2:c:s,0.1:2:c:s,\
+             0.1:2:c:n:s,0.05:2:c:s,0.05:3:c:s:h,0.05:3:c:s,0.03:3:c:s,0.03:3:c:n:s,0.02:3:c:s:m1",
         )?,
         threads: 2,
         pov: true,
