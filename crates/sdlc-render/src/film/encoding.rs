@@ -2,7 +2,10 @@
 //!
 //! `Linear` is Hill's behaviour (the value itself, as his OpenGL output); `Srgb` applies the
 //! sRGB transfer function first (IEC 61966-2-1), so the bytes mean what viewers and POV-Ray's
-//! PNGs mean and the dark end gets most of the 256 levels instead of a handful.
+//! PNGs mean and the dark end gets most of the 256 levels instead of a handful. The curve and
+//! its exact byte table are in [`super::srgb`].
+
+pub use super::srgb::{linear_to_srgb, srgb_to_linear};
 
 /// The transfer function applied before quantising.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -19,8 +22,7 @@ impl Encoding {
     pub fn byte(self, c: f64) -> u8 {
         match self {
             Encoding::Linear => crate::to_byte(c),
-            Encoding::Srgb if c.is_nan() => 0,
-            Encoding::Srgb => crate::to_byte(linear_to_srgb(c.clamp(0.0, 1.0))),
+            Encoding::Srgb => super::srgb::srgb_byte(c),
         }
     }
 }
@@ -36,7 +38,7 @@ impl Encoding {
             }
             Encoding::Srgb => {
                 for (o, &c) in out.iter_mut().zip(linear) {
-                    *o = self.byte(c);
+                    *o = super::srgb::srgb_byte(c);
                 }
             }
         }
@@ -56,26 +58,6 @@ fn linear_byte(c: f64) -> u8 {
     let shifted = v + TWO_52;
     let r = shifted - TWO_52;
     (shifted.to_bits() as u8).wrapping_add(u8::from(v - r == 0.5))
-}
-
-/// The sRGB transfer function on [0, 1] (values outside are clamped).
-pub fn linear_to_srgb(c: f64) -> f64 {
-    let c = if c.is_nan() { 0.0 } else { c.clamp(0.0, 1.0) };
-    if c <= 0.003_130_8 {
-        12.92 * c
-    } else {
-        1.055 * c.powf(1.0 / 2.4) - 0.055
-    }
-}
-
-/// The inverse of [`linear_to_srgb`] on [0, 1].
-pub fn srgb_to_linear(v: f64) -> f64 {
-    let v = if v.is_nan() { 0.0 } else { v.clamp(0.0, 1.0) };
-    if v <= 0.040_45 {
-        v / 12.92
-    } else {
-        ((v + 0.055) / 1.055).powf(2.4)
-    }
 }
 
 #[cfg(test)]

@@ -1,5 +1,6 @@
 //! Film and sampling: the per-pixel sampler, the adaptive anti-aliasing sampler,
-//! reconstruction filters, the output encoding, and the region of the image a render computes.
+//! reconstruction filters, the output encoding (with the sRGB curve's exact byte table), and
+//! the region of the image a render computes.
 
 pub mod adaptive;
 pub mod encoding;
@@ -7,3 +8,4 @@ pub mod filter;
 pub mod quality;
 pub mod region;
 pub mod sampler;
+pub mod srgb;
