@@ -3,13 +3,13 @@
 //!
 //! # Invariants
 //! * [`srgb_byte`]`(c)` is `round(255·linear_to_srgb(clamp(c)))` (NaN gives 0) for every `f64`,
-//!   bit for bit what evaluating the curve with `powf` gives: [`STEPS`] holds, for each byte
+//!   bit for bit what evaluating the curve with `powf` gives: `STEPS` holds, for each byte
 //!   `k` in 1..=255, the smallest `f64` whose byte by the curve is at least `k`, and the byte
 //!   of `c` is the number of steps at or below it. The tests re-derive every step from the
 //!   curve by bisection and check the bytes at and around each step.
 //! * The steps are data, not computed at start-up: no `powf` (≈120 instructions a call) runs
 //!   when an image is encoded, and the bytes do not depend on the platform's `powf`.
-//! * [`COARSE`] indexes the steps by [`bucket`] (`4096·c` rounded): the steps lie at least
+//! * `COARSE` indexes the steps by `bucket` (`4096·c` rounded): the steps lie at least
 //!   1/3294 apart (the curve's steepest slope is 12.92·255 bytes per unit), more than a
 //!   bucket's width, so a bucket holds at most one step and one comparison finishes the
 //!   look-up (checked when the crate is compiled).

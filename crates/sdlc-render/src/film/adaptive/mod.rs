@@ -24,8 +24,15 @@
 //!   value); nothing depends on thread count or evaluation order.
 //! * Bounded: the subdivision uses an explicit stack of at most `3·MAX_DEPTH + 1` squares;
 //!   `max_depth` is clamped to [`MAX_DEPTH`]; a pixel takes at most `(2^d+1)²` samples.
-//! * Non-finite samples are replaced by black before they are used, so one NaN ray cannot
-//!   poison a pixel or force endless subdivision.
+//! * Non-finite samples are replaced by black where they are produced (lattice rows, centre
+//!   and refinement samples; [`sample_pixel`], [`level0`] and [`refine`] also clean the
+//!   corners they are handed), so one NaN ray cannot poison a pixel or force endless
+//!   subdivision, and the row functions, which take lattice rows, work on finite colours
+//!   without checking them again.
+//! * Per-pixel bookkeeping is straight-line and allocation-free: the settings are worked out
+//!   once a row, a pixel's corners are read where the lattice rows hold them, the contrast of
+//!   its samples is `spread` (min/max of the raw values, clamped once), and the grid's
+//!   refinement cache is kept by the row.
 
 /// Largest accepted subdivision depth (finest spacing 1/16 pixel, ≤ 289 samples a pixel).
 pub const MAX_DEPTH: u32 = 4;
@@ -153,64 +160,75 @@ fn hash2(seed: u64, px: u32, py: u32, level: u32, index: u32) -> (f64, f64) {
     (to_unit(b), to_unit(c))
 }
 
+/// `c` with every non-finite channel replaced by black: applied once, where a sample is
+/// produced (the lattice rows, the centre and refinement samples), so that everything after
+/// it works on finite colours.
 fn sanitize(c: [f64; 3]) -> [f64; 3] {
     c.map(|v| if v.is_finite() { v } else { 0.0 })
 }
 
-fn clamp01(c: [f64; 3]) -> [f64; 3] {
-    c.map(|v| v.clamp(0.0, 1.0))
+/// The larger of `a` and `b`, for non-NaN values: one `maxsd`, where `f64::max` adds the
+/// instructions of its NaN rule.
+#[inline(always)]
+fn max(a: f64, b: f64) -> f64 {
+    if a > b { a } else { b }
 }
 
-/// `v` clamped to [0, 1] for a finite `v`: `f64::clamp` with its NaN rules costs several times
-/// as many instructions, and the contrast tests clamp every channel of every sample.
-#[inline]
-#[allow(clippy::manual_clamp)]
+/// The smaller of `a` and `b`, for non-NaN values (see [`max`]).
+#[inline(always)]
+fn min(a: f64, b: f64) -> f64 {
+    if a < b { a } else { b }
+}
+
+/// `v` clamped to [0, 1] for a non-NaN `v`, in two instructions (`f64::max`/`min` would add
+/// their NaN rules).
+#[inline(always)]
 fn clamp(v: f64) -> f64 {
-    if v < 0.0 {
-        0.0
-    } else if v > 1.0 {
-        1.0
-    } else {
-        v
-    }
+    min(max(v, 0.0), 1.0)
 }
 
-/// Largest per-channel spread (max − min) of `samples`, on colours clamped to [0, 1]. Samples
-/// are finite ([`sanitize`]d), so plain comparisons do what `f64::clamp`, `min` and `max` do
-/// at a fraction of their instructions (their NaN rules cost ~300 a call here).
-#[inline]
+/// Largest per-channel spread (max − min) of `samples`, on colours clamped to [0, 1]: the
+/// definition, which [`spread`] computes in a straight line.
+#[cfg(test)]
 fn contrast(samples: &[[f64; 3]]) -> f64 {
-    let mut lo = [1.0f64; 3];
-    let mut hi = [0.0f64; 3];
-    for s in samples {
-        for k in 0..3 {
-            let v = clamp(s[k]);
-            if v < lo[k] {
-                lo[k] = v;
-            }
-            if v > hi[k] {
-                hi[k] = v;
-            }
-        }
-    }
     let mut worst = 0.0f64;
     for k in 0..3 {
-        let d = hi[k] - lo[k];
-        if d > worst {
-            worst = d;
-        }
+        let (lo, hi) = samples
+            .iter()
+            .map(|s| s[k].clamp(0.0, 1.0))
+            .fold((1.0f64, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
+        worst = worst.max(hi - lo);
     }
     worst
 }
 
-/// `contrast(&[a, b]) > threshold`, without the general loop (the neighbour test asks it four
-/// times a pixel): the largest per-channel difference of the clamped colours.
+/// [`contrast`] of `N` finite samples, unrolled: clamping is monotone, so the clamped spread
+/// of a channel is `clamp(max) − clamp(min)` of the raw values, two clamps a channel instead
+/// of one a sample. Only ever compared with a threshold ≥ 0, so the sign of a zero spread
+/// does not matter.
+#[inline(always)]
+fn spread<const N: usize>(samples: [&[f64; 3]; N]) -> f64 {
+    let Some((first, rest)) = samples.split_first() else {
+        return 0.0;
+    };
+    let channel = |k: usize| {
+        let (mut lo, mut hi) = (first[k], first[k]);
+        for s in rest {
+            lo = min(lo, s[k]);
+            hi = max(hi, s[k]);
+        }
+        clamp(hi) - clamp(lo)
+    };
+    max(max(channel(0), channel(1)), channel(2))
+}
+
+/// `contrast(&[a, b]) > threshold` for finite colours, without branches (the sparse lattice
+/// and the neighbour test ask it for every corner or pixel): the largest per-channel
+/// difference of the clamped colours.
 #[inline]
 fn unlike(a: [f64; 3], b: [f64; 3], threshold: f64) -> bool {
-    a.into_iter().zip(b).any(|(x, y)| {
-        let d = clamp(x) - clamp(y);
-        d > threshold || -d > threshold
-    })
+    let d = |k: usize| (clamp(a[k]) - clamp(b[k])).abs();
+    max(max(d(0), d(1)), d(2)) > threshold
 }
 
 fn add_scaled(acc: &mut [f64; 3], c: [f64; 3], w: f64) {
@@ -219,7 +237,7 @@ fn add_scaled(acc: &mut [f64; 3], c: [f64; 3], w: f64) {
     }
 }
 
-fn mean4(c: &[[f64; 3]; 4]) -> [f64; 3] {
+fn mean4(c: [&[f64; 3]; 4]) -> [f64; 3] {
     let mut m = [0.0; 3];
     for v in c {
         add_scaled(&mut m, *v, 0.25);

@@ -9,15 +9,15 @@ const LATTICE: usize = (1 << MAX_DEPTH) + 1;
 
 /// A square of the pixel awaiting a decision: top-left lattice point `(i, j)` (in units of
 /// `2^-MAX_DEPTH` pixel, `j` growing downwards like image rows), side `size` lattice units,
-/// subdivision `level` (1 = a quarter of the pixel), and its corner samples ordered top-left,
-/// top-right, bottom-left, bottom-right.
-#[derive(Clone, Copy)]
+/// subdivision `level` (1 = a quarter of the pixel). Its corner samples are in the pixel's
+/// [`Cache`] (every square's corners are evaluated before the square is made), so a square is
+/// four bytes and the stack of them costs nothing to set up.
+#[derive(Clone, Copy, Default)]
 struct Square {
-    i: usize,
-    j: usize,
-    size: usize,
-    level: u32,
-    corners: [[f64; 3]; 4],
+    i: u8,
+    j: u8,
+    size: u8,
+    level: u8,
 }
 
 /// Stack capacity: a depth-first walk holds at most 3 siblings per level plus the current one.
@@ -36,8 +36,8 @@ pub struct Level0 {
     pub contrasty: bool,
 }
 
-/// The options as the sampler uses them: depth clamped to [`MAX_DEPTH`], jitter to [0, 1],
-/// a NaN or negative threshold read as 0.
+/// The options as the sampler uses them, worked out once a row rather than once a pixel:
+/// depth clamped to [`MAX_DEPTH`], jitter to [0, 1], a NaN or negative threshold read as 0.
 #[derive(Clone, Copy)]
 pub(super) struct Settings {
     pub(super) max_depth: u32,
@@ -45,11 +45,16 @@ pub(super) struct Settings {
     pub(super) threshold: f64,
     /// [`Pattern::Sobol`]'s floor of Sobol levels every pixel takes (0 for the grid).
     pub(super) floor: u32,
+    /// [`AdaptiveOptions::centre`].
+    pub(super) centre: bool,
+    /// Whether the pattern is [`Pattern::Sobol`].
+    pub(super) sobol: bool,
 }
 
 impl Settings {
     pub(super) fn of(options: &AdaptiveOptions) -> Settings {
         let max_depth = options.max_depth.min(MAX_DEPTH);
+        let sobol = options.pattern == Pattern::Sobol;
         Settings {
             max_depth,
             jitter: if options.jitter.is_finite() {
@@ -62,14 +67,21 @@ impl Settings {
             } else {
                 options.threshold.max(0.0)
             },
-            floor: if options.pattern == Pattern::Sobol {
+            floor: if sobol {
                 options.min_depth.min(max_depth)
             } else {
                 0
             },
+            centre: options.centre,
+            sobol,
         }
     }
 }
+
+/// A pixel's four lattice corner samples, ordered top-left, top-right, bottom-left,
+/// bottom-right, where they are (in the lattice rows: copying them costs more than the
+/// pixel's own arithmetic); finite (the lattice rows are [`sanitize`]d when traced).
+pub(super) type Corners<'a> = [&'a [f64; 3]; 4];
 
 /// The position in pixel `(px, py)` of lattice point `(i, j)` (units of `2^-MAX_DEPTH` pixel):
 /// its nominal place, jittered by up to ±jitter·h/2 where h is the spacing of the coarsest
@@ -77,13 +89,19 @@ impl Settings {
 /// value is the same), and kept inside the pixel.
 fn lattice_point(seed: u64, px: u32, py: u32, (i, j): (usize, usize), jitter: f64) -> (f64, f64) {
     let n = LATTICE - 1;
+    let lim = 1.0 - f64::EPSILON;
+    let (x, y) = (i as f64 / n as f64, j as f64 / n as f64);
+    // Without jitter the offset below is a zero, which leaves the nominal place as it is:
+    // the hash would be wasted.
+    if jitter == 0.0 {
+        return (x.clamp(0.0, lim), y.clamp(0.0, lim));
+    }
     let tz = (i | j | (1 << MAX_DEPTH)).trailing_zeros();
     let h = f64::from(1u32 << tz) / n as f64;
     let index = (i * LATTICE + j) as u32;
     let (u, v) = hash2(seed, px, py, MAX_DEPTH - tz.min(MAX_DEPTH), index);
-    let x = i as f64 / n as f64 + (u - 0.5) * jitter * h;
-    let y = j as f64 / n as f64 + (v - 0.5) * jitter * h;
-    let lim = 1.0 - f64::EPSILON;
+    let x = x + (u - 0.5) * jitter * h;
+    let y = y + (v - 0.5) * jitter * h;
     (x.clamp(0.0, lim), y.clamp(0.0, lim))
 }
 
@@ -101,28 +119,50 @@ where
     F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
 {
     let set = Settings::of(options);
-    let corners = corners.map(sanitize);
+    level0_in(
+        &set,
+        seed,
+        (px, py),
+        corners.map(sanitize).each_ref(),
+        radiance,
+    )
+}
+
+/// [`level0`] for settings worked out already and finite corners.
+#[inline]
+pub(super) fn level0_in<F>(
+    set: &Settings,
+    seed: u64,
+    (px, py): (u32, u32),
+    corners: Corners<'_>,
+    radiance: &mut F,
+) -> Level0
+where
+    F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
+{
     let half = (LATTICE - 1) / 2;
-    let centre = options.centre.then(|| {
+    let centre = set.centre.then(|| {
         let (x, y) = lattice_point(seed, px, py, (half, half), set.jitter);
         sanitize(radiance(px, py, x, y))
     });
-    let [tl, tr, bl, br] = corners;
-    let (flat, own) = match centre {
+    let refinable = set.max_depth > 0;
+    let (flat, contrasty) = match centre {
         Some(m) => {
-            let mut color = mean4(&corners);
+            let mut color = mean4(corners);
             for c in &mut color {
                 *c *= 0.5;
             }
             add_scaled(&mut color, m, 0.5);
-            (color, contrast(&[tl, tr, bl, br, m]))
+            let [tl, tr, bl, br] = corners;
+            let own = || spread([tl, tr, bl, br, &m]) > set.threshold;
+            (color, refinable && own())
         }
-        None => (mean4(&corners), contrast(&corners)),
+        None => (mean4(corners), refinable && spread(corners) > set.threshold),
     };
     Level0 {
         centre,
         flat,
-        contrasty: set.floor > 0 || (set.max_depth > 0 && own > set.threshold),
+        contrasty: set.floor > 0 || contrasty,
     }
 }
 
@@ -144,9 +184,35 @@ pub fn sample_pixel<F>(
 where
     F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
 {
-    let first = level0(options, seed, px, py, corners, radiance);
+    let set = Settings::of(options);
+    let mut cache = Cache::new(&set);
+    let corners = corners.map(sanitize);
+    sample_in(
+        &set,
+        seed,
+        (px, py),
+        corners.each_ref(),
+        &mut cache,
+        radiance,
+    )
+}
+
+/// [`sample_pixel`] for settings worked out already, finite corners and a row's [`Cache`].
+#[inline]
+pub(super) fn sample_in<F>(
+    set: &Settings,
+    seed: u64,
+    at: (u32, u32),
+    corners: Corners<'_>,
+    cache: &mut Cache,
+    radiance: &mut F,
+) -> PixelResult
+where
+    F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
+{
+    let first = level0_in(set, seed, at, corners, radiance);
     if first.contrasty {
-        refine(options, seed, px, py, corners, &first, radiance)
+        refine_in(set, seed, at, corners, first, cache, radiance)
     } else {
         PixelResult {
             color: first.flat,
@@ -172,37 +238,62 @@ pub fn refine<F>(
 where
     F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
 {
-    let Settings {
-        max_depth,
-        jitter,
-        threshold,
-        floor,
-    } = Settings::of(options);
+    let set = Settings::of(options);
+    let mut cache = Cache::new(&set);
     let corners = corners.map(sanitize);
+    refine_in(
+        &set,
+        seed,
+        (px, py),
+        corners.each_ref(),
+        *first,
+        &mut cache,
+        radiance,
+    )
+}
+
+/// [`refine`] for settings worked out already, finite corners and a row's [`Cache`]; `first`
+/// by value, so that a row's pixels that need no refinement keep theirs in registers.
+pub(super) fn refine_in<F>(
+    set: &Settings,
+    seed: u64,
+    (px, py): (u32, u32),
+    corners: Corners<'_>,
+    first: Level0,
+    cache: &mut Cache,
+    radiance: &mut F,
+) -> PixelResult
+where
+    F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
+{
     let centre = first.centre;
     let mut samples = u32::from(centre.is_some());
-    if max_depth == 0 {
+    if set.max_depth == 0 {
         return PixelResult {
             color: first.flat,
             samples,
         };
     }
-    let n = LATTICE - 1;
-    let half = n / 2;
-    let [tl, tr, bl, br] = corners;
-    let mut shoot = |i: usize, j: usize| -> [f64; 3] {
-        let (x, y) = lattice_point(seed, px, py, (i, j), jitter);
-        samples += 1;
-        sanitize(radiance(px, py, x, y))
-    };
-    if options.pattern == Pattern::Sobol {
-        let level0: Vec<[f64; 3]> = corners.iter().chain(&centre).copied().collect();
+    if set.sobol {
+        // The level-0 samples, on the stack.
+        let mut level0 = [[0.0; 3]; 5];
+        for (slot, c) in level0.iter_mut().zip(corners) {
+            *slot = *c;
+        }
+        let fifth = level0.get_mut(4..).unwrap_or(&mut []);
+        let seen = match (centre, fifth.first_mut()) {
+            (Some(m), Some(slot)) => {
+                *slot = m;
+                5
+            }
+            _ => 4,
+        };
         let color = refine_sobol(
             seed,
             (px, py),
-            (floor, max_depth),
-            threshold,
-            &level0,
+            (set.floor, set.max_depth),
+            set.threshold,
+            level0.get(..seen).unwrap_or(&[]),
             &mut |x, y| {
                 samples += 1;
                 let lim = 1.0 - f64::EPSILON;
@@ -211,46 +302,99 @@ where
         );
         return PixelResult { color, samples };
     }
-
-    let mut cache = [[None::<[f64; 3]>; LATTICE]; LATTICE];
-    let mut put = |i: usize, j: usize, c: [f64; 3]| {
-        if let Some(slot) = cache.get_mut(i).and_then(|col| col.get_mut(j)) {
-            *slot = Some(c);
-        }
+    let mut shoot = |i: usize, j: usize| -> [f64; 3] {
+        let (x, y) = lattice_point(seed, px, py, (i, j), set.jitter);
+        samples += 1;
+        sanitize(radiance(px, py, x, y))
     };
-    put(0, 0, tl);
-    put(n, 0, tr);
-    put(0, n, bl);
-    put(n, n, br);
-    if let Some(m) = centre {
-        put(half, half, m);
+    let color = refine_grid(set, corners, centre, cache, &mut shoot);
+    PixelResult { color, samples }
+}
+
+/// The samples of one pixel's refinement lattice at the settings' depth (`2^max_depth + 1`
+/// points a side), indexed by the finest lattice's coordinates. Kept by a row and cleared
+/// for each pixel it refines, so a pixel pays for clearing only the points its depth has.
+#[derive(Clone, Debug)]
+pub(super) struct Cache {
+    /// Lattice units (of `2^-MAX_DEPTH` pixel) per point at this depth, as a shift.
+    shift: u32,
+    /// Points a side.
+    side: usize,
+    points: Vec<Option<[f64; 3]>>,
+}
+
+impl Cache {
+    pub(super) fn new(set: &Settings) -> Cache {
+        let side = (1usize << set.max_depth) + 1;
+        Cache {
+            shift: MAX_DEPTH - set.max_depth,
+            side,
+            points: Vec::new(),
+        }
     }
-    let mut get = |i: usize, j: usize| -> [f64; 3] {
-        match cache.get(i).and_then(|col| col.get(j)).copied().flatten() {
-            Some(c) => c,
-            None => {
-                let c = shoot(i, j);
-                if let Some(slot) = cache.get_mut(i).and_then(|col| col.get_mut(j)) {
-                    *slot = Some(c);
-                }
+
+    fn clear(&mut self) {
+        self.points.clear();
+        self.points.resize(self.side * self.side, None);
+    }
+
+    fn slot(&mut self, (i, j): (usize, usize)) -> Option<&mut Option<[f64; 3]>> {
+        let (i, j) = (i >> self.shift, j >> self.shift);
+        self.points.get_mut(i * self.side + j)
+    }
+
+    /// The sample at lattice point `(i, j)`, evaluated by `shoot` the first time.
+    fn get(
+        &mut self,
+        at: (usize, usize),
+        shoot: &mut impl FnMut(usize, usize) -> [f64; 3],
+    ) -> [f64; 3] {
+        match self.slot(at) {
+            Some(Some(c)) => *c,
+            Some(slot) => {
+                let c = shoot(at.0, at.1);
+                *slot = Some(c);
                 c
             }
+            // Outside the lattice (cannot happen: every point is on it): traced, not kept.
+            None => shoot(at.0, at.1),
         }
-    };
+    }
 
-    let mut stack = [Square {
-        i: 0,
-        j: 0,
-        size: 0,
-        level: 0,
-        corners: [[0.0; 3]; 4],
-    }; STACK];
+    /// The colours of lattice points `at`, which are known.
+    fn known<const N: usize>(&mut self, at: [(usize, usize); N]) -> [[f64; 3]; N] {
+        at.map(|p| self.slot(p).and_then(|c| *c).unwrap_or([0.0; 3]))
+    }
+}
+
+/// [`Pattern::Grid`]'s refinement of a pixel whose level-0 samples are `corners` and
+/// `centre`: the pixel is cut into four squares, and each square whose corners differ by
+/// more than the threshold is cut again, down to the settings' depth. The area-weighted mean
+/// of the squares' corner means.
+fn refine_grid(
+    set: &Settings,
+    corners: Corners<'_>,
+    centre: Option<[f64; 3]>,
+    cache: &mut Cache,
+    shoot: &mut impl FnMut(usize, usize) -> [f64; 3],
+) -> [f64; 3] {
+    let n = LATTICE - 1;
+    let half = n / 2;
+    cache.clear();
+    for (at, c) in [(0, 0), (n, 0), (0, n), (n, n)].into_iter().zip(corners) {
+        if let Some(slot) = cache.slot(at) {
+            *slot = Some(*c);
+        }
+    }
+    if let (Some(m), Some(slot)) = (centre, cache.slot((half, half))) {
+        *slot = Some(m);
+    }
+    let mut stack = [Square::default(); STACK];
     stack[0] = Square {
         i: 0,
         j: 0,
-        size: n,
+        size: n as u8,
         level: 0,
-        corners,
     };
     let mut len = 1usize;
     let mut color = [0.0; 3];
@@ -260,35 +404,47 @@ where
         let Some(sq) = stack.get(len).copied() else {
             break;
         };
-        let area = (sq.size * sq.size) as f64 / pixel_area;
+        let (i0, j0, size) = (usize::from(sq.i), usize::from(sq.j), usize::from(sq.size));
+        let area = (size * size) as f64 / pixel_area;
+        let corners = cache.known([
+            (i0, j0),
+            (i0 + size, j0),
+            (i0, j0 + size),
+            (i0 + size, j0 + size),
+        ]);
         // The pixel itself (level 0) was found contrasty above; deeper squares test their own
         // corners.
-        let refine = sq.level == 0 || (sq.level < max_depth && contrast(&sq.corners) > threshold);
-        if !refine || sq.size < 2 {
-            add_scaled(&mut color, mean4(&sq.corners), area);
+        let level = u32::from(sq.level);
+        let refine =
+            level == 0 || (level < set.max_depth && spread(corners.each_ref()) > set.threshold);
+        if !refine || size < 2 {
+            add_scaled(&mut color, mean4(corners.each_ref()), area);
             continue;
         }
-        let h = sq.size / 2;
-        let (i0, j0) = (sq.i, sq.j);
-        let [a, b, c, d] = sq.corners;
-        let m = get(i0 + h, j0 + h);
-        let t = get(i0 + h, j0);
-        let l = get(i0, j0 + h);
-        let r = get(i0 + sq.size, j0 + h);
-        let bo = get(i0 + h, j0 + sq.size);
-        let lvl = sq.level + 1;
-        let child = |i, j, corners| Square {
-            i,
-            j,
-            size: h,
+        let h = size / 2;
+        // Evaluated in this order, the order of the samples' counts and of the closure's
+        // calls.
+        for at in [
+            (i0 + h, j0 + h),
+            (i0 + h, j0),
+            (i0, j0 + h),
+            (i0 + size, j0 + h),
+            (i0 + h, j0 + size),
+        ] {
+            cache.get(at, shoot);
+        }
+        let (hh, lvl) = (h as u8, sq.level + 1);
+        let child = |i: usize, j: usize| Square {
+            i: i as u8,
+            j: j as u8,
+            size: hh,
             level: lvl,
-            corners,
         };
         for ch in [
-            child(i0, j0, [a, t, l, m]),
-            child(i0 + h, j0, [t, b, m, r]),
-            child(i0, j0 + h, [l, m, c, bo]),
-            child(i0 + h, j0 + h, [m, r, bo, d]),
+            child(i0, j0),
+            child(i0 + h, j0),
+            child(i0, j0 + h),
+            child(i0 + h, j0 + h),
         ] {
             match stack.get_mut(len) {
                 Some(slot) => {
@@ -297,9 +453,13 @@ where
                 }
                 // Cannot happen with STACK = 3·MAX_DEPTH + 4; if it did, the square is kept
                 // unrefined rather than lost.
-                None => add_scaled(&mut color, mean4(&ch.corners), (h * h) as f64 / pixel_area),
+                None => {
+                    let (i, j) = (usize::from(ch.i), usize::from(ch.j));
+                    let c = cache.known([(i, j), (i + h, j), (i, j + h), (i + h, j + h)]);
+                    add_scaled(&mut color, mean4(c.each_ref()), (h * h) as f64 / pixel_area);
+                }
             }
         }
     }
-    PixelResult { color, samples }
+    color
 }

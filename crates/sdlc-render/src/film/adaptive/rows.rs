@@ -1,7 +1,7 @@
 //! Rows and bands: the shared corner lattice ([`lattice_row`], [`lattice_row_with`]) and the
 //! pixels of a row from two lattice rows ([`render_row`], [`render_band`]).
 
-use super::pixel::Settings;
+use super::pixel::{Cache, Corners, Settings, level0_in, refine_in, sample_in};
 use super::*;
 
 /// The corners `cx ∈ x0..=x1` of lattice row `cy`: `radiance(cx, cy, 0, 0)`, what the pixels
@@ -110,8 +110,10 @@ pub fn render_row<F>(
 where
     F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
 {
+    let set = Settings::of(options);
+    let mut cache = Cache::new(&set);
     pixel_corners(x0, upper, lower)
-        .map(|(px, corners)| sample_pixel(options, seed, px, py, corners, radiance))
+        .map(|(px, corners)| sample_in(&set, seed, (px, py), corners, &mut cache, radiance))
         .collect()
 }
 
@@ -129,8 +131,9 @@ pub fn level0_row<F>(
 where
     F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
 {
+    let set = Settings::of(options);
     pixel_corners(x0, upper, lower)
-        .map(|(px, corners)| level0(options, seed, px, py, corners, radiance))
+        .map(|(px, corners)| level0_in(&set, seed, (px, py), corners, radiance))
         .collect()
 }
 
@@ -184,6 +187,7 @@ where
     F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
 {
     let set = Settings::of(options);
+    let mut cache = Cache::new(&set);
     let at = |row: Option<&[Level0]>, px: Option<u32>| -> Option<Level0> {
         let i = px?.checked_sub(around.x0)?;
         row?.get(i as usize).copied()
@@ -191,7 +195,7 @@ where
     pixel_corners(x0, upper, lower)
         .map(|(px, corners)| {
             let Some(me) = at(Some(around.row), Some(px)) else {
-                return sample_pixel(options, seed, px, py, corners, radiance);
+                return sample_in(&set, seed, (px, py), corners, &mut cache, radiance);
             };
             let differs =
                 |n: Option<Level0>| n.is_some_and(|n| unlike(me.flat, n.flat, set.threshold));
@@ -202,7 +206,7 @@ where
                         || differs(at(around.above, Some(px)))
                         || differs(at(around.below, Some(px))));
             if busy {
-                refine(options, seed, px, py, corners, &me, radiance)
+                refine_in(&set, seed, (px, py), corners, me, &mut cache, radiance)
             } else {
                 PixelResult {
                     color: me.flat,
@@ -214,18 +218,17 @@ where
 }
 
 /// Pixel `px` from `x0` on and its four corners (top-left, top-right, bottom-left,
-/// bottom-right) from two lattice rows starting at corner `x0`.
+/// bottom-right) from two lattice rows starting at corner `x0`. The rows are lattice rows
+/// ([`lattice_row`] and its kin), whose samples are finite already.
 fn pixel_corners<'a>(
     x0: u32,
     upper: &'a [[f64; 3]],
     lower: &'a [[f64; 3]],
-) -> impl Iterator<Item = (u32, [[f64; 3]; 4])> + 'a {
+) -> impl Iterator<Item = (u32, Corners<'a>)> + 'a {
+    let pairs = |row: &'a [[f64; 3]]| row.iter().zip(row.get(1..).unwrap_or(&[]));
     (x0..)
-        .zip(upper.windows(2).zip(lower.windows(2)))
-        .filter_map(|(px, (top, bottom))| match (top, bottom) {
-            ([tl, tr], [bl, br]) => Some((px, [*tl, *tr, *bl, *br].map(sanitize))),
-            _ => None,
-        })
+        .zip(pairs(upper).zip(pairs(lower)))
+        .map(|(px, ((tl, tr), (bl, br)))| (px, [tl, tr, bl, br]))
 }
 
 /// Renders rows `y0..y1` of a `width × height` image adaptively (`y1` is clamped to

@@ -3,8 +3,7 @@
 
 use super::*;
 
-/// The running per-channel range (colours clamped to [0, 1]) and moments of a pixel's
-/// samples.
+/// The running per-channel range of a pixel's (finite) samples.
 #[derive(Clone, Copy, Debug)]
 struct Spread {
     lo: [f64; 3],
@@ -21,21 +20,22 @@ impl Default for Spread {
 }
 
 impl Spread {
+    /// Takes in finite sample `c`.
     fn add(&mut self, c: [f64; 3]) {
-        for (k, v) in clamp01(c).into_iter().enumerate() {
-            if let (Some(lo), Some(hi)) = (self.lo.get_mut(k), self.hi.get_mut(k)) {
-                *lo = lo.min(v);
-                *hi = hi.max(v);
-            }
+        for ((lo, hi), v) in self.lo.iter_mut().zip(&mut self.hi).zip(c) {
+            *lo = min(*lo, v);
+            *hi = max(*hi, v);
         }
     }
 
+    /// The largest channel's range of the samples clamped to [0, 1] (clamping is monotone, so
+    /// that of the raw range), 0 before any sample.
     fn contrast(&self) -> f64 {
-        self.lo
-            .iter()
-            .zip(&self.hi)
-            .map(|(lo, hi)| if hi >= lo { hi - lo } else { 0.0 })
-            .fold(0.0, f64::max)
+        let mut worst = 0.0;
+        for k in 0..3 {
+            worst = max(worst, clamp(self.hi[k]) - clamp(self.lo[k]));
+        }
+        worst
     }
 }
 
@@ -59,11 +59,10 @@ pub(super) fn refine_sobol(
     // The level-0 samples count in the spread and its moments (not in the colour): four
     // Sobol samples that happen to agree must not hide the contrast the corners saw.
     let moments = |c: [f64; 3], sum: &mut [f64; 3], sq: &mut [f64; 3]| {
-        for (k, v) in clamp01(c).into_iter().enumerate() {
-            if let (Some(s), Some(q)) = (sum.get_mut(k), sq.get_mut(k)) {
-                *s += v;
-                *q += v * v;
-            }
+        for ((s, q), v) in sum.iter_mut().zip(sq.iter_mut()).zip(c) {
+            let v = clamp(v);
+            *s += v;
+            *q += v * v;
         }
     };
     for c in level0 {

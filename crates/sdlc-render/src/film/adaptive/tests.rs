@@ -475,3 +475,33 @@ fn odd_lattice_rows_interpolate_where_the_rows_around_agree_and_trace_elsewhere(
         }
     }
 }
+
+#[test]
+fn spread_is_the_contrast_of_its_samples() {
+    // Values inside and outside [0, 1], exact ends and signed zeros: the straight-line spread
+    // of 4 or 5 samples is the contrast's value (up to the sign of a zero), so every
+    // comparison with a threshold agrees.
+    let mut rng = crate::testkit::Rng(17);
+    let special = [0.0, -0.0, 1.0, -1.0, 2.0, 0.5, 1e-300, 1.0 - 1e-16];
+    let mut value = |i: usize| {
+        if i.is_multiple_of(3) {
+            special[i / 3 % special.len()]
+        } else {
+            rng.range(-0.5, 1.5)
+        }
+    };
+    for trial in 0..20_000 {
+        let mut s = [[0.0; 3]; 5];
+        for (k, c) in s.iter_mut().flatten().enumerate() {
+            *c = value(trial * 15 + k);
+        }
+        let [a, b, c, d, e] = &s;
+        let four = spread([a, b, c, d]);
+        let five = spread([a, b, c, d, e]);
+        assert_eq!(four, contrast(&s[..4]), "{s:?}");
+        assert_eq!(five, contrast(&s), "{s:?}");
+        for t in [0.0, 0.05, 0.1, 0.5, 1.0] {
+            assert_eq!(five > t, contrast(&s) > t);
+        }
+    }
+}
