@@ -43,6 +43,43 @@ impl SplitMix64 {
     }
 }
 
+/// The first two dimensions of one pixel's Owen-scrambled Sobol sequence: point `n` is
+/// `(sobol_burley::sample(n, 0, seed), sobol_burley::sample(n, 1, seed))` bit for bit, composed
+/// from the crate's parts as `sample` composes them (tested against it), with what depends on
+/// the seed alone hashed once a pixel and the index shuffle and the Sobol loop shared by the
+/// two dimensions: about half the instructions of two `sample` calls.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SobolPixel {
+    /// The index shuffle's scramble.
+    index: u32,
+    /// Each dimension's Owen scramble.
+    dims: [u32; 2],
+}
+
+impl SobolPixel {
+    pub(crate) fn new(seed: u32) -> SobolPixel {
+        use sobol_burley::parts::hash;
+        // `sample`'s constants: the index shuffle's, and those of dimensions 0 and 1 of
+        // dimension set 0.
+        let s = seed.wrapping_mul(0x9c8f_2d3b);
+        SobolPixel {
+            index: hash(seed ^ 0x79c6_8e4a),
+            dims: [hash(s ^ 0x912f_69ba), hash(s ^ 0x174f_18ab)],
+        }
+    }
+
+    /// Point `n` (below 2^16) in [0, 1)².
+    #[inline]
+    pub(crate) fn point(&self, n: u32) -> (f32, f32) {
+        use sobol_burley::parts::{owen_scramble_rev, sobol_int4_rev, u32_to_f32_norm};
+        let shuffled = owen_scramble_rev(n.reverse_bits(), self.index);
+        let [x, y, _, _]: [u32; 4] = sobol_int4_rev(shuffled, 0).into();
+        let unit =
+            |v: u32, scramble: u32| u32_to_f32_norm(owen_scramble_rev(v, scramble).reverse_bits());
+        (unit(x, self.dims[0]), unit(y, self.dims[1]))
+    }
+}
+
 /// Fills `out` with `spp` sample offsets inside the unit pixel square: the centre for one
 /// sample; a jittered √spp × √spp grid when spp is a square; otherwise n-rooks (one sample in
 /// each row and each column of an spp × spp grid, columns shuffled).
@@ -61,13 +98,12 @@ pub(crate) fn pixel_samples(
     }
     let mut rng = SplitMix64::for_pixel(seed, i, j);
     if kind == SamplerKind::Sobol {
-        let scramble = (rng.next_u64() >> 32) as u32;
+        let points = SobolPixel::new((rng.next_u64() >> 32) as u32);
         // sobol_burley indexes at most 2^16 samples (MAX_SPP); beyond, the sequence would
         // repeat, so the count is capped there.
         for k in 0..spp.min(1 << 16) {
-            let x = f64::from(sobol_burley::sample(k, 0, scramble));
-            let y = f64::from(sobol_burley::sample(k, 1, scramble));
-            out.push((x, y));
+            let (x, y) = points.point(k);
+            out.push((f64::from(x), f64::from(y)));
         }
         return;
     }
@@ -123,6 +159,34 @@ mod tests {
         let mut w = Vec::new();
         pixel_samples(st, 5, 7, 3, 4, &mut w);
         assert_eq!(v, w, "the same pixel gets the same samples");
+    }
+
+    #[test]
+    fn sobol_points_are_the_crates_samples() {
+        let mut seeds = SplitMix64(9);
+        let check = |seed: u32, n: u32| {
+            let p = SobolPixel::new(seed).point(n);
+            let want = (
+                sobol_burley::sample(n, 0, seed),
+                sobol_burley::sample(n, 1, seed),
+            );
+            assert_eq!(
+                (p.0.to_bits(), p.1.to_bits()),
+                (want.0.to_bits(), want.1.to_bits()),
+                "seed {seed} n {n}"
+            );
+        };
+        for seed in [0, 1, 2, u32::MAX, 0x79c6_8e4a] {
+            for n in 0..1 << 16 {
+                check(seed, n);
+            }
+        }
+        for _ in 0..2000 {
+            let seed = (seeds.next_u64() >> 32) as u32;
+            for n in 0..300 {
+                check(seed, n);
+            }
+        }
     }
 
     #[test]

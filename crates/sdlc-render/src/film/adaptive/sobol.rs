@@ -2,6 +2,7 @@
 //! pixel until the range or the standard error of their mean is within the threshold.
 
 use super::*;
+use crate::film::sampler::SobolPixel;
 
 /// The running per-channel range of a pixel's (finite) samples.
 #[derive(Clone, Copy, Debug)]
@@ -55,6 +56,7 @@ pub(super) fn refine_sobol(
     let mut seen = Spread::default();
     let scramble =
         (mix(seed ^ mix((u64::from(px) << 32) | u64::from(py)) ^ 0x50B0_1AA5) >> 32) as u32;
+    let points = SobolPixel::new(scramble);
     let (mut total, mut sum, mut sq) = ([0.0f64; 3], [0.0f64; 3], [0.0f64; 3]);
     // The level-0 samples count in the spread and its moments (not in the colour): four
     // Sobol samples that happen to agree must not hide the contrast the corners saw.
@@ -75,9 +77,8 @@ pub(super) fn refine_sobol(
     let mut target = 1u32 << (2 * min_depth.clamp(1, MAX_DEPTH));
     loop {
         while n < target {
-            let x = f64::from(sobol_burley::sample(n, 0, scramble));
-            let y = f64::from(sobol_burley::sample(n, 1, scramble));
-            let c = shoot(x, y);
+            let (x, y) = points.point(n);
+            let c = shoot(f64::from(x), f64::from(y));
             seen.add(c);
             add_scaled(&mut total, c, 1.0);
             moments(c, &mut sum, &mut sq);
