@@ -118,14 +118,8 @@ pub fn level0<F>(
 where
     F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
 {
-    let set = Settings::of(options);
-    level0_in(
-        &set,
-        seed,
-        (px, py),
-        corners.map(sanitize).each_ref(),
-        radiance,
-    )
+    let (set, _, corners) = prepared(options, corners);
+    level0_in(&set, seed, (px, py), corners.each_ref(), radiance)
 }
 
 /// [`level0`] for settings worked out already and finite corners.
@@ -184,17 +178,17 @@ pub fn sample_pixel<F>(
 where
     F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
 {
+    let (set, mut cache, corners) = prepared(options, corners);
+    let corners = corners.each_ref();
+    sample_in(&set, seed, (px, py), corners, &mut cache, radiance)
+}
+
+/// What the public per-pixel functions work out from their arguments (a row's functions do it
+/// once a row): the settings, a refinement cache, and the corners cleaned of non-finite
+/// values.
+fn prepared(options: &AdaptiveOptions, corners: [[f64; 3]; 4]) -> (Settings, Cache, [[f64; 3]; 4]) {
     let set = Settings::of(options);
-    let mut cache = Cache::new(&set);
-    let corners = corners.map(sanitize);
-    sample_in(
-        &set,
-        seed,
-        (px, py),
-        corners.each_ref(),
-        &mut cache,
-        radiance,
-    )
+    (set, Cache::new(&set), corners.map(sanitize))
 }
 
 /// [`sample_pixel`] for settings worked out already, finite corners and a row's [`Cache`].
@@ -238,18 +232,9 @@ pub fn refine<F>(
 where
     F: FnMut(u32, u32, f64, f64) -> [f64; 3] + ?Sized,
 {
-    let set = Settings::of(options);
-    let mut cache = Cache::new(&set);
-    let corners = corners.map(sanitize);
-    refine_in(
-        &set,
-        seed,
-        (px, py),
-        corners.each_ref(),
-        *first,
-        &mut cache,
-        radiance,
-    )
+    let (set, mut cache, corners) = prepared(options, corners);
+    let corners = corners.each_ref();
+    refine_in(&set, seed, (px, py), corners, *first, &mut cache, radiance)
 }
 
 /// [`refine`] for settings worked out already, finite corners and a row's [`Cache`]; `first`
