@@ -46,8 +46,9 @@ impl SplitMix64 {
 /// The first two dimensions of one pixel's Owen-scrambled Sobol sequence: point `n` is
 /// `(sobol_burley::sample(n, 0, seed), sobol_burley::sample(n, 1, seed))` bit for bit, composed
 /// from the crate's parts as `sample` composes them (tested against it), with what depends on
-/// the seed alone hashed once a pixel and the index shuffle and the Sobol loop shared by the
-/// two dimensions: about half the instructions of two `sample` calls.
+/// the seed alone hashed once a pixel, the index shuffle shared by the two dimensions, and
+/// their Sobol integers computed in closed form: about a third of the instructions of two
+/// `sample` calls.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct SobolPixel {
     /// The index shuffle's scramble.
@@ -71,12 +72,28 @@ impl SobolPixel {
     /// Point `n` (below 2^16) in [0, 1)².
     #[inline]
     pub(crate) fn point(&self, n: u32) -> (f32, f32) {
-        use sobol_burley::parts::{owen_scramble_rev, sobol_int4_rev, u32_to_f32_norm};
+        use sobol_burley::parts::{owen_scramble_rev, u32_to_f32_norm};
         let shuffled = owen_scramble_rev(n.reverse_bits(), self.index);
-        let [x, y, _, _]: [u32; 4] = sobol_int4_rev(shuffled, 0).into();
-        let unit =
-            |v: u32, scramble: u32| u32_to_f32_norm(owen_scramble_rev(v, scramble).reverse_bits());
-        (unit(x, self.dims[0]), unit(y, self.dims[1]))
+        // The Sobol integers of dimensions 0 and 1 (bit-reversed, as the crate keeps them) of
+        // the shuffled index's top 16 bits, without the crate's loop over the direction
+        // vectors: vector p (for index bit p from the top) of dimension 0 is bit p alone, so
+        // that dimension is the bits reversed; vector p of dimension 1 is row p of Pascal's
+        // triangle mod 2 (bit k set where k's bits are a subset of p's), so its bit k is the
+        // parity of the index bits p ⊇ k: a superset sum over the 4-bit positions, one
+        // shift-and-xor per position bit.
+        let x = (shuffled & 0xffff_0000).reverse_bits();
+        let mut y = x;
+        for (shift, positions_without) in [(1, 0x5555), (2, 0x3333), (4, 0x0f0f), (8, 0x00ff)] {
+            y ^= (y >> shift) & positions_without;
+        }
+        // Both scrambled integers reversed back by one 64-bit reversal.
+        let x = u64::from(owen_scramble_rev(x, self.dims[0]));
+        let y = u64::from(owen_scramble_rev(y, self.dims[1]));
+        let both = (x | y << 32).reverse_bits();
+        (
+            u32_to_f32_norm((both >> 32) as u32),
+            u32_to_f32_norm(both as u32),
+        )
     }
 }
 
