@@ -112,9 +112,23 @@ where
 {
     let set = Settings::of(options);
     let mut cache = Cache::new(&set);
-    pixel_corners(x0, upper, lower)
-        .map(|(px, corners)| sample_in(&set, seed, (px, py), corners, &mut cache, radiance))
-        .collect()
+    let n = upper.len().min(lower.len()).saturating_sub(1);
+    let (Some(upper), Some(lower)) = (upper.get(..=n), lower.get(..=n)) else {
+        return Vec::new();
+    };
+    let mut out = Vec::with_capacity(n);
+    for (k, px) in (0..n).zip(x0..) {
+        let corners = [&upper[k], &upper[k + 1], &lower[k], &lower[k + 1]];
+        out.push(sample_in(
+            &set,
+            seed,
+            (px, py),
+            corners,
+            &mut cache,
+            radiance,
+        ));
+    }
+    out
 }
 
 /// The level-0 samples ([`level0`]) of the pixels `x0..` of row `py`, from its two lattice rows
