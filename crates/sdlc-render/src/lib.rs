@@ -361,13 +361,12 @@ fn prepare_scene(
     scene: &sdlc_ir::Scene,
     options: &RenderOptions,
 ) -> Result<(prepare::Prepared, Option<FittedCamera>, Vec<Diagnostic>), Vec<Diagnostic>> {
-    let (validated, diagnostics) = sdlc_ir::validated(scene, sdlc_span::FileId::default());
-    let Some(validated) = validated else {
-        return Err(diagnostics.into_iter().filter(|d| d.is_error()).collect());
-    };
+    // The validation's errors; it leaves singular transforms to the preparation, which
+    // inverts every transform and warns about those (at the object).
+    let validated = sdlc_ir::Validated::new(scene)?;
     let mut diagnostics = Vec::new();
     let camera = options.camera(scene);
-    let mut prepared = prepare::prepare(validated, &camera, &mut diagnostics);
+    let mut prepared = prepare::prepare(&validated, &camera, &mut diagnostics);
     let aspect = f64::from(options.width) / f64::from(options.height);
     let fit = if options.fit {
         prepare::fit_camera(&prepared, &camera, aspect)
@@ -382,7 +381,7 @@ fn prepare_scene(
         prepared.set_camera(&fit);
     } else {
         diagnostics.clear();
-        prepared = prepare::prepare(validated, &fit, &mut diagnostics);
+        prepared = prepare::prepare(&validated, &fit, &mut diagnostics);
     }
     let fitted = FittedCamera {
         eye: fit.eye.to_array(),
