@@ -183,6 +183,10 @@ pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
         }
         None => {}
     }
+    // The scene, its source and the image are the biggest structures of the process, which
+    // ends with the command: they are left to the exit (`many_128`: 16,401 nodes and their
+    // origins, 2 MB of SDL, 7 MB of linear colours).
+    output::leave_to_exit((scene, sources, out, bytes));
     Ok(0)
 }
 
