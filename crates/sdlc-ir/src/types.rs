@@ -263,7 +263,8 @@ impl Transform {
     pub fn inverse(&self) -> Option<Transform> {
         type V = [f64; 3];
         // Written out element by element (no `[T; N]::map`, which the optimiser left as calls):
-        // validation inverts every transform a primitive uses.
+        // `sdlc check`'s validation and the renderer's preparation invert every transform a
+        // primitive uses.
         let a = &self.0;
         let m: [V; 3] = [[a[0], a[4], a[8]], [a[1], a[5], a[9]], [a[2], a[6], a[10]]];
         let tr: V = [a[3], a[7], a[11]];
