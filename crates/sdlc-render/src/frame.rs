@@ -10,6 +10,11 @@ use crate::{Integrator, Region, RenderOptions};
 /// colours, its ray counts and how many of its samples were not finite.
 type RowOut = (Vec<f64>, trace::Counts, u64);
 
+/// A unit of the final pass that writes its colours in place ([`Workers::map_into`]): the
+/// scratch, the unit and its slot of the image in; its ray counts and non-finite samples out.
+type IntoFn<'a> =
+    dyn Fn(&mut trace::TraceScratch, u32, &mut [f64]) -> (trace::Counts, u64) + Sync + 'a;
+
 /// The render's worker threads: a rayon pool of the asked size, or none when the system
 /// refuses one (then the same work runs on the calling thread, and gives the same image).
 pub(crate) struct Workers {
@@ -71,27 +76,31 @@ impl Workers {
         }
     }
 
-    /// `rows` one after the other, copied in parallel.
-    fn concat(&self, rows: Vec<Vec<f64>>) -> Vec<f64> {
+    /// Runs `f` on units `0..slots.len()` in parallel, each worker with its own scratch,
+    /// unit `u` writing its colours into `slots[u]`; the ray counts and non-finite samples of
+    /// each unit, in unit order.
+    fn map_into(&self, slots: Vec<&mut [f64]>, f: &IntoFn) -> Vec<(trace::Counts, u64)> {
         use rayon::prelude::*;
-        if !self.shared() {
-            return rows.concat();
-        }
-        let mut out = vec![0.0; rows.iter().map(Vec::len).sum()];
-        let mut slots = Vec::with_capacity(rows.len());
-        let mut rest = &mut out[..];
-        for row in &rows {
-            let (slot, tail) = rest.split_at_mut(row.len());
-            slots.push(slot);
-            rest = tail;
-        }
-        self.install(|| {
+        let run = |slots: Vec<&mut [f64]>| -> Vec<(trace::Counts, u64)> {
             slots
                 .into_par_iter()
-                .zip(rows.par_iter())
-                .for_each(|(slot, row)| slot.copy_from_slice(row));
-        });
-        out
+                .enumerate()
+                .map_init(trace::TraceScratch::default, |scratch, (u, slot)| {
+                    f(scratch, u as u32, slot)
+                })
+                .collect()
+        };
+        match &self.pool {
+            Some(pool) => pool.install(|| run(slots)),
+            None => {
+                let mut scratch = trace::TraceScratch::default();
+                slots
+                    .into_iter()
+                    .enumerate()
+                    .map(|(u, slot)| f(&mut scratch, u as u32, slot))
+                    .collect()
+            }
+        }
     }
 
     /// Runs `f` on units `0..n` in parallel, each worker with its own scratch; the results
@@ -189,7 +198,21 @@ pub(crate) fn trace_image(
     let (dx, dy) = ((region.x0 - outer.x0) as usize, region.y0 - outer.y0);
     let order = spread_order(rh);
     let done = AtomicU32::new(0);
-    let row_fn = |scratch: &mut trace::TraceScratch, u: u32| -> RowOut {
+    // The image, written row by row in place by the workers: no per-row buffers kept and then
+    // joined (for 640×480, a second 7.4 MB of fresh pages). Its pages are zero until a row
+    // writes them. Unit `u` is row `order[u]`.
+    let row_len = 3 * region.width() as usize;
+    let mut linear = vec![0.0; row_len * rh as usize];
+    let slots: Vec<&mut [f64]> = if row_len == 0 {
+        Vec::new()
+    } else {
+        let mut by_row: Vec<Option<&mut [f64]>> = linear.chunks_mut(row_len).map(Some).collect();
+        order
+            .iter()
+            .filter_map(|&r| by_row.get_mut(r as usize).and_then(Option::take))
+            .collect()
+    };
+    let row_fn = |scratch: &mut trace::TraceScratch, u: u32, slot: &mut [f64]| {
         let r = order.get(u as usize).copied().unwrap_or(u);
         let j = region.y0 + r;
         let k = (r + dy) as usize;
@@ -205,26 +228,18 @@ pub(crate) fn trace_image(
             }
             _ => Unit::Row(spp, region, j),
         };
-        let r = render_row(ctx, options, needs, unit, scratch);
+        let (row, c, bad) = render_row(ctx, options, needs, unit, scratch);
+        let n = row.len().min(slot.len());
+        slot[..n].copy_from_slice(&row[..n]);
         let n = done.fetch_add(1, Ordering::Relaxed) + 1;
         progress(n);
-        r
+        (c, bad)
     };
-    let rows = if region.is_empty() {
-        Vec::new()
-    } else {
-        workers.map(rh, &row_fn)
-    };
-    // Back into image order; the sums are of integers, so the order does not change them.
-    let mut by_row: Vec<Option<Vec<f64>>> = vec![None; rows.len()];
-    for (u, (row, c, bad)) in rows.into_iter().enumerate() {
+    // The sums are of integers, so the order does not change them.
+    for (c, bad) in workers.map_into(slots, &row_fn) {
         counts.add(&c);
         nonfinite_samples += bad;
-        if let Some(slot) = order.get(u).and_then(|&r| by_row.get_mut(r as usize)) {
-            *slot = Some(row);
-        }
     }
-    let linear = workers.concat(by_row.into_iter().flatten().collect());
     Traced {
         linear,
         counts,
