@@ -373,13 +373,16 @@ pub fn write_output(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Durability {
     /// `fsync` before the rename, so even a system crash leaves the old file or the new one:
-    /// for everything written over a user's own files (`fmt`, `check --fix`) and small
-    /// outputs, where the flush costs nothing noticeable.
+    /// for everything written over a user's own files (`fmt`, `check --fix`) and the small
+    /// outputs that are not made again by the same command, where the flush costs nothing
+    /// noticeable.
     Synced,
-    /// No `fsync` (as compilers write their outputs): for a large product that the same
-    /// command makes again (`sdlc lower -o`, where flushing 80 MB of JSON to disk was a
-    /// fifth of the command's time). After a system crash a damaged IR file is refused by
-    /// its reader (SDL4001), never rendered wrong.
+    /// No `fsync` (as compilers write their outputs): for a product that the same command
+    /// makes again (`sdlc lower -o`, where flushing 80 MB of JSON to disk was a fifth of the
+    /// command's time; the images of `sdlc render -o` and `sdlc assemble -o`, where it was
+    /// 2–4 ms of every render). After a system crash a damaged IR file is refused by its
+    /// reader (SDL4001), never rendered wrong, and a damaged image is made again by the same
+    /// command.
     Regenerable,
 }
 

@@ -73,7 +73,10 @@ pub fn run(args: &AssembleArgs, g: &Global) -> Result<u8, Failure> {
             return Ok(FAILED);
         }
     };
-    output::write_output(&args.output, &bytes)?;
+    // Made again from its parts: replaced atomically, not flushed (`output::Durability`).
+    output::write_output_with(&args.output, output::Durability::Regenerable, &mut |w| {
+        w.write_all(&bytes)
+    })?;
     if !g.quiet {
         output::eprintln(&format!(
             "assembled {} {w}x{h} from {} part{}",

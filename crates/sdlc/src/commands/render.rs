@@ -156,7 +156,11 @@ pub fn run(args: &RenderArgs, g: &Global) -> Result<u8, Failure> {
             return Ok(FAILED);
         }
     };
-    output::write_output(&out_path, &bytes)?;
+    // A product the same command makes again: replaced atomically, not flushed to disk
+    // (`output::Durability`; the flush was 2–4 ms of every render).
+    output::write_output_with(&out_path, output::Durability::Regenerable, &mut |w| {
+        w.write_all(&bytes)
+    })?;
 
     let total = started.elapsed().as_secs_f64();
     if args.fit && !g.quiet {
