@@ -20,35 +20,12 @@ pub struct Frame {
     pub written: Vec<u8>,
 }
 
-/// How a renderer's 8-bit output relates to linear light.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Encoding {
-    /// The byte is round(255·c) of the linear colour c (sdlc, as Hill's OpenGL output).
-    Linear,
-    /// The byte is sRGB-encoded (POV-Ray's PNG output).
-    Srgb,
-}
-
-pub fn srgb_to_linear(c: f64) -> f64 {
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
-
-pub fn linear_to_srgb(c: f64) -> f64 {
-    let c = c.clamp(0.0, 1.0);
-    if c <= 0.003_130_8 {
-        12.92 * c
-    } else {
-        1.055 * c.powf(1.0 / 2.4) - 0.055
-    }
-}
-
-fn to_byte(c: f64) -> u8 {
-    (c.clamp(0.0, 1.0) * 255.0).round() as u8
-}
+/// How a renderer's 8-bit output relates to linear light: the renderer's own `--encoding`
+/// (`Linear`: the byte is round(255·c), sdlc's default as Hill's OpenGL output; `Srgb`: the
+/// sRGB-encoded byte, POV-Ray's PNG output), whose curve and bytes the metrics share so that
+/// a frame encoded here has exactly the bytes sdlc writes.
+pub use sdlc_render::film::encoding::Encoding;
+use sdlc_render::film::srgb::srgb_to_linear;
 
 impl Frame {
     /// A frame from 8-bit output bytes (`None` when the length does not match the size).
@@ -73,13 +50,7 @@ impl Frame {
         linear: Vec<f64>,
         encoding: Encoding,
     ) -> Option<Frame> {
-        let written = linear
-            .iter()
-            .map(|&c| match encoding {
-                Encoding::Linear => to_byte(c),
-                Encoding::Srgb => to_byte(linear_to_srgb(c)),
-            })
-            .collect();
+        let written = linear.iter().map(|&c| encoding.byte(c)).collect();
         Frame::with_written(width, height, linear, written)
     }
 
@@ -100,7 +71,7 @@ impl Frame {
             .into_iter()
             .map(|c| if c.is_nan() { 0.0 } else { c.clamp(0.0, 1.0) })
             .collect();
-        let display = linear.iter().map(|&c| to_byte(linear_to_srgb(c))).collect();
+        let display = linear.iter().map(|&c| Encoding::Srgb.byte(c)).collect();
         Some(Frame {
             width,
             height,
