@@ -324,8 +324,8 @@ pub fn render(
 
     let start = std::time::Instant::now();
     // On a worker, so that the passes of the frame (the adaptive sampler's lattice rows, the
-    // pixel rows, joining them) are handed to the pool once, not each pass from the calling
-    // thread and back: at 320×240 a pass takes a few milliseconds.
+    // pixel rows) are handed to the pool once, not each pass from the calling thread and
+    // back: at 320×240 a pass takes a few milliseconds.
     let traced = workers.install(|| frame::trace_image(&ctx, options, needs, &workers, progress));
     let trace_seconds = start.elapsed().as_secs_f64();
 
